@@ -1,0 +1,17 @@
+//! # armtwin
+//!
+//! A physics-simulated digital twin of a three-link pick-and-place arm.
+//!
+//! Data flows one way: a [`scene`] file is validated; [`vision`] turns the
+//! camera's view of the calibration markers into a homography and finds the
+//! pick point A and the place point B on the table; [`kinematics`] turns
+//! them into every joint configuration that reaches them; the planner
+//! searches a joint lattice under the free-space assumption while the twin's
+//! sensor reveals hidden obstacles; [`report`] says what happened.
+
+pub mod error;
+pub mod kinematics;
+pub mod report;
+pub mod rng;
+pub mod scene;
+pub mod vision;

@@ -1,0 +1,156 @@
+//! The `armtwin` command line: parse, call the library, print.
+
+use armtwin::error::Error;
+use armtwin::kinematics::Arm;
+use armtwin::report::{CalibrationReport, IkReport};
+use armtwin::scene::{self, FieldError, SceneError};
+use armtwin::vision;
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// A physics-simulated digital twin of a three-link pick-and-place arm.
+#[derive(Debug, Parser)]
+#[command(name = "armtwin", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Find A and B on the table: marker pixels -> homography -> table points.
+    Calibrate {
+        /// The scene file.
+        scene: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Every joint configuration that puts the gripper at a point.
+    Ik {
+        /// The scene file (its arm is used).
+        scene: PathBuf,
+        /// The gripper point in the table frame, metres.
+        #[arg(long, value_name = "X,Y,Z", value_parser = parse_point, allow_hyphen_values = true)]
+        target: [f64; 3],
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Write the scene's synthetic camera image (needs `camera.model`).
+    Render {
+        /// The scene file.
+        scene: PathBuf,
+        /// Where to write the PNG.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version: clap's own output, exit 0.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // One line naming the flag; the usage block is what --help is for.
+            eprintln!(
+                "armtwin: {} (see `armtwin --help`)",
+                one_line(&e.render().to_string())
+            );
+            return ExitCode::from(2);
+        }
+    };
+    match run(cli.command) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("armtwin: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn run(command: Command) -> Result<ExitCode, Error> {
+    match command {
+        Command::Calibrate { scene, json } => {
+            let loaded = scene::load(&scene)?;
+            let calibration = vision::calibrate(&loaded)?;
+            let report = CalibrationReport::new(&loaded.scene.name, &calibration);
+            print(&report, json);
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Ik {
+            scene,
+            target,
+            json,
+        } => {
+            let loaded = scene::load(&scene)?;
+            let arm = Arm::from_spec(&loaded.scene.arm);
+            let report = IkReport::new(target, &arm.inverse(target.into()));
+            print(&report, json);
+            if report.solutions.is_empty() {
+                // The report says `none`; stderr says why, for scripts and humans.
+                return Err(SceneError::new(
+                    &scene,
+                    FieldError::new("--target", report.unreachable_reason(&arm)),
+                )
+                .into());
+            }
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Render { scene, out } => {
+            let loaded = scene::load(&scene)?;
+            let image = vision::render_scene(&loaded)?;
+            image
+                .save(&out)
+                .map_err(|e| Error::Failed(format!("{}: cannot write: {e}", out.display())))?;
+            println!("{}", out.display());
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}
+
+/// Clap's message without its usage block and tips, on one line.
+fn one_line(rendered: &str) -> String {
+    rendered
+        .lines()
+        .take_while(|l| !l.starts_with("Usage:"))
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with("tip:") && !l.starts_with("For more information")
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn print<T: serde::Serialize + std::fmt::Display>(report: &T, json: bool) {
+    if json {
+        // Serialising our own plain structs cannot fail.
+        println!(
+            "{}",
+            serde_json::to_string_pretty(report).expect("report serialises")
+        );
+    } else {
+        print!("{report}");
+    }
+}
+
+fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("expected X,Y,Z in metres (e.g. 0.2,0.1,0.05), got {s:?}");
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let mut p = [0.0; 3];
+    for (dst, part) in p.iter_mut().zip(&parts) {
+        *dst = part.parse::<f64>().map_err(|_| bad())?;
+        if !dst.is_finite() {
+            return Err(bad());
+        }
+    }
+    Ok(p)
+}

@@ -1,0 +1,246 @@
+//! The joint lattice: a grid over (yaw, shoulder, elbow) inside the joint
+//! limits, with 26 neighbours per state.
+//!
+//! States are dense integers so that searches keep their bookkeeping in
+//! flat arrays: no hashing on the hot path.
+
+use crate::kinematics::{Arm, Joints};
+use nalgebra::Point3;
+
+/// A lattice state: a dense index into the grid.
+pub type StateId = u32;
+
+/// Weight of the joint-space term of an edge's cost, metres per radian.
+/// It makes every edge cost more than zero (a pure yaw step near the base
+/// axis barely moves the gripper), which A*'s optimality proof needs, and it
+/// breaks ties between Cartesian-equal paths towards less joint motion.
+pub const JOINT_COST_WEIGHT: f64 = 0.01;
+
+/// The grid and the arm it moves.
+#[derive(Debug, Clone)]
+pub struct Lattice {
+    arm: Arm,
+    min: [f64; 3],
+    step: [f64; 3],
+    dims: [usize; 3],
+    /// `(cos, sin)` of the absolute yaw (base yaw + joint yaw) per yaw index.
+    yaw_trig: Vec<(f64, f64)>,
+    /// Planar `(r, h)` of the gripper relative to the shoulder, per
+    /// `(shoulder, elbow)` index pair: forward kinematics becomes a lookup.
+    planar: Vec<(f64, f64)>,
+}
+
+impl Lattice {
+    /// The lattice of `arm` with joint steps `step` (radians): each joint
+    /// takes the values `min + k * step` up to its upper limit.
+    pub fn new(arm: &Arm, step: [f64; 3]) -> Self {
+        let min = arm.limits.min;
+        let dims: [usize; 3] = std::array::from_fn(|i| {
+            let span = arm.limits.max[i] - min[i];
+            // The tolerance keeps a limit that is a whole number of steps
+            // away from being lost to rounding.
+            (span / step[i] + 1e-9).floor() as usize + 1
+        });
+        let yaw_trig = (0..dims[0])
+            .map(|k| {
+                let a = arm.base_yaw + min[0] + k as f64 * step[0];
+                (a.cos(), a.sin())
+            })
+            .collect();
+        let mut planar = Vec::with_capacity(dims[1] * dims[2]);
+        for j in 0..dims[2] {
+            for i in 0..dims[1] {
+                let b = min[1] + i as f64 * step[1];
+                let g = min[2] + j as f64 * step[2];
+                planar.push((
+                    arm.upper_arm * b.cos() + arm.forearm * (b + g).cos(),
+                    arm.upper_arm * b.sin() + arm.forearm * (b + g).sin(),
+                ));
+            }
+        }
+        Self {
+            arm: arm.clone(),
+            min,
+            step,
+            dims,
+            yaw_trig,
+            planar,
+        }
+    }
+
+    /// The arm this lattice moves.
+    pub fn arm(&self) -> &Arm {
+        &self.arm
+    }
+
+    /// Grid points per joint.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Joint steps, radians.
+    pub fn step(&self) -> [f64; 3] {
+        self.step
+    }
+
+    /// Number of states.
+    pub fn len(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    /// Whether the lattice has no states (never, for a validated scene).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Grid coordinates of a state.
+    pub fn coords(&self, s: StateId) -> [usize; 3] {
+        let s = s as usize;
+        let (d0, d1) = (self.dims[0], self.dims[1]);
+        [s % d0, (s / d0) % d1, s / (d0 * d1)]
+    }
+
+    /// The state at grid coordinates `c` (which must be within the grid).
+    pub fn id(&self, c: [usize; 3]) -> StateId {
+        (c[0] + self.dims[0] * (c[1] + self.dims[1] * c[2])) as StateId
+    }
+
+    /// The joint angles of a state.
+    pub fn joints(&self, s: StateId) -> Joints {
+        let c = self.coords(s);
+        Joints::from_array(std::array::from_fn(|i| {
+            self.min[i] + c[i] as f64 * self.step[i]
+        }))
+    }
+
+    /// The state nearest to `q` (per joint), or `None` when `q` is outside
+    /// the joint limits.
+    pub fn nearest(&self, q: Joints) -> Option<StateId> {
+        if !self.arm.limits.contains(q) {
+            return None;
+        }
+        let q = q.to_array();
+        let c = std::array::from_fn(|i| {
+            let k = ((q[i] - self.min[i]) / self.step[i]).round().max(0.0) as usize;
+            k.min(self.dims[i] - 1)
+        });
+        Some(self.id(c))
+    }
+
+    /// The gripper point of a state, table frame.
+    pub fn gripper(&self, s: StateId) -> Point3<f64> {
+        let c = self.coords(s);
+        let (cos, sin) = self.yaw_trig[c[0]];
+        let (r, h) = self.planar[c[1] + self.dims[1] * c[2]];
+        let sh = self.arm.shoulder();
+        Point3::new(sh.x + r * cos, sh.y + r * sin, sh.z + h)
+    }
+
+    /// The up to 26 neighbours of `s`: every state one step away in one,
+    /// two or three joints. Written into `out` (cleared first) so a search
+    /// reuses one buffer.
+    pub fn neighbors(&self, s: StateId, out: &mut Vec<StateId>) {
+        out.clear();
+        let c = self.coords(s);
+        for dz in -1i64..=1 {
+            let z = c[2] as i64 + dz;
+            if z < 0 || z >= self.dims[2] as i64 {
+                continue;
+            }
+            for dy in -1i64..=1 {
+                let y = c[1] as i64 + dy;
+                if y < 0 || y >= self.dims[1] as i64 {
+                    continue;
+                }
+                for dx in -1i64..=1 {
+                    let x = c[0] as i64 + dx;
+                    if x < 0 || x >= self.dims[0] as i64 || (dx == 0 && dy == 0 && dz == 0) {
+                        continue;
+                    }
+                    out.push(self.id([x as usize, y as usize, z as usize]));
+                }
+            }
+        }
+    }
+
+    /// The cost of the edge between neighbours `a` and `b`: the gripper's
+    /// straight-line distance plus [`JOINT_COST_WEIGHT`] times the joint
+    /// distance. Symmetric, and at least `JOINT_COST_WEIGHT * min(step)`.
+    pub fn edge_cost(&self, a: StateId, b: StateId) -> f64 {
+        let (ca, cb) = (self.coords(a), self.coords(b));
+        let joint2: f64 = (0..3)
+            .map(|i| ((ca[i] as f64 - cb[i] as f64) * self.step[i]).powi(2))
+            .sum();
+        (self.gripper(a) - self.gripper(b)).norm() + JOINT_COST_WEIGHT * joint2.sqrt()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::JointLimits;
+
+    fn lattice() -> Lattice {
+        let arm = Arm {
+            base: Point3::new(0.19, 0.5, 0.0),
+            base_yaw: -std::f64::consts::FRAC_PI_2,
+            column: 0.25,
+            upper_arm: 0.35,
+            forearm: 0.35,
+            link_radius: 0.02,
+            limits: JointLimits {
+                min: [-1.0, -0.5, -2.0],
+                max: [1.0, 2.5, 2.0],
+            },
+        };
+        Lattice::new(&arm, [2f64.to_radians(), 2f64.to_radians(), 3.4f64.to_radians()])
+    }
+
+    #[test]
+    fn ids_and_coordinates_round_trip() {
+        let l = lattice();
+        for s in [0, 1, 77, l.len() as StateId - 1] {
+            assert_eq!(l.id(l.coords(s)), s);
+            assert_eq!(l.nearest(l.joints(s)), Some(s));
+        }
+    }
+
+    #[test]
+    fn gripper_lookup_matches_forward_kinematics() {
+        let l = lattice();
+        for s in (0..l.len() as StateId).step_by(997) {
+            let fk = l.arm().forward(l.joints(s));
+            assert!((fk - l.gripper(s)).norm() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn interior_states_have_26_neighbours_and_corners_7() {
+        let l = lattice();
+        let mut out = Vec::new();
+        l.neighbors(l.id([5, 5, 5]), &mut out);
+        assert_eq!(out.len(), 26);
+        out.sort();
+        out.dedup();
+        assert_eq!(out.len(), 26);
+        l.neighbors(0, &mut out);
+        assert_eq!(out.len(), 7);
+    }
+
+    #[test]
+    fn edges_cost_more_than_a_positive_delta() {
+        let l = lattice();
+        let delta = JOINT_COST_WEIGHT * l.step().iter().cloned().fold(f64::INFINITY, f64::min);
+        let mut out = Vec::new();
+        for s in (0..l.len() as StateId).step_by(1009) {
+            l.neighbors(s, &mut out);
+            for &n in &out {
+                let c = l.edge_cost(s, n);
+                assert!(c >= delta * 0.999);
+                assert!((c - l.edge_cost(n, s)).abs() < 1e-15);
+                // The heuristic's consistency rests on this.
+                assert!(c >= (l.gripper(s) - l.gripper(n)).norm());
+            }
+        }
+    }
+}

@@ -1,0 +1,341 @@
+//! The sections of a scene file, as they are written in TOML.
+//!
+//! Lengths are metres in the table frame (origin at calibration marker 1,
+//! x towards marker 2, z up; the table top is z = 0). Angles appear only in
+//! fields whose names end in `_deg`. Unknown fields are rejected so that a
+//! typo is an error, not a silently ignored setting.
+
+use serde::{Deserialize, Serialize};
+
+/// A whole scene: the set-up of one pick-and-place task.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scene {
+    /// Short name; used for recordings (`runs/<name>.rrd`). Defaults to the
+    /// file's stem.
+    #[serde(default)]
+    pub name: String,
+    /// One line for humans.
+    #[serde(default)]
+    pub description: String,
+    /// The table the camera watches.
+    pub table: Table,
+    /// The arm's geometry, limits and lattice.
+    pub arm: ArmSpec,
+    /// Calibration markers and where their pixels come from.
+    pub camera: Camera,
+    /// The pick point A and the place point B.
+    pub task: Task,
+    /// The carried body.
+    #[serde(default)]
+    pub body: Body,
+    /// Hidden obstacles (layout format; `--obstacles FILE` replaces them).
+    #[serde(default)]
+    pub obstacles: Vec<Obstacle>,
+    /// The proximity sensor.
+    #[serde(default)]
+    pub sensor: Sensor,
+    /// The planner.
+    #[serde(default)]
+    pub planner: Planner,
+    /// What a run of this scene must achieve (`armtwin check`).
+    #[serde(default)]
+    pub expect: Expect,
+}
+
+/// The table: a box whose top face is the plane z = 0.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Table {
+    /// Extent along x, `[min, max]`.
+    pub x: [f64; 2],
+    /// Extent along y, `[min, max]`.
+    pub y: [f64; 2],
+    /// Thickness below the top face.
+    #[serde(default = "default_table_thickness")]
+    pub thickness: f64,
+}
+
+fn default_table_thickness() -> f64 {
+    0.04
+}
+
+/// The arm: link lengths, joint limits and the planning lattice.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ArmSpec {
+    /// Foot of the base column, table frame.
+    pub base: [f64; 3],
+    /// Direction in which yaw 0 points, about z.
+    #[serde(default)]
+    pub base_yaw_deg: f64,
+    /// `a`: base to shoulder axis.
+    pub column: f64,
+    /// `b`: shoulder axis to elbow axis.
+    pub upper_arm: f64,
+    /// `c`: elbow axis to the gripper point.
+    pub forearm: f64,
+    /// Radius of the links.
+    #[serde(default = "default_link_radius")]
+    pub link_radius: f64,
+    /// Base yaw limits, `[min, max]`.
+    #[serde(default = "default_yaw_limits")]
+    pub yaw_limits_deg: [f64; 2],
+    /// Shoulder pitch limits (elevation of the upper arm).
+    #[serde(default = "default_shoulder_limits")]
+    pub shoulder_limits_deg: [f64; 2],
+    /// Elbow pitch limits (relative to the upper arm).
+    #[serde(default = "default_elbow_limits")]
+    pub elbow_limits_deg: [f64; 2],
+    /// Lattice steps `[yaw, shoulder, elbow]`; the source used 2 / 2 / 3.4.
+    #[serde(default = "default_steps")]
+    pub step_deg: [f64; 3],
+    /// Where the arm starts and ends.
+    #[serde(default = "default_home")]
+    pub home_deg: [f64; 3],
+}
+
+fn default_link_radius() -> f64 {
+    0.025
+}
+fn default_yaw_limits() -> [f64; 2] {
+    [-180.0, 180.0]
+}
+fn default_shoulder_limits() -> [f64; 2] {
+    [-30.0, 150.0]
+}
+fn default_elbow_limits() -> [f64; 2] {
+    [-160.0, 160.0]
+}
+fn default_steps() -> [f64; 3] {
+    [2.0, 2.0, 3.4]
+}
+fn default_home() -> [f64; 3] {
+    [0.0, 60.0, -100.0]
+}
+
+/// Calibration markers and the source of their pixels: given directly,
+/// rendered from a camera model, or detected in an image file.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Camera {
+    /// Markers with known table coordinates (at least 4, no three collinear).
+    pub markers: Vec<Marker>,
+    /// A pinhole camera to render a synthetic image from.
+    #[serde(default)]
+    pub model: Option<CameraModel>,
+    /// A PNG to detect the markers in, relative to the scene file.
+    #[serde(default)]
+    pub image: Option<String>,
+}
+
+/// One calibration marker.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Marker {
+    /// Position on the table, `[x, y]`.
+    pub table: [f64; 2],
+    /// Position in the image, `[u, v]` pixels, when given directly.
+    #[serde(default)]
+    pub pixel: Option<[f64; 2]>,
+}
+
+/// A pinhole camera that renders the table (principal point at the image
+/// centre, no roll).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CameraModel {
+    /// Optical centre, table frame.
+    pub position: [f64; 3],
+    /// A point on the optical axis.
+    pub look_at: [f64; 3],
+    /// Focal length in pixels.
+    pub focal_px: f64,
+    /// Image size, `[width, height]` pixels.
+    pub resolution: [u32; 2],
+    /// Radius of the drawn marker discs (and of A and B).
+    #[serde(default = "default_marker_radius")]
+    pub marker_radius: f64,
+    /// Standard deviation of Gaussian pixel noise, intensity levels (0-255).
+    #[serde(default)]
+    pub noise_std: f64,
+    /// Seed of the pixel noise.
+    #[serde(default)]
+    pub noise_seed: u64,
+}
+
+fn default_marker_radius() -> f64 {
+    0.01
+}
+
+/// The pick-and-place task.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Task {
+    /// Pick point A.
+    pub a: TaskPoint,
+    /// Place point B.
+    pub b: TaskPoint,
+}
+
+/// A point of the task: its true table position, its pixel, or both.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskPoint {
+    /// True table position `[x, y]`; the calibration error is measured
+    /// against it.
+    #[serde(default)]
+    pub table: Option<[f64; 2]>,
+    /// Pixel `[u, v]`, when the camera's pixels are given directly.
+    #[serde(default)]
+    pub pixel: Option<[f64; 2]>,
+}
+
+/// The carried body: a box resting on the table at A.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Body {
+    /// Full extents `[x, y, z]`.
+    #[serde(default = "default_body_size")]
+    pub size: [f64; 3],
+    /// Mass in kilograms.
+    #[serde(default = "default_body_mass")]
+    pub mass: f64,
+}
+
+fn default_body_size() -> [f64; 3] {
+    [0.04, 0.04, 0.04]
+}
+fn default_body_mass() -> f64 {
+    0.1
+}
+
+impl Default for Body {
+    fn default() -> Self {
+        Self {
+            size: default_body_size(),
+            mass: default_body_mass(),
+        }
+    }
+}
+
+/// A hidden obstacle: a box (layout format, see `DESIGN.md`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Obstacle {
+    /// Centre, table frame.
+    pub center: [f64; 3],
+    /// Full extents along the box's own x, y, z.
+    pub size: [f64; 3],
+    /// Rotation about z.
+    #[serde(default)]
+    pub yaw_deg: f64,
+}
+
+/// What the proximity sensor reports to the planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum SensorModel {
+    /// The source's: whether the next state would touch an obstacle.
+    Contact,
+    /// Surfaces within range, as voxels.
+    Proximity,
+    /// A whole box once any of it is within range.
+    Object,
+}
+
+/// The sensor settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensor {
+    /// The sensor model.
+    #[serde(default = "default_sensor_model")]
+    pub model: SensorModel,
+    /// How far beyond the arm's surface the sensor sees.
+    #[serde(default = "default_sensor_range")]
+    pub range: f64,
+    /// Edge of the voxels that seen surface is reported in.
+    #[serde(default = "default_voxel")]
+    pub voxel: f64,
+}
+
+fn default_sensor_model() -> SensorModel {
+    SensorModel::Proximity
+}
+fn default_sensor_range() -> f64 {
+    0.05
+}
+fn default_voxel() -> f64 {
+    0.01
+}
+
+impl Default for Sensor {
+    fn default() -> Self {
+        Self {
+            model: default_sensor_model(),
+            range: default_sensor_range(),
+            voxel: default_voxel(),
+        }
+    }
+}
+
+/// The planning algorithm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum PlannerKind {
+    /// D* Lite: reuses its search across discoveries.
+    DstarLite,
+    /// A* from scratch at every replan (the source's method).
+    Astar,
+    /// The source's "up and over" modification.
+    Seed,
+}
+
+/// The planner settings.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Planner {
+    /// The algorithm.
+    #[serde(default = "default_planner_kind")]
+    pub algorithm: PlannerKind,
+    /// A search gives up as unreachable after this many expansions.
+    #[serde(default = "default_max_expansions")]
+    pub max_expansions: u64,
+}
+
+fn default_planner_kind() -> PlannerKind {
+    PlannerKind::DstarLite
+}
+fn default_max_expansions() -> u64 {
+    2_000_000
+}
+
+impl Default for Planner {
+    fn default() -> Self {
+        Self {
+            algorithm: default_planner_kind(),
+            max_expansions: default_max_expansions(),
+        }
+    }
+}
+
+/// What a run must achieve; every field is optional.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Expect {
+    /// Whether the body must reach B (false: the goal must be found
+    /// unreachable).
+    pub reached: Option<bool>,
+    /// Upper bound on lattice moves executed.
+    pub max_steps: Option<u64>,
+    /// Upper bound on replans.
+    pub max_replans: Option<u64>,
+    /// Upper bound on planner expansions over the run.
+    pub max_expansions: Option<u64>,
+    /// Upper bound on physics contacts with obstacles (default 0).
+    pub max_collisions: Option<u64>,
+    /// Upper bound on the body's final distance from B.
+    pub max_placement_error_m: Option<f64>,
+    /// Upper bound on the calibration error of A and B.
+    pub max_calibration_error_m: Option<f64>,
+}

@@ -1,0 +1,16 @@
+//! Vision: from a camera image to table coordinates.
+
+pub mod camera;
+pub mod detect;
+pub mod homography;
+pub mod render;
+
+pub use camera::{CameraError, MAX_IMAGE_SIDE, PinholeCamera};
+pub use detect::{DetectError, detect};
+pub use homography::{Homography, HomographyError};
+pub use render::{
+    BACKGROUND_COLOR, Disc, MARKER_PALETTE, Noise, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
+    TableDrawing, render,
+};
+pub mod calibrate;
+pub use calibrate::{Calibration, LocatedPoint, PixelSource, calibrate, render_scene};
