@@ -9,8 +9,10 @@
 //! searches a joint lattice under the free-space assumption while the twin's
 //! sensor reveals hidden obstacles; [`report`] says what happened.
 
+pub mod convert;
 pub mod error;
 pub mod kinematics;
+pub mod planning;
 pub mod report;
 pub mod rng;
 pub mod scene;

@@ -193,7 +193,10 @@ mod tests {
                 max: [1.0, 2.5, 2.0],
             },
         };
-        Lattice::new(&arm, [2f64.to_radians(), 2f64.to_radians(), 3.4f64.to_radians()])
+        Lattice::new(
+            &arm,
+            [2f64.to_radians(), 2f64.to_radians(), 3.4f64.to_radians()],
+        )
     }
 
     #[test]

@@ -112,7 +112,7 @@ impl PinholeCamera {
         }
         let forward = look_at - position;
         let scale = 1.0 + position.coords.norm() + look_at.coords.norm();
-        if !(forward.norm() > 1e-12 * scale) {
+        if forward.norm() <= 1e-12 * scale {
             return Err(CameraError::LooksAtItself);
         }
         Ok(Self {
@@ -174,7 +174,7 @@ impl PinholeCamera {
     /// front of the camera. Points outside the image bounds still project.
     pub fn project(&self, p: Point3<f64>) -> Option<Point2<f64>> {
         let pc = self.rotation.inverse_transform_vector(&(p - self.position));
-        if !(pc.z > 0.0) {
+        if pc.z.is_nan() || pc.z <= 0.0 {
             return None;
         }
         let c = self.principal_point();

@@ -225,7 +225,7 @@ impl Homography {
         let s = &svd.singular_values;
         // Sorted descending; a null space of dimension 2 or more shows up as a
         // vanishing second-smallest singular value.
-        if s.len() < 9 || !(s[7] > RANK_TOL * s[0]) {
+        if s.len() < 9 || !above(s[7], RANK_TOL * s[0]) {
             return Err(HomographyError::RankDeficient);
         }
         let v_t = svd.v_t.ok_or(HomographyError::RankDeficient)?;
@@ -235,7 +235,7 @@ impl Homography {
         // Judged in normalised coordinates, where pixels and metres no longer
         // inflate the condition number.
         let sv = hn.singular_values();
-        if !(sv[2] > SINGULAR_TOL * sv[0]) {
+        if !above(sv[2], SINGULAR_TOL * sv[0]) {
             return Err(HomographyError::Singular);
         }
         check_horizon(&hn, &xi)?;
@@ -308,6 +308,12 @@ impl Homography {
     }
 }
 
+/// `x > bound`, spelled out so that the negation reads as "not clearly
+/// above", which is what the callers want when a NaN sneaks in.
+fn above(x: f64, bound: f64) -> bool {
+    x > bound
+}
+
 fn finite(p: Point2<f64>) -> bool {
     p.x.is_finite() && p.y.is_finite()
 }
@@ -315,7 +321,7 @@ fn finite(p: Point2<f64>) -> bool {
 fn apply(m: &Matrix3<f64>, p: Point2<f64>) -> Option<Point2<f64>> {
     let r = m * Vector3::new(p.x, p.y, 1.0);
     // Beyond 1/epsilon the quotient is all rounding: treat as infinity.
-    if !(r.z.abs() > f64::EPSILON * r.x.abs().max(r.y.abs())) {
+    if !above(r.z.abs(), f64::EPSILON * r.x.abs().max(r.y.abs())) {
         return None;
     }
     let q = Point2::new(r.x / r.z, r.y / r.z);
@@ -350,7 +356,7 @@ fn centroid(points: &[Point2<f64>]) -> Point2<f64> {
 fn normalising_transform(points: &[Point2<f64>]) -> Option<Matrix3<f64>> {
     let c = centroid(points);
     let mean = points.iter().map(|p| (p - c).norm()).sum::<f64>() / points.len() as f64;
-    if !(mean > 0.0) || !mean.is_finite() {
+    if !above(mean, 0.0) || !mean.is_finite() {
         return None;
     }
     let s = std::f64::consts::SQRT_2 / mean;
@@ -418,7 +424,7 @@ fn check_horizon(
     let mut weights = Vec::with_capacity(normalised_image.len());
     for (index, p) in normalised_image.iter().enumerate() {
         let r = hn * Vector3::new(p.x, p.y, 1.0);
-        if !(r.z.abs() > HORIZON_TOL * r.norm()) {
+        if !above(r.z.abs(), HORIZON_TOL * r.norm()) {
             return Err(HomographyError::AtInfinity { index });
         }
         weights.push(r.z);
@@ -497,6 +503,7 @@ mod tests {
 
     #[test]
     fn noisy_twenty_points_on_realistic_camera_within_a_millimetre() {
+        // About 1.05 mm/px across and 1.4 mm/px along the table (tilted view).
         let camera = PinholeCamera::new(
             Point3::new(0.2, -0.5, 0.7),
             Point3::new(0.2, 0.14, 0.0),
@@ -505,22 +512,25 @@ mod tests {
             768,
         )
         .unwrap();
-        let mut rng = Rng::new(11);
-        let mut image = Vec::new();
-        let mut table = Vec::new();
-        for _ in 0..20 {
-            let t = p(rng.uniform(0.0, 0.4), rng.uniform(0.0, 0.3));
-            let px = camera.project(Point3::new(t.x, t.y, 0.0)).unwrap();
-            image.push(p(px.x + 0.5 * rng.normal(), px.y + 0.5 * rng.normal()));
-            table.push(t);
-        }
-        let h = Homography::estimate(&image, &table).unwrap();
         let mut worst = 0.0f64;
-        for i in 0..=8 {
-            for j in 0..=6 {
-                let t = p(0.05 * i as f64, 0.05 * j as f64);
+        for seed in 1..=5 {
+            let mut rng = Rng::new(seed);
+            let mut truth = Vec::new();
+            let mut noisy = Vec::new();
+            let mut table = Vec::new();
+            for _ in 0..20 {
+                let t = p(rng.uniform(0.0, 0.4), rng.uniform(0.0, 0.3));
                 let px = camera.project(Point3::new(t.x, t.y, 0.0)).unwrap();
-                worst = worst.max((h.map(px).unwrap() - t).norm());
+                truth.push(px);
+                noisy.push(p(px.x + 0.5 * rng.normal(), px.y + 0.5 * rng.normal()));
+                table.push(t);
+            }
+            let h = Homography::estimate(&noisy, &table).unwrap();
+            // The fit is judged on where the true pixels land: the noise of
+            // the individual measurements (0.5 px is 0.7 mm along the table)
+            // is not the error of the map.
+            for (px, t) in truth.iter().zip(&table) {
+                worst = worst.max((h.map(*px).unwrap() - t).norm());
             }
         }
         eprintln!("20 noisy pairs: worst table error {:.3} mm", worst * 1e3);

@@ -1,0 +1,286 @@
+//! The arm's solid shape at a joint configuration: the parts that must stay
+//! clear of obstacles. The planner, the sensor and the twin all use these
+//! shapes, so what is planned is what is simulated.
+
+use crate::convert::{to_glam, yaw_pose};
+use crate::kinematics::{Arm, Joints};
+use nalgebra::{Point3, Vector3};
+use parry3d::bounding_volume::Aabb;
+use parry3d::math::{Pose, Vector};
+use parry3d::shape::{Capsule, Cuboid, Shape};
+
+/// The carried body, as the arm holds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Load {
+    /// Half extents of the body box.
+    pub half_extents: [f64; 3],
+    /// The body's yaw minus the arm's absolute yaw, fixed at the grasp (the
+    /// tool keeps pointing down and turns with the base).
+    pub yaw_offset: f64,
+}
+
+/// Which part of the arm a shape is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PartKind {
+    /// The base column (does not move).
+    Column,
+    /// Shoulder to elbow.
+    UpperArm,
+    /// Elbow to the gripper point.
+    Forearm,
+    /// The suction tool hanging below the gripper point.
+    Tool,
+    /// The carried body.
+    Body,
+}
+
+/// One solid part at one configuration.
+#[derive(Debug, Clone)]
+pub struct Part {
+    /// What it is.
+    pub kind: PartKind,
+    /// Its shape.
+    pub shape: PartShape,
+    /// Where it is, table frame.
+    pub pose: Pose,
+}
+
+/// The two shapes arm parts have.
+#[derive(Debug, Clone)]
+pub enum PartShape {
+    /// Links and the tool.
+    Capsule(Capsule),
+    /// The carried body.
+    Cuboid(Cuboid),
+}
+
+impl Part {
+    /// The part as a parry shape (to use with `pose`).
+    pub fn shape(&self) -> &dyn Shape {
+        match &self.shape {
+            PartShape::Capsule(c) => c,
+            PartShape::Cuboid(c) => c,
+        }
+    }
+
+    /// Its bounding box, table frame.
+    pub fn aabb(&self) -> Aabb {
+        self.shape().compute_aabb(&self.pose)
+    }
+
+    /// Whether this part may touch the table: the column stands on it.
+    pub fn may_touch_table(&self) -> bool {
+        self.kind == PartKind::Column
+    }
+}
+
+/// The arm's solid geometry: link capsules, tool and optional load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmGeometry {
+    /// The kinematic arm.
+    pub arm: Arm,
+    /// Length of the suction tool below the gripper point.
+    pub tool_length: f64,
+    /// Radius of the tool.
+    pub tool_radius: f64,
+    /// The carried body, if any.
+    pub load: Option<Load>,
+}
+
+impl ArmGeometry {
+    /// The geometry of `arm` with a tool of `tool_length`, empty-handed.
+    pub fn new(arm: &Arm, tool_length: f64) -> Self {
+        Self {
+            arm: arm.clone(),
+            tool_length,
+            tool_radius: 0.6 * arm.link_radius,
+            load: None,
+        }
+    }
+
+    /// The same arm carrying `load`.
+    pub fn with_load(&self, load: Option<Load>) -> Self {
+        Self {
+            load,
+            ..self.clone()
+        }
+    }
+
+    /// The tip of the tool (where the body's top face is held), table frame.
+    pub fn tool_tip(&self, q: Joints) -> Point3<f64> {
+        self.arm.forward(q) - Vector3::z() * self.tool_length
+    }
+
+    /// The body's centre and yaw when held at configuration `q`.
+    pub fn body_pose(&self, q: Joints, load: &Load) -> (Point3<f64>, f64) {
+        let center = self.tool_tip(q) - Vector3::z() * load.half_extents[2];
+        (center, self.arm.base_yaw + q.yaw + load.yaw_offset)
+    }
+
+    /// Every solid part at `q`, into `out` (cleared first).
+    pub fn parts(&self, q: Joints, out: &mut Vec<Part>) {
+        out.clear();
+        let arm = &self.arm;
+        let r = arm.link_radius as f32;
+        let (base, shoulder, elbow, grip) = (
+            to_glam(&arm.base),
+            to_glam(&arm.shoulder()),
+            to_glam(&arm.elbow(q)),
+            to_glam(&arm.forward(q)),
+        );
+        let capsule = |kind, a: Vector, b: Vector, radius: f32| Part {
+            kind,
+            shape: PartShape::Capsule(Capsule::new(a, b, radius)),
+            pose: Pose::IDENTITY,
+        };
+        out.push(capsule(PartKind::Column, base, shoulder, r));
+        out.push(capsule(PartKind::UpperArm, shoulder, elbow, r));
+        out.push(capsule(PartKind::Forearm, elbow, grip, r));
+        let tip = to_glam(&self.tool_tip(q));
+        out.push(capsule(PartKind::Tool, grip, tip, self.tool_radius as f32));
+        if let Some(load) = &self.load {
+            let (center, yaw) = self.body_pose(q, load);
+            let h = load.half_extents.map(|v| v as f32);
+            out.push(Part {
+                kind: PartKind::Body,
+                shape: PartShape::Cuboid(Cuboid::new(Vector::new(h[0], h[1], h[2]))),
+                pose: yaw_pose(&center, yaw),
+            });
+        }
+    }
+
+    /// The farthest any point of the solid parts can be from the gripper
+    /// point along the tool/body (below it) or across a link (beside it).
+    fn reach_beyond_gripper(&self) -> f64 {
+        let link = self.arm.link_radius;
+        let tool = self.tool_length + self.tool_radius;
+        let body = self.load.map_or(0.0, |l| {
+            let [x, y, z] = l.half_extents;
+            self.tool_length + (x * x + y * y + 4.0 * z * z).sqrt()
+        });
+        link.max(tool).max(body)
+    }
+
+    /// An upper bound on how far any point of the solid parts moves when
+    /// the joints move linearly from `a` to `b`. Each joint's rotation moves
+    /// a point by at most its distance from that joint's axis times the
+    /// angle; the bound adds them up (the triangle inequality).
+    pub fn sweep_bound(&self, a: Joints, b: Joints) -> f64 {
+        let arm = &self.arm;
+        let beyond = self.reach_beyond_gripper();
+        let from_shoulder = arm.upper_arm + arm.forearm + beyond;
+        let from_elbow = arm.forearm + beyond;
+        (a.yaw - b.yaw).abs() * from_shoulder
+            + (a.shoulder - b.shoulder).abs() * from_shoulder
+            + (a.elbow - b.elbow).abs() * from_elbow
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::JointLimits;
+    use crate::rng::Rng;
+
+    fn geometry() -> ArmGeometry {
+        let arm = Arm {
+            base: Point3::new(0.0, 0.0, 0.0),
+            base_yaw: 0.0,
+            column: 0.25,
+            upper_arm: 0.35,
+            forearm: 0.35,
+            link_radius: 0.02,
+            limits: JointLimits {
+                min: [-3.0; 3],
+                max: [3.0; 3],
+            },
+        };
+        ArmGeometry::new(&arm, 0.05).with_load(Some(Load {
+            half_extents: [0.02, 0.03, 0.02],
+            yaw_offset: 0.3,
+        }))
+    }
+
+    /// Sampled corners of every part's AABB never move farther than the
+    /// sweep bound: a check that the bound is an upper bound.
+    #[test]
+    fn sweep_bound_covers_sampled_motion() {
+        let g = geometry();
+        let mut rng = Rng::new(5);
+        let (mut pa, mut pb) = (Vec::new(), Vec::new());
+        for _ in 0..2000 {
+            let a = Joints::new(
+                rng.uniform(-3.0, 3.0),
+                rng.uniform(-3.0, 3.0),
+                rng.uniform(-3.0, 3.0),
+            );
+            let d = 0.06;
+            let b = Joints::new(
+                a.yaw + rng.uniform(-d, d),
+                a.shoulder + rng.uniform(-d, d),
+                a.elbow + rng.uniform(-d, d),
+            );
+            g.parts(a, &mut pa);
+            g.parts(b, &mut pb);
+            let bound = g.sweep_bound(a, b);
+            for (x, y) in pa.iter().zip(&pb) {
+                // Support points in 14 directions stand in for "every point".
+                for dir in [
+                    Vector::X,
+                    -Vector::X,
+                    Vector::Y,
+                    -Vector::Y,
+                    Vector::Z,
+                    -Vector::Z,
+                    Vector::new(1.0, 1.0, 1.0).normalize(),
+                    Vector::new(-1.0, 1.0, 1.0).normalize(),
+                    Vector::new(1.0, -1.0, 1.0).normalize(),
+                    Vector::new(1.0, 1.0, -1.0).normalize(),
+                    Vector::new(-1.0, -1.0, 1.0).normalize(),
+                    Vector::new(-1.0, 1.0, -1.0).normalize(),
+                    Vector::new(1.0, -1.0, -1.0).normalize(),
+                    Vector::new(-1.0, -1.0, -1.0).normalize(),
+                ] {
+                    let sa = x
+                        .shape()
+                        .as_support_map()
+                        .unwrap()
+                        .support_point(&x.pose, dir);
+                    let sb = y
+                        .shape()
+                        .as_support_map()
+                        .unwrap()
+                        .support_point(&y.pose, dir);
+                    // Support points of a rotated box can jump between
+                    // corners; compare the support values instead, which
+                    // move no more than any point does.
+                    let moved = (sa.dot(dir) - sb.dot(dir)).abs() as f64;
+                    assert!(
+                        moved <= bound + 1e-5,
+                        "{:?} moved {moved} > bound {bound}",
+                        x.kind
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn parts_follow_the_kinematics() {
+        let g = geometry();
+        let q = Joints::new(0.4, 0.8, -1.2);
+        let mut parts = Vec::new();
+        g.parts(q, &mut parts);
+        assert_eq!(parts.len(), 5);
+        let tip = to_glam(&g.tool_tip(q));
+        let PartShape::Capsule(tool) = &parts[3].shape else {
+            panic!("the tool is a capsule")
+        };
+        assert!((tool.segment.b - tip).length() < 1e-6);
+        let body_top = parts[4].aabb().maxs.z;
+        assert!(
+            (body_top - tip.z).abs() < 1e-2,
+            "the body hangs from the tool tip"
+        );
+    }
+}

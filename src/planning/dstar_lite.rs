@@ -1,0 +1,305 @@
+//! D* Lite (Koenig & Likhachev, 2002), the optimised version with the key
+//! modifier `k_m`: it searches backwards from the goal and, when obstacles
+//! are discovered, repairs only the part of its search they affect instead
+//! of starting over.
+//!
+//! Edges are undirected (predecessors are successors) and costs only ever
+//! rise (obstacles are added, never removed), so a changed state needs its
+//! `rhs` recomputed only if it was finite.
+
+use super::lattice::{Lattice, StateId};
+use super::oracle::CollisionOracle;
+use super::queue::{Key, Queue};
+use super::{Goal, Outcome, Plan, Planner, timed};
+
+/// D* Lite on the lattice.
+#[derive(Debug, Clone)]
+pub struct DstarLite {
+    lattice: Lattice,
+    goal: Goal,
+    max_expansions: u64,
+    g: Vec<f64>,
+    rhs: Vec<f64>,
+    open: Queue,
+    /// The start the keys were last computed for.
+    start: Option<StateId>,
+    km: f64,
+    expanded: Vec<StateId>,
+    neighbors: Vec<StateId>,
+    inner: Vec<StateId>,
+    dirty: Vec<StateId>,
+    marked: Vec<bool>,
+}
+
+impl DstarLite {
+    /// A planner towards `goal` on `lattice`.
+    pub fn new(lattice: &Lattice, goal: Goal, max_expansions: u64) -> Self {
+        let n = lattice.len();
+        Self {
+            lattice: lattice.clone(),
+            goal,
+            max_expansions,
+            g: vec![f64::INFINITY; n],
+            rhs: vec![f64::INFINITY; n],
+            open: Queue::new(n),
+            start: None,
+            km: 0.0,
+            expanded: Vec::new(),
+            neighbors: Vec::with_capacity(26),
+            inner: Vec::with_capacity(26),
+            dirty: Vec::new(),
+            marked: vec![false; n],
+        }
+    }
+
+    fn h(&self, a: StateId, b: StateId) -> f64 {
+        (self.lattice.gripper(a) - self.lattice.gripper(b)).norm()
+    }
+
+    fn key(&self, s: StateId, start: StateId) -> Key {
+        let m = self.g[s as usize].min(self.rhs[s as usize]);
+        (m + self.h(start, s) + self.km, m)
+    }
+
+    fn update_vertex(&mut self, u: StateId, start: StateId) {
+        let i = u as usize;
+        if self.g[i] != self.rhs[i] {
+            let k = self.key(u, start);
+            self.open.push(u, k);
+        } else {
+            self.open.remove(u);
+        }
+    }
+
+    /// `min over successors s' of c(u, s') + g(s')`.
+    fn best_rhs(&mut self, oracle: &mut CollisionOracle, u: StateId) -> f64 {
+        self.lattice.neighbors(u, &mut self.inner);
+        let mut best = f64::INFINITY;
+        for k in 0..self.inner.len() {
+            let s = self.inner[k];
+            let gs = self.g[s as usize];
+            if gs.is_finite() {
+                // Cheap lower bound first: the edge can cost no less than
+                // its free-space cost, so skip the oracle when that loses.
+                if gs + self.lattice.edge_cost(u, s) < best {
+                    best = best.min(gs + oracle.edge_cost(u, s));
+                }
+            }
+        }
+        best
+    }
+
+    fn initialize(&mut self, start: StateId) {
+        self.start = Some(start);
+        self.km = 0.0;
+        for i in 0..self.goal.states().len() {
+            let s = self.goal.states()[i];
+            self.rhs[s as usize] = 0.0;
+            let k = self.key(s, start);
+            self.open.push(s, k);
+        }
+    }
+
+    fn compute_shortest_path(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Outcome {
+        let mut expansions = 0;
+        loop {
+            let top = self.open.top_key();
+            let si = start as usize;
+            let start_key = self.key(start, start);
+            if !(lt(top, start_key) || self.rhs[si] > self.g[si]) {
+                return Outcome::Found;
+            }
+            let Some((u, k_old)) = self.open.pop() else {
+                return Outcome::Unreachable;
+            };
+            let k_new = self.key(u, start);
+            let ui = u as usize;
+            if lt(k_old, k_new) {
+                self.open.push(u, k_new);
+                continue;
+            }
+            expansions += 1;
+            self.expanded.push(u);
+            if self.g[ui] > self.rhs[ui] {
+                self.g[ui] = self.rhs[ui];
+                let gu = self.g[ui];
+                self.lattice.neighbors(u, &mut self.neighbors);
+                for k in 0..self.neighbors.len() {
+                    let s = self.neighbors[k];
+                    if self.goal.contains(s) {
+                        continue;
+                    }
+                    // Lower bound first: skip the oracle when it cannot help.
+                    if gu + self.lattice.edge_cost(s, u) < self.rhs[s as usize] {
+                        let c = oracle.edge_cost(s, u);
+                        if gu + c < self.rhs[s as usize] {
+                            self.rhs[s as usize] = gu + c;
+                            self.update_vertex(s, start);
+                        }
+                    }
+                }
+            } else {
+                let g_old = self.g[ui];
+                self.g[ui] = f64::INFINITY;
+                self.lattice.neighbors(u, &mut self.neighbors);
+                let mut affected = std::mem::take(&mut self.neighbors);
+                affected.push(u);
+                for &s in &affected {
+                    if self.goal.contains(s) {
+                        continue;
+                    }
+                    let si = s as usize;
+                    let depends = if s == u {
+                        true
+                    } else {
+                        // rhs(s) came through u only if it equals c(s,u) + g_old.
+                        let c = oracle.edge_cost(s, u);
+                        (self.rhs[si] - (c + g_old)).abs() <= 1e-12 * self.rhs[si].abs().max(1.0)
+                    };
+                    if depends {
+                        self.rhs[si] = self.best_rhs(oracle, s);
+                    }
+                    self.update_vertex(s, start);
+                }
+                affected.pop();
+                self.neighbors = affected;
+            }
+            if expansions >= self.max_expansions {
+                return Outcome::GaveUp;
+            }
+        }
+    }
+
+    /// Follows the cheapest successor from `start` to a goal.
+    fn extract_path(
+        &mut self,
+        oracle: &mut CollisionOracle,
+        start: StateId,
+    ) -> Option<(Vec<StateId>, f64)> {
+        if !self.g[start as usize].is_finite() && !self.rhs[start as usize].is_finite() {
+            return None;
+        }
+        let mut path = vec![start];
+        let mut cost = 0.0;
+        let mut cur = start;
+        // A consistent search descends strictly; the bound only guards
+        // against a bug turning into a hang.
+        for _ in 0..self.lattice.len() {
+            if self.goal.contains(cur) {
+                return Some((path, cost));
+            }
+            self.lattice.neighbors(cur, &mut self.inner);
+            let mut best = (f64::INFINITY, cur, 0.0);
+            for k in 0..self.inner.len() {
+                let s = self.inner[k];
+                let gs = self.g[s as usize];
+                if !gs.is_finite() {
+                    continue;
+                }
+                let c = oracle.edge_cost(cur, s);
+                if c + gs < best.0 {
+                    best = (c + gs, s, c);
+                }
+            }
+            if !best.0.is_finite() {
+                return None;
+            }
+            cost += best.2;
+            cur = best.1;
+            path.push(cur);
+        }
+        None
+    }
+
+    fn replan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
+        self.expanded.clear();
+        match self.start {
+            None => self.initialize(start),
+            Some(last) if last != start => {
+                self.km += self.h(last, start);
+                self.start = Some(start);
+            }
+            Some(_) => {}
+        }
+        let outcome = if oracle.state_free(start) {
+            self.compute_shortest_path(oracle, start)
+        } else {
+            Outcome::Unreachable
+        };
+        let expansions = self.expanded.len() as u64;
+        let found = match outcome {
+            Outcome::Found => self.extract_path(oracle, start),
+            _ => None,
+        };
+        match found {
+            Some((path, cost)) => Plan {
+                outcome: Outcome::Found,
+                path,
+                cost,
+                expansions,
+                time_s: 0.0,
+            },
+            None => Plan {
+                outcome: if outcome == Outcome::GaveUp {
+                    Outcome::GaveUp
+                } else {
+                    Outcome::Unreachable
+                },
+                path: Vec::new(),
+                cost: f64::INFINITY,
+                expansions,
+                time_s: 0.0,
+            },
+        }
+    }
+}
+
+fn lt(a: Key, b: Key) -> bool {
+    a.0 < b.0 || (a.0 == b.0 && a.1 < b.1)
+}
+
+impl Planner for DstarLite {
+    fn name(&self) -> &'static str {
+        "dstar-lite"
+    }
+
+    fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
+        timed(|| self.replan(oracle, start))
+    }
+
+    fn update(&mut self, oracle: &mut CollisionOracle, changed: &[StateId]) {
+        let Some(start) = self.start else {
+            // Nothing searched yet: the first plan will ask the oracle.
+            return;
+        };
+        // Every edge touching a changed state may cost more now: its ends
+        // and their neighbours need their rhs checked, each once.
+        self.dirty.clear();
+        for &s in changed {
+            self.lattice.neighbors(s, &mut self.neighbors);
+            self.neighbors.push(s);
+            for k in 0..self.neighbors.len() {
+                let u = self.neighbors[k];
+                if !self.marked[u as usize] {
+                    self.marked[u as usize] = true;
+                    self.dirty.push(u);
+                }
+            }
+        }
+        let dirty = std::mem::take(&mut self.dirty);
+        for &u in &dirty {
+            self.marked[u as usize] = false;
+            let ui = u as usize;
+            if self.goal.contains(u) || !self.rhs[ui].is_finite() {
+                continue;
+            }
+            self.rhs[ui] = self.best_rhs(oracle, u);
+            self.update_vertex(u, start);
+        }
+        self.dirty = dirty;
+    }
+
+    fn expanded(&self) -> &[StateId] {
+        &self.expanded
+    }
+}

@@ -1,0 +1,136 @@
+//! Planning: a joint lattice, what the planner knows of the world, the
+//! collision oracle, and the planners behind one trait.
+//!
+//! The planner only ever sees a [`CollisionOracle`], which holds the
+//! [`KnownWorld`]: the table and what the sensor reported. Hidden obstacles
+//! live in the twin and reach the planner only as a [`Discovery`].
+
+pub mod arm_shape;
+pub mod astar;
+pub mod dstar_lite;
+pub mod known_world;
+pub mod lattice;
+pub mod oracle;
+mod queue;
+pub mod seed_rule;
+
+pub use arm_shape::{ArmGeometry, Load, Part, PartKind};
+pub use astar::Astar;
+pub use dstar_lite::DstarLite;
+pub use known_world::{Discovery, KnownWorld};
+pub use lattice::{Lattice, StateId};
+pub use oracle::{CollisionOracle, OracleStats};
+pub use seed_rule::SeedRule;
+
+use crate::scene::PlannerKind;
+use std::time::Instant;
+
+/// The goal of a motion: any of several lattice states (one per inverse
+/// kinematics solution), with the heuristic that goes with them.
+#[derive(Debug, Clone)]
+pub struct Goal {
+    states: Vec<StateId>,
+    points: Vec<nalgebra::Point3<f64>>,
+}
+
+impl Goal {
+    /// A goal made of `states` (duplicates are dropped).
+    pub fn new(lattice: &Lattice, states: &[StateId]) -> Self {
+        let mut states = states.to_vec();
+        states.sort_unstable();
+        states.dedup();
+        let points = states.iter().map(|&s| lattice.gripper(s)).collect();
+        Self { states, points }
+    }
+
+    /// The goal states.
+    pub fn states(&self) -> &[StateId] {
+        &self.states
+    }
+
+    /// Whether `s` is a goal state.
+    pub fn contains(&self, s: StateId) -> bool {
+        self.states.binary_search(&s).is_ok()
+    }
+
+    /// Straight-line gripper distance from `s` to the nearest goal:
+    /// admissible and consistent, since every edge costs at least the
+    /// gripper's straight-line displacement.
+    pub fn heuristic(&self, lattice: &Lattice, s: StateId) -> f64 {
+        let p = lattice.gripper(s);
+        self.points
+            .iter()
+            .map(|g| (p - g).norm())
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// How a plan ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Outcome {
+    /// A path was found.
+    Found,
+    /// Every state reachable from the start was searched: no path exists
+    /// in what the planner knows.
+    Unreachable,
+    /// The search hit the expansion limit first.
+    GaveUp,
+}
+
+/// The result of one (re)plan.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Start to goal, inclusive; empty unless found.
+    pub path: Vec<StateId>,
+    /// Cost of the path (sum of edge costs); infinite unless found.
+    pub cost: f64,
+    /// Node expansions this plan took.
+    pub expansions: u64,
+    /// Wall time this plan took, seconds.
+    pub time_s: f64,
+}
+
+/// A planner over a lattice: A*, D* Lite or the seed rule.
+pub trait Planner {
+    /// Its name as the CLI spells it.
+    fn name(&self) -> &'static str;
+    /// Plans (or replans) from `start` to the goal given what `oracle`
+    /// knows now.
+    fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan;
+    /// Tells the planner which states the last discovery may have changed
+    /// (as returned by [`CollisionOracle::discover`]).
+    fn update(&mut self, oracle: &mut CollisionOracle, changed: &[StateId]);
+    /// The states the last plan expanded, in order (for the recording).
+    fn expanded(&self) -> &[StateId];
+}
+
+/// A planner of kind `kind` towards `goal`, giving up after
+/// `max_expansions` expansions in one plan.
+pub fn planner(
+    kind: PlannerKind,
+    lattice: &Lattice,
+    goal: Goal,
+    max_expansions: u64,
+) -> Box<dyn Planner> {
+    match kind {
+        PlannerKind::Astar => Box::new(Astar::new(lattice, goal, max_expansions)),
+        PlannerKind::DstarLite => Box::new(DstarLite::new(lattice, goal, max_expansions)),
+        PlannerKind::Seed => Box::new(SeedRule::new(lattice, goal, max_expansions)),
+    }
+}
+
+/// Times `f` and fills in the plan's `time_s`.
+fn timed(f: impl FnOnce() -> Plan) -> Plan {
+    let t = Instant::now();
+    let mut plan = f();
+    plan.time_s = t.elapsed().as_secs_f64();
+    plan
+}
+
+/// The cost of `path` under the oracle's current knowledge (infinite if
+/// any edge is blocked).
+pub fn path_cost(oracle: &mut CollisionOracle, path: &[StateId]) -> f64 {
+    path.windows(2).map(|w| oracle.edge_cost(w[0], w[1])).sum()
+}

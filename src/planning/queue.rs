@@ -1,0 +1,141 @@
+//! A min-priority queue of lattice states with lexicographic two-part keys
+//! and lazy deletion: re-inserting a state supersedes its older entries.
+
+use super::lattice::StateId;
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A two-part key, compared lexicographically.
+pub type Key = (f64, f64);
+
+#[derive(Debug, Clone, Copy)]
+struct Entry {
+    key: Key,
+    state: StateId,
+    version: u32,
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.cmp(other) == Ordering::Equal
+    }
+}
+impl Eq for Entry {}
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Entry {
+    /// Reversed, so that std's max-heap pops the smallest key; ties go to
+    /// the smaller state id so that runs are deterministic.
+    fn cmp(&self, other: &Self) -> Ordering {
+        other
+            .key
+            .0
+            .total_cmp(&self.key.0)
+            .then(other.key.1.total_cmp(&self.key.1))
+            .then(other.state.cmp(&self.state))
+    }
+}
+
+/// The open list. Per-state bookkeeping is dense and allocated once; it is
+/// cleared by bumping versions, not by touching every state.
+#[derive(Debug, Clone)]
+pub struct Queue {
+    heap: BinaryHeap<Entry>,
+    /// Version of each state's live entry; entries with another are stale.
+    version: Vec<u32>,
+    /// Whether the state has a live entry.
+    queued: Vec<bool>,
+}
+
+impl Queue {
+    /// An empty queue over `n` states.
+    pub fn new(n: usize) -> Self {
+        Self {
+            heap: BinaryHeap::new(),
+            version: vec![0; n],
+            queued: vec![false; n],
+        }
+    }
+
+    /// Inserts `s` with `key`, or changes its key if it is queued.
+    pub fn push(&mut self, s: StateId, key: Key) {
+        let i = s as usize;
+        self.version[i] = self.version[i].wrapping_add(1);
+        self.queued[i] = true;
+        self.heap.push(Entry {
+            key,
+            state: s,
+            version: self.version[i],
+        });
+    }
+
+    /// Removes `s` if it is queued.
+    pub fn remove(&mut self, s: StateId) {
+        let i = s as usize;
+        if self.queued[i] {
+            self.queued[i] = false;
+            self.version[i] = self.version[i].wrapping_add(1);
+        }
+    }
+
+    fn drop_stale(&mut self) {
+        while let Some(top) = self.heap.peek() {
+            let i = top.state as usize;
+            if self.queued[i] && self.version[i] == top.version {
+                return;
+            }
+            self.heap.pop();
+        }
+    }
+
+    /// The smallest key, or infinity when empty.
+    pub fn top_key(&mut self) -> Key {
+        self.drop_stale();
+        self.heap
+            .peek()
+            .map_or((f64::INFINITY, f64::INFINITY), |e| e.key)
+    }
+
+    /// Removes and returns the state with the smallest key.
+    pub fn pop(&mut self) -> Option<(StateId, Key)> {
+        self.drop_stale();
+        let e = self.heap.pop()?;
+        self.queued[e.state as usize] = false;
+        Some((e.state, e.key))
+    }
+
+    /// Empties the queue, touching only the states in it (every queued
+    /// state has its live entry in the heap).
+    pub fn clear(&mut self) {
+        for e in self.heap.drain() {
+            self.queued[e.state as usize] = false;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pops_in_key_order_and_honours_updates_and_removals() {
+        let mut q = Queue::new(10);
+        q.push(1, (3.0, 0.0));
+        q.push(2, (1.0, 5.0));
+        q.push(3, (1.0, 2.0));
+        q.push(4, (0.5, 0.0));
+        q.push(1, (0.1, 0.0)); // decrease
+        q.remove(4);
+        assert_eq!(q.pop().map(|p| p.0), Some(1));
+        assert_eq!(q.pop().map(|p| p.0), Some(3));
+        assert_eq!(q.top_key(), (1.0, 5.0));
+        assert_eq!(q.pop().map(|p| p.0), Some(2));
+        assert!(q.pop().is_none());
+        q.push(7, (1.0, 1.0));
+        q.clear();
+        assert!(q.pop().is_none());
+    }
+}
