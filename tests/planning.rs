@@ -1,0 +1,310 @@
+//! Planner correctness on small lattices: optimality against an independent
+//! Dijkstra, D* Lite's repairs against A* from scratch, sweep safety of every
+//! returned edge, and bounded failure on unreachable goals.
+
+use armtwin::kinematics::{Arm, JointLimits, Joints};
+use armtwin::planning::{
+    ArmGeometry, Astar, CollisionOracle, Discovery, DstarLite, Goal, KnownWorld, Lattice, Load,
+    Outcome, Planner, StateId, path_cost,
+};
+use armtwin::rng::Rng;
+use armtwin::scene::{Obstacle, Table};
+use nalgebra::Point3;
+
+fn arm() -> Arm {
+    Arm {
+        base: Point3::new(0.0, 0.0, 0.0),
+        base_yaw: 0.0,
+        column: 0.25,
+        upper_arm: 0.35,
+        forearm: 0.35,
+        link_radius: 0.02,
+        limits: JointLimits {
+            min: [-50f64.to_radians(), 0.0, -130f64.to_radians()],
+            max: [50f64.to_radians(), 70f64.to_radians(), -30f64.to_radians()],
+        },
+    }
+}
+
+fn table() -> Table {
+    Table {
+        x: [-0.2, 1.0],
+        y: [-0.8, 0.8],
+        thickness: 0.04,
+    }
+}
+
+/// A lattice of about 3000 states.
+fn oracle(load: bool) -> CollisionOracle {
+    let arm = arm();
+    let lattice = Lattice::new(
+        &arm,
+        [5f64.to_radians(), 5f64.to_radians(), 9f64.to_radians()],
+    );
+    let geometry = ArmGeometry::new(&arm, 0.05);
+    let mut o = CollisionOracle::new(lattice, geometry, KnownWorld::new(&table()), 0.01);
+    if load {
+        o.set_load(Some(Load {
+            half_extents: [0.02, 0.02, 0.02],
+            yaw_offset: 0.0,
+        }));
+    }
+    o
+}
+
+fn random_box(rng: &mut Rng) -> Obstacle {
+    Obstacle {
+        center: [
+            rng.uniform(0.25, 0.65),
+            rng.uniform(-0.45, 0.45),
+            rng.uniform(0.02, 0.3),
+        ],
+        size: [
+            rng.uniform(0.02, 0.12),
+            rng.uniform(0.02, 0.2),
+            rng.uniform(0.02, 0.25),
+        ],
+        yaw_deg: rng.uniform(-45.0, 45.0),
+    }
+}
+
+/// A random free state.
+fn free_state(o: &mut CollisionOracle, rng: &mut Rng) -> StateId {
+    loop {
+        let s = (rng.next_u64() % o.lattice().len() as u64) as StateId;
+        if o.state_free(s) {
+            return s;
+        }
+    }
+}
+
+/// Dijkstra from the `pathfinding` crate on the same graph, in integer
+/// nanometres (it needs an `Ord` cost).
+fn dijkstra_cost(o: &mut CollisionOracle, start: StateId, goal: &Goal) -> Option<f64> {
+    let lattice = o.lattice().clone();
+    let mut buf = Vec::new();
+    let result = pathfinding::prelude::dijkstra(
+        &start,
+        |&s| {
+            lattice.neighbors(s, &mut buf);
+            buf.iter()
+                .filter_map(|&n| {
+                    let c = o.edge_cost(s, n);
+                    c.is_finite().then(|| (n, (c * 1e9).round() as u64))
+                })
+                .collect::<Vec<_>>()
+        },
+        |s| goal.contains(*s),
+    );
+    result.map(|(_, c)| c as f64 * 1e-9)
+}
+
+#[test]
+fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
+    let mut rng = Rng::new(11);
+    let mut compared = 0;
+    for case in 0..12 {
+        let mut o = oracle(case % 2 == 1);
+        for _ in 0..(1 + case % 4) {
+            let b = random_box(&mut rng);
+            o.discover(&Discovery::Box(b));
+        }
+        let start = free_state(&mut o, &mut rng);
+        let goal_states: Vec<StateId> = (0..2).map(|_| free_state(&mut o, &mut rng)).collect();
+        let goal = Goal::new(o.lattice(), &goal_states);
+        let reference = dijkstra_cost(&mut o, start, &goal);
+        let lattice = o.lattice().clone();
+        let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
+        let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
+        let a = astar.plan(&mut o, start);
+        let d = dstar.plan(&mut o, start);
+        match reference {
+            Some(c) => {
+                compared += 1;
+                assert_eq!(a.outcome, Outcome::Found, "case {case}");
+                assert_eq!(d.outcome, Outcome::Found, "case {case}");
+                assert!(
+                    (a.cost - c).abs() < 1e-6,
+                    "case {case}: A* {} vs Dijkstra {c}",
+                    a.cost
+                );
+                assert!(
+                    (d.cost - c).abs() < 1e-6,
+                    "case {case}: D* Lite {} vs Dijkstra {c}",
+                    d.cost
+                );
+                assert!((path_cost(&mut o, &d.path) - d.cost).abs() < 1e-9);
+                assert_eq!(d.path.first(), Some(&start));
+                assert!(goal.contains(*d.path.last().unwrap()));
+            }
+            None => {
+                assert_eq!(a.outcome, Outcome::Unreachable, "case {case}");
+                assert_eq!(d.outcome, Outcome::Unreachable, "case {case}");
+            }
+        }
+    }
+    assert!(
+        compared >= 8,
+        "most cases should have a path, got {compared}"
+    );
+}
+
+#[test]
+fn dstar_lite_repairs_match_astar_from_scratch() {
+    let mut rng = Rng::new(23);
+    for case in 0..6 {
+        let mut o = oracle(false);
+        let start = free_state(&mut o, &mut rng);
+        let g = free_state(&mut o, &mut rng);
+        let goal = Goal::new(o.lattice(), &[g]);
+        let lattice = o.lattice().clone();
+        let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
+        let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
+        let mut current = start;
+        for step in 0..5 {
+            let plan = dstar.plan(&mut o, current);
+            let fresh = astar.plan(&mut o, current);
+            assert_eq!(plan.outcome, fresh.outcome, "case {case} step {step}");
+            if fresh.outcome != Outcome::Found {
+                break;
+            }
+            assert!(
+                (plan.cost - fresh.cost).abs() < 1e-9,
+                "case {case} step {step}: D* Lite {} vs A* {}",
+                plan.cost,
+                fresh.cost
+            );
+            // Walk two steps, then reveal something near the path ahead:
+            // a box, or voxels of one.
+            current = plan.path[plan.path.len().min(3) - 1];
+            let ahead = plan.path[(plan.path.len() / 2).max(1).min(plan.path.len() - 1)];
+            let p = lattice.gripper(ahead);
+            let changed = if step % 2 == 0 {
+                o.discover(&Discovery::Box(Obstacle {
+                    center: [
+                        p.x + rng.uniform(-0.05, 0.05),
+                        p.y + rng.uniform(-0.05, 0.05),
+                        p.z,
+                    ],
+                    size: [0.06, 0.06, 0.06],
+                    yaw_deg: 0.0,
+                }))
+            } else {
+                let v = 0.02;
+                let k = |x: f64| (x / v).floor() as i32;
+                let cells = (-1..=1)
+                    .flat_map(|dx| (-1..=1).map(move |dy| [k(p.x) + dx, k(p.y) + dy, k(p.z)]))
+                    .collect();
+                o.discover(&Discovery::Voxels { voxel: v, cells })
+            };
+            dstar.update(&mut o, &changed);
+        }
+    }
+}
+
+#[test]
+fn every_edge_of_every_path_is_clear_when_checked_densely() {
+    let mut rng = Rng::new(37);
+    let mut edges = 0;
+    for case in 0..24 {
+        let mut o = oracle(case % 2 == 0);
+        let start = free_state(&mut o, &mut rng);
+        let g = free_state(&mut o, &mut rng);
+        // A box right across the straight line, so that the path must
+        // hug it, and a few more at random.
+        let (pa, pb) = (o.lattice().gripper(start), o.lattice().gripper(g));
+        let mid = nalgebra::center(&pa, &pb);
+        let mut boxes = vec![Obstacle {
+            center: [mid.x, mid.y, mid.z],
+            size: [0.06, 0.06, 0.06],
+            yaw_deg: rng.uniform(0.0, 90.0),
+        }];
+        boxes.extend((0..2).map(|_| random_box(&mut rng)));
+        for b in &boxes {
+            o.discover(&Discovery::Box(b.clone()));
+        }
+        if !o.state_free(start) || !o.state_free(g) {
+            continue;
+        }
+        let goal = Goal::new(o.lattice(), &[g]);
+        let lattice = o.lattice().clone();
+        let plan = DstarLite::new(&lattice, goal, u64::MAX).plan(&mut o, start);
+        if plan.outcome != Outcome::Found {
+            continue;
+        }
+        let geometry = o.geometry().clone();
+        let solids = o.world().solids().to_vec();
+        let mut parts = Vec::new();
+        for w in plan.path.windows(2) {
+            edges += 1;
+            let (a, b) = (
+                lattice.joints(w[0]).to_array(),
+                lattice.joints(w[1]).to_array(),
+            );
+            let span = (0..3).map(|i| (b[i] - a[i]).abs()).fold(0.0, f64::max);
+            let n = (span / 0.1f64.to_radians()).ceil() as usize;
+            for k in 0..=n {
+                let t = k as f64 / n as f64;
+                let q = Joints::from_array(std::array::from_fn(|i| a[i] + t * (b[i] - a[i])));
+                geometry.parts(q, &mut parts);
+                for part in &parts {
+                    for s in &solids {
+                        let d =
+                            parry3d::query::distance(&part.pose, part.shape(), &s.pose, &s.cuboid)
+                                .unwrap()
+                                .distance;
+                        assert!(
+                            d >= 0.01 - 1e-4,
+                            "case {case}: {:?} {d} m from an obstacle at t = {t}",
+                            part.kind
+                        );
+                    }
+                    if part.kind != armtwin::planning::PartKind::Column {
+                        assert!(
+                            part.aabb().mins.z >= 0.01 - 1e-4,
+                            "case {case}: {:?} below the table",
+                            part.kind
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(edges > 50, "checked {edges} edges");
+}
+
+#[test]
+fn a_goal_behind_a_wall_is_unreachable_in_bounded_time() {
+    let mut o = oracle(false);
+    // A slab across the +y half, from 0.1 m off the base axis outwards:
+    // the arm cannot fold inside 0.1 m within these limits, so no motion
+    // from negative to positive yaw gets past it.
+    o.discover(&Discovery::Box(Obstacle {
+        center: [0.6, 0.0, 0.5],
+        size: [1.0, 0.02, 2.0],
+        yaw_deg: 0.0,
+    }));
+    let lattice = o.lattice().clone();
+    let d = lattice.dims();
+    let start = lattice.id([1, d[1] / 2, d[2] / 2]);
+    let goal_state = lattice.id([d[0] - 2, d[1] / 2, d[2] / 2]);
+    assert!(o.state_free(start) && o.state_free(goal_state));
+    let goal = Goal::new(&lattice, &[goal_state]);
+    for mut planner in [
+        Box::new(Astar::new(&lattice, goal.clone(), u64::MAX)) as Box<dyn Planner>,
+        Box::new(DstarLite::new(&lattice, goal.clone(), u64::MAX)),
+    ] {
+        let plan = planner.plan(&mut o, start);
+        assert_eq!(plan.outcome, Outcome::Unreachable, "{}", planner.name());
+        assert!(
+            plan.expansions <= lattice.len() as u64,
+            "{}: {}",
+            planner.name(),
+            plan.expansions
+        );
+    }
+    // With an expansion limit, it gives up instead.
+    let plan = Astar::new(&lattice, goal, 100).plan(&mut o, start);
+    assert_eq!(plan.outcome, Outcome::GaveUp);
+    assert_eq!(plan.expansions, 100);
+}
