@@ -13,6 +13,8 @@ pub mod lattice;
 pub mod oracle;
 mod queue;
 pub mod seed_rule;
+pub mod solids;
+pub mod sweep;
 
 pub use arm_shape::{ArmGeometry, Load, Part, PartKind};
 pub use astar::Astar;
@@ -21,6 +23,7 @@ pub use known_world::{Discovery, KnownWorld};
 pub use lattice::{Lattice, StateId};
 pub use oracle::{CollisionOracle, OracleStats};
 pub use seed_rule::SeedRule;
+pub use solids::{Solid, SolidSet, TableRule};
 
 use crate::scene::PlannerKind;
 use std::time::Instant;

@@ -3,14 +3,8 @@
 //!
 //! A state's *clearance* is the distance from the arm's solid parts (and
 //! the carried body) to the table and the known obstacles. A state is free
-//! when its clearance is at least the safety margin `m`. An edge is free
-//! when the whole linear joint motion between its states is: if no point of
-//! the arm moves farther than `delta` along the edge (see
-//! [`ArmGeometry::sweep_bound`]), the clearance at any point of the motion
-//! is at least `(c_a + c_b - delta) / 2`, so `c_a + c_b >= delta + 2m`
-//! proves the edge free. Where it does not, the edge is split in half and
-//! each half checked with half the bound, a few times over; what is still
-//! unproven is treated as blocked.
+//! when its clearance is at least the safety margin; an edge is free when
+//! [`Sweep`] proves the whole motion along it keeps the margin.
 //!
 //! Clearances are computed lazily and cached per state, for the empty arm
 //! and the loaded arm separately.
@@ -18,10 +12,9 @@
 use super::arm_shape::{ArmGeometry, Load, Part};
 use super::known_world::{Discovery, KnownWorld};
 use super::lattice::{Lattice, StateId};
+use super::solids::{TableRule, aabb_gap};
+use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
-
-/// How often an edge may be halved before it is declared blocked.
-const MAX_SPLITS: u32 = 5;
 
 /// Per-load cache of state clearances.
 #[derive(Debug, Clone)]
@@ -130,9 +123,7 @@ impl CollisionOracle {
 
     /// Clearance of configuration `q` (not cached), capped.
     pub fn clearance_at(&mut self, q: Joints) -> f32 {
-        let cache = &self.caches[self.active];
-        cache.geometry.parts(q, &mut self.parts);
-        self.world.clearance(&self.parts, cache.cap)
+        self.sweep(TableRule::Include).clearance(q)
     }
 
     /// Clearance of lattice state `s`, cached.
@@ -174,50 +165,36 @@ impl CollisionOracle {
     }
 
     /// Whether the linear joint motion from `qa` to `qb` (any length) is
-    /// clear; used for the moves off the lattice (approach, descent).
-    pub fn motion_free(&mut self, qa: Joints, qb: Joints) -> bool {
-        let (ca, cb) = (self.clearance_at(qa), self.clearance_at(qb));
-        if ca < self.margin || cb < self.margin {
-            return false;
+    /// clear; used for the moves off the lattice (approach, descent, with
+    /// the table ignored where the body is set down on it).
+    pub fn motion_free(&mut self, qa: Joints, qb: Joints, table: TableRule) -> bool {
+        let piece = max_edge_sweep(self.geometry(), &self.lattice);
+        let mut sweep = self.sweep(table);
+        let free = sweep.motion(qa, qb, piece);
+        let splits = sweep.splits;
+        self.stats.split_queries += splits;
+        free
+    }
+
+    fn sweep(&mut self, table: TableRule) -> Sweep<'_> {
+        let cache = &self.caches[self.active];
+        Sweep {
+            geometry: &cache.geometry,
+            solids: self.world.solid_set(),
+            table,
+            margin: self.margin,
+            cap: cache.cap,
+            parts: &mut self.parts,
+            splits: 0,
         }
-        // Long motions are cut into lattice-edge-sized pieces first.
-        let sweep = self.geometry().sweep_bound(qa, qb);
-        let pieces = (sweep / max_edge_sweep(self.geometry(), &self.lattice))
-            .ceil()
-            .max(1.0) as usize;
-        let (a, b) = (qa.to_array(), qb.to_array());
-        let at = |t: f64| Joints::from_array(std::array::from_fn(|i| a[i] + t * (b[i] - a[i])));
-        let mut prev = (qa, ca);
-        for k in 1..=pieces {
-            let q = at(k as f64 / pieces as f64);
-            let c = if k == pieces {
-                cb
-            } else {
-                self.clearance_at(q)
-            };
-            if c < self.margin || !self.segment_free(prev.0, q, prev.1, c, MAX_SPLITS) {
-                return false;
-            }
-            prev = (q, c);
-        }
-        true
     }
 
     fn segment_free(&mut self, qa: Joints, qb: Joints, ca: f32, cb: f32, splits: u32) -> bool {
-        let delta = self.geometry().sweep_bound(qa, qb) as f32;
-        if 0.5 * (ca + cb - delta) >= self.margin {
-            return true;
-        }
-        if splits == 0 {
-            return false;
-        }
-        let (a, b) = (qa.to_array(), qb.to_array());
-        let qm = Joints::from_array(std::array::from_fn(|i| 0.5 * (a[i] + b[i])));
-        self.stats.split_queries += 1;
-        let cm = self.clearance_at(qm);
-        cm >= self.margin
-            && self.segment_free(qa, qm, ca, cm, splits - 1)
-            && self.segment_free(qm, qb, cm, cb, splits - 1)
+        let mut sweep = self.sweep(TableRule::Include);
+        let free = sweep.segment(qa, qb, ca, cb, splits);
+        let splits = sweep.splits;
+        self.stats.split_queries += splits;
+        free
     }
 
     /// Adds what a sensor found to the known world. Returns the states,
@@ -231,7 +208,7 @@ impl CollisionOracle {
         if new.is_empty() {
             return Vec::new();
         }
-        let Some(region) = self.world.aabb_of(new.clone()) else {
+        let Some(region) = self.world.solid_set().aabb_of(new.clone()) else {
             return Vec::new();
         };
         let mut changed = Vec::new();
@@ -244,11 +221,14 @@ impl CollisionOracle {
                 let near = self
                     .parts
                     .iter()
-                    .any(|p| super::known_world::aabb_gap(&p.aabb(), &region) < cap);
+                    .any(|p| aabb_gap(&p.aabb(), &region) < cap);
                 if !near {
                     continue;
                 }
-                let d = self.world.clearance_to(&self.parts, new.clone(), cap);
+                let d = self
+                    .world
+                    .solid_set()
+                    .clearance_to(&self.parts, new.clone(), cap);
                 if d < cap {
                     let c = &mut self.caches[ci].clearance[s as usize];
                     *c = c.min(d);
