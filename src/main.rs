@@ -2,8 +2,11 @@
 
 use armtwin::error::Error;
 use armtwin::kinematics::Arm;
+use armtwin::record::RecordArgs;
 use armtwin::report::{CalibrationReport, IkReport};
 use armtwin::scene::{self, FieldError, SceneError};
+use armtwin::scene::{PlannerKind, SensorModel};
+use armtwin::twin::{self, RunOptions};
 use armtwin::vision;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -19,6 +22,25 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run the pick and place in the physics twin and report.
+    Run {
+        /// The scene file.
+        scene: PathBuf,
+        /// The planner (default: the scene's).
+        #[arg(long, value_enum)]
+        planner: Option<PlannerKind>,
+        /// The sensor model (default: the scene's).
+        #[arg(long, value_enum)]
+        sensor: Option<SensorModel>,
+        /// An obstacle layout file that replaces the scene's obstacles.
+        #[arg(long, value_name = "LAYOUT.toml")]
+        obstacles: Option<PathBuf>,
+        /// Print the report as JSON.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        record: RecordArgs,
+    },
     /// Find A and B on the table: marker pixels -> homography -> table points.
     Calibrate {
         /// The scene file.
@@ -76,6 +98,43 @@ fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<ExitCode, Error> {
     match command {
+        Command::Run {
+            scene,
+            planner,
+            sensor,
+            obstacles,
+            json,
+            record,
+        } => {
+            let loaded = scene::load(&scene)?;
+            let mut options = RunOptions::from_scene(&loaded);
+            options.planner = planner.unwrap_or(options.planner);
+            options.sensor = sensor.unwrap_or(options.sensor);
+            if let Some(layout) = &obstacles {
+                options.obstacles = scene::load_layout(layout)?.obstacles;
+            }
+            let calibration = vision::calibrate(&loaded)?;
+            let mission = twin::prepare(&loaded, &calibration, &options)?;
+            let (recorder, path) = record
+                .open(&loaded.scene.name)
+                .map_err(|e| Error::Input(SceneError::new(&scene, FieldError::new("", e))))?;
+            let mut report = mission.run(recorder);
+            report.recording = path.map(|p| p.display().to_string());
+            print(&report, json);
+            if let Some(p) = &report.recording {
+                eprintln!("recording: {p}");
+            }
+            let failed = report.failed_expectations(&loaded.scene.expect);
+            for f in &failed {
+                eprintln!("armtwin: {}: expectation failed: {f}", scene.display());
+            }
+            let ok = report.reached && failed.is_empty();
+            Ok(if ok {
+                ExitCode::SUCCESS
+            } else {
+                ExitCode::from(1)
+            })
+        }
         Command::Calibrate { scene, json } => {
             let loaded = scene::load(&scene)?;
             let calibration = vision::calibrate(&loaded)?;

@@ -170,3 +170,194 @@ impl fmt::Display for IkReport {
         Ok(())
     }
 }
+
+/// Statistics of one lattice motion (home -> A, A -> B, B -> home).
+#[derive(Debug, Clone, Serialize)]
+pub struct MotionReport {
+    /// Which motion.
+    pub phase: String,
+    /// Lattice moves executed.
+    pub steps: u64,
+    /// Plans after the first.
+    pub replans: u64,
+    /// Expansions over all its plans.
+    pub expansions: u64,
+    /// Expansions of the replans only.
+    pub replan_expansions: u64,
+    /// Sensing steps that found something.
+    pub discoveries: u64,
+    /// Planning wall time, seconds.
+    pub plan_time_s: f64,
+}
+
+impl MotionReport {
+    /// An empty report for `phase`.
+    pub fn new(phase: &str) -> Self {
+        Self {
+            phase: phase.to_string(),
+            steps: 0,
+            replans: 0,
+            expansions: 0,
+            replan_expansions: 0,
+            discoveries: 0,
+            plan_time_s: 0.0,
+        }
+    }
+}
+
+/// `run --json`: what a run did (SI units; the fields of DESIGN.md first).
+#[derive(Debug, Clone, Serialize)]
+pub struct RunReport {
+    /// The scene's name.
+    pub scene: String,
+    /// `dstar-lite`, `astar` or `seed`.
+    pub planner: String,
+    /// `proximity`, `contact` or `object`.
+    pub sensor: String,
+    /// Whether the body was placed at B.
+    pub reached: bool,
+    /// Lattice moves executed.
+    pub steps: u64,
+    /// Plans after the first of each motion.
+    pub replans: u64,
+    /// Planner expansions over the whole run.
+    pub expansions: u64,
+    /// The part of `expansions` spent after the first plan of each motion.
+    pub replan_expansions: u64,
+    /// Planning wall time, seconds.
+    pub plan_time_s: f64,
+    /// Length of the path the physical gripper travelled.
+    pub path_length_m: f64,
+    /// Hidden obstacles the sensor perceived any part of.
+    pub discovered_obstacles: u64,
+    /// Physics contacts of the arm or the body with an obstacle, or of an
+    /// arm link with the table.
+    pub collisions: u64,
+    /// The body's final position against B (bottom centre vs B on the
+    /// table); null when it was not placed.
+    pub placement_error_m: Option<f64>,
+    /// The larger of A's and B's calibration errors, when the truth is
+    /// known.
+    pub calibration_error_m: Option<f64>,
+    /// Simulated time.
+    pub sim_time_s: f64,
+    /// Wall time of the run.
+    pub wall_time_s: f64,
+    /// `placed`, `unreachable`, `gave_up`, `blocked` or `grasp_failed`.
+    pub outcome: String,
+    /// The phase that failed, if any.
+    pub failed_phase: Option<String>,
+    /// Each counted collision: what touched what, when.
+    pub collision_log: Vec<String>,
+    /// Largest distance between the planned and the physical gripper.
+    pub max_tracking_error_m: f64,
+    /// Solids (boxes or voxels) the planner knew at the end.
+    pub known_solids: u64,
+    /// Hidden obstacles in the scene.
+    pub obstacles: u64,
+    /// Per-motion statistics.
+    pub motions: Vec<MotionReport>,
+    /// The recording written, if any.
+    pub recording: Option<String>,
+}
+
+impl RunReport {
+    /// The expectations of `expect` this run violates, one message each.
+    pub fn failed_expectations(&self, expect: &crate::scene::Expect) -> Vec<String> {
+        let mut failed = Vec::new();
+        let mut bound = |name: &str, got: f64, max: Option<f64>| {
+            if let Some(max) = max
+                && got > max
+            {
+                failed.push(format!("{name}: {got} > {max}"));
+            }
+        };
+        bound(
+            "steps",
+            self.steps as f64,
+            expect.max_steps.map(|v| v as f64),
+        );
+        bound(
+            "replans",
+            self.replans as f64,
+            expect.max_replans.map(|v| v as f64),
+        );
+        bound(
+            "expansions",
+            self.expansions as f64,
+            expect.max_expansions.map(|v| v as f64),
+        );
+        bound(
+            "collisions",
+            self.collisions as f64,
+            Some(expect.max_collisions.unwrap_or(0) as f64),
+        );
+        if let Some(max) = expect.max_placement_error_m {
+            match self.placement_error_m {
+                Some(e) if e > max => failed.push(format!("placement_error_m: {e:.4} > {max}")),
+                None if self.reached => failed.push("placement_error_m: unknown".into()),
+                _ => {}
+            }
+        }
+        if let Some(max) = expect.max_calibration_error_m {
+            match self.calibration_error_m {
+                Some(e) if e > max => failed.push(format!("calibration_error_m: {e:.6} > {max}")),
+                None => {
+                    failed.push("calibration_error_m: unknown (no true A, B in the scene)".into())
+                }
+                _ => {}
+            }
+        }
+        if let Some(want) = expect.reached
+            && want != self.reached
+        {
+            failed.push(format!("reached: {} (expected {want})", self.reached));
+        }
+        failed
+    }
+}
+
+impl fmt::Display for RunReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        writeln!(
+            f,
+            "scene {} ({} planner, {} sensor): {}",
+            self.scene,
+            self.planner,
+            self.sensor,
+            if self.reached {
+                "placed".to_string()
+            } else {
+                format!("NOT placed ({})", self.outcome)
+            }
+        )?;
+        writeln!(
+            f,
+            "  steps {}  replans {}  expansions {} ({} in replans)  plan time {:.3} s",
+            self.steps, self.replans, self.expansions, self.replan_expansions, self.plan_time_s
+        )?;
+        writeln!(
+            f,
+            "  obstacles discovered {}/{}  collisions {}  max tracking error {:.2} mm",
+            self.discovered_obstacles,
+            self.obstacles,
+            self.collisions,
+            self.max_tracking_error_m * 1e3
+        )?;
+        let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.2} mm", v * 1e3));
+        writeln!(
+            f,
+            "  placement error {}  calibration error {}  gripper path {:.3} m",
+            mm(self.placement_error_m),
+            mm(self.calibration_error_m),
+            self.path_length_m
+        )?;
+        writeln!(
+            f,
+            "  simulated {:.2} s in {:.2} s wall ({:.0}x real time)",
+            self.sim_time_s,
+            self.wall_time_s,
+            self.sim_time_s / self.wall_time_s.max(1e-9)
+        )
+    }
+}

@@ -109,7 +109,7 @@ fn non_positive_sizes_are_rejected() {
         &seed_with("size = [0.04, 0.04, 0.04]", "size = [0.04, -0.04, 0.04]"),
         "body.size[1]",
     );
-    check_calibrate(&seed_with("range = 0.05", "range = 0.0"), "sensor.range");
+    check_calibrate(&seed_with("range = 0.10", "range = 0.0"), "sensor.range");
 }
 
 #[test]

@@ -44,10 +44,7 @@ fn oracle(load: bool) -> CollisionOracle {
     let geometry = ArmGeometry::new(&arm, 0.05);
     let mut o = CollisionOracle::new(lattice, geometry, KnownWorld::new(&table()), 0.01);
     if load {
-        o.set_load(Some(Load {
-            half_extents: [0.02, 0.02, 0.02],
-            yaw_offset: 0.0,
-        }));
+        o.set_load(Some(Load::centred([0.02, 0.02, 0.02])));
     }
     o
 }

@@ -17,6 +17,20 @@ pub struct Load {
     /// The body's yaw minus the arm's absolute yaw, fixed at the grasp (the
     /// tool keeps pointing down and turns with the base).
     pub yaw_offset: f64,
+    /// The body's centre relative to the tool tip, in the frame turned by
+    /// the arm's absolute yaw (x along the arm), fixed at the grasp.
+    pub offset: [f64; 3],
+}
+
+impl Load {
+    /// A body of `half_extents` held centred below the tool tip, touching it.
+    pub fn centred(half_extents: [f64; 3]) -> Self {
+        Self {
+            half_extents,
+            yaw_offset: 0.0,
+            offset: [0.0, 0.0, -half_extents[2]],
+        }
+    }
 }
 
 /// Which part of the arm a shape is.
@@ -113,8 +127,11 @@ impl ArmGeometry {
 
     /// The body's centre and yaw when held at configuration `q`.
     pub fn body_pose(&self, q: Joints, load: &Load) -> (Point3<f64>, f64) {
-        let center = self.tool_tip(q) - Vector3::z() * load.half_extents[2];
-        (center, self.arm.base_yaw + q.yaw + load.yaw_offset)
+        let yaw = self.arm.base_yaw + q.yaw;
+        let (s, c) = yaw.sin_cos();
+        let [x, y, z] = load.offset;
+        let center = self.tool_tip(q) + Vector3::new(c * x - s * y, s * x + c * y, z);
+        (center, yaw + load.yaw_offset)
     }
 
     /// Every solid part at `q`, into `out` (cleared first).
@@ -155,8 +172,11 @@ impl ArmGeometry {
         let link = self.arm.link_radius;
         let tool = self.tool_length + self.tool_radius;
         let body = self.load.map_or(0.0, |l| {
+            // The farthest corner: offset plus the half diagonal.
             let [x, y, z] = l.half_extents;
-            self.tool_length + (x * x + y * y + 4.0 * z * z).sqrt()
+            let [ox, oy, oz] = l.offset.map(f64::abs);
+            let diagonal = (x * x + y * y + z * z).sqrt();
+            self.tool_length + (ox * ox + oy * oy + oz * oz).sqrt() + diagonal
         });
         link.max(tool).max(body)
     }
@@ -198,6 +218,7 @@ mod tests {
         ArmGeometry::new(&arm, 0.05).with_load(Some(Load {
             half_extents: [0.02, 0.03, 0.02],
             yaw_offset: 0.3,
+            offset: [0.004, -0.003, -0.035],
         }))
     }
 

@@ -108,6 +108,15 @@ impl CollisionOracle {
         self.stats
     }
 
+    /// The sensor range that keeps the arm off unseen obstacles: a lattice
+    /// move sweeps no point of the arm (carrying `load`) farther than the
+    /// largest edge sweep, so seeing that far plus the margin before each
+    /// move means nothing unseen can come within the margin during it.
+    pub fn safe_sensor_range(&self, load: Option<Load>) -> f64 {
+        let geometry = self.caches[0].geometry.with_load(load);
+        max_edge_sweep(&geometry, &self.lattice) + self.margin as f64
+    }
+
     /// Switches to the arm carrying `load` (or empty-handed with `None`).
     /// Each load keeps its own cache, so switching back costs nothing.
     pub fn set_load(&mut self, load: Option<Load>) {

@@ -107,7 +107,7 @@ impl Planner for SeedRule {
         if top.is_finite() {
             // Everything hanging below the gripper point must clear the top.
             let g = oracle.geometry();
-            let below = g.tool_length + g.load.map_or(0.0, |l| 2.0 * l.half_extents[2]);
+            let below = g.tool_length + g.load.map_or(0.0, |l| l.half_extents[2] - l.offset[2]);
             self.mode = Mode::Climb {
                 height: top + below + oracle.margin(),
             };

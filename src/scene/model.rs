@@ -93,6 +93,25 @@ pub struct ArmSpec {
     /// Where the arm starts and ends.
     #[serde(default = "default_home")]
     pub home_deg: [f64; 3],
+    /// Length of the suction tool hanging below the gripper point.
+    #[serde(default = "default_tool_length")]
+    pub tool_length: f64,
+    /// Joint speed limit (Euclidean norm over the three joints).
+    #[serde(default = "default_max_speed")]
+    pub max_speed_deg_s: f64,
+    /// Joint acceleration limit.
+    #[serde(default = "default_max_accel")]
+    pub max_accel_deg_s2: f64,
+}
+
+fn default_tool_length() -> f64 {
+    0.05
+}
+fn default_max_speed() -> f64 {
+    60.0
+}
+fn default_max_accel() -> f64 {
+    180.0
 }
 
 fn default_link_radius() -> f64 {
@@ -176,6 +195,13 @@ pub struct Task {
     pub a: TaskPoint,
     /// Place point B.
     pub b: TaskPoint,
+    /// How high above the body's top the arm approaches before descending.
+    #[serde(default = "default_approach_height")]
+    pub approach_height: f64,
+}
+
+fn default_approach_height() -> f64 {
+    0.06
 }
 
 /// A point of the task: its true table position, its pixel, or both.
@@ -263,7 +289,7 @@ fn default_sensor_model() -> SensorModel {
     SensorModel::Proximity
 }
 fn default_sensor_range() -> f64 {
-    0.05
+    0.1
 }
 fn default_voxel() -> f64 {
     0.01
@@ -301,6 +327,13 @@ pub struct Planner {
     /// A search gives up as unreachable after this many expansions.
     #[serde(default = "default_max_expansions")]
     pub max_expansions: u64,
+    /// Distance the arm and body keep from everything known.
+    #[serde(default = "default_margin")]
+    pub margin: f64,
+}
+
+fn default_margin() -> f64 {
+    0.01
 }
 
 fn default_planner_kind() -> PlannerKind {
@@ -315,6 +348,7 @@ impl Default for Planner {
         Self {
             algorithm: default_planner_kind(),
             max_expansions: default_max_expansions(),
+            margin: default_margin(),
         }
     }
 }

@@ -20,6 +20,8 @@ pub fn validate(scene: &Scene) -> Check {
     for (i, o) in scene.obstacles.iter().enumerate() {
         obstacle(&format!("obstacles[{i}]"), o)?;
     }
+    positive("task.approach_height", scene.task.approach_height)?;
+    positive("planner.margin", scene.planner.margin)?;
     positive("sensor.range", scene.sensor.range)?;
     positive("sensor.voxel", scene.sensor.voxel)?;
     if scene.planner.max_expansions == 0 {
@@ -51,6 +53,9 @@ fn arm(a: &ArmSpec) -> Check {
     positive("arm.upper_arm", a.upper_arm)?;
     positive("arm.forearm", a.forearm)?;
     positive("arm.link_radius", a.link_radius)?;
+    positive("arm.tool_length", a.tool_length)?;
+    positive("arm.max_speed_deg_s", a.max_speed_deg_s)?;
+    positive("arm.max_accel_deg_s2", a.max_accel_deg_s2)?;
     let limits = [
         ("arm.yaw_limits_deg", a.yaw_limits_deg),
         ("arm.shoulder_limits_deg", a.shoulder_limits_deg),

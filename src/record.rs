@@ -1,0 +1,1085 @@
+//! Recording to Rerun: the only module that knows Rerun entity paths.
+//!
+//! A run is recorded into one entity tree (the roots are a contract, see
+//! `DESIGN.md`):
+//!
+//! | entity | what |
+//! |---|---|
+//! | `/` | `ViewCoordinates::RIGHT_HAND_Z_UP` (static) |
+//! | `world/table` | the table top (static), `world/table/markers` the calibration markers |
+//! | `world/task` | A and B where the scene says they are (static), `world/task/estimated` where the camera found them |
+//! | `world/obstacles/hidden/N` | hidden obstacle `N` of the scene, dim and transparent (static) |
+//! | `world/obstacles/known/N` | what the sensor revealed, one batch per discovery; `N` is the index of its first solid |
+//! | `world/arm/base`, `world/arm/column`, `world/arm/upper_arm`, `world/arm/forearm`, `world/arm/tool` | the arm |
+//! | `world/body` | the carried body |
+//! | `world/plan` | the current plan (gripper path) |
+//! | `world/trail/K` | the executed gripper path, in pieces of [`TRAIL_PIECE`] points that join up |
+//! | `world/sensor` | this step's sensor rays or contacts |
+//! | `world/camera` | pinhole and pose; `world/camera/image` its image, `.../markers` and `.../task` the detected pixels |
+//! | `camera/image` | the image and pixels when the scene has no camera model (2D only) |
+//! | `planner/expanded` | the states the last search expanded (gripper points) |
+//! | `plots/joints/{yaw,shoulder,elbow}/{target,actual}` | joint angles, degrees |
+//! | `plots/tracking_error_mm`, `plots/expansions` | scalars |
+//! | `events` | text log |
+//!
+//! Timelines: `step` (lattice moves executed) and `sim_time` (seconds).
+//! Logging errors are ignored: a viewer that goes away must not end a run.
+
+use crate::kinematics::Joints;
+use crate::planning::arm_shape::PartShape;
+use crate::planning::known_world::KnownSolid;
+use crate::planning::{Part, PartKind};
+use crate::scene::Scene;
+use crate::vision::{Calibration, MARKER_PALETTE, POINT_A_COLOR, POINT_B_COLOR};
+use nalgebra::{Point2, Point3, UnitQuaternion};
+use parry3d::math::{Rot3, Vector};
+use rerun::blueprint::components::PanelState;
+use rerun::blueprint::{
+    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
+    Spatial2DView, Spatial3DView, TextLogView, TimePanel, TimeSeriesView, Vertical,
+};
+use rerun::{
+    Boxes3D, Capsules3D, Clear, Color, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole,
+    Points2D, Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
+    SeriesLines, SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
+};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+/// Rerun application id of every recording.
+pub const APPLICATION_ID: &str = "armtwin";
+/// Default URL of `--connect` (Rerun's own default).
+pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+/// Folder of the default recordings (`runs/<scene name>.rrd`).
+pub const RUNS_DIR: &str = "runs";
+/// Above this many expanded states, `expanded` logs a deterministic subsample.
+pub const MAX_EXPANDED_POINTS: usize = 50_000;
+/// The trail is logged in pieces of at most this many points, each piece a
+/// line strip at `world/trail/K` that starts where the previous one ended, so
+/// that logging a step costs O(piece) rather than O(whole trail).
+pub const TRAIL_PIECE: usize = 256;
+
+/// Trail points closer than this to the previous one are not added (m).
+const TRAIL_MIN_STEP: f32 = 5e-4;
+/// How long `finish` waits for a live viewer to take the data.
+const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// Entity paths (all of them live here).
+mod path {
+    pub const ROOT: &str = "/";
+    pub const TABLE: &str = "world/table";
+    pub const TABLE_MARKERS: &str = "world/table/markers";
+    pub const TASK: &str = "world/task";
+    pub const TASK_ESTIMATED: &str = "world/task/estimated";
+    pub const HIDDEN: &str = "world/obstacles/hidden";
+    pub const KNOWN: &str = "world/obstacles/known";
+    pub const ARM: &str = "world/arm";
+    pub const ARM_BASE: &str = "world/arm/base";
+    pub const BODY: &str = "world/body";
+    pub const PLAN: &str = "world/plan";
+    pub const TRAIL: &str = "world/trail";
+    pub const SENSOR: &str = "world/sensor";
+    pub const CAMERA: &str = "world/camera";
+    pub const CAMERA_IMAGE: &str = "world/camera/image";
+    /// Where the image goes when there is no camera model to place it in 3D.
+    pub const IMAGE_2D: &str = "camera/image";
+    pub const EXPANDED: &str = "planner/expanded";
+    pub const JOINTS: &str = "plots/joints";
+    pub const TRACKING_ERROR: &str = "plots/tracking_error_mm";
+    pub const EXPANSIONS: &str = "plots/expansions";
+    pub const EVENTS: &str = "events";
+    pub const STEP: &str = "step";
+    pub const SIM_TIME: &str = "sim_time";
+}
+
+/// Colours and sizes (metres), chosen to read well on Rerun's dark background.
+mod style {
+    use rerun::{Color, Rgba32};
+
+    const fn rgba(r: u8, g: u8, b: u8, a: u8) -> Color {
+        Color(Rgba32::from_unmultiplied_rgba(r, g, b, a))
+    }
+
+    pub const TABLE: Color = rgba(205, 196, 178, 255);
+    pub const TABLE_MARKER_RADIUS: f32 = 0.008;
+    pub const ARM_BASE: Color = rgba(70, 78, 92, 255);
+    pub const ARM_LINK: Color = rgba(110, 160, 230, 255);
+    pub const ARM_TOOL: Color = rgba(60, 90, 150, 255);
+    pub const BODY: Color = rgba(240, 200, 60, 255);
+    pub const HIDDEN: Color = rgba(200, 200, 210, 45);
+    pub const KNOWN: Color = rgba(255, 120, 20, 230);
+    pub const PLAN: Color = rgba(60, 220, 110, 255);
+    pub const PLAN_RADIUS: f32 = 0.003;
+    pub const TRAIL: Color = rgba(230, 80, 220, 255);
+    pub const TRAIL_RADIUS: f32 = 0.004;
+    pub const SENSOR: Color = rgba(255, 60, 60, 255);
+    pub const SENSOR_RADIUS: f32 = 0.0015;
+    pub const EXPANDED: Color = rgba(140, 210, 255, 150);
+    pub const EXPANDED_RADIUS: f32 = 0.002;
+    pub const TASK_RADIUS: f32 = 0.012;
+    pub const ESTIMATE: Color = rgba(255, 255, 255, 255);
+    pub const ESTIMATE_RADIUS: f32 = 0.005;
+    pub const PIXEL: Color = rgba(255, 255, 255, 255);
+    /// 2D points are sized in UI points so they read at any image size.
+    pub const PIXEL_RADIUS_UI: f32 = 3.5;
+    pub const CAMERA: Color = rgba(160, 160, 170, 255);
+    pub const IMAGE_PLANE_M: f32 = 0.07;
+    /// Joint colours: yaw, shoulder, elbow. Targets are drawn thinner and paler.
+    pub const JOINTS: [[u8; 3]; 3] = [[90, 160, 255], [90, 220, 120], [255, 110, 90]];
+    pub const TRACKING: Color = rgba(255, 170, 60, 255);
+    pub const EXPANSIONS: Color = rgba(140, 210, 255, 255);
+}
+
+/// Where a recording goes: built from CLI flags with Rerun's semantics.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RecordArgs {
+    /// Save the recording to this .rrd file (default: runs/<scene name>.rrd).
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+    /// Stream to a running Rerun viewer (default URL rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
+    pub connect: Option<String>,
+    /// Start a Rerun viewer and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Record nothing (for benchmarks).
+    #[arg(long)]
+    pub no_record: bool,
+}
+
+impl RecordArgs {
+    /// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
+    pub fn default_path(scene_name: &str) -> PathBuf {
+        let name = if scene_name.trim().is_empty() {
+            "recording"
+        } else {
+            scene_name
+        };
+        Path::new(RUNS_DIR).join(format!("{name}.rrd"))
+    }
+
+    /// Opens the sink for scene `scene_name`; returns the recorder and, for
+    /// file sinks, the path (the caller prints it). Conflicting flags (e.g.
+    /// `--no-record` with `--save`) are an error message for exit code 2.
+    /// Creates `runs/` (or the `--save` file's folder) if needed.
+    pub fn open(&self, scene_name: &str) -> Result<(Recorder, Option<PathBuf>), String> {
+        let mut sinks = Vec::new();
+        if self.save.is_some() {
+            sinks.push("--save");
+        }
+        if self.connect.is_some() {
+            sinks.push("--connect");
+        }
+        if self.spawn {
+            sinks.push("--spawn");
+        }
+        if self.no_record {
+            if let Some(flag) = sinks.first() {
+                return Err(format!(
+                    "--no-record conflicts with {flag}: give one of them"
+                ));
+            }
+            return Ok((Recorder::disabled(), None));
+        }
+        if sinks.len() > 1 {
+            return Err(format!(
+                "{} conflict: a recording goes to one place, give only one of them",
+                sinks.join(" and ")
+            ));
+        }
+        let builder = || builder(scene_name);
+        if let Some(url) = &self.connect {
+            let url = if url.trim().is_empty() {
+                DEFAULT_CONNECT_URL
+            } else {
+                url.as_str()
+            };
+            let rec = builder()
+                .connect_grpc_opts(url)
+                .map_err(|e| format!("--connect {url}: {e}"))?;
+            return Ok((Recorder::from_stream(rec, Sink::Network), None));
+        }
+        if self.spawn {
+            let rec = builder().spawn().map_err(|e| {
+                format!(
+                    "--spawn: cannot start the Rerun viewer ({e}); it is the `rerun` program \
+                     from `pip install rerun-sdk=={}`",
+                    rerun::build_info().version
+                )
+            })?;
+            return Ok((Recorder::from_stream(rec, Sink::Network), None));
+        }
+        let path = self
+            .save
+            .clone()
+            .unwrap_or_else(|| Self::default_path(scene_name));
+        let rec = Recorder::file(&path, scene_name)?;
+        Ok((rec, Some(path)))
+    }
+}
+
+/// Which kind of sink a recorder writes to (decides how `finish` flushes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sink {
+    File,
+    Network,
+}
+
+/// Writes a run to Rerun. A disabled recorder holds nothing: every method
+/// returns at once.
+#[derive(Debug)]
+pub struct Recorder {
+    inner: Option<Inner>,
+}
+
+#[derive(Debug)]
+struct Inner {
+    rec: RecordingStream,
+    sink: Sink,
+    trail: Mutex<Trail>,
+    /// Whether `world/sensor` currently shows something (so that an empty
+    /// step clears it once, not every step).
+    sensor_shown: AtomicBool,
+}
+
+/// The executed trail: the piece being extended and its index.
+#[derive(Debug, Default)]
+struct Trail {
+    piece: usize,
+    points: Vec<[f32; 3]>,
+}
+
+fn builder(name: &str) -> RecordingStreamBuilder {
+    RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name)
+}
+
+impl Recorder {
+    /// A recorder that records nothing and costs nothing.
+    pub fn disabled() -> Self {
+        Self { inner: None }
+    }
+
+    /// For tests and library users: record into this file (its folder is
+    /// created if needed).
+    pub fn to_file(path: &Path) -> Result<Self, String> {
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "recording".to_string());
+        Self::file(path, &name)
+    }
+
+    fn file(path: &Path, name: &str) -> Result<Self, String> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir)
+                .map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
+        }
+        let rec = builder(name)
+            .save(path)
+            .map_err(|e| format!("{}: cannot write the recording: {e}", path.display()))?;
+        Ok(Self::from_stream(rec, Sink::File))
+    }
+
+    fn from_stream(rec: RecordingStream, sink: Sink) -> Self {
+        // Only our own timelines: a wall-clock one would only confuse.
+        rec.set_log_time_enabled(false);
+        // Nothing may be logged without a time: that would make it static.
+        rec.set_time_sequence(path::STEP, 0);
+        rec.set_duration_secs(path::SIM_TIME, 0.0);
+        Self {
+            inner: Some(Inner {
+                rec,
+                sink,
+                trail: Mutex::new(Trail::default()),
+                sensor_shown: AtomicBool::new(false),
+            }),
+        }
+    }
+
+    /// Whether anything is recorded.
+    pub fn is_enabled(&self) -> bool {
+        self.inner.is_some()
+    }
+
+    /// Flush and close (so the .rrd is complete when the process exits).
+    pub fn finish(self) {
+        if let Some(inner) = self.inner {
+            let _ = match inner.sink {
+                Sink::File => inner.rec.flush_blocking(),
+                Sink::Network => inner.rec.flush_with_timeout(NETWORK_FLUSH_TIMEOUT),
+            };
+            // Dropping the last handle closes the file (and writes its footer).
+        }
+    }
+
+    /// Sets the time of everything logged after this call: `step` (lattice
+    /// moves executed so far) and `sim_time` (seconds).
+    pub fn set_time(&self, step: u64, sim_time_s: f64) {
+        let Some(inner) = &self.inner else { return };
+        inner
+            .rec
+            .set_time_sequence(path::STEP, i64::try_from(step).unwrap_or(i64::MAX));
+        if sim_time_s.is_finite() {
+            inner.rec.set_duration_secs(path::SIM_TIME, sim_time_s);
+        }
+    }
+
+    /// Once at the start: coordinates, table, hidden obstacles, A and B,
+    /// calibration markers, the arm base and the default blueprint.
+    pub fn scene(&self, scene: &Scene) {
+        let Some(inner) = &self.inner else { return };
+        let rec = &inner.rec;
+        let _ = blueprint(scene.camera.model.is_some()).send(
+            rec,
+            BlueprintActivation {
+                make_active: true,
+                make_default: true,
+            },
+        );
+        let _ = rec.log_static(path::ROOT, &ViewCoordinates::RIGHT_HAND_Z_UP());
+
+        let t = &scene.table;
+        let center = [
+            0.5 * (t.x[0] + t.x[1]),
+            0.5 * (t.y[0] + t.y[1]),
+            -0.5 * t.thickness,
+        ];
+        let half = [
+            0.5 * (t.x[1] - t.x[0]),
+            0.5 * (t.y[1] - t.y[0]),
+            0.5 * t.thickness,
+        ];
+        let _ = rec.log_static(
+            path::TABLE,
+            &Boxes3D::from_centers_and_half_sizes([f3(center)], [f3(half)])
+                .with_colors([style::TABLE])
+                .with_fill_mode(FillMode::Solid),
+        );
+        let markers = &scene.camera.markers;
+        let _ = rec.log_static(
+            path::TABLE_MARKERS,
+            &Points3D::new(markers.iter().map(|m| on_table(m.table)))
+                .with_radii([style::TABLE_MARKER_RADIUS])
+                .with_colors((0..markers.len()).map(marker_color))
+                .with_labels((1..=markers.len()).map(|i| format!("M{i}")))
+                .with_show_labels(false),
+        );
+
+        let (a, b) = (scene.task.a.table, scene.task.b.table);
+        let (points, labels, colors): (Vec<_>, Vec<_>, Vec<_>) =
+            [(a, "A", POINT_A_COLOR), (b, "B", POINT_B_COLOR)]
+                .into_iter()
+                .filter_map(|(p, l, c)| p.map(|p| (on_table(p), l, rgb(c))))
+                .collect();
+        if !points.is_empty() {
+            let _ = rec.log_static(
+                path::TASK,
+                &Points3D::new(points)
+                    .with_radii([style::TASK_RADIUS])
+                    .with_colors(colors)
+                    .with_labels(labels)
+                    .with_show_labels(true),
+            );
+        }
+
+        for (i, o) in scene.obstacles.iter().enumerate() {
+            let half = o.size.map(|s| 0.5 * s);
+            let _ = rec.log_static(
+                format!("{}/{i}", path::HIDDEN),
+                &Boxes3D::from_centers_and_half_sizes([f3(o.center)], [f3(half)])
+                    .with_quaternions([yaw_quaternion(o.yaw_deg.to_radians())])
+                    .with_colors([style::HIDDEN])
+                    .with_fill_mode(FillMode::TransparentFillMajorWireframe)
+                    .with_labels([format!("hidden {i}")])
+                    .with_show_labels(false),
+            );
+        }
+
+        // The base: a flat disc under the column.
+        let r = (3.0 * scene.arm.link_radius).max(0.03) as f32;
+        let base = scene.arm.base;
+        let _ = rec.log_static(
+            path::ARM_BASE,
+            &Cylinders3D::from_lengths_and_radii([0.02f32], [r])
+                .with_centers([[base[0] as f32, base[1] as f32, base[2] as f32 + 0.01]])
+                .with_colors([style::ARM_BASE])
+                .with_fill_mode(FillMode::Solid),
+        );
+
+        self.series_styles();
+    }
+
+    /// Names and colours of the scalar series (static).
+    fn series_styles(&self) {
+        let Some(inner) = &self.inner else { return };
+        let rec = &inner.rec;
+        for (j, name) in JOINT_NAMES.iter().enumerate() {
+            let [r, g, b] = style::JOINTS[j];
+            let _ = rec.log_static(
+                format!("{}/{name}/actual", path::JOINTS),
+                &SeriesLines::new()
+                    .with_names([format!("{name} actual")])
+                    .with_colors([Color::from_rgb(r, g, b)])
+                    .with_widths([2.0]),
+            );
+            let pale = |c: u8| c / 2 + 64;
+            let _ = rec.log_static(
+                format!("{}/{name}/target", path::JOINTS),
+                &SeriesLines::new()
+                    .with_names([format!("{name} target")])
+                    .with_colors([Color::from_rgb(pale(r), pale(g), pale(b))])
+                    .with_widths([1.0]),
+            );
+        }
+        let _ = rec.log_static(
+            path::TRACKING_ERROR,
+            &SeriesLines::new()
+                .with_names(["tracking error (mm)"])
+                .with_colors([style::TRACKING])
+                .with_widths([1.5]),
+        );
+        let _ = rec.log_static(
+            path::EXPANSIONS,
+            &SeriesPoints::new()
+                .with_names(["expansions per plan"])
+                .with_colors([style::EXPANSIONS])
+                .with_marker_sizes([4.0]),
+        );
+    }
+
+    /// The camera: pinhole and pose at `world/camera` with its image and the
+    /// detected pixels; without a camera model the image and pixels go to
+    /// the 2D entity `camera/image`. The reprojection error is an event.
+    pub fn calibration(&self, calibration: &Calibration) {
+        let Some(inner) = &self.inner else { return };
+        let rec = &inner.rec;
+        let image_path = if let Some(camera) = &calibration.camera {
+            let p = camera.position();
+            let q = UnitQuaternion::from_rotation_matrix(&camera.rotation());
+            let c = q.coords; // i, j, k, w
+            let _ = rec.log_static(
+                path::CAMERA,
+                &Transform3D::from_translation_rotation(
+                    [p.x as f32, p.y as f32, p.z as f32],
+                    Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32]),
+                ),
+            );
+            let f = camera.focal_px() as f32;
+            let _ = rec.log_static(
+                path::CAMERA,
+                &Pinhole::from_focal_length_and_resolution(
+                    [f, f],
+                    [camera.width() as f32, camera.height() as f32],
+                )
+                .with_camera_xyz(rerun::components::ViewCoordinates::RDF)
+                .with_image_plane_distance(style::IMAGE_PLANE_M)
+                .with_color(style::CAMERA),
+            );
+            path::CAMERA_IMAGE
+        } else {
+            path::IMAGE_2D
+        };
+        if let Some(image) = &calibration.image {
+            let _ = rec.log_static(
+                image_path,
+                &Image::from_rgb24(image.as_raw().clone(), [image.width(), image.height()]),
+            );
+        }
+        let markers = &calibration.marker_pixels;
+        let _ = rec.log_static(
+            format!("{image_path}/markers"),
+            &Points2D::new(markers.iter().map(pixel))
+                .with_radii([Radius::new_ui_points(style::PIXEL_RADIUS_UI)])
+                .with_colors([style::PIXEL])
+                .with_labels((1..=markers.len()).map(|i| format!("M{i}")))
+                .with_show_labels(true),
+        );
+        let _ = rec.log_static(
+            format!("{image_path}/task"),
+            &Points2D::new([pixel(&calibration.a.pixel), pixel(&calibration.b.pixel)])
+                .with_radii([Radius::new_ui_points(style::PIXEL_RADIUS_UI + 1.0)])
+                .with_colors([rgb(POINT_A_COLOR), rgb(POINT_B_COLOR)])
+                .with_labels(["A", "B"])
+                .with_show_labels(true),
+        );
+
+        // Where the camera puts A and B on the table; labelled only when
+        // the scene gives no truth to label.
+        let est = [calibration.a.table, calibration.b.table].map(|p| on_table([p.x, p.y]));
+        let mut estimated = Points3D::new(est)
+            .with_radii([style::ESTIMATE_RADIUS])
+            .with_colors([style::ESTIMATE]);
+        if calibration.a.truth.is_none() || calibration.b.truth.is_none() {
+            estimated = estimated
+                .with_labels(["A (camera)", "B (camera)"])
+                .with_show_labels(true);
+        }
+        let _ = rec.log_static(path::TASK_ESTIMATED, &estimated);
+
+        let mut text = format!(
+            "calibration: rms reprojection error {:.3} mm over {} markers",
+            calibration.rms_reprojection_m * 1e3,
+            markers.len()
+        );
+        if let Some(e) = calibration.error_m() {
+            text.push_str(&format!("; A/B error {:.3} mm", e * 1e3));
+        }
+        self.event("INFO", &text);
+    }
+
+    /// The arm's solid parts now, as capsules at `world/arm/<kind>`; the
+    /// body part is left to [`Recorder::body`].
+    pub fn arm(&self, parts: &[Part]) {
+        let Some(inner) = &self.inner else { return };
+        for part in parts {
+            let (name, color) = match part.kind {
+                PartKind::Column => ("column", style::ARM_LINK),
+                PartKind::UpperArm => ("upper_arm", style::ARM_LINK),
+                PartKind::Forearm => ("forearm", style::ARM_LINK),
+                PartKind::Tool => ("tool", style::ARM_TOOL),
+                PartKind::Body => continue,
+            };
+            let entity = format!("{}/{name}", path::ARM);
+            match &part.shape {
+                PartShape::Capsule(c) => {
+                    let a = part.pose.transform_point(c.segment.a);
+                    let b = part.pose.transform_point(c.segment.b);
+                    let d = b - a;
+                    let length = d.length();
+                    let rot = if length > 1e-9 {
+                        Rot3::from_rotation_arc(Vector::Z, d / length)
+                    } else {
+                        Rot3::IDENTITY
+                    };
+                    let _ = inner.rec.log(
+                        entity,
+                        &Capsules3D::from_lengths_and_radii([length], [c.radius])
+                            .with_translations([a.to_array()])
+                            .with_quaternions([Quaternion::from_xyzw(rot.to_array())])
+                            .with_colors([color])
+                            .with_fill_mode(FillMode::Solid),
+                    );
+                }
+                PartShape::Cuboid(c) => {
+                    let _ = inner.rec.log(
+                        entity,
+                        &Boxes3D::from_centers_and_half_sizes(
+                            [part.pose.translation.to_array()],
+                            [c.half_extents.to_array()],
+                        )
+                        .with_quaternions([Quaternion::from_xyzw(part.pose.rotation.to_array())])
+                        .with_colors([color])
+                        .with_fill_mode(FillMode::Solid),
+                    );
+                }
+            }
+        }
+    }
+
+    /// The carried body: a box at `world/body`.
+    pub fn body(&self, center: Point3<f64>, yaw: f64, half_extents: [f64; 3]) {
+        let Some(inner) = &self.inner else { return };
+        let _ = inner.rec.log(
+            path::BODY,
+            &Boxes3D::from_centers_and_half_sizes([p3(&center)], [f3(half_extents)])
+                .with_quaternions([yaw_quaternion(yaw)])
+                .with_colors([style::BODY])
+                .with_fill_mode(FillMode::Solid),
+        );
+    }
+
+    /// Joint targets and actual angles (degrees) at
+    /// `plots/joints/<joint>/{target,actual}`, and the tracking error (mm).
+    pub fn joints(&self, target: Joints, actual: Joints, tracking_error_m: f64) {
+        let Some(inner) = &self.inner else { return };
+        let rec = &inner.rec;
+        let t = [target.yaw, target.shoulder, target.elbow];
+        let a = [actual.yaw, actual.shoulder, actual.elbow];
+        for (j, name) in JOINT_NAMES.iter().enumerate() {
+            let _ = rec.log(
+                format!("{}/{name}/target", path::JOINTS),
+                &Scalars::new([t[j].to_degrees()]),
+            );
+            let _ = rec.log(
+                format!("{}/{name}/actual", path::JOINTS),
+                &Scalars::new([a[j].to_degrees()]),
+            );
+        }
+        let _ = rec.log(
+            path::TRACKING_ERROR,
+            &Scalars::new([tracking_error_m * 1e3]),
+        );
+    }
+
+    /// The current plan as a line strip of gripper points at `world/plan`
+    /// (replacing the previous plan; an empty plan clears it).
+    pub fn plan(&self, gripper_points: &[Point3<f64>]) {
+        let Some(inner) = &self.inner else { return };
+        let strip: Vec<[f32; 3]> = gripper_points.iter().map(p3).collect();
+        let _ = if strip.len() < 2 {
+            inner.rec.log(path::PLAN, &Clear::flat())
+        } else {
+            inner.rec.log(
+                path::PLAN,
+                &LineStrips3D::new([strip])
+                    .with_radii([style::PLAN_RADIUS])
+                    .with_colors([style::PLAN]),
+            )
+        };
+    }
+
+    /// Appends a point to the executed gripper trail (`world/trail/K`).
+    pub fn trail(&self, gripper: Point3<f64>) {
+        let Some(inner) = &self.inner else { return };
+        let p = p3(&gripper);
+        let Ok(mut trail) = inner.trail.lock() else {
+            return;
+        };
+        if let Some(last) = trail.points.last() {
+            let d2: f32 = (0..3).map(|i| (p[i] - last[i]).powi(2)).sum();
+            if d2 < TRAIL_MIN_STEP * TRAIL_MIN_STEP {
+                return;
+            }
+        }
+        if trail.points.len() >= TRAIL_PIECE {
+            // The piece is full (and logged): the next one starts where it ends.
+            let last = *trail.points.last().expect("a full piece has points");
+            trail.piece += 1;
+            trail.points.clear();
+            trail.points.push(last);
+        }
+        trail.points.push(p);
+        let entity = format!("{}/{}", path::TRAIL, trail.piece);
+        let _ = inner.rec.log(
+            entity,
+            &LineStrips3D::new([trail.points.clone()])
+                .with_radii([style::TRAIL_RADIUS])
+                .with_colors([style::TRAIL]),
+        );
+    }
+
+    /// The states the last search expanded, as gripper points at
+    /// `planner/expanded` (a deterministic subsample above
+    /// [`MAX_EXPANDED_POINTS`]), and their number at `plots/expansions`.
+    pub fn expanded(&self, gripper_points: &[Point3<f64>]) {
+        let Some(inner) = &self.inner else { return };
+        let n = gripper_points.len();
+        let stride = n.div_ceil(MAX_EXPANDED_POINTS).max(1);
+        let points: Vec<[f32; 3]> = gripper_points.iter().step_by(stride).map(p3).collect();
+        let _ = inner.rec.log(
+            path::EXPANDED,
+            &Points3D::new(points)
+                .with_radii([style::EXPANDED_RADIUS])
+                .with_colors([style::EXPANDED]),
+        );
+        let _ = inner.rec.log(path::EXPANSIONS, &Scalars::new([n as f64]));
+    }
+
+    /// Newly known obstacles `solids`, the first of which has index
+    /// `first_index` in the full list: one orange batch at
+    /// `world/obstacles/known/<first_index>`.
+    pub fn known(&self, first_index: usize, solids: &[KnownSolid]) {
+        let Some(inner) = &self.inner else { return };
+        if solids.is_empty() {
+            return;
+        }
+        let centers = solids.iter().map(|s| s.pose.translation.to_array());
+        let halves = solids.iter().map(|s| s.cuboid.half_extents.to_array());
+        let quats = solids
+            .iter()
+            .map(|s| Quaternion::from_xyzw(s.pose.rotation.to_array()));
+        let _ = inner.rec.log(
+            format!("{}/{first_index}", path::KNOWN),
+            &Boxes3D::from_centers_and_half_sizes(centers, halves)
+                .with_quaternions(quats)
+                .with_colors([style::KNOWN])
+                .with_fill_mode(FillMode::Solid),
+        );
+    }
+
+    /// What the sensor did this step: segments (from, to) at `world/sensor`,
+    /// cleared when empty.
+    pub fn sensor(&self, segments: &[(Point3<f64>, Point3<f64>)]) {
+        let Some(inner) = &self.inner else { return };
+        if segments.is_empty() {
+            if inner.sensor_shown.swap(false, Ordering::Relaxed) {
+                let _ = inner.rec.log(path::SENSOR, &Clear::flat());
+            }
+            return;
+        }
+        inner.sensor_shown.store(true, Ordering::Relaxed);
+        let strips = segments.iter().map(|(a, b)| vec![p3(a), p3(b)]);
+        let _ = inner.rec.log(
+            path::SENSOR,
+            &LineStrips3D::new(strips)
+                .with_radii([style::SENSOR_RADIUS])
+                .with_colors([style::SENSOR]),
+        );
+    }
+
+    /// A text log entry at `events`; `level` is "INFO", "WARN" or "ERROR".
+    pub fn event(&self, level: &str, text: &str) {
+        let Some(inner) = &self.inner else { return };
+        let _ = inner.rec.log(
+            path::EVENTS,
+            &TextLog::new(text).with_level(TextLogLevel::from(level)),
+        );
+    }
+}
+
+/// The joints in plot order.
+const JOINT_NAMES: [&str; 3] = ["yaw", "shoulder", "elbow"];
+
+/// The default layout: the 3D world large on the left; the camera, the
+/// joint plots, tracking error and expansions, and the events on the right.
+fn blueprint(has_camera_model: bool) -> Blueprint {
+    let world = Spatial3DView::new("World")
+        .with_origin(path::ROOT)
+        .with_contents(["world/**", "planner/**"]);
+    let camera = Spatial2DView::new("Camera").with_origin(if has_camera_model {
+        path::CAMERA
+    } else {
+        path::IMAGE_2D
+    });
+    let joints = TimeSeriesView::new("Joints (deg): target vs actual").with_origin(path::JOINTS);
+    let tracking = TimeSeriesView::new("Tracking error (mm)").with_origin(path::TRACKING_ERROR);
+    let expansions = TimeSeriesView::new("Expansions per plan").with_origin(path::EXPANSIONS);
+    let events = TextLogView::new("Events").with_origin(path::EVENTS);
+    let right = Vertical::new([
+        ContainerLike::from(camera),
+        joints.into(),
+        Horizontal::new([tracking.into(), expansions.into()]).into(),
+        events.into(),
+    ])
+    .with_row_shares([3.0, 2.0, 1.6, 1.6]);
+    Blueprint::new(Horizontal::new([world.into(), right.into()]).with_column_shares([3.0, 2.0]))
+        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(path::SIM_TIME)
+                .with_state(PanelState::Collapsed),
+        )
+}
+
+fn f3(v: [f64; 3]) -> [f32; 3] {
+    v.map(|x| x as f32)
+}
+
+fn p3(p: &Point3<f64>) -> [f32; 3] {
+    [p.x as f32, p.y as f32, p.z as f32]
+}
+
+/// A table point `[x, y]` on the table top (slightly above, to stay visible).
+fn on_table(p: [f64; 2]) -> [f32; 3] {
+    [p[0] as f32, p[1] as f32, 0.001]
+}
+
+fn pixel(p: &Point2<f64>) -> [f32; 2] {
+    [p.x as f32, p.y as f32]
+}
+
+fn rgb(c: [u8; 3]) -> Color {
+    Color::from_rgb(c[0], c[1], c[2])
+}
+
+fn marker_color(i: usize) -> Color {
+    rgb(MARKER_PALETTE[i % MARKER_PALETTE.len()])
+}
+
+/// The rotation by `yaw` radians about z.
+fn yaw_quaternion(yaw: f64) -> Quaternion {
+    let (s, c) = (0.5 * yaw).sin_cos();
+    Quaternion::from_xyzw([0.0, 0.0, s as f32, c as f32])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Arm;
+    use crate::planning::ArmGeometry;
+    use crate::scene::Obstacle;
+    use crate::vision::calibrate;
+    use parry3d::math::Pose;
+    use parry3d::shape::{Cuboid, Shape};
+    use std::process::Command;
+
+    /// The `rerun` CLI: `$RERUN_VENV/bin/rerun`, else `rerun` on PATH.
+    fn rerun_cli() -> Option<PathBuf> {
+        if let Some(venv) = std::env::var_os("RERUN_VENV") {
+            let p = Path::new(&venv).join("bin").join("rerun");
+            if p.is_file() {
+                return Some(p);
+            }
+        }
+        let path = std::env::var_os("PATH")?;
+        std::env::split_paths(&path)
+            .map(|d| d.join("rerun"))
+            .find(|p| p.is_file())
+    }
+
+    fn lerp(a: Joints, b: Joints, t: f64) -> Joints {
+        Joints {
+            yaw: a.yaw + t * (b.yaw - a.yaw),
+            shoulder: a.shoulder + t * (b.shoulder - a.shoulder),
+            elbow: a.elbow + t * (b.elbow - a.elbow),
+        }
+    }
+
+    /// A short synthetic mission on the shipped `rendered` scene, calling
+    /// every method.
+    fn write_synthetic(path: &Path) {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rendered.toml");
+        let mut loaded = crate::scene::load(&file).expect("the shipped scene loads");
+        loaded.scene.obstacles.push(Obstacle {
+            center: [0.30, 0.36, 0.05],
+            size: [0.06, 0.06, 0.10],
+            yaw_deg: 30.0,
+        });
+        let scene = &loaded.scene;
+        let calibration = calibrate(&loaded).expect("the shipped scene calibrates");
+
+        let rec = Recorder::to_file(path).expect("can record into the temp dir");
+        assert!(rec.is_enabled());
+        rec.scene(scene);
+        rec.calibration(&calibration);
+        rec.event("INFO", "phase: to A");
+
+        let arm = Arm::from_spec(&scene.arm);
+        let geometry = ArmGeometry::new(&arm, 0.05);
+        let home = Joints::from_degrees(scene.arm.home_deg);
+        let a = scene.task.a.table.expect("A is given");
+        let above_a = Point3::new(a[0], a[1], 0.04 + 0.05 + 0.04);
+        let goal = arm
+            .inverse(above_a)
+            .solutions
+            .into_iter()
+            .find(|q| q.shoulder > 0.0)
+            .expect("A is reachable");
+
+        let n = 60;
+        let plan: Vec<Point3<f64>> = (0..=n)
+            .map(|i| arm.forward(lerp(home, goal, i as f64 / n as f64)))
+            .collect();
+        rec.plan(&plan);
+        // Many expanded states (above the subsampling threshold).
+        let expanded: Vec<Point3<f64>> = (0..60_000)
+            .map(|i| {
+                let t = i as f64 / 60_000.0;
+                let q = lerp(home, goal, t);
+                let mut p = arm.forward(q);
+                p.z += 0.03 * (t * 200.0).sin();
+                p
+            })
+            .collect();
+        rec.expanded(&expanded);
+        rec.event("INFO", "plan: cost 0.412 m, 60000 expansions");
+
+        let obstacle = &scene.obstacles[0];
+        let mut parts = Vec::new();
+        let mut known_count = 0;
+        for i in 0..=n {
+            let t = i as f64 / n as f64;
+            rec.set_time(i as u64, 0.05 * i as f64);
+            let target = lerp(home, goal, t);
+            let actual = lerp(home, goal, (t - 0.01).max(0.0));
+            geometry.parts(actual, &mut parts);
+            rec.arm(&parts);
+            rec.joints(target, actual, 0.001 * (1.0 - t));
+            let grip = arm.forward(actual);
+            rec.trail(grip);
+            rec.body(
+                Point3::new(a[0], a[1], 0.02),
+                0.2,
+                scene.body.size.map(|s| 0.5 * s),
+            );
+            if i % 20 == 10 {
+                // A few voxels of the hidden obstacle's face become known.
+                let voxel = 0.01f32;
+                let solids: Vec<KnownSolid> = (0..20)
+                    .map(|k| {
+                        let c = Vector::new(
+                            (obstacle.center[0] - 0.5 * obstacle.size[0]) as f32,
+                            obstacle.center[1] as f32 - 0.05 + voxel * (k % 10) as f32,
+                            0.01 + voxel * (k / 10 + known_count / 20) as f32,
+                        );
+                        let cuboid = Cuboid::new(Vector::splat(0.5 * voxel));
+                        let pose = Pose::from_translation(c);
+                        let aabb = cuboid.compute_aabb(&pose);
+                        KnownSolid { cuboid, pose, aabb }
+                    })
+                    .collect();
+                rec.known(known_count, &solids);
+                known_count += solids.len();
+                let c = &obstacle.center;
+                rec.sensor(&[(grip, Point3::new(c[0] - 0.03, c[1], c[2]))]);
+                rec.event("WARN", "obstacle found: 20 voxels; replanning");
+            } else {
+                rec.sensor(&[]);
+            }
+        }
+        rec.event("INFO", "grasp");
+        rec.event("ERROR", "verdict: synthetic run (not a real mission)");
+        rec.finish();
+    }
+
+    #[test]
+    fn synthetic_recording_loads_in_the_rerun_cli() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("synthetic.rrd");
+        write_synthetic(&file);
+        assert!(std::fs::metadata(&file).unwrap().len() > 0);
+        if let Some(keep) = std::env::var_os("ARMTWIN_KEEP_RRD") {
+            std::fs::copy(&file, keep).unwrap();
+        }
+
+        let Some(cli) = rerun_cli() else {
+            let msg = "the `rerun` CLI was not found (neither $RERUN_VENV/bin/rerun nor on \
+                       PATH); install it with `pip install rerun-sdk==<the crate's rerun version>`";
+            if std::env::var_os("CI").is_some() {
+                panic!("{msg}");
+            }
+            eprintln!("note: skipping the Rerun CLI check: {msg}");
+            return;
+        };
+        let verify = Command::new(&cli)
+            .args(["rrd", "verify"])
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert!(
+            verify.status.success(),
+            "rerun rrd verify failed:\n{}\n{}",
+            String::from_utf8_lossy(&verify.stdout),
+            String::from_utf8_lossy(&verify.stderr)
+        );
+        let print = Command::new(&cli)
+            // `-vv`: chunk headers, which name the timelines (index columns).
+            .args(["rrd", "print", "-vv"])
+            .arg(&file)
+            .output()
+            .unwrap();
+        assert!(print.status.success(), "rerun rrd print failed");
+        let out = String::from_utf8_lossy(&print.stdout);
+        for needle in [
+            "world/table",
+            "world/task",
+            "world/arm/column",
+            "world/arm/upper_arm",
+            "world/arm/forearm",
+            "world/arm/tool",
+            "world/body",
+            "world/obstacles/hidden/0",
+            "world/obstacles/hidden/1",
+            "world/obstacles/known/0",
+            "world/obstacles/known/20",
+            "world/plan",
+            "world/trail",
+            "world/sensor",
+            "world/camera",
+            "world/camera/image",
+            "planner/expanded",
+            "plots/joints/yaw/target",
+            "plots/joints/elbow/actual",
+            "plots/tracking_error_mm",
+            "plots/expansions",
+            "events",
+            "index_name: step",
+            "index_name: sim_time",
+        ] {
+            assert!(
+                out.contains(needle),
+                "`rerun rrd print` does not mention {needle}:\n{out}"
+            );
+        }
+    }
+
+    #[test]
+    fn disabled_recorder_accepts_everything() {
+        let rec = Recorder::disabled();
+        assert!(!rec.is_enabled());
+        rec.set_time(3, 0.5);
+        rec.event("INFO", "nothing");
+        rec.trail(Point3::origin());
+        rec.plan(&[Point3::origin(), Point3::new(1.0, 0.0, 0.0)]);
+        rec.expanded(&[Point3::origin()]);
+        rec.sensor(&[]);
+        rec.known(0, &[]);
+        rec.arm(&[]);
+        rec.finish();
+    }
+
+    #[test]
+    fn flags_choose_one_sink() {
+        let no = RecordArgs {
+            no_record: true,
+            ..Default::default()
+        };
+        let (rec, path) = no.open("x").unwrap();
+        assert!(!rec.is_enabled() && path.is_none());
+
+        let both = RecordArgs {
+            no_record: true,
+            save: Some("a.rrd".into()),
+            ..Default::default()
+        };
+        let err = both.open("x").unwrap_err();
+        assert!(
+            err.contains("--no-record") && err.contains("--save"),
+            "{err}"
+        );
+
+        let two = RecordArgs {
+            save: Some("a.rrd".into()),
+            spawn: true,
+            ..Default::default()
+        };
+        let err = two.open("x").unwrap_err();
+        assert!(err.contains("--save") && err.contains("--spawn"), "{err}");
+
+        let bad = RecordArgs {
+            connect: Some("http://not-a-rerun-url".into()),
+            ..Default::default()
+        };
+        assert!(bad.open("x").unwrap_err().contains("--connect"));
+
+        assert_eq!(
+            RecordArgs::default_path("seed"),
+            Path::new("runs").join("seed.rrd")
+        );
+    }
+
+    #[test]
+    fn save_creates_the_folder_and_returns_the_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("deeper/runs/s.rrd");
+        let args = RecordArgs {
+            save: Some(file.clone()),
+            ..Default::default()
+        };
+        let (rec, path) = args.open("s").unwrap();
+        assert_eq!(path.as_deref(), Some(file.as_path()));
+        rec.event("INFO", "hello");
+        rec.finish();
+        assert!(file.is_file());
+    }
+
+    #[test]
+    fn unwritable_file_is_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        // A folder where the file should be.
+        let err = Recorder::to_file(dir.path()).unwrap_err();
+        assert!(err.contains(&dir.path().display().to_string()), "{err}");
+    }
+
+    #[test]
+    fn expanded_is_subsampled_deterministically() {
+        let n = 120_001usize;
+        let stride = n.div_ceil(MAX_EXPANDED_POINTS).max(1);
+        let kept = (0..n).step_by(stride).count();
+        assert!(kept <= MAX_EXPANDED_POINTS && kept > MAX_EXPANDED_POINTS / 2);
+        assert_eq!(10usize.div_ceil(MAX_EXPANDED_POINTS).max(1), 1);
+    }
+}

@@ -1,0 +1,747 @@
+//! The mission loop: home -> above A -> down -> grasp -> lift -> above B ->
+//! down -> release -> lift -> home, in physics.
+//!
+//! Every move between "above" poses is planned on the lattice under the
+//! free-space assumption and replanned after each step that revealed
+//! something. The short moves off the lattice (onto it, off it, straight
+//! down and up) are checked against what is known before they are made.
+//! The motors follow the plans continuously (see [`Follower`]); the
+//! tracking error between the planned and the physical gripper is
+//! measured throughout.
+
+use super::sensor::Sensor;
+use super::trajectory::Follower;
+use super::world::{RATE_HZ, TwinWorld};
+use crate::error::Error;
+use crate::kinematics::{Arm, Joints};
+use crate::planning::{
+    self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Load, Outcome, StateId,
+    TableRule,
+};
+use crate::record::Recorder;
+use crate::report::{MotionReport, RunReport};
+use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
+use crate::vision::Calibration;
+use nalgebra::{Point3, Vector3};
+use std::time::Instant;
+
+/// What to run: the scene's settings, possibly overridden on the command
+/// line.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The planning algorithm.
+    pub planner: PlannerKind,
+    /// The sensor model.
+    pub sensor: SensorModel,
+    /// The hidden obstacles.
+    pub obstacles: Vec<Obstacle>,
+}
+
+impl RunOptions {
+    /// The scene's own settings.
+    pub fn from_scene(loaded: &LoadedScene) -> Self {
+        let s = &loaded.scene;
+        Self {
+            planner: s.planner.algorithm,
+            sensor: s.sensor.model,
+            obstacles: s.obstacles.clone(),
+        }
+    }
+}
+
+/// Why a mission stopped short.
+#[derive(Debug, Clone, PartialEq)]
+enum Stop {
+    /// No path exists in what the planner knows (or the search gave up).
+    Unreachable { phase: &'static str, gave_up: bool },
+    /// A move off the lattice is blocked by what the sensor found.
+    Blocked { phase: &'static str },
+    /// The suction cup found no body where the camera said it was.
+    GraspFailed { distance_m: f64 },
+}
+
+/// Gripper points of the task, computed once from the calibration.
+struct Waypoints {
+    above_a: Point3<f64>,
+    at_a: Point3<f64>,
+    above_b: Point3<f64>,
+    at_b: Point3<f64>,
+}
+
+/// Gap left between the suction cup and the body's top when grasping, and
+/// between the body and the table when releasing.
+const GAP: f64 = 0.002;
+/// Record every this many physics steps (60 Hz at 240 Hz physics).
+const RECORD_EVERY: u64 = 4;
+/// Spacing of the inverse-kinematics samples of a vertical move.
+const VERTICAL_STEP: f64 = 0.005;
+
+/// A mission ready to run: everything checked that can be checked before
+/// the simulation starts, so that bad input fails before any output.
+pub struct Mission<'a>(Executor<'a>);
+
+/// Checks the task against the arm and the sensor, builds the twin world.
+/// Errors are bad input (exit code 2): a point out of reach, a sensor too
+/// short-sighted for the lattice.
+pub fn prepare<'a>(
+    loaded: &'a LoadedScene,
+    calibration: &'a Calibration,
+    options: &'a RunOptions,
+) -> Result<Mission<'a>, Error> {
+    Executor::new(loaded, calibration, options).map(Mission)
+}
+
+impl Mission<'_> {
+    /// Runs the pick and place, recording into `recorder`, and reports.
+    pub fn run(self, recorder: Recorder) -> RunReport {
+        let started = Instant::now();
+        let mut ex = self.0;
+        ex.rec = recorder;
+        let outcome = ex.mission();
+        let report = ex.report(outcome, started.elapsed().as_secs_f64());
+        std::mem::replace(&mut ex.rec, Recorder::disabled()).finish();
+        report
+    }
+}
+
+struct Executor<'a> {
+    loaded: &'a LoadedScene,
+    calibration: &'a Calibration,
+    options: &'a RunOptions,
+    rec: Recorder,
+    arm: Arm,
+    lattice: Lattice,
+    oracle: CollisionOracle,
+    world: TwinWorld,
+    sensor: Sensor,
+    way: Waypoints,
+    max_speed: f64,
+    max_accel: f64,
+    /// The motors' current target.
+    target: Joints,
+    steps: u64,
+    ticks: u64,
+    path_length: f64,
+    last_gripper: Point3<f64>,
+    max_tracking: f64,
+    motions: Vec<MotionReport>,
+}
+
+impl<'a> Executor<'a> {
+    fn new(
+        loaded: &'a LoadedScene,
+        calibration: &'a Calibration,
+        options: &'a RunOptions,
+    ) -> Result<Self, Error> {
+        let scene = &loaded.scene;
+        let arm = Arm::from_spec(&scene.arm);
+        let steps = scene.arm.step_deg.map(f64::to_radians);
+        let lattice = Lattice::new(&arm, steps);
+        let geometry = ArmGeometry::new(&arm, scene.arm.tool_length);
+        let margin = scene.planner.margin;
+
+        let body_h = scene.body.size[2];
+        let grasp_z = body_h + geometry.tool_radius + GAP + geometry.tool_length;
+        let up = Vector3::z() * (scene.task.approach_height + geometry.tool_radius);
+        let (a, b) = (calibration.a.table, calibration.b.table);
+        let at_a = Point3::new(a.x, a.y, grasp_z);
+        let at_b = Point3::new(b.x, b.y, grasp_z + GAP);
+        let way = Waypoints {
+            above_a: at_a + up,
+            at_a,
+            above_b: at_b + up,
+            at_b,
+        };
+        for (field, p, what) in [
+            ("task.a", way.above_a, "above A"),
+            ("task.a", way.at_a, "A"),
+            ("task.b", way.above_b, "above B"),
+            ("task.b", way.at_b, "B"),
+        ] {
+            if arm.inverse(p).solutions.is_empty() {
+                return Err(loaded
+                    .error(
+                        field,
+                        format!(
+                            "the arm cannot reach {what}: gripper point ({:.3}, {:.3}, {:.3}) m is outside its workspace or joint limits",
+                            p.x, p.y, p.z
+                        ),
+                    )
+                    .into());
+            }
+        }
+
+        let probe = CollisionOracle::new(
+            lattice.clone(),
+            geometry.clone(),
+            KnownWorld::new(&scene.table),
+            margin,
+        );
+        let mut body = Load::centred(scene.body.size.map(|v| 0.5 * v));
+        // Held below the cup's rounded end, with the grasp gap.
+        body.offset[2] -= geometry.tool_radius + GAP;
+        let needed = probe.safe_sensor_range(Some(body));
+        if options.sensor != SensorModel::Contact && scene.sensor.range < needed {
+            return Err(loaded
+                .error(
+                    "sensor.range",
+                    format!(
+                        "{} m is too short for this arm and lattice: a lattice move sweeps the arm up to {:.3} m, so the sensor must see at least {:.3} m (sweep plus margin) to keep the arm off what it has not seen yet",
+                        scene.sensor.range,
+                        needed - margin,
+                        needed
+                    ),
+                )
+                .into());
+        }
+        let oracle = probe;
+
+        let home = Joints::from_degrees(scene.arm.home_deg);
+        let body_at = calibration
+            .a
+            .truth
+            .unwrap_or(calibration.a.table)
+            .coords
+            .into();
+        let world = TwinWorld::new(scene, &geometry, home, body_at, &options.obstacles);
+        let sensor = Sensor::new(
+            options.sensor,
+            scene.sensor.range,
+            scene.sensor.voxel,
+            margin,
+            &options.obstacles,
+            &scene.table,
+        );
+        let gripper = arm.forward(home);
+        Ok(Self {
+            loaded,
+            calibration,
+            options,
+            rec: Recorder::disabled(),
+            arm,
+            lattice,
+            oracle,
+            world,
+            sensor,
+            way,
+            max_speed: scene.arm.max_speed_deg_s.to_radians(),
+            max_accel: scene.arm.max_accel_deg_s2.to_radians(),
+            target: home,
+            steps: 0,
+            ticks: 0,
+            path_length: 0.0,
+            last_gripper: gripper,
+            max_tracking: 0.0,
+            motions: Vec::new(),
+        })
+    }
+
+    /// The whole pick and place.
+    fn mission(&mut self) -> Result<(), Stop> {
+        self.rec.scene(&self.loaded.scene);
+        self.rec.calibration(self.calibration);
+        self.record(true);
+        self.event("INFO", "phase: settle at home");
+        self.world
+            .set_targets(self.target, Joints::new(0.0, 0.0, 0.0));
+        self.settle(0.25);
+
+        let home = self.target;
+        self.event("INFO", "phase: to A");
+        let above_a = self.go_above("to A", self.way.above_a)?;
+        let at_a = self.vertical("down to A", above_a, self.way.at_a, TableRule::Include)?;
+        self.settle(0.2);
+        self.grasp()?;
+        self.settle(0.2);
+        let load = self.load();
+        self.oracle.set_load(Some(load));
+        self.vertical("lift at A", at_a, self.way.above_a, TableRule::Ignore)?;
+
+        self.event("INFO", "phase: to B");
+        let above_b = self.go_above("to B", self.way.above_b)?;
+        let at_b = self.vertical("down to B", above_b, self.way.at_b, TableRule::Ignore)?;
+        self.settle(0.3);
+        self.world.release();
+        self.event("INFO", "release");
+        self.settle(0.3);
+        self.oracle.set_load(None);
+        self.vertical("lift at B", at_b, self.way.above_b, TableRule::Include)?;
+
+        self.event("INFO", "phase: home");
+        self.go_to("home", home)?;
+        self.settle(0.5);
+        Ok(())
+    }
+
+    fn event(&self, level: &str, text: &str) {
+        if std::env::var_os("ARMTWIN_TRACE").is_some() {
+            eprintln!("[{:8.3} s] {level:5} {text}", self.world.time());
+        }
+        self.rec.event(level, text);
+    }
+
+    /// Moves to the lattice state nearest an inverse-kinematics solution of
+    /// `point`, then onto the exact solution. Returns it.
+    fn go_above(&mut self, phase: &'static str, point: Point3<f64>) -> Result<Joints, Stop> {
+        let solutions = self.arm.inverse(point).solutions;
+        self.reach(phase, &solutions)
+    }
+
+    /// Moves to configuration `q` through the lattice.
+    fn go_to(&mut self, phase: &'static str, q: Joints) -> Result<Joints, Stop> {
+        self.reach(phase, &[q])
+    }
+
+    /// Snap onto the lattice, plan and follow to the states nearest any of
+    /// `targets`, then step off onto the exact target reached.
+    fn reach(&mut self, phase: &'static str, targets: &[Joints]) -> Result<Joints, Stop> {
+        let mut goal_states = Vec::new();
+        let mut exact = Vec::new();
+        for &q in targets {
+            if let Some(s) = self.snap(q) {
+                goal_states.push(s);
+                exact.push((s, q));
+            }
+        }
+        if goal_states.is_empty() {
+            return Err(Stop::Unreachable {
+                phase,
+                gave_up: false,
+            });
+        }
+        let here = self.target;
+        let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
+        self.straight(phase, &[here, self.lattice.joints(start)])?;
+        let goal = Goal::new(&self.lattice, &goal_states);
+        let end = self.lattice_motion(phase, start, goal)?;
+        let q = exact
+            .iter()
+            .find(|(s, _)| *s == end)
+            .map(|&(_, q)| q)
+            .unwrap_or_else(|| self.lattice.joints(end));
+        self.straight(phase, &[self.lattice.joints(end), q])?;
+        Ok(q)
+    }
+
+    /// The lattice state next to `q` that the arm can reach from `q` in a
+    /// straight move: the nearest, else the nearest corner of its cell.
+    fn snap(&mut self, q: Joints) -> Option<StateId> {
+        let nearest = self.lattice.nearest(q)?;
+        let mut candidates = vec![nearest];
+        let mut around = Vec::new();
+        self.lattice.neighbors(nearest, &mut around);
+        let dist = |l: &Lattice, s: StateId| {
+            let a = l.joints(s).to_array();
+            let b = q.to_array();
+            (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>()
+        };
+        around.sort_by(|&x, &y| dist(&self.lattice, x).total_cmp(&dist(&self.lattice, y)));
+        candidates.extend(around);
+        candidates.into_iter().find(|&s| {
+            self.oracle.state_free(s)
+                && self
+                    .oracle
+                    .motion_free(q, self.lattice.joints(s), TableRule::Include)
+        })
+    }
+
+    /// A vertical move of the gripper from `from` (joints) to `to`
+    /// (gripper point), through inverse-kinematics samples on the same
+    /// branch. Returns the final joints.
+    fn vertical(
+        &mut self,
+        phase: &'static str,
+        from: Joints,
+        to: Point3<f64>,
+        table: TableRule,
+    ) -> Result<Joints, Stop> {
+        let start = self.arm.forward(from);
+        let n = ((to - start).norm() / VERTICAL_STEP).ceil().max(1.0) as usize;
+        let mut points = vec![from];
+        let mut prev = from;
+        for k in 1..=n {
+            let p = start + (to - start) * (k as f64 / n as f64);
+            let next = self
+                .arm
+                .inverse(p)
+                .solutions
+                .into_iter()
+                .min_by(|a, b| joint_dist(*a, prev).total_cmp(&joint_dist(*b, prev)))
+                .ok_or(Stop::Blocked { phase })?;
+            points.push(next);
+            prev = next;
+        }
+        for w in points.windows(2) {
+            if !self.oracle.motion_free(w[0], w[1], table) {
+                self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
+                return Err(Stop::Blocked { phase });
+            }
+        }
+        self.follow(&points);
+        Ok(prev)
+    }
+
+    /// A checked straight joint move through `points`.
+    fn straight(&mut self, phase: &'static str, points: &[Joints]) -> Result<(), Stop> {
+        for w in points.windows(2) {
+            if joint_dist(w[0], w[1]) > 0.0
+                && !self.oracle.motion_free(w[0], w[1], TableRule::Include)
+            {
+                self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
+                return Err(Stop::Blocked { phase });
+            }
+        }
+        self.follow(points);
+        Ok(())
+    }
+
+    /// Follows `points` to the end without sensing.
+    fn follow(&mut self, points: &[Joints]) {
+        let mut f = Follower::new(points, self.max_speed, self.max_accel, 0.0);
+        while !f.done() {
+            self.tick(&mut f);
+        }
+    }
+
+    /// Plans and follows a lattice path from `start` to `goal`, sensing at
+    /// every state and replanning after each discovery. Returns the goal
+    /// state reached.
+    fn lattice_motion(
+        &mut self,
+        phase: &'static str,
+        start: StateId,
+        goal: Goal,
+    ) -> Result<StateId, Stop> {
+        let scene = &self.loaded.scene;
+        let mut planner = planning::planner(
+            self.options.planner,
+            &self.lattice,
+            goal.clone(),
+            scene.planner.max_expansions,
+        );
+        let mut motion = MotionReport::new(phase);
+        let mut current = start;
+        let mut speed = 0.0;
+        let mut first = true;
+        // Sense where we stand before the first plan.
+        if self.sense(planner.as_mut()) {
+            motion.discoveries += 1;
+        }
+        loop {
+            let plan = planner.plan(&mut self.oracle, current);
+            motion.expansions += plan.expansions;
+            motion.plan_time_s += plan.time_s;
+            if first {
+                first = false;
+            } else {
+                motion.replans += 1;
+                motion.replan_expansions += plan.expansions;
+            }
+            let expanded: Vec<Point3<f64>> = planner
+                .expanded()
+                .iter()
+                .map(|&s| self.lattice.gripper(s))
+                .collect();
+            self.rec.expanded(&expanded);
+            if plan.outcome != Outcome::Found {
+                let gave_up = plan.outcome == Outcome::GaveUp;
+                self.event(
+                    "ERROR",
+                    &format!(
+                        "{phase}: {} after {} expansions",
+                        if gave_up {
+                            "search gave up"
+                        } else {
+                            "goal unreachable"
+                        },
+                        plan.expansions
+                    ),
+                );
+                self.motions.push(motion);
+                return Err(Stop::Unreachable { phase, gave_up });
+            }
+            self.event(
+                "INFO",
+                &format!(
+                    "{phase}: plan of {} moves, cost {:.3}, {} expansions",
+                    plan.path.len() - 1,
+                    plan.cost,
+                    plan.expansions
+                ),
+            );
+            let points: Vec<Point3<f64>> =
+                plan.path.iter().map(|&s| self.lattice.gripper(s)).collect();
+            self.rec.plan(&points);
+            if plan.path.len() == 1 {
+                break;
+            }
+            let joints: Vec<Joints> = plan.path.iter().map(|&s| self.lattice.joints(s)).collect();
+            let mut f = Follower::new(&joints, self.max_speed, self.max_accel, speed);
+            let mut replan = false;
+            let mut i = 0;
+            // The contact sensor checks each move before it is made.
+            if self.touches_next(planner.as_mut(), &joints, i, &plan.path) {
+                motion.discoveries += 1;
+                continue;
+            }
+            while !f.done() {
+                if !self.tick(&mut f) {
+                    continue;
+                }
+                i = f.reached();
+                current = plan.path[i];
+                self.steps += 1;
+                motion.steps += 1;
+                if self.sense(planner.as_mut()) {
+                    motion.discoveries += 1;
+                    replan = true;
+                    break;
+                }
+                if i + 1 < plan.path.len()
+                    && self.touches_next(planner.as_mut(), &joints, i, &plan.path)
+                {
+                    motion.discoveries += 1;
+                    replan = true;
+                    break;
+                }
+            }
+            speed = f.speed();
+            if !replan {
+                break;
+            }
+        }
+        self.motions.push(motion);
+        Ok(current)
+    }
+
+    /// Senses at the arm's actual configuration; tells the planner what
+    /// changed. Returns whether anything new was found.
+    fn sense(&mut self, planner: &mut dyn planning::Planner) -> bool {
+        let q = self.world.joints();
+        let geometry = self.oracle.geometry().clone();
+        let reading = self.sensor.sense(&geometry, q);
+        self.rec.sensor(&reading.rays);
+        let Some(discovery) = reading.discovery else {
+            return false;
+        };
+        let before = self.oracle.world().solids().len();
+        let changed = self.oracle.discover(&discovery);
+        let solids = &self.oracle.world().solids()[before..];
+        self.rec.known(before, solids);
+        self.event(
+            "WARN",
+            &format!(
+                "obstacle found: {} new solid(s), {} planner state(s) affected",
+                solids.len(),
+                changed.len()
+            ),
+        );
+        planner.update(&mut self.oracle, &changed);
+        true
+    }
+
+    /// The contact sensor's check of the move `path[i] -> path[i + 1]`;
+    /// a touch removes the target state and returns true.
+    fn touches_next(
+        &mut self,
+        planner: &mut dyn planning::Planner,
+        joints: &[Joints],
+        i: usize,
+        path: &[StateId],
+    ) -> bool {
+        if self.sensor.model() != SensorModel::Contact || i + 1 >= joints.len() {
+            return false;
+        }
+        let geometry = self.oracle.geometry().clone();
+        if !self.sensor.would_touch(&geometry, joints[i], joints[i + 1]) {
+            return false;
+        }
+        let changed = self.oracle.block(path[i + 1]);
+        let p = self.lattice.gripper(path[i + 1]);
+        self.rec.sensor(&[(self.lattice.gripper(path[i]), p)]);
+        self.event(
+            "WARN",
+            &format!("contact ahead: state {} removed", path[i + 1]),
+        );
+        planner.update(&mut self.oracle, &changed);
+        true
+    }
+
+    /// One physics step along `f`; returns whether a vertex was reached.
+    fn tick(&mut self, f: &mut Follower) -> bool {
+        let dt = 1.0 / RATE_HZ as f64;
+        let (q, qdot, hit) = f.advance(dt);
+        self.target = q;
+        self.world.set_targets(q, qdot);
+        self.world.step();
+        self.ticks += 1;
+        self.observe();
+        hit
+    }
+
+    /// Holds the current target for `seconds`.
+    fn settle(&mut self, seconds: f64) {
+        self.world
+            .set_targets(self.target, Joints::new(0.0, 0.0, 0.0));
+        let n = (seconds * RATE_HZ as f64).round() as u64;
+        for _ in 0..n {
+            self.world.step();
+            self.ticks += 1;
+            self.observe();
+        }
+    }
+
+    /// Measures tracking and path length after a step; records.
+    fn observe(&mut self) {
+        let actual = self.world.joints();
+        let gripper = self.arm.forward(actual);
+        let error = (gripper - self.arm.forward(self.target)).norm();
+        self.max_tracking = self.max_tracking.max(error);
+        self.path_length += (gripper - self.last_gripper).norm();
+        self.last_gripper = gripper;
+        if self.ticks % RECORD_EVERY == 0 {
+            self.record(false);
+        }
+    }
+
+    fn record(&self, force: bool) {
+        if !self.rec.is_enabled() && !force {
+            return;
+        }
+        self.rec.set_time(self.steps, self.world.time());
+        let actual = self.world.joints();
+        let mut parts = Vec::new();
+        self.oracle
+            .geometry()
+            .with_load(None)
+            .parts(actual, &mut parts);
+        self.rec.arm(&parts);
+        let (center, yaw) = self.world.body_pose();
+        self.rec.body(center, yaw, self.world.body_half_extents());
+        let error = (self.arm.forward(actual) - self.arm.forward(self.target)).norm();
+        self.rec.joints(self.target, actual, error);
+        self.rec.trail(self.arm.forward(actual));
+    }
+
+    /// Attaches the body if the suction cup is on it.
+    fn grasp(&mut self) -> Result<(), Stop> {
+        let geometry = self.oracle.geometry().clone();
+        let tip = self.world.tool_tip(&geometry);
+        let (center, _) = self.world.body_pose();
+        let top = center + Vector3::z() * self.world.body_half_extents()[2];
+        let distance = (tip - top).norm() - geometry.tool_radius;
+        if distance > 0.01 {
+            self.event(
+                "ERROR",
+                &format!(
+                    "grasp failed: the body is {:.1} mm from the suction cup",
+                    distance * 1e3
+                ),
+            );
+            return Err(Stop::GraspFailed {
+                distance_m: distance,
+            });
+        }
+        self.world.grasp();
+        self.event("INFO", "grasp");
+        Ok(())
+    }
+
+    /// The body as the arm now holds it, measured in the twin.
+    fn load(&self) -> Load {
+        let (center, yaw) = self.world.body_pose();
+        let q = self.world.joints();
+        let geometry = self.oracle.geometry();
+        let d = center - geometry.tool_tip(q);
+        let arm_yaw = self.arm.base_yaw + q.yaw;
+        let (s, c) = arm_yaw.sin_cos();
+        Load {
+            half_extents: self.world.body_half_extents(),
+            yaw_offset: yaw - arm_yaw,
+            offset: [c * d.x + s * d.y, -s * d.x + c * d.y, d.z],
+        }
+    }
+
+    fn report(&mut self, outcome: Result<(), Stop>, wall_time_s: f64) -> RunReport {
+        let scene = &self.loaded.scene;
+        let (reached, outcome_name, failed_phase) = match &outcome {
+            Ok(()) => (true, "placed".to_string(), None),
+            Err(Stop::Unreachable { phase, gave_up }) => (
+                false,
+                if *gave_up { "gave_up" } else { "unreachable" }.to_string(),
+                Some(phase.to_string()),
+            ),
+            Err(Stop::Blocked { phase }) => (false, "blocked".to_string(), Some(phase.to_string())),
+            Err(Stop::GraspFailed { .. }) => {
+                (false, "grasp_failed".to_string(), Some("grasp".into()))
+            }
+        };
+        let (center, _) = self.world.body_pose();
+        let b = self.calibration.b.truth.unwrap_or(self.calibration.b.table);
+        let bottom = center - Vector3::z() * self.world.body_half_extents()[2];
+        let placement = (bottom - Point3::new(b.x, b.y, 0.0)).norm();
+        let collisions = self.world.collisions();
+        let sum = |f: fn(&MotionReport) -> u64| self.motions.iter().map(f).sum::<u64>();
+        let verdict = if reached { "placed" } else { "not placed" };
+        self.event(
+            if reached { "INFO" } else { "ERROR" },
+            &format!(
+                "verdict: {verdict} ({outcome_name}); {} collision(s); placement error {:.1} mm",
+                collisions.len(),
+                placement * 1e3
+            ),
+        );
+        RunReport {
+            scene: scene.name.clone(),
+            planner: planner_name(self.options.planner).to_string(),
+            sensor: sensor_name(self.options.sensor).to_string(),
+            reached,
+            steps: self.steps,
+            replans: sum(|m| m.replans),
+            expansions: sum(|m| m.expansions),
+            replan_expansions: sum(|m| m.replan_expansions),
+            plan_time_s: self.motions.iter().map(|m| m.plan_time_s).sum(),
+            path_length_m: self.path_length,
+            discovered_obstacles: self.sensor.discovered_obstacles() as u64,
+            collisions: collisions.len() as u64,
+            collision_log: collisions
+                .iter()
+                .map(|c| format!("{} touched {} at {:.3} s", c.ours, c.theirs, c.time_s))
+                .collect(),
+            placement_error_m: reached.then_some(placement),
+            calibration_error_m: self.calibration.error_m(),
+            sim_time_s: self.world.time(),
+            wall_time_s,
+            outcome: outcome_name,
+            failed_phase,
+            max_tracking_error_m: self.max_tracking,
+            known_solids: self.oracle.world().solids().len() as u64,
+            obstacles: self.options.obstacles.len() as u64,
+            motions: std::mem::take(&mut self.motions),
+            recording: None,
+        }
+    }
+}
+
+fn joint_dist(a: Joints, b: Joints) -> f64 {
+    let (a, b) = (a.to_array(), b.to_array());
+    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
+}
+
+/// The CLI spelling of a planner.
+pub fn planner_name(kind: PlannerKind) -> &'static str {
+    match kind {
+        PlannerKind::DstarLite => "dstar-lite",
+        PlannerKind::Astar => "astar",
+        PlannerKind::Seed => "seed",
+    }
+}
+
+/// The CLI spelling of a sensor model.
+pub fn sensor_name(model: SensorModel) -> &'static str {
+    match model {
+        SensorModel::Contact => "contact",
+        SensorModel::Proximity => "proximity",
+        SensorModel::Object => "object",
+    }
+}

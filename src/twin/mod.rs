@@ -1,0 +1,12 @@
+//! The digital twin: a Rapier world with the hidden obstacles, the sensor
+//! that perceives them through parry queries, and the executor that runs
+//! the mission (plan -> move -> sense -> replan).
+
+pub mod executor;
+pub mod sensor;
+pub mod trajectory;
+pub mod world;
+
+pub use executor::{Mission, RunOptions, planner_name, prepare, sensor_name};
+pub use sensor::Sensor;
+pub use world::TwinWorld;
