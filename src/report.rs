@@ -251,6 +251,15 @@ pub struct RunReport {
     pub collision_log: Vec<String>,
     /// Largest distance between the planned and the physical gripper.
     pub max_tracking_error_m: f64,
+    /// Clearances the collision oracle computed at lattice states.
+    pub oracle_state_queries: u64,
+    /// Clearances it computed mid-edge, to prove sweeps.
+    pub oracle_split_queries: u64,
+    /// Wall time spent telling the planner about discoveries (D* Lite's
+    /// repairs start here), seconds; included in `plan_time_s`.
+    pub update_time_s: f64,
+    /// Wall time the oracle spent taking in discoveries, seconds.
+    pub discover_time_s: f64,
     /// Solids (boxes or voxels) the planner knew at the end.
     pub known_solids: u64,
     /// Hidden obstacles in the scene.

@@ -299,9 +299,11 @@ mod tests {
         };
         assert!((tool.segment.b - tip).length() < 1e-6);
         let body_top = parts[4].aabb().maxs.z;
+        // Offset -0.035 and half height 0.02 put the top 15 mm below the tip.
         assert!(
-            (body_top - tip.z).abs() < 1e-2,
-            "the body hangs from the tool tip"
+            (body_top - (tip.z - 0.015)).abs() < 1e-5,
+            "the body hangs where the load says: top {body_top}, tip {}",
+            tip.z
         );
     }
 }

@@ -6,7 +6,7 @@
 //! lattice size.
 
 use super::lattice::{Lattice, StateId};
-use super::oracle::CollisionOracle;
+use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Queue;
 use super::{Goal, Outcome, Plan, Planner, timed};
 
@@ -173,7 +173,7 @@ impl Planner for Astar {
         timed(|| self.search_to(oracle, start, &goal))
     }
 
-    fn update(&mut self, _oracle: &mut CollisionOracle, _changed: &[StateId]) {
+    fn update(&mut self, _oracle: &mut CollisionOracle, _changes: &[EdgeChange]) {
         // Every plan starts from scratch and asks the oracle afresh.
     }
 

@@ -8,7 +8,7 @@
 //! `rhs` recomputed only if it was finite.
 
 use super::lattice::{Lattice, StateId};
-use super::oracle::CollisionOracle;
+use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::{Key, Queue};
 use super::{Goal, Outcome, Plan, Planner, timed};
 
@@ -27,8 +27,6 @@ pub struct DstarLite {
     expanded: Vec<StateId>,
     neighbors: Vec<StateId>,
     inner: Vec<StateId>,
-    dirty: Vec<StateId>,
-    marked: Vec<bool>,
 }
 
 impl DstarLite {
@@ -47,8 +45,6 @@ impl DstarLite {
             expanded: Vec::new(),
             neighbors: Vec::with_capacity(26),
             inner: Vec::with_capacity(26),
-            dirty: Vec::new(),
-            marked: vec![false; n],
         }
     }
 
@@ -267,36 +263,26 @@ impl Planner for DstarLite {
         timed(|| self.replan(oracle, start))
     }
 
-    fn update(&mut self, oracle: &mut CollisionOracle, changed: &[StateId]) {
+    fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
         let Some(start) = self.start else {
             // Nothing searched yet: the first plan will ask the oracle.
             return;
         };
-        // Every edge touching a changed state may cost more now: its ends
-        // and their neighbours need their rhs checked, each once.
-        self.dirty.clear();
-        for &s in changed {
-            self.lattice.neighbors(s, &mut self.neighbors);
-            self.neighbors.push(s);
-            for k in 0..self.neighbors.len() {
-                let u = self.neighbors[k];
-                if !self.marked[u as usize] {
-                    self.marked[u as usize] = true;
-                    self.dirty.push(u);
+        // An edge that got dearer matters to an end only if that end's rhs
+        // came through it (the optimised version's test).
+        for change in changes {
+            for (u, v) in [(change.a, change.b), (change.b, change.a)] {
+                let ui = u as usize;
+                if self.goal.contains(u) || !self.rhs[ui].is_finite() {
+                    continue;
+                }
+                let via = change.old_cost + self.g[v as usize];
+                if (self.rhs[ui] - via).abs() <= 1e-12 * self.rhs[ui].abs().max(1.0) {
+                    self.rhs[ui] = self.best_rhs(oracle, u);
+                    self.update_vertex(u, start);
                 }
             }
         }
-        let dirty = std::mem::take(&mut self.dirty);
-        for &u in &dirty {
-            self.marked[u as usize] = false;
-            let ui = u as usize;
-            if self.goal.contains(u) || !self.rhs[ui].is_finite() {
-                continue;
-            }
-            self.rhs[ui] = self.best_rhs(oracle, u);
-            self.update_vertex(u, start);
-        }
-        self.dirty = dirty;
     }
 
     fn expanded(&self) -> &[StateId] {

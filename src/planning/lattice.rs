@@ -163,6 +163,32 @@ impl Lattice {
         }
     }
 
+    /// The index (0..26) of the move from `a` to its neighbour `b`; the
+    /// move back has index `25 - direction(a, b)`.
+    pub fn direction(&self, a: StateId, b: StateId) -> usize {
+        let (ca, cb) = (self.coords(a), self.coords(b));
+        let d = |i: usize| (cb[i] as i64 - ca[i] as i64 + 1) as usize;
+        let k = d(0) + 3 * d(1) + 9 * d(2);
+        // 13 is the state itself.
+        if k > 13 { k - 1 } else { k }
+    }
+
+    /// The neighbour of `s` in direction `dir`, if it is within the grid.
+    pub fn neighbor_in(&self, s: StateId, dir: usize) -> Option<StateId> {
+        let k = if dir >= 13 { dir + 1 } else { dir } as i64;
+        let d = [k % 3 - 1, (k / 3) % 3 - 1, k / 9 - 1];
+        let c = self.coords(s);
+        let mut out = [0usize; 3];
+        for i in 0..3 {
+            let v = c[i] as i64 + d[i];
+            if v < 0 || v >= self.dims[i] as i64 {
+                return None;
+            }
+            out[i] = v as usize;
+        }
+        Some(self.id(out))
+    }
+
     /// The cost of the edge between neighbours `a` and `b`: the gripper's
     /// straight-line distance plus [`JOINT_COST_WEIGHT`] times the joint
     /// distance. Symmetric, and at least `JOINT_COST_WEIGHT * min(step)`.
@@ -228,6 +254,21 @@ mod tests {
         assert_eq!(out.len(), 26);
         l.neighbors(0, &mut out);
         assert_eq!(out.len(), 7);
+    }
+
+    #[test]
+    fn directions_are_consistent_with_neighbours() {
+        let l = lattice();
+        let mut out = Vec::new();
+        let s = l.id([5, 5, 5]);
+        l.neighbors(s, &mut out);
+        for &n in &out {
+            let d = l.direction(s, n);
+            assert!(d < 26);
+            assert_eq!(l.neighbor_in(s, d), Some(n));
+            assert_eq!(l.direction(n, s), 25 - d);
+        }
+        assert_eq!(l.neighbor_in(0, 0), None);
     }
 
     #[test]

@@ -21,7 +21,7 @@ pub use astar::Astar;
 pub use dstar_lite::DstarLite;
 pub use known_world::{Discovery, KnownWorld};
 pub use lattice::{Lattice, StateId};
-pub use oracle::{CollisionOracle, OracleStats};
+pub use oracle::{CollisionOracle, EdgeChange, OracleStats};
 pub use seed_rule::SeedRule;
 pub use solids::{Solid, SolidSet, TableRule};
 
@@ -102,9 +102,10 @@ pub trait Planner {
     /// Plans (or replans) from `start` to the goal given what `oracle`
     /// knows now.
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan;
-    /// Tells the planner which states the last discovery may have changed
-    /// (as returned by [`CollisionOracle::discover`]).
-    fn update(&mut self, oracle: &mut CollisionOracle, changed: &[StateId]);
+    /// Tells the planner which edges the last discovery blocked (as
+    /// returned by [`CollisionOracle::discover`] and
+    /// [`CollisionOracle::block`]).
+    fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]);
     /// The states the last plan expanded, in order (for the recording).
     fn expanded(&self) -> &[StateId];
 }

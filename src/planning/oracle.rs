@@ -15,6 +15,7 @@ use super::lattice::{Lattice, StateId};
 use super::solids::{TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
+use parry3d::bounding_volume::{Aabb, BoundingVolume};
 
 /// Per-load cache of state clearances.
 #[derive(Debug, Clone)]
@@ -27,8 +28,14 @@ struct Cache {
     clearance: Vec<f32>,
     /// States removed by a contact sensor.
     blocked: Vec<bool>,
-    /// States whose clearance has been computed, in order.
-    touched: Vec<StateId>,
+    /// States whose clearance has been computed, in order, with the
+    /// bounding box of the arm's parts there (to find them near a
+    /// discovery without recomputing the arm).
+    touched: Vec<(StateId, Aabb)>,
+    /// Per state, bit `d` set: the edge in direction `d` has been decided.
+    edge_known: Vec<u32>,
+    /// Per state, bit `d` set: that edge is free.
+    edge_free: Vec<u32>,
 }
 
 impl Cache {
@@ -41,8 +48,22 @@ impl Cache {
             clearance: vec![f32::NAN; n],
             blocked: vec![false; n],
             touched: Vec::new(),
+            edge_known: vec![0; n],
+            edge_free: vec![0; n],
         }
     }
+}
+
+/// An edge whose cost a discovery changed (costs only ever rise: it was
+/// free and is now blocked).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EdgeChange {
+    /// One end.
+    pub a: StateId,
+    /// The other end.
+    pub b: StateId,
+    /// Its cost before.
+    pub old_cost: f64,
 }
 
 /// Counters of the oracle's work, for the statistics of a run.
@@ -52,6 +73,10 @@ pub struct OracleStats {
     pub state_queries: u64,
     /// Clearances computed at mid-edge configurations.
     pub split_queries: u64,
+    /// Edge decisions answered from the cache.
+    pub edge_hits: u64,
+    /// Edge decisions computed.
+    pub edge_misses: u64,
 }
 
 /// The lattice, the known world and the cached answers about both.
@@ -143,9 +168,10 @@ impl CollisionOracle {
         }
         self.stats.state_queries += 1;
         let c = self.clearance_at(self.lattice.joints(s));
+        let aabb = parts_aabb(&self.parts);
         let cache = &mut self.caches[self.active];
         cache.clearance[s as usize] = c;
-        cache.touched.push(s);
+        cache.touched.push((s, aabb));
         c
     }
 
@@ -155,7 +181,31 @@ impl CollisionOracle {
     }
 
     /// Whether the motion between neighbouring states `a` and `b` is clear.
+    /// Decisions are cached per edge until a discovery comes near it.
     pub fn edge_free(&mut self, a: StateId, b: StateId) -> bool {
+        let d = self.lattice.direction(a, b);
+        let cache = &self.caches[self.active];
+        if cache.edge_known[a as usize] & (1 << d) != 0 {
+            self.stats.edge_hits += 1;
+            return cache.edge_free[a as usize] & (1 << d) != 0;
+        }
+        self.stats.edge_misses += 1;
+        let free = self.decide_edge(a, b);
+        let cache = &mut self.caches[self.active];
+        let back = 25 - d;
+        cache.edge_known[a as usize] |= 1 << d;
+        cache.edge_known[b as usize] |= 1 << back;
+        if free {
+            cache.edge_free[a as usize] |= 1 << d;
+            cache.edge_free[b as usize] |= 1 << back;
+        } else {
+            cache.edge_free[a as usize] &= !(1 << d);
+            cache.edge_free[b as usize] &= !(1 << back);
+        }
+        free
+    }
+
+    fn decide_edge(&mut self, a: StateId, b: StateId) -> bool {
         if !self.state_free(a) || !self.state_free(b) {
             return false;
         }
@@ -206,65 +256,116 @@ impl CollisionOracle {
         free
     }
 
-    /// Adds what a sensor found to the known world. Returns the states,
-    /// among those whose clearance the active cache has computed, whose
-    /// status or whose edges' status may have changed: every state whose
-    /// parts come within the cap of the new solids (an edge that became
-    /// blocked passes within the margin of a new solid, so at least one of
-    /// its ends is within the cap).
-    pub fn discover(&mut self, discovery: &Discovery) -> Vec<StateId> {
+    /// Adds what a sensor found to the known world and returns the edges,
+    /// among those a search has asked about (for the active load), that it
+    /// blocked. An edge can only become blocked if some configuration along
+    /// it comes within the margin of a new solid; that configuration is
+    /// within half the edge's sweep of one end, so only states within
+    /// `margin + max sweep / 2` of the new solids need their edges redone.
+    pub fn discover(&mut self, discovery: &Discovery) -> Vec<EdgeChange> {
         let new = self.world.add(discovery);
-        if new.is_empty() {
-            return Vec::new();
-        }
         let Some(region) = self.world.solid_set().aabb_of(new.clone()) else {
             return Vec::new();
         };
-        let mut changed = Vec::new();
+        let mut changes = Vec::new();
+        let active = self.active;
         for ci in 0..self.caches.len() {
-            let touched = std::mem::take(&mut self.caches[ci].touched);
             let cap = self.caches[ci].cap;
-            for &s in &touched {
+            let reach = self.margin + 0.5 * (cap - self.margin);
+            // Every cached clearance the new solids undercut must drop (a
+            // stale one would overstate the room); only the nearer states'
+            // edges need deciding again.
+            let near: Vec<StateId> = self.caches[ci]
+                .touched
+                .iter()
+                .filter(|(_, aabb)| aabb_gap(aabb, &region) < cap)
+                .map(|&(s, _)| s)
+                .collect();
+            self.active = ci;
+            for s in near {
+                let old = self.caches[ci].clearance[s as usize];
                 let q = self.lattice.joints(s);
                 self.caches[ci].geometry.parts(q, &mut self.parts);
-                let near = self
-                    .parts
-                    .iter()
-                    .any(|p| aabb_gap(&p.aabb(), &region) < cap);
-                if !near {
-                    continue;
-                }
                 let d = self
                     .world
                     .solid_set()
-                    .clearance_to(&self.parts, new.clone(), cap);
-                if d < cap {
-                    let c = &mut self.caches[ci].clearance[s as usize];
-                    *c = c.min(d);
-                    if ci == self.active {
-                        changed.push(s);
-                    }
+                    .clearance_to(&self.parts, new.clone(), old);
+                if d >= old {
+                    continue;
+                }
+                self.caches[ci].clearance[s as usize] = d;
+                if d < reach {
+                    let out = if ci == active {
+                        Some(&mut changes)
+                    } else {
+                        None
+                    };
+                    self.redo_edges(s, out);
                 }
             }
-            self.caches[ci].touched = touched;
         }
-        changed
+        self.active = active;
+        changes
+    }
+
+    /// Re-decides the cached edges of `s`, reporting those that were free
+    /// and are now blocked.
+    fn redo_edges(&mut self, s: StateId, mut changes: Option<&mut Vec<EdgeChange>>) {
+        let known = self.caches[self.active].edge_known[s as usize];
+        let was_free = self.caches[self.active].edge_free[s as usize];
+        if known == 0 {
+            return;
+        }
+        for d in 0..26 {
+            if known & (1 << d) == 0 {
+                continue;
+            }
+            let Some(n) = self.lattice.neighbor_in(s, d) else {
+                continue;
+            };
+            // Forget both ends' entries, then decide afresh.
+            let cache = &mut self.caches[self.active];
+            cache.edge_known[s as usize] &= !(1 << d);
+            cache.edge_known[n as usize] &= !(1 << (25 - d));
+            let free = self.edge_free(s, n);
+            if was_free & (1 << d) != 0
+                && !free
+                && let Some(out) = changes.as_deref_mut()
+            {
+                out.push(EdgeChange {
+                    a: s,
+                    b: n,
+                    old_cost: self.lattice.edge_cost(s, n),
+                });
+            }
+        }
     }
 
     /// Removes state `s` from the active load's free space (the contact
-    /// sensor's report). Returns it if the search may have used it.
-    pub fn block(&mut self, s: StateId) -> Vec<StateId> {
+    /// sensor's report); returns the edges a search used that it blocked.
+    pub fn block(&mut self, s: StateId) -> Vec<EdgeChange> {
         let cache = &mut self.caches[self.active];
         if std::mem::replace(&mut cache.blocked[s as usize], true) {
             return Vec::new();
         }
-        vec![s]
+        let mut changes = Vec::new();
+        self.redo_edges(s, Some(&mut changes));
+        changes
     }
 
     /// Number of states whose clearance the active cache holds.
     pub fn touched(&self) -> usize {
         self.caches[self.active].touched.len()
     }
+}
+
+/// The bounding box of a set of parts.
+fn parts_aabb(parts: &[Part]) -> Aabb {
+    parts
+        .iter()
+        .map(Part::aabb)
+        .reduce(|a, b| a.merged(&b))
+        .unwrap_or_else(Aabb::new_invalid)
 }
 
 /// The largest sweep bound of any lattice edge (the diagonal one; the bound

@@ -12,7 +12,7 @@
 
 use super::astar::{Astar, Target};
 use super::lattice::{Lattice, StateId};
-use super::oracle::CollisionOracle;
+use super::oracle::{CollisionOracle, EdgeChange};
 use super::{Goal, Outcome, Plan, Planner, timed};
 
 /// Whether the next plan climbs.
@@ -94,8 +94,8 @@ impl Planner for SeedRule {
         timed(|| self.replan(oracle, start))
     }
 
-    fn update(&mut self, oracle: &mut CollisionOracle, changed: &[StateId]) {
-        if changed.is_empty() || self.mode != Mode::Normal {
+    fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
+        if changes.is_empty() || self.mode != Mode::Normal {
             return;
         }
         let top = oracle

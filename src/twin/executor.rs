@@ -125,6 +125,8 @@ struct Executor<'a> {
     last_gripper: Point3<f64>,
     max_tracking: f64,
     motions: Vec<MotionReport>,
+    update_time: f64,
+    discover_time: f64,
 }
 
 impl<'a> Executor<'a> {
@@ -233,6 +235,8 @@ impl<'a> Executor<'a> {
             last_gripper: gripper,
             max_tracking: 0.0,
             motions: Vec::new(),
+            update_time: 0.0,
+            discover_time: 0.0,
         })
     }
 
@@ -506,7 +510,9 @@ impl<'a> Executor<'a> {
                 }
             }
             speed = f.speed();
-            if !replan {
+            // A plan may end short of the goal (the seed rule's climb):
+            // then plan on from where it ended.
+            if !replan && goal.contains(current) {
                 break;
             }
         }
@@ -525,18 +531,22 @@ impl<'a> Executor<'a> {
             return false;
         };
         let before = self.oracle.world().solids().len();
+        let t = Instant::now();
         let changed = self.oracle.discover(&discovery);
+        self.discover_time += t.elapsed().as_secs_f64();
         let solids = &self.oracle.world().solids()[before..];
         self.rec.known(before, solids);
         self.event(
             "WARN",
             &format!(
-                "obstacle found: {} new solid(s), {} planner state(s) affected",
+                "obstacle found: {} new solid(s), {} planned edge(s) blocked",
                 solids.len(),
                 changed.len()
             ),
         );
+        let t = Instant::now();
         planner.update(&mut self.oracle, &changed);
+        self.update_time += t.elapsed().as_secs_f64();
         true
     }
 
@@ -556,14 +566,18 @@ impl<'a> Executor<'a> {
         if !self.sensor.would_touch(&geometry, joints[i], joints[i + 1]) {
             return false;
         }
+        let t = Instant::now();
         let changed = self.oracle.block(path[i + 1]);
+        self.discover_time += t.elapsed().as_secs_f64();
         let p = self.lattice.gripper(path[i + 1]);
         self.rec.sensor(&[(self.lattice.gripper(path[i]), p)]);
         self.event(
             "WARN",
             &format!("contact ahead: state {} removed", path[i + 1]),
         );
+        let t = Instant::now();
         planner.update(&mut self.oracle, &changed);
+        self.update_time += t.elapsed().as_secs_f64();
         true
     }
 
@@ -700,7 +714,7 @@ impl<'a> Executor<'a> {
             replans: sum(|m| m.replans),
             expansions: sum(|m| m.expansions),
             replan_expansions: sum(|m| m.replan_expansions),
-            plan_time_s: self.motions.iter().map(|m| m.plan_time_s).sum(),
+            plan_time_s: self.motions.iter().map(|m| m.plan_time_s).sum::<f64>() + self.update_time,
             path_length_m: self.path_length,
             discovered_obstacles: self.sensor.discovered_obstacles() as u64,
             collisions: collisions.len() as u64,
@@ -715,8 +729,12 @@ impl<'a> Executor<'a> {
             outcome: outcome_name,
             failed_phase,
             max_tracking_error_m: self.max_tracking,
+            oracle_state_queries: self.oracle.stats().state_queries,
+            oracle_split_queries: self.oracle.stats().split_queries,
+            update_time_s: self.update_time,
             known_solids: self.oracle.world().solids().len() as u64,
             obstacles: self.options.obstacles.len() as u64,
+            discover_time_s: self.discover_time,
             motions: std::mem::take(&mut self.motions),
             recording: None,
         }
