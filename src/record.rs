@@ -936,8 +936,11 @@ mod tests {
         }
 
         let Some(cli) = rerun_cli() else {
-            let msg = "the `rerun` CLI was not found (neither $RERUN_VENV/bin/rerun nor on \
-                       PATH); install it with `pip install rerun-sdk==<the crate's rerun version>`";
+            let msg = format!(
+                "the `rerun` CLI was not found (neither $RERUN_VENV/bin/rerun nor on PATH); \
+                 install it with `pip install rerun-sdk=={}`",
+                rerun::build_info().version
+            );
             if std::env::var_os("CI").is_some() {
                 panic!("{msg}");
             }
@@ -991,7 +994,8 @@ mod tests {
         ] {
             assert!(
                 out.contains(needle),
-                "`rerun rrd print` does not mention {needle}:\n{out}"
+                "`rerun rrd print -vv` does not mention {needle}; it begins:\n{}",
+                out.chars().take(4000).collect::<String>()
             );
         }
     }

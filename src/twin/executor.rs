@@ -613,7 +613,7 @@ impl<'a> Executor<'a> {
         self.max_tracking = self.max_tracking.max(error);
         self.path_length += (gripper - self.last_gripper).norm();
         self.last_gripper = gripper;
-        if self.ticks % RECORD_EVERY == 0 {
+        if self.ticks.is_multiple_of(RECORD_EVERY) {
             self.record(false);
         }
     }
