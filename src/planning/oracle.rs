@@ -12,10 +12,11 @@
 use super::arm_shape::{ArmGeometry, Load, Part};
 use super::known_world::{Discovery, KnownWorld};
 use super::lattice::{Lattice, StateId};
-use super::solids::{TableRule, aabb_gap};
+use super::solids::{SolidSet, TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
-use parry3d::bounding_volume::{Aabb, BoundingVolume};
+use std::collections::HashMap;
+use parry3d::bounding_volume::Aabb;
 
 /// Per-load cache of state clearances.
 #[derive(Debug, Clone)]
@@ -29,9 +30,9 @@ struct Cache {
     /// States removed by a contact sensor.
     blocked: Vec<bool>,
     /// States whose clearance has been computed, in order, with the
-    /// bounding box of the arm's parts there (to find them near a
+    /// bounding boxes of the arm's parts there (to find them near a
     /// discovery without recomputing the arm).
-    touched: Vec<(StateId, Aabb)>,
+    touched: Vec<(StateId, PartBoxes)>,
     /// Per state, bit `d` set: the edge in direction `d` has been decided.
     edge_known: Vec<u32>,
     /// Per state, bit `d` set: that edge is free.
@@ -168,10 +169,10 @@ impl CollisionOracle {
         }
         self.stats.state_queries += 1;
         let c = self.clearance_at(self.lattice.joints(s));
-        let aabb = parts_aabb(&self.parts);
+        let boxes = part_boxes(&self.parts);
         let cache = &mut self.caches[self.active];
         cache.clearance[s as usize] = c;
-        cache.touched.push((s, aabb));
+        cache.touched.push((s, boxes));
         c
     }
 
@@ -268,17 +269,24 @@ impl CollisionOracle {
             return Vec::new();
         };
         let mut changes = Vec::new();
+        // A free edge was proven clear of the old solids; that proof
+        // stands, so it only needs checking against the new ones.
+        let fresh = SolidSet::of(&self.world.solids()[new.clone()]);
         let active = self.active;
         for ci in 0..self.caches.len() {
-            let cap = self.caches[ci].cap;
-            let reach = self.margin + 0.5 * (cap - self.margin);
+            let mut memo = HashMap::new();
+            let reach = self.margin + 0.5 * (self.caches[ci].cap - self.margin);
             // Every cached clearance the new solids undercut must drop (a
             // stale one would overstate the room); only the nearer states'
             // edges need deciding again.
-            let near: Vec<StateId> = self.caches[ci]
+            let cache = &self.caches[ci];
+            let near: Vec<StateId> = cache
                 .touched
                 .iter()
-                .filter(|(_, aabb)| aabb_gap(aabb, &region) < cap)
+                .filter(|(s, boxes)| {
+                    let c = cache.clearance[*s as usize];
+                    boxes.iter().any(|b| aabb_gap(b, &region) < c)
+                })
                 .map(|&(s, _)| s)
                 .collect();
             self.active = ci;
@@ -286,21 +294,15 @@ impl CollisionOracle {
                 let old = self.caches[ci].clearance[s as usize];
                 let q = self.lattice.joints(s);
                 self.caches[ci].geometry.parts(q, &mut self.parts);
-                let d = self
-                    .world
-                    .solid_set()
-                    .clearance_to(&self.parts, new.clone(), old);
+                let d = fresh.clearance(&self.parts, old, TableRule::Ignore);
                 if d >= old {
                     continue;
                 }
                 self.caches[ci].clearance[s as usize] = d;
+                memo.insert(s, d);
                 if d < reach {
-                    let out = if ci == active {
-                        Some(&mut changes)
-                    } else {
-                        None
-                    };
-                    self.redo_edges(s, out);
+                    let out = if ci == active { Some(&mut changes) } else { None };
+                    self.redo_edges(s, Some(&fresh), &mut memo, out);
                 }
             }
         }
@@ -308,30 +310,39 @@ impl CollisionOracle {
         changes
     }
 
-    /// Re-decides the cached edges of `s`, reporting those that were free
-    /// and are now blocked.
-    fn redo_edges(&mut self, s: StateId, mut changes: Option<&mut Vec<EdgeChange>>) {
-        let known = self.caches[self.active].edge_known[s as usize];
-        let was_free = self.caches[self.active].edge_free[s as usize];
-        if known == 0 {
+    /// Re-decides the free edges of `s` (costs only rise: a blocked edge
+    /// stays blocked), against `fresh` solids only when given, reporting
+    /// those that are now blocked.
+    fn redo_edges(
+        &mut self,
+        s: StateId,
+        fresh: Option<&SolidSet>,
+        memo: &mut HashMap<StateId, f32>,
+        mut changes: Option<&mut Vec<EdgeChange>>,
+    ) {
+        let cache = &self.caches[self.active];
+        let was_free = cache.edge_known[s as usize] & cache.edge_free[s as usize];
+        if was_free == 0 {
             return;
         }
         for d in 0..26 {
-            if known & (1 << d) == 0 {
+            if was_free & (1 << d) == 0 {
                 continue;
             }
             let Some(n) = self.lattice.neighbor_in(s, d) else {
                 continue;
             };
-            // Forget both ends' entries, then decide afresh.
+            let free = match fresh {
+                Some(set) => self.edge_clear_of(s, n, set, memo),
+                None => self.decide_edge(s, n),
+            };
+            if free {
+                continue;
+            }
             let cache = &mut self.caches[self.active];
-            cache.edge_known[s as usize] &= !(1 << d);
-            cache.edge_known[n as usize] &= !(1 << (25 - d));
-            let free = self.edge_free(s, n);
-            if was_free & (1 << d) != 0
-                && !free
-                && let Some(out) = changes.as_deref_mut()
-            {
+            cache.edge_free[s as usize] &= !(1 << d);
+            cache.edge_free[n as usize] &= !(1 << (25 - d));
+            if let Some(out) = changes.as_deref_mut() {
                 out.push(EdgeChange {
                     a: s,
                     b: n,
@@ -339,6 +350,38 @@ impl CollisionOracle {
                 });
             }
         }
+    }
+
+    /// Whether the edge `a -> b` keeps the margin from the solids of `set`;
+    /// `memo` keeps the states' clearances to `set` for the other edges.
+    fn edge_clear_of(
+        &mut self,
+        a: StateId,
+        b: StateId,
+        set: &SolidSet,
+        memo: &mut HashMap<StateId, f32>,
+    ) -> bool {
+        let cache = &self.caches[self.active];
+        if cache.blocked[a as usize] || cache.blocked[b as usize] {
+            return false;
+        }
+        let mut sweep = Sweep {
+            geometry: &cache.geometry,
+            solids: set,
+            table: TableRule::Ignore,
+            margin: self.margin,
+            cap: cache.cap,
+            parts: &mut self.parts,
+            splits: 0,
+        };
+        let (qa, qb) = (self.lattice.joints(a), self.lattice.joints(b));
+        let ca = *memo.entry(a).or_insert_with(|| sweep.clearance(qa));
+        let cb = *memo.entry(b).or_insert_with(|| sweep.clearance(qb));
+        let free = ca >= self.margin
+            && cb >= self.margin
+            && sweep.segment(qa, qb, ca, cb, MAX_SPLITS);
+        self.stats.split_queries += sweep.splits;
+        free
     }
 
     /// Removes state `s` from the active load's free space (the contact
@@ -349,7 +392,7 @@ impl CollisionOracle {
             return Vec::new();
         }
         let mut changes = Vec::new();
-        self.redo_edges(s, Some(&mut changes));
+        self.redo_edges(s, None, &mut HashMap::new(), Some(&mut changes));
         changes
     }
 
@@ -359,13 +402,22 @@ impl CollisionOracle {
     }
 }
 
-/// The bounding box of a set of parts.
-fn parts_aabb(parts: &[Part]) -> Aabb {
-    parts
-        .iter()
-        .map(Part::aabb)
-        .reduce(|a, b| a.merged(&b))
-        .unwrap_or_else(Aabb::new_invalid)
+/// Bounding boxes of an arm's parts (column, links, tool, body); unused
+/// slots hold an empty box that is far from everything.
+type PartBoxes = [Aabb; 5];
+
+fn part_boxes(parts: &[Part]) -> PartBoxes {
+    let mut out = [far_box(); 5];
+    for (slot, part) in out.iter_mut().zip(parts) {
+        *slot = part.aabb();
+    }
+    out
+}
+
+/// A box no gap test will find near anything.
+fn far_box() -> Aabb {
+    let far = parry3d::math::Vector::splat(1e9);
+    Aabb::new(far, far)
 }
 
 /// The largest sweep bound of any lattice edge (the diagonal one; the bound

@@ -69,7 +69,7 @@ pub enum TableRule {
 /// The table and a growing list of solids.
 #[derive(Debug, Clone)]
 pub struct SolidSet {
-    table: Solid,
+    table: Option<Solid>,
     solids: Vec<Solid>,
     bvh: Bvh,
 }
@@ -78,10 +78,23 @@ impl SolidSet {
     /// The table alone.
     pub fn new(table: &Table) -> Self {
         Self {
-            table: Solid::table(table),
+            table: Some(Solid::table(table)),
             solids: Vec::new(),
             bvh: Bvh::new(),
         }
+    }
+
+    /// Just `solids`, no table: to check motions against a few new solids.
+    pub fn of(solids: &[Solid]) -> Self {
+        let mut set = Self {
+            table: None,
+            solids: Vec::with_capacity(solids.len()),
+            bvh: Bvh::new(),
+        };
+        for s in solids {
+            set.push(s.clone());
+        }
+        set
     }
 
     /// The solids, in insertion order (the table is not among them).
@@ -100,8 +113,11 @@ impl SolidSet {
     pub fn clearance(&self, parts: &[Part], cap: f32, table: TableRule) -> f32 {
         let mut best = cap;
         for part in parts {
-            if table == TableRule::Include && !part.may_touch_table() {
-                best = best.min(distance(part, &self.table, best));
+            if let Some(t) = &self.table
+                && table == TableRule::Include
+                && !part.may_touch_table()
+            {
+                best = best.min(distance(part, t, best));
             }
             if !self.solids.is_empty() {
                 let aabb = part.aabb();

@@ -372,4 +372,9 @@ pub struct Expect {
     pub max_placement_error_m: Option<f64>,
     /// Upper bound on the calibration error of A and B.
     pub max_calibration_error_m: Option<f64>,
+    /// The field a run must reject as bad input (e.g. `"task.b"` for a
+    /// place point out of reach), so that `armtwin check` can keep scenes
+    /// that demonstrate an error; the other bounds are then not checked.
+    #[serde(default)]
+    pub error: Option<String>,
 }

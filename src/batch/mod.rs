@@ -1,0 +1,87 @@
+//! Headless batch runs: regression suites for CI (`armtwin check`) and
+//! bulk trials of obstacle layouts (`armtwin gen`, `sweep`, `merge`).
+//!
+//! Every command here is a thin layer over the single-run library
+//! ([`crate::twin`]): a run is deterministic, so a batch is just many runs
+//! in parallel plus bookkeeping. The pieces:
+//!
+//! | module | what |
+//! |---|---|
+//! | [`check`] | every scene against its `[expect]` table, summary table, exit code |
+//! | [`junit`] | the JUnit XML that CI systems display |
+//! | [`generate`] | seeded random obstacle layouts that keep clear of the base, A and B |
+//! | [`shard`] | which share of a sweep this process runs (flag or batch-system variables) |
+//! | [`sweep`] | one scene against many generated layouts, per planner |
+//! | [`stats`] | success rates and percentiles, recomputed from per-run rows |
+//! | [`merge`] | shard results back into one sweep |
+//! | [`csv`] | one CSV row per run |
+//! | [`plot`] | a PNG of the distributions |
+//! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
+
+pub mod check;
+pub mod csv;
+pub mod generate;
+pub mod junit;
+pub mod merge;
+pub mod plot;
+pub mod progress;
+pub mod shard;
+pub mod stats;
+pub mod sweep;
+
+use crate::error::Error;
+use crate::scene::{FieldError, SceneError};
+use std::path::Path;
+
+/// A bad flag (exit code 2), reported as `FLAG: message` so that the one
+/// line on stderr names what to fix, like a scene error names its field.
+pub fn flag_error(flag: &str, message: impl Into<String>) -> Error {
+    Error::Input(SceneError::new(Path::new(flag), FieldError::new("", message)))
+}
+
+/// A local rayon pool of `jobs` threads (default: one per core). Local, not
+/// the global pool, so a library user's own rayon configuration is left
+/// alone and `--jobs` means exactly what it says.
+pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, Error> {
+    let jobs = jobs.unwrap_or_else(default_jobs);
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .thread_name(|i| format!("armtwin-batch-{i}"))
+        .build()
+        .map_err(|e| Error::Failed(format!("cannot start {jobs} worker threads: {e}")))
+}
+
+/// One job per core, as the OS reports them (1 if it cannot say).
+pub fn default_jobs() -> usize {
+    std::thread::available_parallelism().map_or(1, usize::from)
+}
+
+/// Parses `--jobs`: a positive count (0 would mean no workers at all).
+pub fn parse_jobs(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("expected a number of parallel jobs, got {s:?}")),
+    }
+}
+
+/// Writes `text` to `path`, creating its folder; the error names the file.
+pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            Error::Failed(format!("{}: cannot create the folder: {e}", dir.display()))
+        })?;
+    }
+    std::fs::write(path, text)
+        .map_err(|e| Error::Failed(format!("{}: cannot write: {e}", path.display())))
+}
+
+/// Seconds to a short human string (`0.84 s`, `2 m 05 s`).
+pub fn human_duration(seconds: f64) -> String {
+    if seconds < 120.0 {
+        format!("{seconds:.2} s")
+    } else {
+        let s = seconds.round() as u64;
+        format!("{} m {:02} s", s / 60, s % 60)
+    }
+}
