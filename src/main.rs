@@ -112,6 +112,7 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             options.sensor = sensor.unwrap_or(options.sensor);
             if let Some(layout) = &obstacles {
                 options.obstacles = scene::load_layout(layout)?.obstacles;
+                options.obstacles_file = Some(layout.clone());
             }
             let calibration = vision::calibrate(&loaded)?;
             let mission = twin::prepare(&loaded, &calibration, &options)?;

@@ -16,7 +16,7 @@ pub mod seed_rule;
 pub mod solids;
 pub mod sweep;
 
-pub use arm_shape::{ArmGeometry, Load, Part, PartKind};
+pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};
 pub use astar::Astar;
 pub use dstar_lite::DstarLite;
 pub use known_world::{Discovery, KnownWorld};

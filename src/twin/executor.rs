@@ -20,7 +20,7 @@ use crate::planning::{
 };
 use crate::record::Recorder;
 use crate::report::{MotionReport, RunReport};
-use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
+use crate::scene::{FieldError, LoadedScene, Obstacle, PlannerKind, SceneError, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::{Point3, Vector3};
 use std::time::Instant;
@@ -35,6 +35,8 @@ pub struct RunOptions {
     pub sensor: SensorModel,
     /// The hidden obstacles.
     pub obstacles: Vec<Obstacle>,
+    /// The layout file they came from, when not the scene (for errors).
+    pub obstacles_file: Option<std::path::PathBuf>,
 }
 
 impl RunOptions {
@@ -45,6 +47,7 @@ impl RunOptions {
             planner: s.planner.algorithm,
             sensor: s.sensor.model,
             obstacles: s.obstacles.clone(),
+            obstacles_file: None,
         }
     }
 }
@@ -205,6 +208,7 @@ impl<'a> Executor<'a> {
             .unwrap_or(calibration.a.table)
             .coords
             .into();
+        check_obstacles_clear(loaded, &geometry, home, body_at, &way, options)?;
         let world = TwinWorld::new(scene, &geometry, home, body_at, &options.obstacles);
         let sensor = Sensor::new(
             options.sensor,
@@ -739,6 +743,54 @@ impl<'a> Executor<'a> {
             recording: None,
         }
     }
+}
+
+/// A layout whose obstacles overlap the arm at home, the body at A or the
+/// place at B describes an impossible start or goal: bad input.
+fn check_obstacles_clear(
+    loaded: &LoadedScene,
+    geometry: &ArmGeometry,
+    home: Joints,
+    body_at: [f64; 2],
+    way: &Waypoints,
+    options: &RunOptions,
+) -> Result<(), Error> {
+    use crate::planning::{Part, PartKind, PartShape, Solid, SolidSet};
+    let scene = &loaded.scene;
+    let half = scene.body.size.map(|v| 0.5 * v as f32);
+    let body = |x: f64, y: f64| {
+        vec![Part {
+            kind: PartKind::Body,
+            shape: PartShape::Cuboid(parry3d::shape::Cuboid::new(parry3d::math::Vector::new(
+                half[0], half[1], half[2],
+            ))),
+            pose: crate::convert::yaw_pose(&Point3::new(x, y, half[2] as f64), 0.0),
+        }]
+    };
+    let mut home_parts = Vec::new();
+    geometry.parts(home, &mut home_parts);
+    let checks = [
+        ("the arm at its home pose", home_parts),
+        ("the body at A", body(body_at[0], body_at[1])),
+        ("the body placed at B", body(way.at_b.x, way.at_b.y)),
+    ];
+    for (i, o) in options.obstacles.iter().enumerate() {
+        let set = SolidSet::of(&[Solid::from_obstacle(o)]);
+        for (what, parts) in &checks {
+            if set.clearance(parts, 1.0, TableRule::Ignore) <= 0.0 {
+                let file = options.obstacles_file.as_deref().unwrap_or(&loaded.path);
+                return Err(SceneError::new(
+                    file,
+                    FieldError::new(
+                        format!("obstacles[{i}]"),
+                        format!("overlaps {what}; move or shrink it"),
+                    ),
+                )
+                .into());
+            }
+        }
+    }
+    Ok(())
 }
 
 fn joint_dist(a: Joints, b: Joints) -> f64 {

@@ -224,12 +224,14 @@ fn locate(
 ) -> Result<LocatedPoint, SceneError> {
     let truth = point.table.map(Point2::from);
     let Some(pixel) = pixel else {
-        // Validation ensures a truth where no pixel can be had.
+        // Validation ensures a table position where no pixel can be had.
+        // The camera did not measure this point, so it has no error to
+        // report: the truth is left out rather than compared with itself.
         let t = truth.expect("validated: a task point without a pixel has a table position");
         return Ok(LocatedPoint {
             pixel: h.inverse_map(t).unwrap_or(Point2::origin()),
             table: t,
-            truth,
+            truth: None,
         });
     };
     let table = h.map(pixel).ok_or_else(|| {

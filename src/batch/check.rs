@@ -1,0 +1,571 @@
+//! `armtwin check`: every scene against its `[expect]` table, in parallel,
+//! with a summary table, JUnit XML and one exit code for CI.
+//!
+//! Verdicts and exit codes: a scene *passes* when its run meets every
+//! expectation (and reaches B, unless `expect.reached = false`); it
+//! *fails* (exit 1) otherwise; it is *bad input* (exit 2) when it cannot be
+//! run at all (unreadable or invalid file, a point out of reach). Bad input
+//! does not stop the batch: a user checking a folder wants the whole table,
+//! so every scene runs, a bad one is a row and a JUnit `<error>` named after
+//! its file, and the exit code is 2 if any scene was bad input, else 1 if
+//! any failed, else 0. A scene that exists to show an error says so with
+//! `expect.error = "FIELD"`: it passes when the run is rejected as bad input
+//! naming that field (or a field inside it) and fails otherwise.
+
+use super::junit::{CaseResult, TestCase, TestSuite};
+use super::progress::Progress;
+use super::{human_duration, thread_pool, write_file};
+use crate::error::Error;
+use crate::record::RecordArgs;
+use crate::report::RunReport;
+use crate::scene::{self, LoadedScene, SceneError};
+use crate::twin::{self, RunOptions};
+use crate::vision;
+use rayon::prelude::*;
+use serde::Serialize;
+use std::collections::HashMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Where `check` looks when given no paths.
+pub const DEFAULT_SCENES_DIR: &str = "scenes";
+
+/// The flags of `armtwin check`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct CheckArgs {
+    /// Scene files, or folders whose *.toml files are scenes (not
+    /// recursive). Default: scenes/.
+    #[arg(value_name = "SCENE|DIR")]
+    pub paths: Vec<PathBuf>,
+    /// Scenes run in parallel (default: one per core).
+    #[arg(long, value_name = "N", value_parser = super::parse_jobs)]
+    pub jobs: Option<usize>,
+    /// Also write a JUnit XML report (one test case per scene) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Folder of the recordings, one per scene: DIR/<scene name>.rrd
+    /// (default: runs/, as for `run`).
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+    /// Record nothing.
+    #[arg(long, conflicts_with = "record_dir")]
+    pub no_record: bool,
+    /// Print the results as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// How a scene did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Every expectation met.
+    Pass,
+    /// An expectation failed (exit code 1).
+    Fail,
+    /// The scene could not be run (exit code 2).
+    BadInput,
+}
+
+impl Verdict {
+    /// The word in the table.
+    pub fn word(self) -> &'static str {
+        match self {
+            Verdict::Pass => "pass",
+            Verdict::Fail => "FAIL",
+            Verdict::BadInput => "BAD INPUT",
+        }
+    }
+}
+
+/// One scene's result.
+#[derive(Debug, Clone, Serialize)]
+pub struct SceneOutcome {
+    /// The scene file.
+    pub file: PathBuf,
+    /// The scene's name (the file stem when the file cannot be read).
+    pub name: String,
+    /// How it did.
+    pub verdict: Verdict,
+    /// Why it failed: one line per failed expectation, or the input error.
+    pub reasons: Vec<String>,
+    /// Something worth knowing about a pass (an expected rejection).
+    pub note: Option<String>,
+    /// The run, when there was one.
+    pub report: Option<RunReport>,
+    /// The recording written, when there was one.
+    pub recording: Option<PathBuf>,
+    /// Wall time spent on this scene.
+    pub wall_time_s: f64,
+}
+
+/// The whole batch.
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckSummary {
+    /// Per scene, in the order the scenes were given.
+    pub scenes: Vec<SceneOutcome>,
+    /// Scenes that passed.
+    pub passed: usize,
+    /// Scenes that failed an expectation.
+    pub failed: usize,
+    /// Scenes that could not be run.
+    pub bad_input: usize,
+    /// Wall time of the batch.
+    pub wall_time_s: f64,
+}
+
+impl CheckSummary {
+    fn new(scenes: Vec<SceneOutcome>, wall_time_s: f64) -> Self {
+        let count = |v| scenes.iter().filter(|s| s.verdict == v).count();
+        Self {
+            passed: count(Verdict::Pass),
+            failed: count(Verdict::Fail),
+            bad_input: count(Verdict::BadInput),
+            scenes,
+            wall_time_s,
+        }
+    }
+
+    /// 0 if every scene passed, 2 if any was bad input, else 1.
+    pub fn exit_code(&self) -> u8 {
+        if self.bad_input > 0 {
+            2
+        } else if self.failed > 0 {
+            1
+        } else {
+            0
+        }
+    }
+}
+
+/// `armtwin check`: runs, prints, writes the JUnit file; returns the exit
+/// code.
+pub fn main(args: &CheckArgs) -> Result<u8, Error> {
+    let paths = if args.paths.is_empty() {
+        vec![PathBuf::from(DEFAULT_SCENES_DIR)]
+    } else {
+        args.paths.clone()
+    };
+    let files = collect_scenes(&paths)?;
+    let record = if args.no_record {
+        Record::Off
+    } else {
+        Record::Into(args.record_dir.clone())
+    };
+    let summary = check(&files, args.jobs, &record)?;
+
+    if let Some(path) = &args.junit {
+        write_file(path, &junit(&summary).to_xml())?;
+    }
+    for s in &summary.scenes {
+        for r in &s.reasons {
+            match s.verdict {
+                // Input errors already name the file and the field.
+                Verdict::BadInput => eprintln!("armtwin: {r}"),
+                _ => eprintln!(
+                    "armtwin: {}: expectation failed: {r}",
+                    s.file.display()
+                ),
+            }
+        }
+    }
+    if args.json {
+        // Serialising our own plain structs cannot fail.
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).expect("summary serialises")
+        );
+    } else {
+        print!("{}", table(&summary));
+        for s in summary.scenes.iter().filter(|s| s.verdict != Verdict::Pass) {
+            if let Some(rec) = &s.recording {
+                println!("replay {}: rerun {}", s.name, rec.display());
+            }
+        }
+    }
+    if let Some(path) = &args.junit {
+        eprintln!("junit: {}", path.display());
+    }
+    Ok(summary.exit_code())
+}
+
+/// Whether and where `check` records.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Record {
+    /// No recordings.
+    Off,
+    /// One per scene, in this folder (`None`: the default `runs/`).
+    Into(Option<PathBuf>),
+}
+
+/// The scene files named by `paths`: files as given, folders expanded to
+/// their `*.toml` files in name order. A folder without any is bad input;
+/// a file that cannot be read is left for [`check`] to report as a row.
+pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
+    let mut files = Vec::new();
+    for path in paths {
+        if !path.is_dir() {
+            files.push(path.clone());
+            continue;
+        }
+        let entries = std::fs::read_dir(path).map_err(|e| {
+            SceneError::new(
+                path,
+                scene::FieldError::new("", format!("cannot read the folder: {e}")),
+            )
+        })?;
+        let mut found: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        if found.is_empty() {
+            return Err(SceneError::new(
+                path,
+                scene::FieldError::new("", "no *.toml scene files in this folder"),
+            )
+            .into());
+        }
+        found.sort();
+        files.extend(found);
+    }
+    Ok(files)
+}
+
+/// Runs every scene of `files` against its expectations, `jobs` at a time.
+pub fn check(files: &[PathBuf], jobs: Option<usize>, record: &Record) -> Result<CheckSummary, Error> {
+    let started = Instant::now();
+    // Parsing is cheap and names the recordings, so it happens up front.
+    let loaded: Vec<Result<LoadedScene, SceneError>> =
+        files.iter().map(|f| scene::load(f)).collect();
+    let recordings = recording_paths(&loaded, record);
+    if let Record::Into(Some(dir)) = record {
+        // A folder that cannot be made is one clear error, not a failure
+        // of every scene.
+        std::fs::create_dir_all(dir).map_err(|e| {
+            super::flag_error(
+                "--record-dir",
+                format!("{}: cannot create the folder: {e}", dir.display()),
+            )
+        })?;
+    }
+
+    let pool = thread_pool(jobs)?;
+    let progress = Progress::new("check", files.len() as u64);
+    let work: Vec<_> = files.iter().zip(loaded).zip(recordings).collect();
+    let scenes: Vec<SceneOutcome> = pool.install(|| {
+        work.into_par_iter()
+            .map(|((file, loaded), recording)| {
+                let outcome = check_one(file, loaded, recording);
+                let mut verdict = outcome.verdict.word().to_string();
+                if let Some(first) = outcome.reasons.first() {
+                    let _ = write!(verdict, " ({first})");
+                }
+                let _ = write!(verdict, " in {}", human_duration(outcome.wall_time_s));
+                progress.finished(&outcome.name, &verdict);
+                outcome
+            })
+            .collect()
+    });
+    progress.finish();
+    Ok(CheckSummary::new(scenes, started.elapsed().as_secs_f64()))
+}
+
+/// One recording path per scene (none for unreadable scenes or when not
+/// recording). Scenes sharing a name (a copied file) get `-2`, `-3`, ...
+/// after the first, so that no two runs write the same file.
+fn recording_paths(
+    loaded: &[Result<LoadedScene, SceneError>],
+    record: &Record,
+) -> Vec<Option<PathBuf>> {
+    let Record::Into(dir) = record else {
+        return vec![None; loaded.len()];
+    };
+    let mut seen: HashMap<&str, usize> = HashMap::new();
+    loaded
+        .iter()
+        .map(|l| {
+            let name = l.as_ref().ok()?.scene.name.as_str();
+            let n = seen.entry(name).or_insert(0);
+            *n += 1;
+            let stem = if *n == 1 {
+                name.to_string()
+            } else {
+                format!("{name}-{n}")
+            };
+            Some(match dir {
+                Some(dir) => dir.join(format!("{stem}.rrd")),
+                None => RecordArgs::default_path(&stem),
+            })
+        })
+        .collect()
+}
+
+fn check_one(
+    file: &Path,
+    loaded: Result<LoadedScene, SceneError>,
+    recording: Option<PathBuf>,
+) -> SceneOutcome {
+    let started = Instant::now();
+    let stem = file
+        .file_stem()
+        .map_or_else(|| file.display().to_string(), |s| s.to_string_lossy().into_owned());
+    let mut outcome = SceneOutcome {
+        file: file.to_path_buf(),
+        name: stem,
+        verdict: Verdict::Pass,
+        reasons: Vec::new(),
+        note: None,
+        report: None,
+        recording: None,
+        wall_time_s: 0.0,
+    };
+    match loaded {
+        Err(e) => {
+            outcome.verdict = Verdict::BadInput;
+            outcome.reasons.push(e.to_string());
+        }
+        Ok(loaded) => {
+            outcome.name = loaded.scene.name.clone();
+            judge(&loaded, recording, &mut outcome);
+        }
+    }
+    outcome.wall_time_s = started.elapsed().as_secs_f64();
+    outcome
+}
+
+/// Runs a loaded scene and fills in the verdict.
+fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOutcome) {
+    let expect = &loaded.scene.expect;
+    let options = RunOptions::from_scene(loaded);
+    let prepared = vision::calibrate(loaded)
+        .map_err(Error::from)
+        .and_then(|calibration| {
+            // The mission borrows the calibration: run it right here.
+            let mission = twin::prepare(loaded, &calibration, &options)?;
+            if let Some(field) = &expect.error {
+                return Err(Error::Failed(format!(
+                    "error: expected the run to be rejected at {field}, but it was accepted"
+                )));
+            }
+            let (recorder, path) = match &recording {
+                Some(path) => RecordArgs {
+                    save: Some(path.clone()),
+                    ..RecordArgs::default()
+                }
+                .open(&loaded.scene.name)
+                .map_err(|e| Error::Failed(format!("recording: {e}")))?,
+                None => (crate::record::Recorder::disabled(), None),
+            };
+            let mut report = mission.run(recorder);
+            report.recording = path.as_ref().map(|p| p.display().to_string());
+            Ok((report, path))
+        });
+    match prepared {
+        Ok((report, path)) => {
+            let mut reasons = report.failed_expectations(expect);
+            if !report.reached && expect.reached.is_none() {
+                // A run that does not place the body fails, as for `run`,
+                // unless the scene says that is the point.
+                reasons.push(format!("reached: false ({})", report.outcome));
+            }
+            outcome.verdict = if reasons.is_empty() {
+                Verdict::Pass
+            } else {
+                Verdict::Fail
+            };
+            outcome.reasons = reasons;
+            outcome.report = Some(report);
+            outcome.recording = path;
+        }
+        Err(Error::Input(e)) => match &expect.error {
+            Some(want) if names_field(&e.error.field, want) => {
+                outcome.verdict = Verdict::Pass;
+                outcome.note = Some(format!("rejected as expected: {e}"));
+            }
+            Some(want) => {
+                outcome.verdict = Verdict::Fail;
+                outcome.reasons.push(format!(
+                    "error: expected a rejection at {want}, got: {e}"
+                ));
+            }
+            None => {
+                outcome.verdict = Verdict::BadInput;
+                outcome.reasons.push(e.to_string());
+            }
+        },
+        Err(Error::Failed(message)) => {
+            outcome.verdict = Verdict::Fail;
+            outcome.reasons.push(message);
+        }
+    }
+}
+
+/// Whether an error about `field` is one about `want`: the field itself or
+/// one inside it (`task.b` covers `task.b.table`, `obstacles` covers
+/// `obstacles[2].size`).
+fn names_field(field: &str, want: &str) -> bool {
+    let want = want.trim();
+    field == want
+        || field
+            .strip_prefix(want)
+            .is_some_and(|rest| rest.starts_with('.') || rest.starts_with('['))
+}
+
+/// The summary table, one row per scene, then a count.
+pub fn table(summary: &CheckSummary) -> String {
+    let header = [
+        "scene",
+        "verdict",
+        "steps",
+        "replans",
+        "expansions",
+        "collisions",
+        "placement mm",
+        "calibration mm",
+        "reason",
+    ];
+    let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.2}", v * 1e3));
+    let rows: Vec<[String; 9]> = summary
+        .scenes
+        .iter()
+        .map(|s| {
+            let r = s.report.as_ref();
+            let num = |f: fn(&RunReport) -> u64| r.map_or("-".to_string(), |r| f(r).to_string());
+            let reason = if s.reasons.is_empty() {
+                s.note.clone().unwrap_or_default()
+            } else {
+                s.reasons.join("; ")
+            };
+            [
+                s.name.clone(),
+                s.verdict.word().to_string(),
+                num(|r| r.steps),
+                num(|r| r.replans),
+                num(|r| r.expansions),
+                num(|r| r.collisions),
+                mm(r.and_then(|r| r.placement_error_m)),
+                mm(r.and_then(|r| r.calibration_error_m)),
+                reason,
+            ]
+        })
+        .collect();
+    let mut width = header.map(str::len);
+    for row in &rows {
+        for (w, cell) in width.iter_mut().zip(row) {
+            *w = (*w).max(cell.chars().count());
+        }
+    }
+    let mut out = String::new();
+    let mut line = |cells: &[String]| {
+        let mut l = String::new();
+        for (i, cell) in cells.iter().enumerate() {
+            let w = width[i];
+            match i {
+                // Names and words left, numbers right, the reason last and
+                // unpadded so long messages do not push trailing blanks.
+                0 | 1 => {
+                    let _ = write!(l, "{cell:<w$}  ");
+                }
+                8 => l.push_str(cell),
+                _ => {
+                    let _ = write!(l, "{cell:>w$}  ");
+                }
+            }
+        }
+        out.push_str(l.trim_end());
+        out.push('\n');
+    };
+    line(&header.map(String::from));
+    for row in &rows {
+        line(row);
+    }
+    let _ = writeln!(
+        out,
+        "{} scenes: {} passed, {} failed, {} bad input ({} wall)",
+        summary.scenes.len(),
+        summary.passed,
+        summary.failed,
+        summary.bad_input,
+        human_duration(summary.wall_time_s)
+    );
+    out
+}
+
+/// The JUnit report: one test case per scene, named after the scene (or
+/// its file, when it could not be read).
+pub fn junit(summary: &CheckSummary) -> TestSuite {
+    let cases = summary
+        .scenes
+        .iter()
+        .map(|s| {
+            let mut out = String::new();
+            if let Some(r) = &s.report {
+                let _ = writeln!(
+                    out,
+                    "{} planner, {} sensor: {}; steps {}, replans {}, expansions {}, collisions {}",
+                    r.planner, r.sensor, r.outcome, r.steps, r.replans, r.expansions, r.collisions
+                );
+            }
+            if let Some(note) = &s.note {
+                let _ = writeln!(out, "{note}");
+            }
+            if let Some(rec) = &s.recording {
+                let _ = writeln!(out, "recording: {} (replay: rerun {0})", rec.display());
+            }
+            let message = s.reasons.join("; ");
+            let text = s.reasons.join("\n");
+            let result = match s.verdict {
+                Verdict::Pass => CaseResult::Passed,
+                Verdict::Fail => CaseResult::Failure { message, text },
+                Verdict::BadInput => CaseResult::Error { message, text },
+            };
+            TestCase {
+                name: s.name.clone(),
+                classname: "armtwin.check".to_string(),
+                file: s.file.display().to_string(),
+                time_s: s.wall_time_s,
+                result,
+                system_out: out,
+            }
+        })
+        .collect();
+    TestSuite {
+        name: "armtwin check".to_string(),
+        cases,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_field_covers_the_fields_inside_it() {
+        assert!(names_field("task.b", "task.b"));
+        assert!(names_field("task.b.table", "task.b"));
+        assert!(names_field("obstacles[2].size", "obstacles"));
+        assert!(!names_field("task.bb", "task.b"));
+        assert!(!names_field("task.a", "task.b"));
+    }
+
+    #[test]
+    fn bad_input_outranks_failure_in_the_exit_code() {
+        let outcome = |verdict| SceneOutcome {
+            file: "x.toml".into(),
+            name: "x".into(),
+            verdict,
+            reasons: vec![],
+            note: None,
+            report: None,
+            recording: None,
+            wall_time_s: 0.0,
+        };
+        let code = |v: Vec<Verdict>| {
+            CheckSummary::new(v.into_iter().map(outcome).collect(), 0.0).exit_code()
+        };
+        assert_eq!(code(vec![Verdict::Pass, Verdict::Pass]), 0);
+        assert_eq!(code(vec![Verdict::Pass, Verdict::Fail]), 1);
+        assert_eq!(code(vec![Verdict::Fail, Verdict::BadInput]), 2);
+    }
+}

@@ -1,0 +1,422 @@
+//! `armtwin gen`: random obstacle layouts, seeded and reproducible.
+//!
+//! A layout is a list of boxes standing on the table (the layout format of
+//! `DESIGN.md`). Each box is drawn from [`Rng`] (SplitMix64, so a seed gives
+//! the same file on every machine and every version of our dependencies)
+//! and kept only if, seen from above, it
+//! - lies wholly on the table and wholly within the arm's horizontal reach
+//!   (upper arm + forearm from the base axis), where it can matter;
+//! - keeps the clearance from the base column, from the body's footprint at
+//!   A and at B (so the pick and the place stay possible) and from every box
+//!   placed before it.
+//!
+//! Distances are between footprints (rotated rectangles, the column a
+//! disc), so a long thin wall can stand close to A without its bounding
+//! circle getting in the way. Numbers are rounded (1 mm, 1 degree) before
+//! they are checked, so what the file says is what was checked.
+
+use super::flag_error;
+use crate::error::Error;
+use crate::rng::Rng;
+use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
+use crate::vision;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// The site used when no `--scene` is given: the shipped seed scene,
+/// compiled in so that `gen` works from any folder.
+const DEFAULT_SCENE: &str = include_str!("../../scenes/seed.toml");
+/// Candidate boxes drawn per obstacle before `gen` gives up on it.
+const TRIES_PER_OBSTACLE: usize = 10_000;
+
+/// Size and spacing of generated boxes (shared by `gen` and `sweep`).
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct ShapeArgs {
+    /// Each box's extents along x, y and z are drawn from MIN..MAX metres
+    /// (a single value: all the same).
+    #[arg(long, value_name = "MIN..MAX", default_value = "0.03..0.12", value_parser = parse_size)]
+    pub size: SizeRange,
+    /// Gap in metres that every box keeps, seen from above, from the base
+    /// column, from the body at A and at B, and from every other box.
+    #[arg(long, value_name = "METRES", default_value_t = 0.03, value_parser = parse_clearance)]
+    pub clearance: f64,
+}
+
+impl Default for ShapeArgs {
+    fn default() -> Self {
+        Self {
+            size: SizeRange {
+                min: 0.03,
+                max: 0.12,
+            },
+            clearance: 0.03,
+        }
+    }
+}
+
+/// A range of box extents, metres.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SizeRange {
+    /// Smallest extent.
+    pub min: f64,
+    /// Largest extent.
+    pub max: f64,
+}
+
+impl std::fmt::Display for SizeRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}..{}", self.min, self.max)
+    }
+}
+
+/// Parses `MIN..MAX` (or one value) for `--size`.
+pub fn parse_size(s: &str) -> Result<SizeRange, String> {
+    let bad = || format!("expected MIN..MAX in metres, e.g. 0.03..0.12, got {s:?}");
+    let (lo, hi) = match s.split_once("..") {
+        Some((lo, hi)) => (lo, hi),
+        None => (s, s),
+    };
+    let lo: f64 = lo.trim().parse().map_err(|_| bad())?;
+    let hi: f64 = hi.trim().parse().map_err(|_| bad())?;
+    if !lo.is_finite() || !hi.is_finite() {
+        return Err(bad());
+    }
+    if lo <= 0.0 {
+        return Err(format!("MIN must be > 0, got {lo}"));
+    }
+    if lo > hi {
+        return Err(format!("MIN must be <= MAX, got {lo}..{hi}"));
+    }
+    Ok(SizeRange { min: lo, max: hi })
+}
+
+/// Parses `--clearance`: a finite distance >= 0.
+pub fn parse_clearance(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("expected a distance >= 0 in metres, got {s:?}")),
+    }
+}
+
+/// The flags of `armtwin gen`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct GenArgs {
+    /// How many boxes.
+    #[arg(long, value_name = "N")]
+    pub obstacles: usize,
+    /// Seed of the layout: the same seed gives the same file.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Sizes and clearance.
+    #[command(flatten)]
+    pub shape: ShapeArgs,
+    /// The scene whose table, base, A and B the layout is for (default:
+    /// the shipped scenes/seed.toml, built in).
+    #[arg(long, value_name = "SCENE")]
+    pub scene: Option<PathBuf>,
+    /// Write the layout here instead of to stdout.
+    #[arg(long, value_name = "FILE")]
+    pub out: Option<PathBuf>,
+}
+
+/// `armtwin gen`: writes the layout; returns the exit code.
+pub fn main(args: &GenArgs) -> Result<u8, Error> {
+    let loaded = match &args.scene {
+        Some(path) => scene::load(path)?,
+        None => default_scene(),
+    };
+    let site = Site::of_scene(&loaded)?;
+    let layout = generate(&site, args.obstacles, &args.shape, args.seed)?;
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "# armtwin gen --obstacles {} --seed {} --size {} --clearance {}{}",
+        args.obstacles,
+        args.seed,
+        args.shape.size,
+        args.shape.clearance,
+        args.scene
+            .as_ref()
+            .map_or(String::new(), |p| format!(" --scene {}", p.display()))
+    );
+    text.push_str(&to_toml(&layout));
+    match &args.out {
+        Some(path) => {
+            super::write_file(path, &text)?;
+            eprintln!("layout: {}", path.display());
+        }
+        None => print!("{text}"),
+    }
+    Ok(0)
+}
+
+/// The built-in site: the shipped seed scene as compiled in.
+pub fn default_scene() -> LoadedScene {
+    let scene = scene::parse(DEFAULT_SCENE, "seed").expect("the shipped seed scene is valid");
+    LoadedScene {
+        path: PathBuf::from("scenes/seed.toml"),
+        scene,
+    }
+}
+
+/// The layout in the layout file format.
+pub fn to_toml(layout: &Layout) -> String {
+    // Plain numbers and arrays always serialise.
+    toml::to_string(layout).expect("a layout serialises")
+}
+
+/// A rectangle seen from above: a box's footprint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Footprint {
+    /// Centre, table frame.
+    pub center: [f64; 2],
+    /// Half extents along the rectangle's own axes.
+    pub half: [f64; 2],
+    /// Rotation about z, radians.
+    pub yaw: f64,
+}
+
+impl Footprint {
+    /// The footprint of an obstacle.
+    pub fn of(o: &Obstacle) -> Self {
+        Self {
+            center: [o.center[0], o.center[1]],
+            half: [0.5 * o.size[0], 0.5 * o.size[1]],
+            yaw: o.yaw_deg.to_radians(),
+        }
+    }
+
+    /// The four corners, counter-clockwise.
+    pub fn corners(&self) -> [[f64; 2]; 4] {
+        let (s, c) = self.yaw.sin_cos();
+        let [hx, hy] = self.half;
+        [(hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)].map(|(x, y)| {
+            [
+                self.center[0] + c * x - s * y,
+                self.center[1] + s * x + c * y,
+            ]
+        })
+    }
+
+    /// Distance from a point to the rectangle (0 inside).
+    pub fn distance_to_point(&self, p: [f64; 2]) -> f64 {
+        let (s, c) = self.yaw.sin_cos();
+        let d = [p[0] - self.center[0], p[1] - self.center[1]];
+        let local = [c * d[0] + s * d[1], -s * d[0] + c * d[1]];
+        let qx = (local[0].abs() - self.half[0]).max(0.0);
+        let qy = (local[1].abs() - self.half[1]).max(0.0);
+        qx.hypot(qy)
+    }
+
+    /// Distance between two rectangles (0 when they overlap). For disjoint
+    /// convex polygons the closest pair always includes a corner of one of
+    /// them, so corners against rectangles suffice once overlap is ruled
+    /// out by the separating axis test.
+    pub fn distance(&self, other: &Footprint) -> f64 {
+        if self.overlaps(other) {
+            return 0.0;
+        }
+        let a = self.corners().map(|p| other.distance_to_point(p));
+        let b = other.corners().map(|p| self.distance_to_point(p));
+        a.into_iter().chain(b).fold(f64::INFINITY, f64::min)
+    }
+
+    fn overlaps(&self, other: &Footprint) -> bool {
+        let (ca, cb) = (self.corners(), other.corners());
+        let axes = [self.yaw, other.yaw].into_iter().flat_map(|yaw| {
+            let (s, c) = yaw.sin_cos();
+            [[c, s], [-s, c]]
+        });
+        for axis in axes {
+            let project = |cs: &[[f64; 2]; 4]| {
+                cs.iter()
+                    .map(|p| p[0] * axis[0] + p[1] * axis[1])
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                        (lo.min(v), hi.max(v))
+                    })
+            };
+            let (a, b) = (project(&ca), project(&cb));
+            if a.1 < b.0 || b.1 < a.0 {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// What a layout must keep clear of, and where it may go.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Site {
+    /// Table extent along x, `[min, max]`.
+    pub table_x: [f64; 2],
+    /// Table extent along y.
+    pub table_y: [f64; 2],
+    /// The base axis, seen from above.
+    pub base: [f64; 2],
+    /// Radius of the base column.
+    pub column_radius: f64,
+    /// Horizontal reach from the base axis (upper arm + forearm).
+    pub reach: f64,
+    /// The body's footprint at A and at B.
+    pub task: [Footprint; 2],
+}
+
+impl Site {
+    /// The site of a scene. A and B are the scene's true positions when it
+    /// gives them, else where the camera finds them.
+    pub fn of_scene(loaded: &LoadedScene) -> Result<Self, SceneError> {
+        let s = &loaded.scene;
+        let (a, b) = match (s.task.a.table, s.task.b.table) {
+            (Some(a), Some(b)) => (a, b),
+            _ => {
+                let c = vision::calibrate(loaded)?;
+                let a = c.a.truth.unwrap_or(c.a.table);
+                let b = c.b.truth.unwrap_or(c.b.table);
+                ([a.x, a.y], [b.x, b.y])
+            }
+        };
+        let body = |center| Footprint {
+            center,
+            half: [0.5 * s.body.size[0], 0.5 * s.body.size[1]],
+            yaw: 0.0,
+        };
+        Ok(Self {
+            table_x: s.table.x,
+            table_y: s.table.y,
+            base: [s.arm.base[0], s.arm.base[1]],
+            column_radius: s.arm.link_radius,
+            reach: s.arm.upper_arm + s.arm.forearm,
+            task: [body(a), body(b)],
+        })
+    }
+
+    /// Whether `f` may join `placed`: on the table, within reach, and
+    /// `clearance` away from the column, A, B and every placed box.
+    pub fn admits(&self, f: &Footprint, placed: &[Footprint], clearance: f64) -> bool {
+        let on_table_and_in_reach = f.corners().iter().all(|p| {
+            (self.table_x[0]..=self.table_x[1]).contains(&p[0])
+                && (self.table_y[0]..=self.table_y[1]).contains(&p[1])
+                && (p[0] - self.base[0]).hypot(p[1] - self.base[1]) <= self.reach
+        });
+        on_table_and_in_reach
+            && f.distance_to_point(self.base) >= self.column_radius + clearance
+            && self.task.iter().all(|t| f.distance(t) >= clearance)
+            && placed.iter().all(|o| f.distance(o) >= clearance)
+    }
+}
+
+/// `count` boxes for `site`, the whole layout fixed by `seed`. Fails (bad
+/// input naming `--obstacles`) when a box cannot be placed: the table is
+/// too full for that many boxes of that size at that clearance.
+pub fn generate(site: &Site, count: usize, shape: &ShapeArgs, seed: u64) -> Result<Layout, Error> {
+    let mut rng = Rng::new(seed);
+    let mut placed: Vec<Footprint> = Vec::with_capacity(count);
+    let mut obstacles = Vec::with_capacity(count);
+    for i in 0..count {
+        let found = (0..TRIES_PER_OBSTACLE).find_map(|_| {
+            let o = candidate(&mut rng, site, shape.size);
+            let f = Footprint::of(&o);
+            site.admits(&f, &placed, shape.clearance).then_some((o, f))
+        });
+        let Some((o, f)) = found else {
+            return Err(flag_error(
+                "--obstacles",
+                format!(
+                    "could place only {i} of {count} boxes of {} m at clearance {} m on this table (seed {seed}); \
+                     ask for fewer or smaller boxes or a smaller --clearance",
+                    shape.size, shape.clearance
+                ),
+            ));
+        };
+        placed.push(f);
+        obstacles.push(o);
+    }
+    Ok(Layout { obstacles })
+}
+
+/// One random box standing on the table, rounded to 1 mm and 1 degree.
+fn candidate(rng: &mut Rng, site: &Site, size: SizeRange) -> Obstacle {
+    let mm = |v: f64| (v * 1000.0).round() / 1000.0;
+    let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
+    let size = [extent(), extent(), extent()];
+    let x = mm(rng.uniform(site.table_x[0], site.table_x[1]));
+    let y = mm(rng.uniform(site.table_y[0], site.table_y[1]));
+    // A box turned by 90 degrees is another box of the same distribution.
+    let yaw_deg = rng.uniform(0.0, 90.0).round();
+    Obstacle {
+        center: [x, y, 0.5 * size[2]],
+        size,
+        yaw_deg,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rect(center: [f64; 2], half: [f64; 2], yaw_deg: f64) -> Footprint {
+        Footprint {
+            center,
+            half,
+            yaw: yaw_deg.to_radians(),
+        }
+    }
+
+    #[test]
+    fn footprint_distances() {
+        let a = rect([0.0, 0.0], [0.1, 0.1], 0.0);
+        assert!((a.distance(&rect([0.5, 0.0], [0.1, 0.1], 0.0)) - 0.3).abs() < 1e-12);
+        // A diamond whose corner points at the square's side.
+        let d = rect([0.4, 0.0], [0.1, 0.1], 45.0);
+        let want = 0.4 - 0.1 - 0.1 * 2f64.sqrt();
+        assert!((a.distance(&d) - want).abs() < 1e-12);
+        // Crossing bars overlap with no corner inside the other.
+        let bar = rect([0.0, 0.0], [0.5, 0.01], 0.0);
+        assert_eq!(bar.distance(&rect([0.0, 0.0], [0.5, 0.01], 90.0)), 0.0);
+        assert_eq!(a.distance_to_point([0.05, 0.0]), 0.0);
+    }
+
+    #[test]
+    fn size_flags() {
+        assert_eq!(
+            parse_size("0.02..0.1"),
+            Ok(SizeRange {
+                min: 0.02,
+                max: 0.1
+            })
+        );
+        assert_eq!(parse_size("0.05").map(|s| s.max), Ok(0.05));
+        assert!(parse_size("0.1..0.02").is_err());
+        assert!(parse_size("0..0.1").is_err());
+        assert!(parse_size("a..b").is_err());
+        assert!(parse_clearance("-1").is_err());
+    }
+
+    #[test]
+    fn layouts_are_seeded_and_keep_clear() {
+        let site = Site::of_scene(&default_scene()).unwrap();
+        let shape = ShapeArgs::default();
+        let a = generate(&site, 4, &shape, 11).unwrap();
+        assert_eq!(a, generate(&site, 4, &shape, 11).unwrap());
+        assert_ne!(a, generate(&site, 4, &shape, 12).unwrap());
+        let feet: Vec<Footprint> = a.obstacles.iter().map(Footprint::of).collect();
+        for (i, f) in feet.iter().enumerate() {
+            assert!(site.admits(f, &feet[..i], shape.clearance));
+        }
+    }
+
+    #[test]
+    fn too_many_boxes_is_bad_input() {
+        let site = Site::of_scene(&default_scene()).unwrap();
+        let shape = ShapeArgs {
+            size: SizeRange {
+                min: 0.2,
+                max: 0.2,
+            },
+            clearance: 0.05,
+        };
+        let e = generate(&site, 20, &shape, 1).unwrap_err();
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().starts_with("--obstacles: "), "{e}");
+    }
+}
