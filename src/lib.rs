@@ -9,6 +9,7 @@
 //! searches a joint lattice under the free-space assumption while the twin's
 //! sensor reveals hidden obstacles; [`report`] says what happened.
 
+pub mod batch;
 pub mod convert;
 pub mod error;
 pub mod kinematics;

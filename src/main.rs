@@ -1,5 +1,6 @@
 //! The `armtwin` command line: parse, call the library, print.
 
+use armtwin::batch;
 use armtwin::error::Error;
 use armtwin::kinematics::Arm;
 use armtwin::record::RecordArgs;
@@ -68,6 +69,14 @@ enum Command {
         #[arg(long, value_name = "FILE.png")]
         out: PathBuf,
     },
+    /// Run every scene against its [expect] table (CI regression suite).
+    Check(batch::check::CheckArgs),
+    /// Write a random obstacle layout, reproducible from its seed.
+    Gen(batch::generate::GenArgs),
+    /// Run a scene against many generated layouts, per planner.
+    Sweep(batch::sweep::SweepArgs),
+    /// Combine the results of sweep shards into the whole sweep.
+    Merge(batch::merge::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -171,6 +180,10 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             println!("{}", out.display());
             Ok(ExitCode::SUCCESS)
         }
+        Command::Check(args) => batch::check::main(&args).map(ExitCode::from),
+        Command::Gen(args) => batch::generate::main(&args).map(ExitCode::from),
+        Command::Sweep(args) => batch::sweep::main(&args).map(ExitCode::from),
+        Command::Merge(args) => batch::merge::main(&args).map(ExitCode::from),
     }
 }
 

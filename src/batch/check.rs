@@ -163,10 +163,7 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
             match s.verdict {
                 // Input errors already name the file and the field.
                 Verdict::BadInput => eprintln!("armtwin: {r}"),
-                _ => eprintln!(
-                    "armtwin: {}: expectation failed: {r}",
-                    s.file.display()
-                ),
+                _ => eprintln!("armtwin: {}: expectation failed: {r}", s.file.display()),
             }
         }
     }
@@ -233,7 +230,11 @@ pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
 }
 
 /// Runs every scene of `files` against its expectations, `jobs` at a time.
-pub fn check(files: &[PathBuf], jobs: Option<usize>, record: &Record) -> Result<CheckSummary, Error> {
+pub fn check(
+    files: &[PathBuf],
+    jobs: Option<usize>,
+    record: &Record,
+) -> Result<CheckSummary, Error> {
     let started = Instant::now();
     // Parsing is cheap and names the recordings, so it happens up front.
     let loaded: Vec<Result<LoadedScene, SceneError>> =
@@ -307,9 +308,10 @@ fn check_one(
     recording: Option<PathBuf>,
 ) -> SceneOutcome {
     let started = Instant::now();
-    let stem = file
-        .file_stem()
-        .map_or_else(|| file.display().to_string(), |s| s.to_string_lossy().into_owned());
+    let stem = file.file_stem().map_or_else(
+        || file.display().to_string(),
+        |s| s.to_string_lossy().into_owned(),
+    );
     let mut outcome = SceneOutcome {
         file: file.to_path_buf(),
         name: stem,
@@ -385,9 +387,9 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
             }
             Some(want) => {
                 outcome.verdict = Verdict::Fail;
-                outcome.reasons.push(format!(
-                    "error: expected a rejection at {want}, got: {e}"
-                ));
+                outcome
+                    .reasons
+                    .push(format!("error: expected a rejection at {want}, got: {e}"));
             }
             None => {
                 outcome.verdict = Verdict::BadInput;

@@ -409,10 +409,7 @@ mod tests {
     fn too_many_boxes_is_bad_input() {
         let site = Site::of_scene(&default_scene()).unwrap();
         let shape = ShapeArgs {
-            size: SizeRange {
-                min: 0.2,
-                max: 0.2,
-            },
+            size: SizeRange { min: 0.2, max: 0.2 },
             clearance: 0.05,
         };
         let e = generate(&site, 20, &shape, 1).unwrap_err();

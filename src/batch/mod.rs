@@ -36,7 +36,10 @@ use std::path::Path;
 /// A bad flag (exit code 2), reported as `FLAG: message` so that the one
 /// line on stderr names what to fix, like a scene error names its field.
 pub fn flag_error(flag: &str, message: impl Into<String>) -> Error {
-    Error::Input(SceneError::new(Path::new(flag), FieldError::new("", message)))
+    Error::Input(SceneError::new(
+        Path::new(flag),
+        FieldError::new("", message),
+    ))
 }
 
 /// A local rayon pool of `jobs` threads (default: one per core). Local, not

@@ -54,7 +54,10 @@ impl Progress {
             None => {
                 // One write per line so that parallel workers do not
                 // interleave within a line.
-                let line = format!("{}: [{done}/{}] {what}: {verdict}\n", self.label, self.total);
+                let line = format!(
+                    "{}: [{done}/{}] {what}: {verdict}\n",
+                    self.label, self.total
+                );
                 let _ = std::io::stderr().lock().write_all(line.as_bytes());
             }
         }

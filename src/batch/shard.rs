@@ -112,7 +112,9 @@ pub fn resolve(
         number(fallback)?.ok_or_else(|| {
             flag_error(
                 index_var,
-                format!("is set, but the shard count is unknown: give --shards N or set {fallback}"),
+                format!(
+                    "is set, but the shard count is unknown: give --shards N or set {fallback}"
+                ),
             )
         })
     };

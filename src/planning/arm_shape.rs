@@ -184,12 +184,24 @@ impl ArmGeometry {
     /// An upper bound on how far any point of the solid parts moves when
     /// the joints move linearly from `a` to `b`. Each joint's rotation moves
     /// a point by at most its distance from that joint's axis times the
-    /// angle; the bound adds them up (the triangle inequality).
+    /// angle; the bound adds them up (the triangle inequality). Distances
+    /// are bounded over the whole motion: from the shoulder (which is on
+    /// the yaw axis too) by the longest the arm gets for the elbow angles
+    /// passed, from the elbow by the forearm.
     pub fn sweep_bound(&self, a: Joints, b: Joints) -> f64 {
         let arm = &self.arm;
         let beyond = self.reach_beyond_gripper();
-        let from_shoulder = arm.upper_arm + arm.forearm + beyond;
-        let from_elbow = arm.forearm + beyond;
+        let (lo, hi) = if a.elbow <= b.elbow {
+            (a.elbow, b.elbow)
+        } else {
+            (b.elbow, a.elbow)
+        };
+        // |gripper - shoulder| is largest where the elbow is straightest.
+        let straightest = 0.0f64.clamp(lo, hi);
+        let (u, f) = (arm.upper_arm, arm.forearm);
+        let reach = (u * u + f * f + 2.0 * u * f * straightest.cos()).max(0.0).sqrt();
+        let from_shoulder = (reach + beyond).max(u + arm.link_radius);
+        let from_elbow = f + beyond;
         (a.yaw - b.yaw).abs() * from_shoulder
             + (a.shoulder - b.shoulder).abs() * from_shoulder
             + (a.elbow - b.elbow).abs() * from_elbow

@@ -73,17 +73,22 @@ impl KnownWorld {
         let first = self.solids.solids().len();
         match discovery {
             Discovery::Voxels { voxel, cells } => {
-                let h = (0.5 * voxel) as f32;
-                for &c in cells {
-                    if self.voxels.insert(c) {
-                        let center = Point3::new(
-                            (c[0] as f64 + 0.5) * voxel,
-                            (c[1] as f64 + 0.5) * voxel,
-                            (c[2] as f64 + 0.5) * voxel,
-                        );
-                        self.solids
-                            .push(Solid::new(Vector::splat(h), yaw_pose(&center, 0.0)));
-                    }
+                let fresh: Vec<[i32; 3]> = cells
+                    .iter()
+                    .copied()
+                    .filter(|c| self.voxels.insert(*c))
+                    .collect();
+                // Fewer, larger boxes make every later distance query
+                // cheaper; their union is exactly the new voxels.
+                for (lo, hi) in merge_cells(&fresh) {
+                    let corner = |c: [i32; 3]| Point3::new(c[0] as f64, c[1] as f64, c[2] as f64) * *voxel;
+                    let (a, b) = (corner(lo), corner([hi[0] + 1, hi[1] + 1, hi[2] + 1]));
+                    let center = nalgebra::center(&a, &b);
+                    let half = (b - a) * 0.5;
+                    self.solids.push(Solid::new(
+                        Vector::new(half.x as f32, half.y as f32, half.z as f32),
+                        yaw_pose(&center, 0.0),
+                    ));
                 }
             }
             Discovery::Box(o) => {
@@ -92,5 +97,75 @@ impl KnownWorld {
             }
         }
         first..self.solids.solids().len()
+    }
+}
+
+/// Greedy meshing: covers `cells` exactly with few boxes, each given by its
+/// lowest and highest cell (inclusive). Deterministic: cells are taken in
+/// sorted order and every box grows along x, then y, then z.
+fn merge_cells(cells: &[[i32; 3]]) -> Vec<([i32; 3], [i32; 3])> {
+    let mut sorted = cells.to_vec();
+    sorted.sort_unstable_by_key(|c| [c[2], c[1], c[0]]);
+    let mut left: HashSet<[i32; 3]> = sorted.iter().copied().collect();
+    let mut boxes = Vec::new();
+    for &start in &sorted {
+        if !left.contains(&start) {
+            continue;
+        }
+        let mut hi = start;
+        while left.contains(&[hi[0] + 1, start[1], start[2]]) {
+            hi[0] += 1;
+        }
+        let x_end = hi[0];
+        let row = |y: i32, z: i32, left: &HashSet<[i32; 3]>| {
+            (start[0]..=x_end).all(|x| left.contains(&[x, y, z]))
+        };
+        while row(hi[1] + 1, start[2], &left) {
+            hi[1] += 1;
+        }
+        let y_end = hi[1];
+        while (start[1]..=y_end).all(|y| row(y, hi[2] + 1, &left)) {
+            hi[2] += 1;
+        }
+        for z in start[2]..=hi[2] {
+            for y in start[1]..=hi[1] {
+                for x in start[0]..=hi[0] {
+                    left.remove(&[x, y, z]);
+                }
+            }
+        }
+        boxes.push((start, hi));
+    }
+    boxes
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn merged_boxes_cover_exactly_the_cells() {
+        let mut cells = Vec::new();
+        for x in 0..5 {
+            for y in 0..3 {
+                cells.push([x, y, 0]);
+            }
+        }
+        cells.push([7, 7, 7]);
+        cells.push([0, 0, 1]);
+        let boxes = merge_cells(&cells);
+        let mut covered = HashSet::new();
+        for (lo, hi) in &boxes {
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        assert!(covered.insert([x, y, z]), "boxes overlap");
+                    }
+                }
+            }
+        }
+        let want: HashSet<[i32; 3]> = cells.iter().copied().collect();
+        assert_eq!(covered, want);
+        assert_eq!(boxes.len(), 3);
     }
 }

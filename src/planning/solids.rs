@@ -3,7 +3,7 @@
 //! [`KnownWorld`](super::KnownWorld) is one; the sensor's private truth
 //! about the hidden obstacles is another.
 
-use super::arm_shape::Part;
+use super::arm_shape::{Part, PartShape};
 use crate::convert::yaw_pose;
 use crate::scene::{Obstacle, Table};
 use nalgebra::Point3;
@@ -160,21 +160,111 @@ impl SolidSet {
     }
 }
 
-/// Exact distance between a part and a solid; `limit` lets the caller skip
-/// work when the boxes already prove the pair is farther.
+/// Distance between a part and a solid, never more than the true one;
+/// `limit` lets the caller skip work when the boxes already prove the pair
+/// is farther.
 fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
     if aabb_gap(&part.aabb(), &s.aabb) >= limit {
         return limit;
     }
-    // Capsule-cuboid and cuboid-cuboid are supported pairs, so this never
-    // fails; were it to, contact is the safe answer.
+    if let PartShape::Capsule(c) = &part.shape {
+        // The common pair (a link against a box) has a fast exact-enough
+        // answer; see `segment_box_distance`.
+        let a = s.pose.inverse_transform_point(part.pose.transform_point(c.segment.a));
+        let b = s.pose.inverse_transform_point(part.pose.transform_point(c.segment.b));
+        return (segment_box_distance(a, b, s.cuboid.half_extents) - c.radius).max(0.0);
+    }
+    // Cuboid-cuboid is a supported pair, so this never fails; were it to,
+    // contact is the safe answer.
     parry3d::query::distance(&part.pose, part.shape(), &s.pose, &s.cuboid)
         .map(|d| d.distance)
         .unwrap_or(0.0)
+}
+
+/// A lower bound, tight to a few micrometres, on the distance between the
+/// segment `a b` and the box of half extents `h` centred at the origin.
+///
+/// The distance from a point moving along the segment to a convex set is a
+/// convex function of the segment parameter, so a golden-section search
+/// brackets its minimum; it is `|b - a|`-Lipschitz, so the value found
+/// minus `|b - a|` times the final bracket is below the true minimum.
+pub fn segment_box_distance(a: Vector, b: Vector, h: Vector) -> f32 {
+    let point = |t: f32| {
+        let p = a + (b - a) * t;
+        (p.abs() - h).max(Vector::ZERO).length()
+    };
+    const INV_PHI: f32 = 0.618_034;
+    let (mut lo, mut hi) = (0.0f32, 1.0f32);
+    let mut x1 = hi - INV_PHI * (hi - lo);
+    let mut x2 = lo + INV_PHI * (hi - lo);
+    let (mut f1, mut f2) = (point(x1), point(x2));
+    // 28 rounds shrink the bracket to 1.4e-6 of the segment.
+    for _ in 0..28 {
+        if f1 == 0.0 || f2 == 0.0 {
+            return 0.0;
+        }
+        if f1 < f2 {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - INV_PHI * (hi - lo);
+            f1 = point(x1);
+        } else {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + INV_PHI * (hi - lo);
+            f2 = point(x2);
+        }
+    }
+    let best = f1.min(f2).min(point(0.0)).min(point(1.0));
+    (best - (b - a).length() * (hi - lo)).max(0.0)
 }
 
 /// A lower bound on the distance between anything in `a` and anything in `b`.
 pub fn aabb_gap(a: &Aabb, b: &Aabb) -> f32 {
     let gap = (a.mins - b.maxs).max(b.mins - a.maxs).max(Vector::ZERO);
     gap.length()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+    use parry3d::shape::Capsule;
+
+    /// The fast segment-box distance never exceeds the true distance (nor
+    /// parry's GJK answer) and is within a few micrometres of the true one,
+    /// found here by dense sampling of the segment (an upper bound).
+    #[test]
+    fn segment_box_distance_is_a_tight_lower_bound() {
+        let mut rng = Rng::new(9);
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        for _ in 0..2000 {
+            let h = Vector::new(r(0.005, 0.2), r(0.005, 0.2), r(0.005, 0.2));
+            let a = Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5));
+            let b = Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5));
+            let ours = segment_box_distance(a, b, h);
+            let sampled = (0..=20_000)
+                .map(|k| {
+                    let p = a + (b - a) * (k as f32 / 20_000.0);
+                    (p.abs() - h).max(Vector::ZERO).length()
+                })
+                .fold(f32::INFINITY, f32::min);
+            let seg = Capsule::new(a, b, 0.0);
+            let parry = parry3d::query::distance(
+                &Pose::IDENTITY,
+                &seg,
+                &Pose::IDENTITY,
+                &Cuboid::new(h),
+            )
+            .unwrap()
+            .distance;
+            assert!(ours <= sampled + 1e-6, "ours {ours} > sampled {sampled}");
+            assert!(ours <= parry + 1e-6, "ours {ours} > parry {parry}");
+            // Sampling every 1/20000 of a segment up to 1.7 m long overshoots
+            // the minimum by at most 85 um; the bracket costs 2.4 um more.
+            assert!(sampled - ours < 1e-4, "ours {ours} vs sampled {sampled}");
+        }
+    }
 }

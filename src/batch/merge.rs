@@ -1,0 +1,161 @@
+//! `armtwin merge`: shard results back into one sweep.
+//!
+//! The merged result is built exactly as an unsharded sweep builds its
+//! own: the shards' rows, sorted, and statistics recomputed from them (a
+//! shard's own statistics are ignored; percentiles do not add up). So a
+//! merge of all shards equals the unsharded sweep number for number,
+//! except the wall-clock fields (`plan_time_s`, `wall_time_s`), which no
+//! two executions share. Before merging it checks that the shards belong
+//! together: the same sweep (scene and its content, seed, layout count,
+//! planners, sensor, box parameters, version), each shard exactly once,
+//! none missing, and every (layout, planner) run exactly once.
+
+use super::sweep::{self, OutputArgs, SweepResult};
+use crate::error::Error;
+use crate::scene::{FieldError, SceneError};
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+/// The flags of `armtwin merge`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// Shard results (`armtwin sweep --shard K/N --out FILE.json`, or its
+    /// `--json` output).
+    #[arg(value_name = "SHARD.json", required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Where the merged result goes.
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// `armtwin merge`: reads, checks and merges the shards, writes the
+/// outputs; returns the exit code (as `sweep`'s).
+pub fn main(args: &MergeArgs) -> Result<u8, Error> {
+    let parts = args
+        .shards
+        .iter()
+        .map(|p| read(p).map(|r| (p.clone(), r)))
+        .collect::<Result<Vec<_>, Error>>()?;
+    let merged = merge(parts)?;
+    sweep::emit(&merged, &args.output)?;
+    Ok(merged.exit_code())
+}
+
+/// Reads one shard result.
+pub fn read(path: &Path) -> Result<SweepResult, Error> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| input(path, "", format!("cannot read: {e}")))?;
+    serde_json::from_str(&text).map_err(|e| {
+        input(
+            path,
+            "",
+            format!("not a sweep result (`armtwin sweep --json` or --out): {e}"),
+        )
+    })
+}
+
+fn input(path: &Path, field: &str, message: String) -> Error {
+    Error::Input(SceneError::new(path, FieldError::new(field, message)))
+}
+
+/// Merges shard results (each with the file it came from, for errors).
+pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
+    let Some((first_path, first)) = parts.first() else {
+        return Err(super::flag_error("merge", "no shard results given"));
+    };
+    let spec = first.sweep.clone();
+    let count = first.shard.map_or(1, |s| s.count);
+    let mut seen = BTreeSet::new();
+    for (path, part) in &parts {
+        if part.sweep != spec {
+            let (field, mine, theirs) = difference(&part.sweep, &spec);
+            return Err(input(
+                path,
+                &format!("sweep.{field}"),
+                format!(
+                    "{mine}, but {} has {theirs}: not shards of the same sweep",
+                    first_path.display()
+                ),
+            ));
+        }
+        let shard = part.shard.unwrap_or(super::shard::Shard::WHOLE);
+        if shard.count != count {
+            return Err(input(
+                path,
+                "shard",
+                format!(
+                    "is {shard}, but {} is one of {count} shards",
+                    first_path.display()
+                ),
+            ));
+        }
+        if !seen.insert(shard.index) {
+            return Err(input(
+                path,
+                "shard",
+                format!("shard {shard} is given twice"),
+            ));
+        }
+        if let Some(row) = part.rows.iter().find(|r| !shard.owns(r.layout)) {
+            return Err(input(
+                path,
+                "rows",
+                format!("layout {} does not belong to shard {shard}", row.layout),
+            ));
+        }
+    }
+    let missing: Vec<String> = (1..=count)
+        .filter(|k| !seen.contains(k))
+        .map(|k| format!("{k}/{count}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(super::flag_error(
+            "merge",
+            format!(
+                "missing shard {}: a merge needs every shard",
+                missing.join(", ")
+            ),
+        ));
+    }
+    let scene_file = first.scene_file.clone();
+    let rows: Vec<_> = parts.into_iter().flat_map(|(_, p)| p.rows).collect();
+    let mut runs = BTreeSet::new();
+    for r in &rows {
+        if !runs.insert((r.layout, r.planner.clone())) {
+            return Err(super::flag_error(
+                "merge",
+                format!("layout {} with {} appears twice", r.layout, r.planner),
+            ));
+        }
+    }
+    let expected = spec.layouts * spec.planners.len();
+    if rows.len() != expected {
+        return Err(super::flag_error(
+            "merge",
+            format!(
+                "the shards hold {} runs, but the sweep has {expected} ({} layouts x {} planners)",
+                rows.len(),
+                spec.layouts,
+                spec.planners.len()
+            ),
+        ));
+    }
+    Ok(SweepResult::new(spec, None, scene_file, rows))
+}
+
+/// The first field in which two specs differ, with both values.
+fn difference(a: &sweep::SweepSpec, b: &sweep::SweepSpec) -> (String, String, String) {
+    let (ja, jb) = (
+        serde_json::to_value(a).unwrap_or_default(),
+        serde_json::to_value(b).unwrap_or_default(),
+    );
+    if let (Some(ma), Some(mb)) = (ja.as_object(), jb.as_object()) {
+        for (k, va) in ma {
+            let vb = mb.get(k).cloned().unwrap_or_default();
+            if *va != vb {
+                return (k.clone(), va.to_string(), vb.to_string());
+            }
+        }
+    }
+    (String::new(), ja.to_string(), jb.to_string())
+}

@@ -1,0 +1,133 @@
+//! `--plot FILE.png`: the distributions of a sweep, one box plot per
+//! planner for steps, replans, expansions and planning time.
+//!
+//! Drawn with plotters into a pixel buffer and encoded with the `image`
+//! crate we already use, with a font compiled in (DejaVu Sans Mono, see
+//! `fonts/LICENSE-DejaVu.txt`): plotters' own font loading needs
+//! fontconfig and FreeType on the machine, which a CI runner may lack.
+
+use super::stats::RunRow;
+use super::sweep::SweepResult;
+use crate::error::Error;
+use plotters::prelude::*;
+use plotters::style::{FontStyle, register_font};
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// The compiled-in font.
+static FONT: &[u8] = include_bytes!("fonts/DejaVuSansMono.ttf");
+/// The family name the charts ask for.
+const FAMILY: &str = "sans-serif";
+/// Image size, pixels.
+const SIZE: (u32, u32) = (1200, 900);
+
+/// The quantities plotted: title, unit and how to read one run.
+const PANELS: [(&str, &str, fn(&RunRow) -> f64); 4] = [
+    ("steps", "lattice moves", |r| r.steps as f64),
+    ("replans", "replans", |r| r.replans as f64),
+    ("expansions", "expansions", |r| r.expansions as f64),
+    ("planning time", "ms", |r| r.plan_time_s * 1e3),
+];
+
+/// Draws `result`'s distributions into the PNG `path`.
+pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), Error> {
+    let fail = |e: &dyn std::fmt::Display| {
+        Error::Failed(format!("{}: cannot draw the plot: {e}", path.display()))
+    };
+    font().map_err(|e| fail(&e))?;
+    let (w, h) = SIZE;
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    draw(result, &mut buf).map_err(|e| fail(&e))?;
+    let image = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| fail(&"buffer size"))?;
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|e| fail(&e))?;
+    }
+    image
+        .save_with_format(path, image::ImageFormat::Png)
+        .map_err(|e| fail(&e))
+}
+
+/// Registers the font once per process (plotters keeps a global table).
+fn font() -> Result<(), String> {
+    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
+    REGISTERED
+        .get_or_init(|| {
+            register_font(FAMILY, FontStyle::Normal, FONT)
+                .map_err(|_| "the built-in font does not load".to_string())
+        })
+        .clone()
+}
+
+fn draw(result: &SweepResult, buf: &mut [u8]) -> Result<(), Box<dyn std::error::Error>> {
+    let root = BitMapBackend::with_buffer(buf, SIZE).into_drawing_area();
+    root.fill(&WHITE)?;
+    let s = &result.sweep;
+    let rates: Vec<String> = result
+        .stats
+        .iter()
+        .map(|p| format!("{} {:.0}% placed", p.planner, 100.0 * p.success_rate))
+        .collect();
+    let title = format!(
+        "{}: {} layouts of {} boxes, {} sensor; {}",
+        s.scene,
+        s.layouts,
+        s.obstacles,
+        s.sensor,
+        rates.join(", ")
+    );
+    let root = root.titled(&title, (FAMILY, 22))?;
+    let names: Vec<&str> = s.planners.iter().map(String::as_str).collect();
+    for (area, (name, unit, value)) in root.split_evenly((2, 2)).iter().zip(PANELS) {
+        let per_planner: Vec<(&str, Vec<f64>)> = names
+            .iter()
+            .map(|&p| {
+                let v = result
+                    .rows
+                    .iter()
+                    .filter(|r| r.planner == p)
+                    .map(value)
+                    .collect();
+                (p, v)
+            })
+            .collect();
+        let top = per_planner
+            .iter()
+            .flat_map(|(_, v)| v.iter().copied())
+            .fold(0.0f64, f64::max);
+        let top = if top > 0.0 { top * 1.08 } else { 1.0 } as f32;
+        let mut chart = ChartBuilder::on(area)
+            .caption(name, (FAMILY, 18))
+            .margin(12)
+            .x_label_area_size(30)
+            .y_label_area_size(70)
+            .build_cartesian_2d(names[..].into_segmented(), 0f32..top)?;
+        chart
+            .configure_mesh()
+            .disable_x_mesh()
+            .y_desc(unit)
+            .label_style((FAMILY, 14))
+            .draw()?;
+        for (k, (p, v)) in per_planner.iter().enumerate() {
+            if v.is_empty() {
+                continue;
+            }
+            let color = Palette99::pick(k).to_rgba();
+            let key = names.iter().find(|n| *n == p).expect("planner is a name");
+            chart.draw_series(v.iter().map(|&y| {
+                Circle::new(
+                    (SegmentValue::CenterOf(key), y as f32),
+                    3,
+                    color.mix(0.35).filled(),
+                )
+            }))?;
+            chart.draw_series(std::iter::once(
+                Boxplot::new_vertical(SegmentValue::CenterOf(key), &Quartiles::new(v))
+                    .width(60)
+                    .whisker_width(0.6)
+                    .style(color.stroke_width(2)),
+            ))?;
+        }
+    }
+    root.present()?;
+    Ok(())
+}

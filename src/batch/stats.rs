@@ -1,0 +1,210 @@
+//! Sweep statistics, always recomputed from per-run rows.
+//!
+//! Percentiles cannot be merged from shard summaries, so shards carry
+//! their rows and every statistic here is a pure function of the set of
+//! rows: sorted first, then counted, so that the same rows give the same
+//! numbers bit for bit however they were split. Percentiles are
+//! nearest-rank (always a value that occurred; no interpolation), and they
+//! are taken over all runs of a planner, reached or not, so that every
+//! planner is measured on exactly the same layouts.
+
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// Steps per unit of the decimal numbers in rows (1 nm, 1 ns). Rounding
+/// to them keeps every number short enough that JSON parsing (one exact
+/// division by a power of ten) gives back exactly the double that was
+/// written, which is what makes `merge` exact.
+const PER_UNIT: f64 = 1e9;
+
+/// `x` rounded to 1 / [`PER_UNIT`]: the double nearest `k / 10^9`.
+pub fn quantize(x: f64) -> f64 {
+    (x * PER_UNIT).round() / PER_UNIT
+}
+
+/// One run of a sweep: a layout against a planner.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRow {
+    /// Which layout (from 0).
+    pub layout: usize,
+    /// The layout's seed (the sweep's seed + `layout`): `armtwin gen
+    /// --seed` with it gives the layout back.
+    pub layout_seed: u64,
+    /// `dstar-lite`, `astar` or `seed`.
+    pub planner: String,
+    /// Whether the body was placed at B.
+    pub reached: bool,
+    /// `placed`, `unreachable`, `gave_up`, `blocked`, `grasp_failed`, or
+    /// `rejected` when the run could not start (see `error`).
+    pub outcome: String,
+    /// Lattice moves executed.
+    pub steps: u64,
+    /// Replans.
+    pub replans: u64,
+    /// Planner expansions over the run.
+    pub expansions: u64,
+    /// The part of them spent replanning.
+    pub replan_expansions: u64,
+    /// Physics contacts with obstacles (must be 0).
+    pub collisions: u64,
+    /// Hidden boxes the sensor saw any of.
+    pub discovered_obstacles: u64,
+    /// Boxes in the layout.
+    pub obstacles: u64,
+    /// Length of the gripper's path.
+    pub path_length_m: f64,
+    /// The body's final distance from B, when placed.
+    pub placement_error_m: Option<f64>,
+    /// Simulated time.
+    pub sim_time_s: f64,
+    /// Planning wall time (varies from run to run).
+    pub plan_time_s: f64,
+    /// Wall time of the run (varies from run to run).
+    pub wall_time_s: f64,
+    /// Why the run could not start, if it could not.
+    pub error: Option<String>,
+}
+
+/// p50 / p95 / max (and the mean) of one quantity over a planner's runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Distribution<T> {
+    /// Median (nearest rank).
+    pub p50: T,
+    /// 95th percentile (nearest rank).
+    pub p95: T,
+    /// Largest value.
+    pub max: T,
+    /// Mean.
+    pub mean: f64,
+}
+
+/// One planner's results over the sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannerStats {
+    /// The planner.
+    pub planner: String,
+    /// Runs (one per layout).
+    pub runs: usize,
+    /// Runs that placed the body.
+    pub reached: usize,
+    /// `reached / runs`.
+    pub success_rate: f64,
+    /// Runs that found the goal unreachable (or gave up searching).
+    pub unreachable: usize,
+    /// Runs per outcome.
+    pub outcomes: BTreeMap<String, usize>,
+    /// Physics contacts over all runs (must be 0).
+    pub collisions: u64,
+    /// Runs with any contact.
+    pub runs_with_collisions: usize,
+    /// Lattice moves per run.
+    pub steps: Option<Distribution<u64>>,
+    /// Replans per run.
+    pub replans: Option<Distribution<u64>>,
+    /// Expansions per run.
+    pub expansions: Option<Distribution<u64>>,
+    /// Planning wall time per run (the only statistic that varies between
+    /// two executions of the same sweep).
+    pub plan_time_s: Option<Distribution<f64>>,
+}
+
+/// Index of the nearest-rank `p`th percentile in `n` sorted values.
+fn rank(p: usize, n: usize) -> usize {
+    (p * n).div_ceil(100).max(1) - 1
+}
+
+fn distribution_u64(mut v: Vec<u64>) -> Option<Distribution<u64>> {
+    let n = v.len();
+    if n == 0 {
+        return None;
+    }
+    v.sort_unstable();
+    let sum: u128 = v.iter().map(|&x| u128::from(x)).sum();
+    Some(Distribution {
+        p50: v[rank(50, n)],
+        p95: v[rank(95, n)],
+        max: v[n - 1],
+        mean: sum as f64 / n as f64,
+    })
+}
+
+fn distribution_f64(mut v: Vec<f64>) -> Option<Distribution<f64>> {
+    let n = v.len();
+    if n == 0 {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    // Summed in sorted order, so the mean does not depend on row order.
+    let sum: f64 = v.iter().sum();
+    Some(Distribution {
+        p50: v[rank(50, n)],
+        p95: v[rank(95, n)],
+        max: v[n - 1],
+        mean: quantize(sum / n as f64),
+    })
+}
+
+/// Statistics per planner, in the order of `planners`.
+pub fn planner_stats(rows: &[RunRow], planners: &[String]) -> Vec<PlannerStats> {
+    planners
+        .iter()
+        .map(|planner| {
+            let mut runs: Vec<&RunRow> = rows.iter().filter(|r| &r.planner == planner).collect();
+            runs.sort_by_key(|r| r.layout);
+            let n = runs.len();
+            let reached = runs.iter().filter(|r| r.reached).count();
+            let mut outcomes = BTreeMap::new();
+            for r in &runs {
+                *outcomes.entry(r.outcome.clone()).or_insert(0) += 1;
+            }
+            let of = |f: fn(&RunRow) -> u64| distribution_u64(runs.iter().map(|r| f(r)).collect());
+            PlannerStats {
+                planner: planner.clone(),
+                runs: n,
+                reached,
+                success_rate: if n == 0 {
+                    0.0
+                } else {
+                    reached as f64 / n as f64
+                },
+                unreachable: runs
+                    .iter()
+                    .filter(|r| r.outcome == "unreachable" || r.outcome == "gave_up")
+                    .count(),
+                outcomes,
+                collisions: runs.iter().map(|r| r.collisions).sum(),
+                runs_with_collisions: runs.iter().filter(|r| r.collisions > 0).count(),
+                steps: of(|r| r.steps),
+                replans: of(|r| r.replans),
+                expansions: of(|r| r.expansions),
+                plan_time_s: distribution_f64(runs.iter().map(|r| r.plan_time_s).collect()),
+            }
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nearest_rank_percentiles() {
+        let d = distribution_u64((1..=20).collect()).unwrap();
+        assert_eq!((d.p50, d.p95, d.max), (10, 19, 20));
+        assert_eq!(d.mean, 10.5);
+        let one = distribution_u64(vec![7]).unwrap();
+        assert_eq!((one.p50, one.p95, one.max), (7, 7, 7));
+        assert!(distribution_u64(vec![]).is_none());
+        let d = distribution_u64(vec![4, 1, 3, 2]).unwrap();
+        assert_eq!((d.p50, d.p95), (2, 4));
+    }
+
+    #[test]
+    fn quantized_numbers_survive_json() {
+        for x in [0.000_197_360_121_012, 1.002_911_712_345, 8.5, 0.1 + 0.2] {
+            let q = quantize(x);
+            let back: f64 = serde_json::from_str(&serde_json::to_string(&q).unwrap()).unwrap();
+            assert_eq!(back.to_bits(), q.to_bits(), "{x}");
+        }
+    }
+}

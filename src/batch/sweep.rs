@@ -1,0 +1,501 @@
+//! `armtwin sweep`: one scene against many generated layouts, per planner,
+//! so that planners are compared on exactly the same layouts.
+//!
+//! Layout `i` is `armtwin gen --scene SCENE --seed S+i` with the sweep's
+//! `--obstacles`, `--size` and `--clearance`: any run can be reproduced on
+//! its own, and shards agree on every layout without talking to each
+//! other. The exit code is 1 when any run touched an obstacle (collisions
+//! must be 0), else 0: unreachable layouts are data, not failures.
+
+use super::generate::{self, ShapeArgs, Site};
+use super::progress::Progress;
+use super::shard::{self, Shard};
+use super::stats::{self, PlannerStats, RunRow, quantize};
+use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
+use crate::error::Error;
+use crate::record::{RecordArgs, Recorder};
+use crate::scene::{self, LoadedScene, PlannerKind, SensorModel};
+use crate::twin::{self, RunOptions, planner_name, sensor_name};
+use crate::vision;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::fmt::{self, Write as _};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Where the results of a sweep (or a merge) go.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct OutputArgs {
+    /// Print the result (statistics and per-run rows) as JSON instead of
+    /// the table.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the JSON result to FILE (what `merge` reads).
+    #[arg(long, value_name = "FILE.json")]
+    pub out: Option<PathBuf>,
+    /// Also write one CSV row per (layout, planner) to FILE.
+    #[arg(long, value_name = "FILE.csv")]
+    pub csv: Option<PathBuf>,
+    /// Also draw the distributions per planner into a PNG.
+    #[arg(long, value_name = "FILE.png")]
+    pub plot: Option<PathBuf>,
+}
+
+/// The flags of `armtwin sweep`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct SweepArgs {
+    /// The scene (its obstacles are replaced by each generated layout).
+    pub scene: PathBuf,
+    /// How many layouts.
+    #[arg(long, value_name = "N")]
+    pub layouts: usize,
+    /// Layout i uses seed S + i.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Planners to compare, repeated or comma-separated (default: the
+    /// scene's).
+    #[arg(long = "planner", value_name = "P", value_enum, value_delimiter = ',')]
+    pub planners: Vec<PlannerKind>,
+    /// The sensor model (default: the scene's).
+    #[arg(long, value_enum)]
+    pub sensor: Option<SensorModel>,
+    /// Boxes per layout.
+    #[arg(long, value_name = "N", default_value_t = 3)]
+    pub obstacles: usize,
+    /// Sizes and clearance of the boxes.
+    #[command(flatten)]
+    pub shape: ShapeArgs,
+    /// Runs in parallel (default: one per core).
+    #[arg(long, value_name = "N", value_parser = super::parse_jobs)]
+    pub jobs: Option<usize>,
+    /// Run only shard K of N (K from 1); default from JOB_COMPLETION_INDEX
+    /// or SLURM_ARRAY_TASK_ID, else the whole sweep.
+    #[arg(long, value_name = "K/N", value_parser = shard::parse_shard)]
+    pub shard: Option<Shard>,
+    /// The shard count when the index comes from the environment.
+    #[arg(long, value_name = "N", value_parser = super::parse_jobs)]
+    pub shards: Option<usize>,
+    /// Record every run into DIR/<scene>-<layout>-<planner>.rrd (default:
+    /// record nothing).
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+    /// Where the results go.
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// What identifies a sweep: shards with equal specs are parts of one
+/// sweep and can be merged.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepSpec {
+    /// The scene's name.
+    pub scene: String,
+    /// FNV-1a hash of the scene file's bytes, so that shards run on an
+    /// edited scene are not merged by mistake.
+    pub scene_fingerprint: String,
+    /// Seed of layout 0.
+    pub seed: u64,
+    /// Layouts in the whole sweep (not just this shard).
+    pub layouts: usize,
+    /// The planners, in the order given.
+    pub planners: Vec<String>,
+    /// The sensor model.
+    pub sensor: String,
+    /// Boxes per layout.
+    pub obstacles: usize,
+    /// Range of box extents.
+    pub size: generate::SizeRange,
+    /// Clearance of the boxes.
+    pub clearance: f64,
+    /// The armtwin version that ran it (runs of other versions may differ).
+    pub armtwin_version: String,
+}
+
+/// A sweep's result (`--json`, `--out`); also what `merge` reads and
+/// writes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepResult {
+    /// The sweep this is (part of).
+    pub sweep: SweepSpec,
+    /// The shard this covers; `null` for a whole (or fully merged) sweep.
+    pub shard: Option<Shard>,
+    /// The scene file as given (informative only: shards may run from
+    /// different folders).
+    pub scene_file: String,
+    /// Per planner, over the rows below.
+    pub stats: Vec<PlannerStats>,
+    /// One row per (layout, planner), by layout then planner.
+    pub rows: Vec<RunRow>,
+}
+
+impl SweepResult {
+    /// A result over `rows`, sorted and with its statistics computed.
+    pub fn new(
+        sweep: SweepSpec,
+        shard: Option<Shard>,
+        scene_file: String,
+        mut rows: Vec<RunRow>,
+    ) -> Self {
+        let order = |p: &str| sweep.planners.iter().position(|q| q == p);
+        rows.sort_by(|a, b| (a.layout, order(&a.planner)).cmp(&(b.layout, order(&b.planner))));
+        let stats = stats::planner_stats(&rows, &sweep.planners);
+        Self {
+            sweep,
+            shard,
+            scene_file,
+            stats,
+            rows,
+        }
+    }
+
+    /// 1 if any run collided with an obstacle, else 0.
+    pub fn exit_code(&self) -> u8 {
+        u8::from(self.rows.iter().any(|r| r.collisions > 0))
+    }
+}
+
+/// `armtwin sweep`: runs the shard, writes the outputs; returns the exit
+/// code.
+pub fn main(args: &SweepArgs) -> Result<u8, Error> {
+    let (shard, source) = shard::resolve(args.shard, args.shards, |v| std::env::var(v).ok())?;
+    if !shard.is_whole() {
+        eprintln!("sweep: shard {shard} (from {source})");
+    }
+    let result = sweep(args, shard)?;
+    emit(&result, &args.output)?;
+    Ok(result.exit_code())
+}
+
+/// Writes `result` where `output` says, and the table or JSON to stdout.
+pub fn emit(result: &SweepResult, output: &OutputArgs) -> Result<(), Error> {
+    // Serialising our own plain structs cannot fail.
+    let json = serde_json::to_string_pretty(result).expect("result serialises");
+    if let Some(path) = &output.out {
+        write_file(path, &format!("{json}\n"))?;
+        eprintln!("result: {}", path.display());
+    }
+    if let Some(path) = &output.csv {
+        write_file(path, &csv::rows(&result.rows))?;
+        eprintln!("csv: {}", path.display());
+    }
+    if let Some(path) = &output.plot {
+        plot::distributions(result, path)?;
+        eprintln!("plot: {}", path.display());
+    }
+    if output.json {
+        println!("{json}");
+    } else {
+        print!("{result}");
+    }
+    Ok(())
+}
+
+/// Runs shard `shard` of the sweep `args` describes.
+pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
+    if args.layouts == 0 {
+        return Err(flag_error("--layouts", "must be at least 1"));
+    }
+    let bytes = std::fs::read(&args.scene).unwrap_or_default();
+    let loaded = scene::load(&args.scene)?;
+    let calibration = vision::calibrate(&loaded)?;
+    let planners = if args.planners.is_empty() {
+        vec![loaded.scene.planner.algorithm]
+    } else {
+        dedup(&args.planners)
+    };
+    let sensor = args.sensor.unwrap_or(loaded.scene.sensor.model);
+    // What does not depend on the layout is checked once, so that a scene
+    // out of reach is one error (exit 2), not N rejected runs.
+    for &planner in &planners {
+        let options = RunOptions {
+            planner,
+            sensor,
+            obstacles: Vec::new(),
+            ..RunOptions::from_scene(&loaded)
+        };
+        twin::prepare(&loaded, &calibration, &options)?;
+    }
+    let site = Site::of_scene(&loaded)?;
+    let owned: Vec<usize> = (0..args.layouts).filter(|&i| shard.owns(i)).collect();
+    let layouts = owned
+        .iter()
+        .map(|&i| {
+            let seed = args.seed.wrapping_add(i as u64);
+            generate::generate(&site, args.obstacles, &args.shape, seed).map(|l| (i, seed, l))
+        })
+        .collect::<Result<Vec<_>, Error>>()?;
+    if let Some(dir) = &args.record_dir {
+        std::fs::create_dir_all(dir).map_err(|e| {
+            flag_error(
+                "--record-dir",
+                format!("{}: cannot create the folder: {e}", dir.display()),
+            )
+        })?;
+    }
+
+    let work: Vec<_> = layouts
+        .iter()
+        .flat_map(|(i, seed, layout)| planners.iter().map(move |&p| (*i, *seed, layout, p)))
+        .collect();
+    let pool = thread_pool(args.jobs)?;
+    let progress = Progress::new("sweep", work.len() as u64);
+    let started = Instant::now();
+    let rows: Vec<RunRow> = pool.install(|| {
+        work.into_par_iter()
+            .map(|(i, seed, layout, planner)| {
+                let options = RunOptions {
+                    planner,
+                    sensor,
+                    obstacles: layout.obstacles.clone(),
+                    ..RunOptions::from_scene(&loaded)
+                };
+                let recording = args.record_dir.as_ref().map(|dir| {
+                    dir.join(format!(
+                        "{}-{i}-{}.rrd",
+                        loaded.scene.name,
+                        planner_name(planner)
+                    ))
+                });
+                let row = run_one(&loaded, &calibration, &options, i, seed, recording.as_deref());
+                let mut verdict = row.outcome.clone();
+                if row.collisions > 0 {
+                    let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
+                    progress.println(&format!(
+                        "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} --size {} --clearance {}`",
+                        row.planner,
+                        args.scene.display(),
+                        args.obstacles,
+                        args.shape.size,
+                        args.shape.clearance
+                    ));
+                }
+                progress.finished(&format!("layout {i} {}", row.planner), &verdict);
+                row
+            })
+            .collect()
+    });
+    progress.finish();
+    eprintln!(
+        "sweep: {} runs in {}",
+        rows.len(),
+        human_duration(started.elapsed().as_secs_f64())
+    );
+    let spec = SweepSpec {
+        scene: loaded.scene.name.clone(),
+        scene_fingerprint: fingerprint(&bytes),
+        seed: args.seed,
+        layouts: args.layouts,
+        planners: planners
+            .iter()
+            .map(|&p| planner_name(p).to_string())
+            .collect(),
+        sensor: sensor_name(sensor).to_string(),
+        obstacles: args.obstacles,
+        size: args.shape.size,
+        clearance: args.shape.clearance,
+        armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
+    };
+    let shard = (!shard.is_whole()).then_some(shard);
+    Ok(SweepResult::new(
+        spec,
+        shard,
+        args.scene.display().to_string(),
+        rows,
+    ))
+}
+
+/// One run; a run that cannot start is a row with outcome `rejected`.
+fn run_one(
+    loaded: &LoadedScene,
+    calibration: &vision::Calibration,
+    options: &RunOptions,
+    layout: usize,
+    layout_seed: u64,
+    recording: Option<&Path>,
+) -> RunRow {
+    let mut row = RunRow {
+        layout,
+        layout_seed,
+        planner: planner_name(options.planner).to_string(),
+        reached: false,
+        outcome: "rejected".to_string(),
+        steps: 0,
+        replans: 0,
+        expansions: 0,
+        replan_expansions: 0,
+        collisions: 0,
+        discovered_obstacles: 0,
+        obstacles: options.obstacles.len() as u64,
+        path_length_m: 0.0,
+        placement_error_m: None,
+        sim_time_s: 0.0,
+        plan_time_s: 0.0,
+        wall_time_s: 0.0,
+        error: None,
+    };
+    let recorder = match recording {
+        None => Ok(Recorder::disabled()),
+        Some(path) => RecordArgs {
+            save: Some(path.to_path_buf()),
+            ..RecordArgs::default()
+        }
+        .open(&loaded.scene.name)
+        .map(|(r, _)| r),
+    };
+    let report = recorder
+        .map_err(|e| format!("recording: {e}"))
+        .and_then(|recorder| {
+            twin::prepare(loaded, calibration, options)
+                .map(|mission| mission.run(recorder))
+                .map_err(|e| e.to_string())
+        });
+    match report {
+        Err(e) => row.error = Some(e),
+        Ok(r) => {
+            row.reached = r.reached;
+            row.outcome = r.outcome;
+            row.steps = r.steps;
+            row.replans = r.replans;
+            row.expansions = r.expansions;
+            row.replan_expansions = r.replan_expansions;
+            row.collisions = r.collisions;
+            row.discovered_obstacles = r.discovered_obstacles;
+            row.path_length_m = quantize(r.path_length_m);
+            row.placement_error_m = r.placement_error_m.map(quantize);
+            row.sim_time_s = quantize(r.sim_time_s);
+            row.plan_time_s = quantize(r.plan_time_s);
+            row.wall_time_s = quantize(r.wall_time_s);
+        }
+    }
+    row
+}
+
+/// The planners in the order first given, each once.
+fn dedup(planners: &[PlannerKind]) -> Vec<PlannerKind> {
+    let mut out: Vec<PlannerKind> = Vec::new();
+    for &p in planners {
+        if !out.contains(&p) {
+            out.push(p);
+        }
+    }
+    out
+}
+
+/// FNV-1a, 64 bits, as hex: stable across versions and machines (unlike
+/// std's hasher), and plenty to tell two scene files apart.
+pub fn fingerprint(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+impl fmt::Display for SweepResult {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let s = &self.sweep;
+        let part = self
+            .shard
+            .map_or(String::new(), |sh| format!(", shard {sh}"));
+        writeln!(
+            f,
+            "sweep {}: {} layouts (seeds {}..{}{part}) of {} boxes {} m, clearance {} m; {} sensor",
+            s.scene,
+            s.layouts,
+            s.seed,
+            s.seed.wrapping_add(s.layouts as u64),
+            s.obstacles,
+            s.size,
+            s.clearance,
+            s.sensor
+        )?;
+        let header = [
+            "planner",
+            "runs",
+            "success",
+            "unreachable",
+            "collisions",
+            "steps p50/p95/max",
+            "replans p50/p95/max",
+            "expansions p50/p95/max",
+            "plan ms p50/p95/max",
+        ];
+        let triple = |d: &Option<stats::Distribution<u64>>| {
+            d.as_ref().map_or("-".to_string(), |d| {
+                format!("{}/{}/{}", d.p50, d.p95, d.max)
+            })
+        };
+        let rows: Vec<[String; 9]> = self
+            .stats
+            .iter()
+            .map(|p| {
+                [
+                    p.planner.clone(),
+                    p.runs.to_string(),
+                    format!("{:.1}%", 100.0 * p.success_rate),
+                    p.unreachable.to_string(),
+                    p.collisions.to_string(),
+                    triple(&p.steps),
+                    triple(&p.replans),
+                    triple(&p.expansions),
+                    p.plan_time_s.as_ref().map_or("-".to_string(), |d| {
+                        format!("{:.0}/{:.0}/{:.0}", d.p50 * 1e3, d.p95 * 1e3, d.max * 1e3)
+                    }),
+                ]
+            })
+            .collect();
+        let mut width = header.map(str::len);
+        for row in &rows {
+            for (w, cell) in width.iter_mut().zip(row) {
+                *w = (*w).max(cell.len());
+            }
+        }
+        let line = |cells: &[String]| {
+            let mut l = String::new();
+            for (i, cell) in cells.iter().enumerate() {
+                let w = width[i];
+                if i == 0 {
+                    let _ = write!(l, "{cell:<w$}  ");
+                } else {
+                    let _ = write!(l, "{cell:>w$}  ");
+                }
+            }
+            l.trim_end().to_string()
+        };
+        writeln!(f, "{}", line(&header.map(String::from)))?;
+        for row in &rows {
+            writeln!(f, "{}", line(row))?;
+        }
+        for p in &self.stats {
+            let others: Vec<String> = p
+                .outcomes
+                .iter()
+                .filter(|(o, _)| o.as_str() != "placed")
+                .map(|(o, n)| format!("{o} {n}"))
+                .collect();
+            if !others.is_empty() {
+                writeln!(f, "{}: not placed: {}", p.planner, others.join(", "))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fingerprint_is_fnv1a() {
+        // The published FNV-1a 64 test vectors.
+        assert_eq!(fingerprint(b""), "cbf29ce484222325");
+        assert_eq!(fingerprint(b"a"), "af63dc4c8601ec8c");
+    }
+
+    #[test]
+    fn planners_keep_their_first_order() {
+        use PlannerKind::*;
+        assert_eq!(dedup(&[Astar, DstarLite, Astar]), vec![Astar, DstarLite]);
+    }
+}
