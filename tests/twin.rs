@@ -1,0 +1,190 @@
+//! The twin end to end: every shipped scene meets its expectations through
+//! the binary, random layouts are placed without a collision, runs are
+//! deterministic, and the planner learns of obstacles only from the sensor.
+
+use armtwin::record::Recorder;
+use armtwin::report::RunReport;
+use armtwin::rng::Rng;
+use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
+use armtwin::twin::{self, RunOptions};
+use armtwin::vision;
+use serde_json::Value;
+use std::path::Path;
+use std::process::Command;
+
+fn run_binary(scene: &str, extra: &[&str]) -> (Option<i32>, Value, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", scene, "--no-record", "--json"])
+        .args(extra)
+        .output()
+        .expect("the armtwin binary runs");
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    let json = serde_json::from_slice(&out.stdout).unwrap_or(Value::Null);
+    (out.status.code(), json, stderr)
+}
+
+fn run_in_process(loaded: &LoadedScene, options: &RunOptions) -> RunReport {
+    let calibration = vision::calibrate(loaded).expect("calibrates");
+    twin::prepare(loaded, &calibration, options)
+        .expect("valid task")
+        .run(Recorder::disabled())
+}
+
+/// Every reachable shipped scene: placed, no collision, within 5 mm, and
+/// within its own `[expect]` table (the binary exits 0 only then).
+#[test]
+fn reachable_scenes_are_placed_without_collisions() {
+    for name in ["seed", "seed-empty", "wall", "gap", "rendered"] {
+        let path = format!("scenes/{name}.toml");
+        let (code, report, stderr) = run_binary(&path, &[]);
+        assert_eq!(code, Some(0), "{name}: {stderr}");
+        assert_eq!(report["reached"], true, "{name}");
+        assert_eq!(report["collisions"], 0, "{name}: {}", report["collision_log"]);
+        let err = report["placement_error_m"].as_f64().unwrap();
+        assert!(err <= 0.005, "{name}: placement error {err} m");
+    }
+}
+
+#[test]
+fn seed_empty_needs_no_replan() {
+    let (_, report, _) = run_binary("scenes/seed-empty.toml", &[]);
+    assert_eq!(report["replans"], 0);
+    assert_eq!(report["discovered_obstacles"], 0);
+    assert!(report["steps"].as_u64().unwrap() > 0);
+}
+
+#[test]
+fn an_enclosed_goal_ends_unreached_with_a_clean_report_and_exit_1() {
+    let (code, report, stderr) = run_binary("scenes/enclosed.toml", &[]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert_eq!(report["reached"], false);
+    assert_eq!(report["outcome"], "unreachable");
+    assert_eq!(report["collisions"], 0);
+    assert!(report["placement_error_m"].is_null());
+    assert!(!stderr.contains("expectation failed"), "{stderr}");
+}
+
+#[test]
+fn a_target_out_of_reach_is_rejected_before_any_simulation() {
+    let (code, report, stderr) = run_binary("scenes/out-of-reach.toml", &[]);
+    assert_eq!(code, Some(2));
+    assert!(report.is_null(), "no report for bad input");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("scenes/out-of-reach.toml: task.b:"), "{stderr}");
+}
+
+#[test]
+fn every_planner_and_sensor_places_the_seed_body() {
+    for planner in ["dstar-lite", "astar", "seed"] {
+        for sensor in ["proximity", "contact", "object"] {
+            let (code, report, stderr) = run_binary(
+                "scenes/seed.toml",
+                &["--planner", planner, "--sensor", sensor],
+            );
+            let what = format!("{planner}/{sensor}");
+            assert_eq!(code, Some(0), "{what}: {stderr}");
+            assert_eq!(report["planner"], planner);
+            assert_eq!(report["sensor"], sensor);
+            assert_eq!(report["collisions"], 0, "{what}: {}", report["collision_log"]);
+            assert!(report["placement_error_m"].as_f64().unwrap() <= 0.005, "{what}");
+        }
+    }
+}
+
+/// Random boxes between and around A and B, clear of them by 6 cm.
+fn random_layout(rng: &mut Rng) -> Vec<Obstacle> {
+    let (a, b) = ([0.08, 0.07], [0.31, 0.20]);
+    let mut out = Vec::new();
+    let n = 1 + (rng.next_u64() % 3) as usize;
+    while out.len() < n {
+        let size = [rng.uniform(0.02, 0.08), rng.uniform(0.02, 0.16), rng.uniform(0.04, 0.16)];
+        let center = [rng.uniform(0.0, 0.42), rng.uniform(-0.03, 0.32), 0.5 * size[2]];
+        let clear = |p: [f64; 2]| {
+            let dx = (center[0] - p[0]).abs() - 0.5 * size[0];
+            let dy = (center[1] - p[1]).abs() - 0.5 * size[1];
+            dx.max(dy) > 0.06
+        };
+        if clear(a) && clear(b) {
+            out.push(Obstacle {
+                center,
+                size,
+                yaw_deg: 0.0,
+            });
+        }
+    }
+    out
+}
+
+#[test]
+fn twenty_random_layouts_without_a_collision() {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let mut rng = Rng::new(2026);
+    let (mut ran, mut placed) = (0, 0);
+    while ran < 20 {
+        let mut options = RunOptions::from_scene(&loaded);
+        options.obstacles = random_layout(&mut rng);
+        // Layouts that overlap the arm at home are rejected as bad input;
+        // draw another.
+        let Ok(mission) = twin::prepare(&loaded, &calibration, &options) else {
+            continue;
+        };
+        let report = mission.run(Recorder::disabled());
+        ran += 1;
+        assert_eq!(report.collisions, 0, "layout {ran}: {:?} {:?}", options.obstacles, report.collision_log);
+        if report.reached {
+            placed += 1;
+            let err = report.placement_error_m.unwrap();
+            assert!(err <= 0.005, "layout {ran}: placement error {err}");
+        } else {
+            assert_eq!(report.outcome, "unreachable", "layout {ran}: {:?}", options.obstacles);
+        }
+    }
+    assert!(placed >= 15, "only {placed} of 20 layouts placed");
+}
+
+#[test]
+fn the_same_scene_gives_the_same_run() {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let options = RunOptions::from_scene(&loaded);
+    let strip = |r: RunReport| {
+        let mut v = serde_json::to_value(r).unwrap();
+        for k in ["plan_time_s", "wall_time_s", "update_time_s", "discover_time_s"] {
+            v[k] = Value::Null;
+        }
+        for m in v["motions"].as_array_mut().unwrap() {
+            m["plan_time_s"] = Value::Null;
+        }
+        v
+    };
+    let first = strip(run_in_process(&loaded, &options));
+    let second = strip(run_in_process(&loaded, &options));
+    assert_eq!(first, second);
+}
+
+/// The contact sensor reports states, never solids: if hidden obstacles
+/// leaked into what the planner knows, it would hold solids. With the
+/// object sensor it holds exactly the boxes the sensor reported, and an
+/// obstacle out of the sensor's sight stays unknown.
+#[test]
+fn the_planner_knows_only_what_the_sensor_reported() {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let mut options = RunOptions::from_scene(&loaded);
+    // Far behind the base, beyond the arm's reach from any pose it takes.
+    options.obstacles.push(Obstacle {
+        center: [0.42, 0.58, 0.02],
+        size: [0.04, 0.02, 0.04],
+        yaw_deg: 0.0,
+    });
+    options.sensor = SensorModel::Contact;
+    let contact = run_in_process(&loaded, &options);
+    assert!(contact.discovered_obstacles >= 1);
+    assert_eq!(contact.known_solids, 0);
+
+    options.sensor = SensorModel::Object;
+    options.planner = PlannerKind::Astar;
+    let object = run_in_process(&loaded, &options);
+    assert_eq!(object.discovered_obstacles, 1, "the far box is never seen");
+    assert_eq!(object.known_solids, 1);
+    assert!(object.reached);
+}
