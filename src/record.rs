@@ -795,6 +795,22 @@ fn yaw_quaternion(yaw: f64) -> Quaternion {
     Quaternion::from_xyzw([0.0, 0.0, s as f32, c as f32])
 }
 
+/// The `rerun` program that checks recordings (`rerun rrd verify`):
+/// `$RERUN_VENV/bin/rerun` when set (what `.ci/run` installs), else the
+/// first `rerun` on `PATH`.
+pub fn rerun_cli() -> Option<PathBuf> {
+    if let Some(venv) = std::env::var_os("RERUN_VENV") {
+        let p = Path::new(&venv).join("bin").join("rerun");
+        if p.is_file() {
+            return Some(p);
+        }
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("rerun"))
+        .find(|p| p.is_file())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -805,20 +821,6 @@ mod tests {
     use parry3d::math::Pose;
     use parry3d::shape::{Cuboid, Shape};
     use std::process::Command;
-
-    /// The `rerun` CLI: `$RERUN_VENV/bin/rerun`, else `rerun` on PATH.
-    fn rerun_cli() -> Option<PathBuf> {
-        if let Some(venv) = std::env::var_os("RERUN_VENV") {
-            let p = Path::new(&venv).join("bin").join("rerun");
-            if p.is_file() {
-                return Some(p);
-            }
-        }
-        let path = std::env::var_os("PATH")?;
-        std::env::split_paths(&path)
-            .map(|d| d.join("rerun"))
-            .find(|p| p.is_file())
-    }
 
     fn lerp(a: Joints, b: Joints, t: f64) -> Joints {
         Joints {
