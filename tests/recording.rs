@@ -44,7 +44,11 @@ fn every_shipped_scene_records_a_verified_rrd() {
         }
         let out = dir.path().join(format!("{name}.rrd"));
         record(path.to_str().unwrap(), &out);
-        let verify = Command::new(&cli).args(["rrd", "verify"]).arg(&out).output().unwrap();
+        let verify = Command::new(&cli)
+            .args(["rrd", "verify"])
+            .arg(&out)
+            .output()
+            .unwrap();
         assert!(
             verify.status.success(),
             "{name}: rerun rrd verify: {}{}",
@@ -62,7 +66,11 @@ fn the_seed_recording_has_the_entity_tree_and_both_timelines() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("seed.rrd");
     record("scenes/seed.toml", &out);
-    let print = Command::new(&cli).args(["rrd", "print", "-vv"]).arg(&out).output().unwrap();
+    let print = Command::new(&cli)
+        .args(["rrd", "print", "-vv"])
+        .arg(&out)
+        .output()
+        .unwrap();
     assert!(print.status.success());
     let text = String::from_utf8_lossy(&print.stdout);
     for entity in [
@@ -93,9 +101,16 @@ fn a_rendered_scene_records_its_camera() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("rendered.rrd");
     record("scenes/rendered.toml", &out);
-    let print = Command::new(&cli).args(["rrd", "print", "-vv"]).arg(&out).output().unwrap();
+    let print = Command::new(&cli)
+        .args(["rrd", "print", "-vv"])
+        .arg(&out)
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&print.stdout);
     for entity in ["/world/camera", "/world/camera/image"] {
-        assert!(text.contains(entity), "no {entity} in the rendered recording");
+        assert!(
+            text.contains(entity),
+            "no {entity} in the rendered recording"
+        );
     }
 }

@@ -39,7 +39,11 @@ fn reachable_scenes_are_placed_without_collisions() {
         let (code, report, stderr) = run_binary(&path, &[]);
         assert_eq!(code, Some(0), "{name}: {stderr}");
         assert_eq!(report["reached"], true, "{name}");
-        assert_eq!(report["collisions"], 0, "{name}: {}", report["collision_log"]);
+        assert_eq!(
+            report["collisions"], 0,
+            "{name}: {}",
+            report["collision_log"]
+        );
         let err = report["placement_error_m"].as_f64().unwrap();
         assert!(err <= 0.005, "{name}: placement error {err} m");
     }
@@ -70,7 +74,10 @@ fn a_target_out_of_reach_is_rejected_before_any_simulation() {
     assert_eq!(code, Some(2));
     assert!(report.is_null(), "no report for bad input");
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-    assert!(stderr.contains("scenes/out-of-reach.toml: task.b:"), "{stderr}");
+    assert!(
+        stderr.contains("scenes/out-of-reach.toml: task.b:"),
+        "{stderr}"
+    );
 }
 
 #[test]
@@ -85,8 +92,15 @@ fn every_planner_and_sensor_places_the_seed_body() {
             assert_eq!(code, Some(0), "{what}: {stderr}");
             assert_eq!(report["planner"], planner);
             assert_eq!(report["sensor"], sensor);
-            assert_eq!(report["collisions"], 0, "{what}: {}", report["collision_log"]);
-            assert!(report["placement_error_m"].as_f64().unwrap() <= 0.005, "{what}");
+            assert_eq!(
+                report["collisions"], 0,
+                "{what}: {}",
+                report["collision_log"]
+            );
+            assert!(
+                report["placement_error_m"].as_f64().unwrap() <= 0.005,
+                "{what}"
+            );
         }
     }
 }
@@ -97,8 +111,16 @@ fn random_layout(rng: &mut Rng) -> Vec<Obstacle> {
     let mut out = Vec::new();
     let n = 1 + (rng.next_u64() % 3) as usize;
     while out.len() < n {
-        let size = [rng.uniform(0.02, 0.08), rng.uniform(0.02, 0.16), rng.uniform(0.04, 0.16)];
-        let center = [rng.uniform(0.0, 0.42), rng.uniform(-0.03, 0.32), 0.5 * size[2]];
+        let size = [
+            rng.uniform(0.02, 0.08),
+            rng.uniform(0.02, 0.16),
+            rng.uniform(0.04, 0.16),
+        ];
+        let center = [
+            rng.uniform(0.0, 0.42),
+            rng.uniform(-0.03, 0.32),
+            0.5 * size[2],
+        ];
         let clear = |p: [f64; 2]| {
             let dx = (center[0] - p[0]).abs() - 0.5 * size[0];
             let dy = (center[1] - p[1]).abs() - 0.5 * size[1];
@@ -131,13 +153,21 @@ fn twenty_random_layouts_without_a_collision() {
         };
         let report = mission.run(Recorder::disabled());
         ran += 1;
-        assert_eq!(report.collisions, 0, "layout {ran}: {:?} {:?}", options.obstacles, report.collision_log);
+        assert_eq!(
+            report.collisions, 0,
+            "layout {ran}: {:?} {:?}",
+            options.obstacles, report.collision_log
+        );
         if report.reached {
             placed += 1;
             let err = report.placement_error_m.unwrap();
             assert!(err <= 0.005, "layout {ran}: placement error {err}");
         } else {
-            assert_eq!(report.outcome, "unreachable", "layout {ran}: {:?}", options.obstacles);
+            assert_eq!(
+                report.outcome, "unreachable",
+                "layout {ran}: {:?}",
+                options.obstacles
+            );
         }
     }
     assert!(placed >= 15, "only {placed} of 20 layouts placed");
@@ -149,7 +179,12 @@ fn the_same_scene_gives_the_same_run() {
     let options = RunOptions::from_scene(&loaded);
     let strip = |r: RunReport| {
         let mut v = serde_json::to_value(r).unwrap();
-        for k in ["plan_time_s", "wall_time_s", "update_time_s", "discover_time_s"] {
+        for k in [
+            "plan_time_s",
+            "wall_time_s",
+            "update_time_s",
+            "discover_time_s",
+        ] {
             v[k] = Value::Null;
         }
         for m in v["motions"].as_array_mut().unwrap() {

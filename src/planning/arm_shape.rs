@@ -199,7 +199,9 @@ impl ArmGeometry {
         // |gripper - shoulder| is largest where the elbow is straightest.
         let straightest = 0.0f64.clamp(lo, hi);
         let (u, f) = (arm.upper_arm, arm.forearm);
-        let reach = (u * u + f * f + 2.0 * u * f * straightest.cos()).max(0.0).sqrt();
+        let reach = (u * u + f * f + 2.0 * u * f * straightest.cos())
+            .max(0.0)
+            .sqrt();
         let from_shoulder = (reach + beyond).max(u + arm.link_radius);
         let from_elbow = f + beyond;
         (a.yaw - b.yaw).abs() * from_shoulder

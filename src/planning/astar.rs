@@ -60,7 +60,8 @@ impl Astar {
             lattice: lattice.clone(),
             goal,
             max_expansions,
-            g: vec![f64::INFINITY; n],
+            // Read only where `seen` says this search wrote it.
+            g: vec![0.0; n],
             parent: vec![0; n],
             seen: vec![0; n],
             closed: vec![0; n],

@@ -7,6 +7,7 @@
 //! rise (obstacles are added, never removed), so a changed state needs its
 //! `rhs` recomputed only if it was finite.
 
+use super::dense::Costs;
 use super::lattice::{Lattice, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::{Key, Queue};
@@ -18,8 +19,8 @@ pub struct DstarLite {
     lattice: Lattice,
     goal: Goal,
     max_expansions: u64,
-    g: Vec<f64>,
-    rhs: Vec<f64>,
+    g: Costs,
+    rhs: Costs,
     open: Queue,
     /// The start the keys were last computed for.
     start: Option<StateId>,
@@ -37,8 +38,8 @@ impl DstarLite {
             lattice: lattice.clone(),
             goal,
             max_expansions,
-            g: vec![f64::INFINITY; n],
-            rhs: vec![f64::INFINITY; n],
+            g: Costs::new(n),
+            rhs: Costs::new(n),
             open: Queue::new(n),
             start: None,
             km: 0.0,
@@ -53,13 +54,13 @@ impl DstarLite {
     }
 
     fn key(&self, s: StateId, start: StateId) -> Key {
-        let m = self.g[s as usize].min(self.rhs[s as usize]);
+        let m = self.g.get(s as usize).min(self.rhs.get(s as usize));
         (m + self.h(start, s) + self.km, m)
     }
 
     fn update_vertex(&mut self, u: StateId, start: StateId) {
         let i = u as usize;
-        if self.g[i] != self.rhs[i] {
+        if self.g.get(i) != self.rhs.get(i) {
             let k = self.key(u, start);
             self.open.push(u, k);
         } else {
@@ -73,7 +74,7 @@ impl DstarLite {
         let mut best = f64::INFINITY;
         for k in 0..self.inner.len() {
             let s = self.inner[k];
-            let gs = self.g[s as usize];
+            let gs = self.g.get(s as usize);
             if gs.is_finite() {
                 // Cheap lower bound first: the edge can cost no less than
                 // its free-space cost, so skip the oracle when that loses.
@@ -90,7 +91,7 @@ impl DstarLite {
         self.km = 0.0;
         for i in 0..self.goal.states().len() {
             let s = self.goal.states()[i];
-            self.rhs[s as usize] = 0.0;
+            self.rhs.set(s as usize, 0.0);
             let k = self.key(s, start);
             self.open.push(s, k);
         }
@@ -102,7 +103,7 @@ impl DstarLite {
             let top = self.open.top_key();
             let si = start as usize;
             let start_key = self.key(start, start);
-            if !(lt(top, start_key) || self.rhs[si] > self.g[si]) {
+            if !(lt(top, start_key) || self.rhs.get(si) > self.g.get(si)) {
                 return Outcome::Found;
             }
             let Some((u, k_old)) = self.open.pop() else {
@@ -116,9 +117,9 @@ impl DstarLite {
             }
             expansions += 1;
             self.expanded.push(u);
-            if self.g[ui] > self.rhs[ui] {
-                self.g[ui] = self.rhs[ui];
-                let gu = self.g[ui];
+            if self.g.get(ui) > self.rhs.get(ui) {
+                self.g.set(ui, self.rhs.get(ui));
+                let gu = self.g.get(ui);
                 self.lattice.neighbors(u, &mut self.neighbors);
                 for k in 0..self.neighbors.len() {
                     let s = self.neighbors[k];
@@ -126,17 +127,17 @@ impl DstarLite {
                         continue;
                     }
                     // Lower bound first: skip the oracle when it cannot help.
-                    if gu + self.lattice.edge_cost(s, u) < self.rhs[s as usize] {
+                    if gu + self.lattice.edge_cost(s, u) < self.rhs.get(s as usize) {
                         let c = oracle.edge_cost(s, u);
-                        if gu + c < self.rhs[s as usize] {
-                            self.rhs[s as usize] = gu + c;
+                        if gu + c < self.rhs.get(s as usize) {
+                            self.rhs.set(s as usize, gu + c);
                             self.update_vertex(s, start);
                         }
                     }
                 }
             } else {
-                let g_old = self.g[ui];
-                self.g[ui] = f64::INFINITY;
+                let g_old = self.g.get(ui);
+                self.g.set(ui, f64::INFINITY);
                 self.lattice.neighbors(u, &mut self.neighbors);
                 let mut affected = std::mem::take(&mut self.neighbors);
                 affected.push(u);
@@ -150,10 +151,12 @@ impl DstarLite {
                     } else {
                         // rhs(s) came through u only if it equals c(s,u) + g_old.
                         let c = oracle.edge_cost(s, u);
-                        (self.rhs[si] - (c + g_old)).abs() <= 1e-12 * self.rhs[si].abs().max(1.0)
+                        (self.rhs.get(si) - (c + g_old)).abs()
+                            <= 1e-12 * self.rhs.get(si).abs().max(1.0)
                     };
                     if depends {
-                        self.rhs[si] = self.best_rhs(oracle, s);
+                        let best = self.best_rhs(oracle, s);
+                        self.rhs.set(si, best);
                     }
                     self.update_vertex(s, start);
                 }
@@ -172,7 +175,7 @@ impl DstarLite {
         oracle: &mut CollisionOracle,
         start: StateId,
     ) -> Option<(Vec<StateId>, f64)> {
-        if !self.g[start as usize].is_finite() && !self.rhs[start as usize].is_finite() {
+        if !self.g.get(start as usize).is_finite() && !self.rhs.get(start as usize).is_finite() {
             return None;
         }
         let mut path = vec![start];
@@ -188,7 +191,7 @@ impl DstarLite {
             let mut best = (f64::INFINITY, cur, 0.0);
             for k in 0..self.inner.len() {
                 let s = self.inner[k];
-                let gs = self.g[s as usize];
+                let gs = self.g.get(s as usize);
                 if !gs.is_finite() {
                     continue;
                 }
@@ -273,12 +276,13 @@ impl Planner for DstarLite {
         for change in changes {
             for (u, v) in [(change.a, change.b), (change.b, change.a)] {
                 let ui = u as usize;
-                if self.goal.contains(u) || !self.rhs[ui].is_finite() {
+                if self.goal.contains(u) || !self.rhs.get(ui).is_finite() {
                     continue;
                 }
-                let via = change.old_cost + self.g[v as usize];
-                if (self.rhs[ui] - via).abs() <= 1e-12 * self.rhs[ui].abs().max(1.0) {
-                    self.rhs[ui] = self.best_rhs(oracle, u);
+                let via = change.old_cost + self.g.get(v as usize);
+                if (self.rhs.get(ui) - via).abs() <= 1e-12 * self.rhs.get(ui).abs().max(1.0) {
+                    let best = self.best_rhs(oracle, u);
+                    self.rhs.set(ui, best);
                     self.update_vertex(u, start);
                 }
             }

@@ -81,7 +81,8 @@ impl KnownWorld {
                 // Fewer, larger boxes make every later distance query
                 // cheaper; their union is exactly the new voxels.
                 for (lo, hi) in merge_cells(&fresh) {
-                    let corner = |c: [i32; 3]| Point3::new(c[0] as f64, c[1] as f64, c[2] as f64) * *voxel;
+                    let corner =
+                        |c: [i32; 3]| Point3::new(c[0] as f64, c[1] as f64, c[2] as f64) * *voxel;
                     let (a, b) = (corner(lo), corner([hi[0] + 1, hi[1] + 1, hi[2] + 1]));
                     let center = nalgebra::center(&a, &b);
                     let half = (b - a) * 0.5;

@@ -7,6 +7,7 @@
 
 pub mod arm_shape;
 pub mod astar;
+mod dense;
 pub mod dstar_lite;
 pub mod known_world;
 pub mod lattice;

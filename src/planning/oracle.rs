@@ -10,13 +10,14 @@
 //! and the loaded arm separately.
 
 use super::arm_shape::{ArmGeometry, Load, Part};
+use super::dense::Lazy32;
 use super::known_world::{Discovery, KnownWorld};
 use super::lattice::{Lattice, StateId};
 use super::solids::{SolidSet, TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
-use std::collections::HashMap;
 use parry3d::bounding_volume::Aabb;
+use std::collections::HashMap;
 
 /// Per-load cache of state clearances.
 #[derive(Debug, Clone)]
@@ -26,7 +27,7 @@ struct Cache {
     /// free, so nothing farther needs to be known.
     cap: f32,
     /// Clearance per state; NaN where not yet computed.
-    clearance: Vec<f32>,
+    clearance: Lazy32,
     /// States removed by a contact sensor.
     blocked: Vec<bool>,
     /// States whose clearance has been computed, in order, with the
@@ -46,7 +47,7 @@ impl Cache {
         Self {
             geometry,
             cap,
-            clearance: vec![f32::NAN; n],
+            clearance: Lazy32::new(n),
             blocked: vec![false; n],
             touched: Vec::new(),
             edge_known: vec![0; n],
@@ -163,7 +164,7 @@ impl CollisionOracle {
 
     /// Clearance of lattice state `s`, cached.
     pub fn clearance(&mut self, s: StateId) -> f32 {
-        let c = self.caches[self.active].clearance[s as usize];
+        let c = self.caches[self.active].clearance.get(s as usize);
         if !c.is_nan() {
             return c;
         }
@@ -171,7 +172,7 @@ impl CollisionOracle {
         let c = self.clearance_at(self.lattice.joints(s));
         let boxes = part_boxes(&self.parts);
         let cache = &mut self.caches[self.active];
-        cache.clearance[s as usize] = c;
+        cache.clearance.set(s as usize, c);
         cache.touched.push((s, boxes));
         c
     }
@@ -284,24 +285,28 @@ impl CollisionOracle {
                 .touched
                 .iter()
                 .filter(|(s, boxes)| {
-                    let c = cache.clearance[*s as usize];
+                    let c = cache.clearance.get(*s as usize);
                     boxes.iter().any(|b| aabb_gap(b, &region) < c)
                 })
                 .map(|&(s, _)| s)
                 .collect();
             self.active = ci;
             for s in near {
-                let old = self.caches[ci].clearance[s as usize];
+                let old = self.caches[ci].clearance.get(s as usize);
                 let q = self.lattice.joints(s);
                 self.caches[ci].geometry.parts(q, &mut self.parts);
                 let d = fresh.clearance(&self.parts, old, TableRule::Ignore);
                 if d >= old {
                     continue;
                 }
-                self.caches[ci].clearance[s as usize] = d;
+                self.caches[ci].clearance.set(s as usize, d);
                 memo.insert(s, d);
                 if d < reach {
-                    let out = if ci == active { Some(&mut changes) } else { None };
+                    let out = if ci == active {
+                        Some(&mut changes)
+                    } else {
+                        None
+                    };
                     self.redo_edges(s, Some(&fresh), &mut memo, out);
                 }
             }
@@ -377,9 +382,8 @@ impl CollisionOracle {
         let (qa, qb) = (self.lattice.joints(a), self.lattice.joints(b));
         let ca = *memo.entry(a).or_insert_with(|| sweep.clearance(qa));
         let cb = *memo.entry(b).or_insert_with(|| sweep.clearance(qb));
-        let free = ca >= self.margin
-            && cb >= self.margin
-            && sweep.segment(qa, qb, ca, cb, MAX_SPLITS);
+        let free =
+            ca >= self.margin && cb >= self.margin && sweep.segment(qa, qb, ca, cb, MAX_SPLITS);
         self.stats.split_queries += sweep.splits;
         free
     }

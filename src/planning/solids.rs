@@ -170,8 +170,12 @@ fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
     if let PartShape::Capsule(c) = &part.shape {
         // The common pair (a link against a box) has a fast exact-enough
         // answer; see `segment_box_distance`.
-        let a = s.pose.inverse_transform_point(part.pose.transform_point(c.segment.a));
-        let b = s.pose.inverse_transform_point(part.pose.transform_point(c.segment.b));
+        let a = s
+            .pose
+            .inverse_transform_point(part.pose.transform_point(c.segment.a));
+        let b = s
+            .pose
+            .inverse_transform_point(part.pose.transform_point(c.segment.b));
         return (segment_box_distance(a, b, s.cuboid.half_extents) - c.radius).max(0.0);
     }
     // Cuboid-cuboid is a supported pair, so this never fails; were it to,
@@ -252,14 +256,10 @@ mod tests {
                 })
                 .fold(f32::INFINITY, f32::min);
             let seg = Capsule::new(a, b, 0.0);
-            let parry = parry3d::query::distance(
-                &Pose::IDENTITY,
-                &seg,
-                &Pose::IDENTITY,
-                &Cuboid::new(h),
-            )
-            .unwrap()
-            .distance;
+            let parry =
+                parry3d::query::distance(&Pose::IDENTITY, &seg, &Pose::IDENTITY, &Cuboid::new(h))
+                    .unwrap()
+                    .distance;
             assert!(ours <= sampled + 1e-6, "ours {ours} > sampled {sampled}");
             assert!(ours <= parry + 1e-6, "ours {ours} > parry {parry}");
             // Sampling every 1/20000 of a segment up to 1.7 m long overshoots
