@@ -1,1 +1,74 @@
-fn main() {}
+//! The twin's speed: a whole seed-scene run, headless and recording, and
+//! its real-time factor (simulated time over wall time).
+//!
+//!     cargo bench --bench twin
+
+use armtwin::record::Recorder;
+use armtwin::report::RunReport;
+use armtwin::scene::{self, LoadedScene};
+use armtwin::twin::{self, RunOptions};
+use armtwin::vision::{self, Calibration};
+use criterion::{Criterion, criterion_group, criterion_main};
+use std::path::Path;
+use std::time::Instant;
+
+fn setup(name: &str) -> (LoadedScene, Calibration, RunOptions) {
+    let loaded = scene::load(Path::new(&format!("scenes/{name}.toml"))).expect("scene loads");
+    let calibration = vision::calibrate(&loaded).expect("calibrates");
+    let options = RunOptions::from_scene(&loaded);
+    (loaded, calibration, options)
+}
+
+fn run(s: &(LoadedScene, Calibration, RunOptions), recorder: Recorder) -> RunReport {
+    twin::prepare(&s.0, &s.1, &s.2)
+        .expect("valid task")
+        .run(recorder)
+}
+
+/// Real-time factors over a few runs, printed once so the numbers sit
+/// next to criterion's timings: headless and recording, side by side.
+fn real_time_factors() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    for name in ["seed", "seed-empty", "wall"] {
+        let s = setup(name);
+        let mut factors = [Vec::new(), Vec::new()];
+        for round in 0..3 {
+            for (k, factor) in factors.iter_mut().enumerate() {
+                let recorder = if k == 0 {
+                    Recorder::disabled()
+                } else {
+                    let file = dir.path().join(format!("{name}-{round}.rrd"));
+                    Recorder::to_file(&file).expect("recording file")
+                };
+                let t = Instant::now();
+                let report = run(&s, recorder);
+                factor.push(report.sim_time_s / t.elapsed().as_secs_f64());
+            }
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        let (headless, recording) = (median(&mut factors[0]), median(&mut factors[1]));
+        println!(
+            "real-time factor {name:>10}: headless {headless:6.1}x  recording {recording:6.1}x  (median of 3)"
+        );
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    real_time_factors();
+    let s = setup("seed");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("bench.rrd");
+    let mut group = c.benchmark_group("seed run");
+    group.sample_size(10);
+    group.bench_function("headless", |b| b.iter(|| run(&s, Recorder::disabled())));
+    group.bench_function("recording", |b| {
+        b.iter(|| run(&s, Recorder::to_file(&file).expect("recording file")))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
