@@ -1,1 +1,257 @@
-fn main() {}
+//! Planner work: D* Lite against repeated A* over whole runs (every sensor
+//! model, the seed scene and 20 generated layouts), and our A* against the
+//! `pathfinding` crate's on the same lattice and oracle.
+//!
+//!     cargo bench --bench planners
+//!
+//! Expansion counts are deterministic, so they are counted once and printed
+//! as a table; criterion times what varies.
+
+use armtwin::batch::generate::{ShapeArgs, Site, SizeRange, generate};
+use armtwin::kinematics::{Arm, Joints};
+use armtwin::planning::{
+    ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Planner, StateId,
+};
+use armtwin::record::Recorder;
+use armtwin::report::RunReport;
+use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
+use armtwin::twin::{self, RunOptions};
+use armtwin::vision::{self, Calibration};
+use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
+use nalgebra::Point3;
+use std::path::Path;
+
+const LAYOUTS: u64 = 20;
+
+fn seed_scene() -> (LoadedScene, Calibration) {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).expect("scene loads");
+    let calibration = vision::calibrate(&loaded).expect("calibrates");
+    (loaded, calibration)
+}
+
+/// The seed scene's own obstacles, then 20 generated layouts.
+fn layouts(loaded: &LoadedScene) -> Vec<Vec<Obstacle>> {
+    let site = Site::of_scene(loaded).expect("the seed scene is a site");
+    let shape = ShapeArgs {
+        size: SizeRange {
+            min: 0.03,
+            max: 0.12,
+        },
+        clearance: 0.06,
+    };
+    let mut out = vec![loaded.scene.obstacles.clone()];
+    for seed in 0..LAYOUTS {
+        out.push(generate(&site, 2, &shape, seed).expect("layout").obstacles);
+    }
+    out
+}
+
+fn run(
+    loaded: &LoadedScene,
+    calibration: &Calibration,
+    planner: PlannerKind,
+    sensor: SensorModel,
+    obstacles: &[Obstacle],
+) -> Option<RunReport> {
+    let mut options = RunOptions::from_scene(loaded);
+    options.planner = planner;
+    options.sensor = sensor;
+    options.obstacles = obstacles.to_vec();
+    // A generated layout may block the home pose: not a run to compare.
+    let mission = twin::prepare(loaded, calibration, &options).ok()?;
+    Some(mission.run(Recorder::disabled()))
+}
+
+/// Whole-run totals per sensor model, D* Lite against repeated A*.
+fn expansion_table(loaded: &LoadedScene, calibration: &Calibration) {
+    let layouts = layouts(loaded);
+    println!(
+        "\nwhole runs on the seed scene and {LAYOUTS} generated layouts (runs both planners finished):"
+    );
+    println!(
+        "{:>10} {:>5} | {:>10} {:>10} {:>6} | {:>10} {:>10} {:>6} | {:>8} {:>8}",
+        "sensor",
+        "runs",
+        "A* exp",
+        "D* exp",
+        "ratio",
+        "A* replan",
+        "D* replan",
+        "ratio",
+        "A* s",
+        "D* s"
+    );
+    for sensor in [
+        SensorModel::Contact,
+        SensorModel::Proximity,
+        SensorModel::Object,
+    ] {
+        let (mut n, mut a, mut d) = (0, [0u64; 2], [0u64; 2]);
+        let (mut ta, mut td) = (0.0, 0.0);
+        for obstacles in &layouts {
+            let ra = run(loaded, calibration, PlannerKind::Astar, sensor, obstacles);
+            let rd = run(
+                loaded,
+                calibration,
+                PlannerKind::DstarLite,
+                sensor,
+                obstacles,
+            );
+            let (Some(ra), Some(rd)) = (ra, rd) else {
+                continue;
+            };
+            n += 1;
+            a[0] += ra.expansions;
+            a[1] += ra.replan_expansions;
+            d[0] += rd.expansions;
+            d[1] += rd.replan_expansions;
+            ta += ra.plan_time_s;
+            td += rd.plan_time_s;
+        }
+        let ratio = |x: u64, y: u64| x as f64 / (y.max(1)) as f64;
+        println!(
+            "{:>10} {:>5} | {:>10} {:>10} {:>5.1}x | {:>10} {:>10} {:>5.1}x | {:>8.3} {:>8.3}",
+            format!("{sensor:?}").to_lowercase(),
+            n,
+            a[0],
+            d[0],
+            ratio(a[0], d[0]),
+            a[1],
+            d[1],
+            ratio(a[1], d[1]),
+            ta,
+            td
+        );
+    }
+    println!("(ratio = A* / D* Lite: above 1 means D* Lite did less)\n");
+}
+
+/// The search problem of the seed scene's transfer: home to above B, with
+/// the seed obstacle known.
+struct Problem {
+    oracle: CollisionOracle,
+    start: StateId,
+    goal: Goal,
+}
+
+fn problem(loaded: &LoadedScene, calibration: &Calibration) -> Problem {
+    let s = &loaded.scene;
+    let arm = Arm::from_spec(&s.arm);
+    let lattice = Lattice::new(&arm, s.arm.step_deg.map(f64::to_radians));
+    let geometry = ArmGeometry::new(&arm, s.arm.tool_length);
+    let mut oracle = CollisionOracle::new(
+        lattice.clone(),
+        geometry,
+        KnownWorld::new(&s.table),
+        s.planner.margin,
+    );
+    for o in &s.obstacles {
+        oracle.discover(&Discovery::Box(o.clone()));
+    }
+    let start = lattice
+        .nearest(Joints::from_degrees(s.arm.home_deg))
+        .expect("home is within the limits");
+    let b = calibration.b.table;
+    let above_b = Point3::new(b.x, b.y, 0.17);
+    let goals: Vec<StateId> = arm
+        .inverse(above_b)
+        .solutions
+        .into_iter()
+        .filter_map(|q| lattice.nearest(q))
+        .collect();
+    Problem {
+        oracle,
+        start,
+        goal: Goal::new(&lattice, &goals),
+    }
+}
+
+/// `pathfinding::astar` on the same graph: integer nanometre costs, since
+/// it needs an `Ord` cost; the same oracle answers which edges are free.
+fn pathfinding_astar(p: &mut Problem) -> Option<u64> {
+    let lattice = p.oracle.lattice().clone();
+    let goal = p.goal.clone();
+    let oracle = &mut p.oracle;
+    let mut buf = Vec::new();
+    pathfinding::prelude::astar(
+        &p.start,
+        |&s| {
+            lattice.neighbors(s, &mut buf);
+            buf.iter()
+                .filter_map(|&n| {
+                    let c = oracle.edge_cost(s, n);
+                    c.is_finite().then_some((n, (c * 1e9) as u64))
+                })
+                .collect::<Vec<_>>()
+        },
+        |&s| (goal.heuristic(&lattice, s) * 1e9) as u64,
+        |s| goal.contains(*s),
+    )
+    .map(|(_, c)| c)
+}
+
+fn bench(c: &mut Criterion) {
+    let (loaded, calibration) = seed_scene();
+    expansion_table(&loaded, &calibration);
+
+    let mut group = c.benchmark_group("seed run");
+    group.sample_size(10);
+    for sensor in [
+        SensorModel::Contact,
+        SensorModel::Proximity,
+        SensorModel::Object,
+    ] {
+        for planner in [PlannerKind::Astar, PlannerKind::DstarLite] {
+            let name = format!("{planner:?}/{sensor:?}").to_lowercase();
+            let obstacles = loaded.scene.obstacles.clone();
+            group.bench_function(name, |b| {
+                b.iter(|| run(&loaded, &calibration, planner, sensor, &obstacles))
+            });
+        }
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("search, cold oracle");
+    group.sample_size(10);
+    group.bench_function("ours", |b| {
+        b.iter_batched(
+            || problem(&loaded, &calibration),
+            |mut p| {
+                let lattice = p.oracle.lattice().clone();
+                Astar::new(&lattice, p.goal.clone(), u64::MAX).plan(&mut p.oracle, p.start)
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    group.bench_function("pathfinding", |b| {
+        b.iter_batched(
+            || problem(&loaded, &calibration),
+            |mut p| pathfinding_astar(&mut p),
+            BatchSize::LargeInput,
+        )
+    });
+    group.finish();
+
+    // Warm: the oracle has answered every query of this search before, so
+    // what is left is the search itself. Our planner's arrays are made once
+    // and reused by every replan, as in a run.
+    let mut warm = problem(&loaded, &calibration);
+    let lattice = warm.oracle.lattice().clone();
+    let mut ours = Astar::new(&lattice, warm.goal.clone(), u64::MAX);
+    let check = ours.plan(&mut warm.oracle, warm.start);
+    let theirs = pathfinding_astar(&mut warm).expect("a path");
+    assert!(
+        (check.cost * 1e9 - theirs as f64).abs() < 1e3,
+        "both find the same optimum: {} vs {theirs}",
+        check.cost * 1e9
+    );
+    let mut group = c.benchmark_group("search, warm oracle");
+    group.bench_function("ours", |b| {
+        b.iter(|| ours.plan(&mut warm.oracle, warm.start))
+    });
+    group.bench_function("pathfinding", |b| b.iter(|| pathfinding_astar(&mut warm)));
+    group.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

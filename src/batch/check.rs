@@ -39,7 +39,7 @@ pub struct CheckArgs {
     #[arg(value_name = "SCENE|DIR")]
     pub paths: Vec<PathBuf>,
     /// Scenes run in parallel (default: one per core).
-    #[arg(long, value_name = "N", value_parser = super::parse_jobs)]
+    #[arg(long, value_name = "N", value_parser = super::parse_count)]
     pub jobs: Option<usize>,
     /// Also write a JUnit XML report (one test case per scene) to FILE.
     #[arg(long, value_name = "FILE")]
@@ -159,6 +159,9 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
         write_file(path, &junit(&summary).to_xml())?;
     }
     for s in &summary.scenes {
+        if let Some(rec) = &s.recording {
+            eprintln!("recording: {}", rec.display());
+        }
         for r in &s.reasons {
             match s.verdict {
                 // Input errors already name the file and the field.

@@ -38,7 +38,13 @@ pub struct ShapeArgs {
     pub size: SizeRange,
     /// Gap in metres that every box keeps, seen from above, from the base
     /// column, from the body at A and at B, and from every other box.
-    #[arg(long, value_name = "METRES", default_value_t = 0.03, value_parser = parse_clearance)]
+    #[arg(
+        long,
+        value_name = "METRES",
+        default_value_t = 0.03,
+        value_parser = parse_clearance,
+        allow_hyphen_values = true
+    )]
     pub clearance: f64,
 }
 

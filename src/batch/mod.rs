@@ -59,12 +59,13 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
 }
 
-/// Parses `--jobs`: a positive count (0 would mean no workers at all).
-pub fn parse_jobs(s: &str) -> Result<usize, String> {
+/// Parses a count that must be positive (`--jobs`, `--shards`): 0 jobs
+/// would never finish and 0 shards would hold nothing.
+pub fn parse_count(s: &str) -> Result<usize, String> {
     match s.trim().parse::<usize>() {
         Ok(0) => Err("must be at least 1".into()),
         Ok(n) => Ok(n),
-        Err(_) => Err(format!("expected a number of parallel jobs, got {s:?}")),
+        Err(_) => Err(format!("expected a whole number >= 1, got {s:?}")),
     }
 }
 

@@ -21,8 +21,11 @@ const FAMILY: &str = "sans-serif";
 /// Image size, pixels.
 const SIZE: (u32, u32) = (1200, 900);
 
-/// The quantities plotted: title, unit and how to read one run.
-const PANELS: [(&str, &str, fn(&RunRow) -> f64); 4] = [
+/// A plotted quantity: title, unit and how to read it from one run.
+type Panel = (&'static str, &'static str, fn(&RunRow) -> f64);
+
+/// The quantities plotted.
+const PANELS: [Panel; 4] = [
     ("steps", "lattice moves", |r| r.steps as f64),
     ("replans", "replans", |r| r.replans as f64),
     ("expansions", "expansions", |r| r.expansions as f64),
@@ -104,6 +107,12 @@ fn draw(result: &SweepResult, buf: &mut [u8]) -> Result<(), Box<dyn std::error::
         chart
             .configure_mesh()
             .disable_x_mesh()
+            .light_line_style(RGBColor(238, 238, 238))
+            .x_label_formatter(&|v| match v {
+                SegmentValue::Exact(s) | SegmentValue::CenterOf(s) => s.to_string(),
+                SegmentValue::Last => String::new(),
+            })
+            .y_label_formatter(&|y| format!("{y:.0}"))
             .y_desc(unit)
             .label_style((FAMILY, 14))
             .draw()?;

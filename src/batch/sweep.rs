@@ -66,14 +66,14 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub shape: ShapeArgs,
     /// Runs in parallel (default: one per core).
-    #[arg(long, value_name = "N", value_parser = super::parse_jobs)]
+    #[arg(long, value_name = "N", value_parser = super::parse_count)]
     pub jobs: Option<usize>,
     /// Run only shard K of N (K from 1); default from JOB_COMPLETION_INDEX
     /// or SLURM_ARRAY_TASK_ID, else the whole sweep.
     #[arg(long, value_name = "K/N", value_parser = shard::parse_shard)]
     pub shard: Option<Shard>,
     /// The shard count when the index comes from the environment.
-    #[arg(long, value_name = "N", value_parser = super::parse_jobs)]
+    #[arg(long, value_name = "N", value_parser = super::parse_count)]
     pub shards: Option<usize>,
     /// Record every run into DIR/<scene>-<layout>-<planner>.rrd (default:
     /// record nothing).
@@ -137,7 +137,7 @@ impl SweepResult {
         mut rows: Vec<RunRow>,
     ) -> Self {
         let order = |p: &str| sweep.planners.iter().position(|q| q == p);
-        rows.sort_by(|a, b| (a.layout, order(&a.planner)).cmp(&(b.layout, order(&b.planner))));
+        rows.sort_by_key(|r| (r.layout, order(&r.planner)));
         let stats = stats::planner_stats(&rows, &sweep.planners);
         Self {
             sweep,
@@ -400,11 +400,11 @@ impl fmt::Display for SweepResult {
             .map_or(String::new(), |sh| format!(", shard {sh}"));
         writeln!(
             f,
-            "sweep {}: {} layouts (seeds {}..{}{part}) of {} boxes {} m, clearance {} m; {} sensor",
+            "sweep {}: {} layouts (seeds {}-{}{part}) of {} boxes {} m, clearance {} m; {} sensor",
             s.scene,
             s.layouts,
             s.seed,
-            s.seed.wrapping_add(s.layouts as u64),
+            s.seed.wrapping_add(s.layouts.saturating_sub(1) as u64),
             s.obstacles,
             s.size,
             s.clearance,
