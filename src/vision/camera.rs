@@ -224,20 +224,23 @@ fn look_rotation(forward: Vector3<f64>) -> Rotation3<f64> {
     Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[x, y, z]))
 }
 
+/// The camera the vision tests share: 0.7 m above the table, looking at
+/// it obliquely, 1024 x 768 pixels.
+#[cfg(test)]
+pub(crate) fn bench_camera() -> PinholeCamera {
+    PinholeCamera::new(
+        Point3::new(0.2, -0.5, 0.7),
+        Point3::new(0.2, 0.14, 0.0),
+        900.0,
+        1024,
+        768,
+    )
+    .expect("a valid camera")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn bench_camera() -> PinholeCamera {
-        PinholeCamera::new(
-            Point3::new(0.2, -0.5, 0.7),
-            Point3::new(0.2, 0.14, 0.0),
-            900.0,
-            1024,
-            768,
-        )
-        .unwrap()
-    }
 
     #[test]
     fn project_and_table_point_round_trip() {

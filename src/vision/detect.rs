@@ -321,14 +321,7 @@ mod tests {
     const RADIUS: f64 = 0.01;
 
     fn camera() -> PinholeCamera {
-        PinholeCamera::new(
-            Point3::new(0.2, -0.5, 0.7),
-            Point3::new(0.2, 0.14, 0.0),
-            900.0,
-            1024,
-            768,
-        )
-        .unwrap()
+        crate::vision::camera::bench_camera()
     }
 
     /// The four source markers, then A and B, in table metres.
