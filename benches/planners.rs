@@ -1,6 +1,7 @@
 //! Planner work: D* Lite against repeated A* over whole runs (every sensor
-//! model, the seed scene and 20 generated layouts), and our A* against the
-//! `pathfinding` crate's on the same lattice and oracle.
+//! model; the seed, wall and gap scenes and 20 generated layouts with boxes
+//! in the way), and our A* against the `pathfinding` crate's on the same
+//! lattice and oracle.
 //!
 //!     cargo bench --bench planners
 //!
@@ -23,27 +24,28 @@ use std::path::Path;
 
 const LAYOUTS: u64 = 20;
 
-fn seed_scene() -> (LoadedScene, Calibration) {
-    let loaded = scene::load(Path::new("scenes/seed.toml")).expect("scene loads");
+fn load(name: &str) -> (LoadedScene, Calibration) {
+    let loaded = scene::load(Path::new(&format!("scenes/{name}.toml"))).expect("scene loads");
     let calibration = vision::calibrate(&loaded).expect("calibrates");
     (loaded, calibration)
 }
 
-/// The seed scene's own obstacles, then 20 generated layouts.
+/// Generated layouts of one box standing near the line from A to B: in
+/// the way, so that there is something to discover and replan around.
 fn layouts(loaded: &LoadedScene) -> Vec<Vec<Obstacle>> {
     let site = Site::of_scene(loaded).expect("the seed scene is a site");
     let shape = ShapeArgs {
+        // Tall enough to stand in the way of the carried body.
         size: SizeRange {
-            min: 0.03,
-            max: 0.12,
+            min: 0.06,
+            max: 0.16,
         },
         clearance: 0.06,
+        near_path: Some(0.04),
     };
-    let mut out = vec![loaded.scene.obstacles.clone()];
-    for seed in 0..LAYOUTS {
-        out.push(generate(&site, 2, &shape, seed).expect("layout").obstacles);
-    }
-    out
+    (0..LAYOUTS)
+        .map(|seed| generate(&site, 1, &shape, seed).expect("layout").obstacles)
+        .collect()
 }
 
 fn run(
@@ -62,21 +64,35 @@ fn run(
     Some(mission.run(Recorder::disabled()))
 }
 
-/// Whole-run totals per sensor model, D* Lite against repeated A*.
-fn expansion_table(loaded: &LoadedScene, calibration: &Calibration) {
-    let layouts = layouts(loaded);
+/// Whole-run totals per sensor model, D* Lite against repeated A*: on the
+/// shipped seed, wall and gap scenes, and summed over the generated
+/// layouts.
+fn expansion_table() {
+    let scenes: Vec<(String, LoadedScene, Calibration, Vec<Vec<Obstacle>>)> =
+        ["seed", "wall", "gap"]
+            .into_iter()
+            .map(|name| {
+                let (l, c) = load(name);
+                let obstacles = vec![l.scene.obstacles.clone()];
+                (name.to_string(), l, c, obstacles)
+            })
+            .chain(std::iter::once({
+                let (l, c) = load("seed");
+                let sets = layouts(&l);
+                (format!("{LAYOUTS} layouts"), l, c, sets)
+            }))
+            .collect();
+    println!("\nwhole runs, repeated A* against D* Lite (the runs both planners finished):");
     println!(
-        "\nwhole runs on the seed scene and {LAYOUTS} generated layouts (runs both planners finished):"
-    );
-    println!(
-        "{:>10} {:>5} | {:>10} {:>10} {:>6} | {:>10} {:>10} {:>6} | {:>8} {:>8}",
+        "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>6} | {:>9} {:>9} {:>6} | {:>7} {:>7}",
         "sensor",
+        "scene",
         "runs",
         "A* exp",
         "D* exp",
         "ratio",
-        "A* replan",
-        "D* replan",
+        "A* repl",
+        "D* repl",
         "ratio",
         "A* s",
         "D* s"
@@ -86,44 +102,47 @@ fn expansion_table(loaded: &LoadedScene, calibration: &Calibration) {
         SensorModel::Proximity,
         SensorModel::Object,
     ] {
-        let (mut n, mut a, mut d) = (0, [0u64; 2], [0u64; 2]);
-        let (mut ta, mut td) = (0.0, 0.0);
-        for obstacles in &layouts {
-            let ra = run(loaded, calibration, PlannerKind::Astar, sensor, obstacles);
-            let rd = run(
-                loaded,
-                calibration,
-                PlannerKind::DstarLite,
-                sensor,
-                obstacles,
+        for (name, loaded, calibration, sets) in &scenes {
+            let (mut n, mut a, mut d) = (0, [0u64; 2], [0u64; 2]);
+            let (mut ta, mut td) = (0.0, 0.0);
+            for obstacles in sets {
+                let ra = run(loaded, calibration, PlannerKind::Astar, sensor, obstacles);
+                let rd = run(
+                    loaded,
+                    calibration,
+                    PlannerKind::DstarLite,
+                    sensor,
+                    obstacles,
+                );
+                let (Some(ra), Some(rd)) = (ra, rd) else {
+                    continue;
+                };
+                n += 1;
+                a[0] += ra.expansions;
+                a[1] += ra.replan_expansions;
+                d[0] += rd.expansions;
+                d[1] += rd.replan_expansions;
+                ta += ra.plan_time_s;
+                td += rd.plan_time_s;
+            }
+            let ratio = |x: u64, y: u64| x as f64 / (y.max(1)) as f64;
+            println!(
+                "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>5.1}x | {:>9} {:>9} {:>5.1}x | {:>7.3} {:>7.3}",
+                format!("{sensor:?}").to_lowercase(),
+                name,
+                n,
+                a[0],
+                d[0],
+                ratio(a[0], d[0]),
+                a[1],
+                d[1],
+                ratio(a[1], d[1]),
+                ta,
+                td
             );
-            let (Some(ra), Some(rd)) = (ra, rd) else {
-                continue;
-            };
-            n += 1;
-            a[0] += ra.expansions;
-            a[1] += ra.replan_expansions;
-            d[0] += rd.expansions;
-            d[1] += rd.replan_expansions;
-            ta += ra.plan_time_s;
-            td += rd.plan_time_s;
         }
-        let ratio = |x: u64, y: u64| x as f64 / (y.max(1)) as f64;
-        println!(
-            "{:>10} {:>5} | {:>10} {:>10} {:>5.1}x | {:>10} {:>10} {:>5.1}x | {:>8.3} {:>8.3}",
-            format!("{sensor:?}").to_lowercase(),
-            n,
-            a[0],
-            d[0],
-            ratio(a[0], d[0]),
-            a[1],
-            d[1],
-            ratio(a[1], d[1]),
-            ta,
-            td
-        );
     }
-    println!("(ratio = A* / D* Lite: above 1 means D* Lite did less)\n");
+    println!("(ratio = A* / D* Lite: above 1 means D* Lite did less; repl = replans only)\n");
 }
 
 /// The search problem of the seed scene's transfer: home to above B, with
@@ -191,8 +210,8 @@ fn pathfinding_astar(p: &mut Problem) -> Option<u64> {
 }
 
 fn bench(c: &mut Criterion) {
-    let (loaded, calibration) = seed_scene();
-    expansion_table(&loaded, &calibration);
+    expansion_table();
+    let (loaded, calibration) = load("seed");
 
     let mut group = c.benchmark_group("seed run");
     group.sample_size(10);

@@ -201,15 +201,19 @@ fn one_line(rendered: &str) -> String {
 }
 
 fn print<T: serde::Serialize + std::fmt::Display>(report: &T, json: bool) {
-    if json {
+    use std::io::Write;
+    let text = if json {
         // Serialising our own plain structs cannot fail.
-        println!(
-            "{}",
+        format!(
+            "{}\n",
             serde_json::to_string_pretty(report).expect("report serialises")
-        );
+        )
     } else {
-        print!("{report}");
-    }
+        report.to_string()
+    };
+    // A closed pipe (`armtwin run ... | head`) is the reader's choice, not
+    // an error worth a panic.
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 fn parse_point(s: &str) -> Result<[f64; 3], String> {

@@ -20,7 +20,7 @@ use crate::error::Error;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
 use crate::vision;
-use std::fmt::Write as _;
+use std::fmt::{self, Write as _};
 use std::path::PathBuf;
 
 /// The site used when no `--scene` is given: the shipped seed scene,
@@ -46,6 +46,11 @@ pub struct ShapeArgs {
         allow_hyphen_values = true
     )]
     pub clearance: f64,
+    /// Put each box's centre within this distance (seen from above) of the
+    /// straight line from A to B, where it is in the way, instead of
+    /// anywhere on the table.
+    #[arg(long, value_name = "METRES", value_parser = parse_clearance)]
+    pub near_path: Option<f64>,
 }
 
 impl Default for ShapeArgs {
@@ -56,7 +61,19 @@ impl Default for ShapeArgs {
                 max: 0.12,
             },
             clearance: 0.03,
+            near_path: None,
         }
+    }
+}
+
+impl fmt::Display for ShapeArgs {
+    /// The flags that reproduce these boxes.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "--size {} --clearance {}", self.size, self.clearance)?;
+        if let Some(d) = self.near_path {
+            write!(f, " --near-path {d}")?;
+        }
+        Ok(())
     }
 }
 
@@ -136,11 +153,10 @@ pub fn main(args: &GenArgs) -> Result<u8, Error> {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "# armtwin gen --obstacles {} --seed {} --size {} --clearance {}{}",
+        "# armtwin gen --obstacles {} --seed {} {}{}",
         args.obstacles,
         args.seed,
-        args.shape.size,
-        args.shape.clearance,
+        args.shape,
         args.scene
             .as_ref()
             .map_or(String::new(), |p| format!(" --scene {}", p.display()))
@@ -320,7 +336,7 @@ pub fn generate(site: &Site, count: usize, shape: &ShapeArgs, seed: u64) -> Resu
     let mut obstacles = Vec::with_capacity(count);
     for i in 0..count {
         let found = (0..TRIES_PER_OBSTACLE).find_map(|_| {
-            let o = candidate(&mut rng, site, shape.size);
+            let o = candidate(&mut rng, site, shape);
             let f = Footprint::of(&o);
             site.admits(&f, &placed, shape.clearance).then_some((o, f))
         });
@@ -340,17 +356,33 @@ pub fn generate(site: &Site, count: usize, shape: &ShapeArgs, seed: u64) -> Resu
     Ok(Layout { obstacles })
 }
 
-/// One random box standing on the table, rounded to 1 mm and 1 degree.
-fn candidate(rng: &mut Rng, site: &Site, size: SizeRange) -> Obstacle {
+/// One random box standing on the table, rounded to 1 mm and 1 degree:
+/// anywhere on the table, or near the line from A to B.
+fn candidate(rng: &mut Rng, site: &Site, shape: &ShapeArgs) -> Obstacle {
     let mm = |v: f64| (v * 1000.0).round() / 1000.0;
+    let size = shape.size;
     let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
     let size = [extent(), extent(), extent()];
-    let x = mm(rng.uniform(site.table_x[0], site.table_x[1]));
-    let y = mm(rng.uniform(site.table_y[0], site.table_y[1]));
+    let (x, y) = match shape.near_path {
+        None => (
+            rng.uniform(site.table_x[0], site.table_x[1]),
+            rng.uniform(site.table_y[0], site.table_y[1]),
+        ),
+        Some(d) => {
+            let (a, b) = (site.task[0].center, site.task[1].center);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let len = dx.hypot(dy).max(1e-9);
+            let (t, off) = (rng.uniform(0.0, 1.0), rng.uniform(-d, d));
+            (
+                a[0] + t * dx - off * dy / len,
+                a[1] + t * dy + off * dx / len,
+            )
+        }
+    };
     // A box turned by 90 degrees is another box of the same distribution.
     let yaw_deg = rng.uniform(0.0, 90.0).round();
     Obstacle {
-        center: [x, y, 0.5 * size[2]],
+        center: [mm(x), mm(y), 0.5 * size[2]],
         size,
         yaw_deg,
     }
@@ -412,11 +444,30 @@ mod tests {
     }
 
     #[test]
+    fn near_path_boxes_stand_near_the_line_from_a_to_b() {
+        let site = Site::of_scene(&default_scene()).unwrap();
+        let shape = ShapeArgs {
+            near_path: Some(0.03),
+            ..ShapeArgs::default()
+        };
+        let (a, b) = (site.task[0].center, site.task[1].center);
+        for seed in 0..10 {
+            for o in generate(&site, 1, &shape, seed).unwrap().obstacles {
+                let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+                let cross = (o.center[0] - a[0]) * dy - (o.center[1] - a[1]) * dx;
+                let off = cross.abs() / dx.hypot(dy);
+                assert!(off <= 0.031, "seed {seed}: {off} m off the line");
+            }
+        }
+    }
+
+    #[test]
     fn too_many_boxes_is_bad_input() {
         let site = Site::of_scene(&default_scene()).unwrap();
         let shape = ShapeArgs {
             size: SizeRange { min: 0.2, max: 0.2 },
             clearance: 0.05,
+            near_path: None,
         };
         let e = generate(&site, 20, &shape, 1).unwrap_err();
         assert_eq!(e.exit_code(), 2);

@@ -107,6 +107,9 @@ pub struct SweepSpec {
     pub size: generate::SizeRange,
     /// Clearance of the boxes.
     pub clearance: f64,
+    /// Boxes stand within this distance of the line from A to B, if set.
+    #[serde(default)]
+    pub near_path: Option<f64>,
     /// The armtwin version that ran it (runs of other versions may differ).
     pub armtwin_version: String,
 }
@@ -261,12 +264,11 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
                 if row.collisions > 0 {
                     let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
                     progress.println(&format!(
-                        "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} --size {} --clearance {}`",
+                        "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} {}`",
                         row.planner,
                         args.scene.display(),
                         args.obstacles,
-                        args.shape.size,
-                        args.shape.clearance
+                        args.shape
                     ));
                 }
                 progress.finished(&format!("layout {i} {}", row.planner), &verdict);
@@ -293,6 +295,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
         obstacles: args.obstacles,
         size: args.shape.size,
         clearance: args.shape.clearance,
+        near_path: args.shape.near_path,
         armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
     };
     let shard = (!shard.is_whole()).then_some(shard);
@@ -400,7 +403,7 @@ impl fmt::Display for SweepResult {
             .map_or(String::new(), |sh| format!(", shard {sh}"));
         writeln!(
             f,
-            "sweep {}: {} layouts (seeds {}-{}{part}) of {} boxes {} m, clearance {} m; {} sensor",
+            "sweep {}: {} layouts (seeds {}-{}{part}) of {} boxes {} m, clearance {} m{}; {} sensor",
             s.scene,
             s.layouts,
             s.seed,
@@ -408,6 +411,8 @@ impl fmt::Display for SweepResult {
             s.obstacles,
             s.size,
             s.clearance,
+            s.near_path
+                .map_or(String::new(), |d| format!(", within {d} m of the line A-B")),
             s.sensor
         )?;
         let header = [
