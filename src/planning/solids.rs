@@ -202,8 +202,9 @@ pub fn segment_box_distance(a: Vector, b: Vector, h: Vector) -> f32 {
     let mut x1 = hi - INV_PHI * (hi - lo);
     let mut x2 = lo + INV_PHI * (hi - lo);
     let (mut f1, mut f2) = (point(x1), point(x2));
-    // 28 rounds shrink the bracket to 1.4e-6 of the segment.
-    for _ in 0..28 {
+    // 20 rounds shrink the bracket to 6.6e-5 of the segment: for a 35 cm
+    // link the bound gives away 23 um, nothing against a 1 cm margin.
+    for _ in 0..20 {
         if f1 == 0.0 || f2 == 0.0 {
             return 0.0;
         }
@@ -263,8 +264,9 @@ mod tests {
             assert!(ours <= sampled + 1e-6, "ours {ours} > sampled {sampled}");
             assert!(ours <= parry + 1e-6, "ours {ours} > parry {parry}");
             // Sampling every 1/20000 of a segment up to 1.7 m long overshoots
-            // the minimum by at most 85 um; the bracket costs 2.4 um more.
-            assert!(sampled - ours < 1e-4, "ours {ours} vs sampled {sampled}");
+            // the minimum by at most 85 um; the bracket costs up to 0.11 mm
+            // more on segments this long.
+            assert!(sampled - ours < 2e-4, "ours {ours} vs sampled {sampled}");
         }
     }
 }
