@@ -305,3 +305,39 @@ fn a_goal_behind_a_wall_is_unreachable_in_bounded_time() {
     assert_eq!(plan.outcome, Outcome::GaveUp);
     assert_eq!(plan.expansions, 100);
 }
+
+/// A discovery that wrecks most of the search (a big box across the path
+/// right after the first plan) is answered by a fresh search, not a repair;
+/// the result is the same optimum as A*'s.
+#[test]
+fn dstar_lite_restarts_when_a_repair_would_cost_more() {
+    let mut rng = Rng::new(5);
+    let mut restarted = 0;
+    for _ in 0..6 {
+        let mut o = oracle(false);
+        let start = free_state(&mut o, &mut rng);
+        let g = free_state(&mut o, &mut rng);
+        let goal = Goal::new(o.lattice(), &[g]);
+        let lattice = o.lattice().clone();
+        let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
+        let first = dstar.plan(&mut o, start);
+        if first.outcome != Outcome::Found || first.path.len() < 6 {
+            continue;
+        }
+        let p = lattice.gripper(first.path[first.path.len() / 2]);
+        let changes = o.discover(&Discovery::Box(Obstacle {
+            center: [p.x, p.y, p.z],
+            size: [0.25, 0.25, 0.25],
+            yaw_deg: 0.0,
+        }));
+        dstar.update(&mut o, &changes);
+        let repaired = dstar.plan(&mut o, start);
+        let fresh = Astar::new(&lattice, goal, u64::MAX).plan(&mut o, start);
+        assert_eq!(repaired.outcome, fresh.outcome);
+        if fresh.outcome == Outcome::Found {
+            assert!((repaired.cost - fresh.cost).abs() < 1e-9);
+        }
+        restarted += dstar.restarts();
+    }
+    assert!(restarted >= 1, "no big discovery triggered a fresh search");
+}

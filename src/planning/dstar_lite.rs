@@ -28,7 +28,18 @@ pub struct DstarLite {
     expanded: Vec<StateId>,
     neighbors: Vec<StateId>,
     inner: Vec<StateId>,
+    /// Expansions of the last search made from scratch.
+    fresh_cost: u64,
+    /// States whose rhs rose in updates since the last plan: each must be
+    /// expanded again at least once, so this is a floor on the repair.
+    damaged: u64,
+    restarts: u64,
 }
+
+/// A repair that must touch more than this share of what a fresh search
+/// took is dropped for a fresh search: one big discovery (a whole box)
+/// can cost a repair more than starting over.
+const RESTART_SHARE: f64 = 0.5;
 
 impl DstarLite {
     /// A planner towards `goal` on `lattice`.
@@ -46,6 +57,9 @@ impl DstarLite {
             expanded: Vec::new(),
             neighbors: Vec::with_capacity(26),
             inner: Vec::with_capacity(26),
+            fresh_cost: 0,
+            damaged: 0,
+            restarts: 0,
         }
     }
 
@@ -84,6 +98,20 @@ impl DstarLite {
             }
         }
         best
+    }
+
+    /// How often a repair was dropped for a fresh search.
+    pub fn restarts(&self) -> u64 {
+        self.restarts
+    }
+
+    /// Drops the search, so that the next plan starts from scratch.
+    fn forget(&mut self) {
+        let n = self.lattice.len();
+        self.g = Costs::new(n);
+        self.rhs = Costs::new(n);
+        self.open.clear();
+        self.start = None;
     }
 
     fn initialize(&mut self, start: StateId) {
@@ -212,6 +240,12 @@ impl DstarLite {
 
     fn replan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
         self.expanded.clear();
+        if self.start.is_some() && self.damaged as f64 > RESTART_SHARE * self.fresh_cost as f64 {
+            self.forget();
+            self.restarts += 1;
+        }
+        let fresh = self.start.is_none();
+        self.damaged = 0;
         match self.start {
             None => self.initialize(start),
             Some(last) if last != start => {
@@ -226,6 +260,9 @@ impl DstarLite {
             Outcome::Unreachable
         };
         let expansions = self.expanded.len() as u64;
+        if fresh {
+            self.fresh_cost = expansions;
+        }
         let found = match outcome {
             Outcome::Found => self.extract_path(oracle, start),
             _ => None,
@@ -282,6 +319,9 @@ impl Planner for DstarLite {
                 let via = change.old_cost + self.g.get(v as usize);
                 if (self.rhs.get(ui) - via).abs() <= 1e-12 * self.rhs.get(ui).abs().max(1.0) {
                     let best = self.best_rhs(oracle, u);
+                    if best > self.rhs.get(ui) {
+                        self.damaged += 1;
+                    }
                     self.rhs.set(ui, best);
                     self.update_vertex(u, start);
                 }
