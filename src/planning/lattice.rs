@@ -28,6 +28,9 @@ pub struct Lattice {
     /// Planar `(r, h)` of the gripper relative to the shoulder, per
     /// `(shoulder, elbow)` index pair: forward kinematics becomes a lookup.
     planar: Vec<(f64, f64)>,
+    shoulder: Point3<f64>,
+    /// The joint-space term of an edge's cost, per direction.
+    joint_term: [f64; 26],
 }
 
 impl Lattice {
@@ -58,6 +61,12 @@ impl Lattice {
                 ));
             }
         }
+        let joint_term = std::array::from_fn(|dir| {
+            let k = if dir >= 13 { dir + 1 } else { dir } as i64;
+            let d = [k % 3 - 1, (k / 3) % 3 - 1, k / 9 - 1];
+            let sq: f64 = (0..3).map(|i| (d[i] as f64 * step[i]).powi(2)).sum();
+            JOINT_COST_WEIGHT * sq.sqrt()
+        });
         Self {
             arm: arm.clone(),
             min,
@@ -65,6 +74,8 @@ impl Lattice {
             dims,
             yaw_trig,
             planar,
+            shoulder: arm.shoulder(),
+            joint_term,
         }
     }
 
@@ -129,10 +140,13 @@ impl Lattice {
 
     /// The gripper point of a state, table frame.
     pub fn gripper(&self, s: StateId) -> Point3<f64> {
-        let c = self.coords(s);
+        self.gripper_at(self.coords(s))
+    }
+
+    fn gripper_at(&self, c: [usize; 3]) -> Point3<f64> {
         let (cos, sin) = self.yaw_trig[c[0]];
         let (r, h) = self.planar[c[1] + self.dims[1] * c[2]];
-        let sh = self.arm.shoulder();
+        let sh = &self.shoulder;
         Point3::new(sh.x + r * cos, sh.y + r * sin, sh.z + h)
     }
 
@@ -166,11 +180,16 @@ impl Lattice {
     /// The index (0..26) of the move from `a` to its neighbour `b`; the
     /// move back has index `25 - direction(a, b)`.
     pub fn direction(&self, a: StateId, b: StateId) -> usize {
+        direction_of(self.coords(a), self.coords(b))
+    }
+
+    /// The direction of the edge `a -> b` and its free-space cost (see
+    /// [`Lattice::edge_cost`]), with the grid arithmetic done once.
+    pub fn edge(&self, a: StateId, b: StateId) -> (usize, f64) {
         let (ca, cb) = (self.coords(a), self.coords(b));
-        let d = |i: usize| (cb[i] as i64 - ca[i] as i64 + 1) as usize;
-        let k = d(0) + 3 * d(1) + 9 * d(2);
-        // 13 is the state itself.
-        if k > 13 { k - 1 } else { k }
+        let dir = direction_of(ca, cb);
+        let cost = (self.gripper_at(ca) - self.gripper_at(cb)).norm() + self.joint_term[dir];
+        (dir, cost)
     }
 
     /// The neighbour of `s` in direction `dir`, if it is within the grid.
@@ -193,12 +212,16 @@ impl Lattice {
     /// straight-line distance plus [`JOINT_COST_WEIGHT`] times the joint
     /// distance. Symmetric, and at least `JOINT_COST_WEIGHT * min(step)`.
     pub fn edge_cost(&self, a: StateId, b: StateId) -> f64 {
-        let (ca, cb) = (self.coords(a), self.coords(b));
-        let joint2: f64 = (0..3)
-            .map(|i| ((ca[i] as f64 - cb[i] as f64) * self.step[i]).powi(2))
-            .sum();
-        (self.gripper(a) - self.gripper(b)).norm() + JOINT_COST_WEIGHT * joint2.sqrt()
+        self.edge(a, b).1
     }
+}
+
+/// The index (0..26) of the move between neighbouring grid coordinates.
+fn direction_of(ca: [usize; 3], cb: [usize; 3]) -> usize {
+    let d = |i: usize| (cb[i] as i64 - ca[i] as i64 + 1) as usize;
+    let k = d(0) + 3 * d(1) + 9 * d(2);
+    // 13 is the state itself.
+    if k > 13 { k - 1 } else { k }
 }
 
 #[cfg(test)]
@@ -284,6 +307,13 @@ mod tests {
                 assert!((c - l.edge_cost(n, s)).abs() < 1e-15);
                 // The heuristic's consistency rests on this.
                 assert!(c >= (l.gripper(s) - l.gripper(n)).norm());
+                let (ca, cn) = (l.coords(s), l.coords(n));
+                let joint: f64 = (0..3)
+                    .map(|i| ((ca[i] as f64 - cn[i] as f64) * l.step()[i]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                let want = (l.gripper(s) - l.gripper(n)).norm() + JOINT_COST_WEIGHT * joint;
+                assert!((c - want).abs() < 1e-12, "the per-direction table");
             }
         }
     }

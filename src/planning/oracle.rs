@@ -186,6 +186,10 @@ impl CollisionOracle {
     /// Decisions are cached per edge until a discovery comes near it.
     pub fn edge_free(&mut self, a: StateId, b: StateId) -> bool {
         let d = self.lattice.direction(a, b);
+        self.edge_free_dir(a, b, d)
+    }
+
+    fn edge_free_dir(&mut self, a: StateId, b: StateId, d: usize) -> bool {
         let cache = &self.caches[self.active];
         if cache.edge_known[a as usize] & (1 << d) != 0 {
             self.stats.edge_hits += 1;
@@ -218,8 +222,9 @@ impl CollisionOracle {
 
     /// The cost of moving from `a` to neighbour `b`: infinite if blocked.
     pub fn edge_cost(&mut self, a: StateId, b: StateId) -> f64 {
-        if self.edge_free(a, b) {
-            self.lattice.edge_cost(a, b)
+        let (d, cost) = self.lattice.edge(a, b);
+        if self.edge_free_dir(a, b, d) {
+            cost
         } else {
             f64::INFINITY
         }
