@@ -32,6 +32,26 @@ impl Target for Goal {
     }
 }
 
+/// A state's bookkeeping in one search, packed into three words: the cost
+/// from the start (read only where `seen` is this search), the parent with
+/// the search that last wrote both, and the search that closed the state.
+/// Plain words, so that a planner's array is a zeroed allocation the
+/// system hands out page by page.
+type Node = [u64; 3];
+
+fn node(g: f64, parent: StateId, seen: u32) -> Node {
+    [g.to_bits(), parent as u64 | (seen as u64) << 32, 0]
+}
+fn node_g(n: &Node) -> f64 {
+    f64::from_bits(n[0])
+}
+fn node_parent(n: &Node) -> StateId {
+    n[1] as u32
+}
+fn node_seen(n: &Node) -> u32 {
+    (n[1] >> 32) as u32
+}
+
 /// A* on the lattice.
 #[derive(Debug, Clone)]
 pub struct Astar {
@@ -40,12 +60,8 @@ pub struct Astar {
     lattice: Lattice,
     goal: Goal,
     max_expansions: u64,
-    g: Vec<f64>,
-    parent: Vec<StateId>,
-    /// The search that last wrote `g` and `parent` of a state.
-    seen: Vec<u32>,
-    /// The search that closed a state.
-    closed: Vec<u32>,
+    /// Per-state bookkeeping, packed so that one state's fits one cache line.
+    nodes: Vec<Node>,
     generation: u32,
     open: Queue,
     expanded: Vec<StateId>,
@@ -60,11 +76,7 @@ impl Astar {
             lattice: lattice.clone(),
             goal,
             max_expansions,
-            // Read only where `seen` says this search wrote it.
-            g: vec![0.0; n],
-            parent: vec![0; n],
-            seen: vec![0; n],
-            closed: vec![0; n],
+            nodes: vec![[0; 3]; n],
             generation: 0,
             open: Queue::new(n),
             expanded: Vec::new(),
@@ -73,8 +85,9 @@ impl Astar {
     }
 
     fn g(&self, s: StateId) -> f64 {
-        if self.seen[s as usize] == self.generation {
-            self.g[s as usize]
+        let n = &self.nodes[s as usize];
+        if node_seen(n) == self.generation {
+            node_g(n)
         } else {
             f64::INFINITY
         }
@@ -90,8 +103,7 @@ impl Astar {
         self.generation = self.generation.wrapping_add(1);
         if self.generation == 0 {
             // After 2^32 searches the stamps could collide: reset once.
-            self.seen.fill(0);
-            self.closed.fill(0);
+            self.nodes.fill([0; 3]);
             self.generation = 1;
         }
         self.open.clear();
@@ -109,29 +121,28 @@ impl Astar {
             return fail(Outcome::Unreachable, 0);
         }
         let lattice = &self.lattice;
-        self.g[start as usize] = 0.0;
-        self.seen[start as usize] = gen_;
+        self.nodes[start as usize] = node(0.0, start, gen_);
         let h = target.heuristic(lattice, start);
         self.open.push(start, (h, h));
         while let Some((s, _)) = self.open.pop() {
-            if self.closed[s as usize] == gen_ {
+            if self.nodes[s as usize][2] == gen_ as u64 {
                 continue;
             }
-            self.closed[s as usize] = gen_;
+            self.nodes[s as usize][2] = gen_ as u64;
             expansions += 1;
             self.expanded.push(s);
             if target.is_goal(s) {
                 let mut path = vec![s];
                 let mut cur = s;
                 while cur != start {
-                    cur = self.parent[cur as usize];
+                    cur = node_parent(&self.nodes[cur as usize]);
                     path.push(cur);
                 }
                 path.reverse();
                 return Plan {
                     outcome: Outcome::Found,
                     path,
-                    cost: self.g[s as usize],
+                    cost: node_g(&self.nodes[s as usize]),
                     expansions,
                     time_s: 0.0,
                 };
@@ -139,11 +150,11 @@ impl Astar {
             if expansions >= self.max_expansions {
                 return fail(Outcome::GaveUp, expansions);
             }
-            let gs = self.g[s as usize];
+            let gs = node_g(&self.nodes[s as usize]);
             lattice.neighbors(s, &mut self.neighbors);
             for i in 0..self.neighbors.len() {
                 let n = self.neighbors[i];
-                if self.closed[n as usize] == gen_ || !target.allows(lattice, s, n) {
+                if self.nodes[n as usize][2] == gen_ as u64 || !target.allows(lattice, s, n) {
                     continue;
                 }
                 let c = oracle.edge_cost(s, n);
@@ -152,9 +163,7 @@ impl Astar {
                 }
                 let tentative = gs + c;
                 if tentative < self.g(n) {
-                    self.g[n as usize] = tentative;
-                    self.seen[n as usize] = gen_;
-                    self.parent[n as usize] = s;
+                    self.nodes[n as usize] = node(tentative, s, gen_);
                     let h = target.heuristic(lattice, n);
                     self.open.push(n, (tentative + h, h));
                 }
@@ -170,8 +179,11 @@ impl Planner for Astar {
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
-        let goal = self.goal.clone();
-        timed(|| self.search_to(oracle, start, &goal))
+        // Lent out for the search and put back: no copy per replan.
+        let goal = std::mem::take(&mut self.goal);
+        let plan = timed(|| self.search_to(oracle, start, &goal));
+        self.goal = goal;
+        plan
     }
 
     fn update(&mut self, _oracle: &mut CollisionOracle, _changes: &[EdgeChange]) {

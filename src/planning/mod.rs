@@ -31,7 +31,7 @@ use std::time::Instant;
 
 /// The goal of a motion: any of several lattice states (one per inverse
 /// kinematics solution), with the heuristic that goes with them.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Default)]
 pub struct Goal {
     states: Vec<StateId>,
     points: Vec<nalgebra::Point3<f64>>,
