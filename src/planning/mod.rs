@@ -62,10 +62,12 @@ impl Goal {
     /// gripper's straight-line displacement.
     pub fn heuristic(&self, lattice: &Lattice, s: StateId) -> f64 {
         let p = lattice.gripper(s);
+        // One square root for the nearest, not one per goal.
         self.points
             .iter()
-            .map(|g| (p - g).norm())
+            .map(|g| (p - g).norm_squared())
             .fold(f64::INFINITY, f64::min)
+            .sqrt()
     }
 }
 
