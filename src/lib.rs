@@ -5,9 +5,14 @@
 //! Data flows one way: a [`scene`] file is validated; [`vision`] turns the
 //! camera's view of the calibration markers into a homography and finds the
 //! pick point A and the place point B on the table; [`kinematics`] turns
-//! them into every joint configuration that reaches them; the planner
-//! searches a joint lattice under the free-space assumption while the twin's
-//! sensor reveals hidden obstacles; [`report`] says what happened.
+//! them into every joint configuration that reaches them; [`planning`]
+//! searches a joint lattice under the free-space assumption, knowing only
+//! what the [`twin`]'s sensor has reported of the hidden obstacles, while the
+//! twin moves the arm in a Rapier world; [`record`] streams every step to
+//! Rerun and [`report`] says what happened. [`batch`] runs many scenes or
+//! layouts at once.
+
+#![warn(missing_docs)]
 
 pub mod batch;
 pub mod convert;
