@@ -125,9 +125,7 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             }
             let calibration = vision::calibrate(&loaded)?;
             let mission = twin::prepare(&loaded, &calibration, &options)?;
-            let (recorder, path) = record
-                .open(&loaded.scene.name)
-                .map_err(|e| Error::Input(SceneError::new(&scene, FieldError::new("", e))))?;
+            let (recorder, path) = record.open(&loaded.scene.name).map_err(Error::Usage)?;
             let mut report = mission.run(recorder);
             report.recording = path.map(|p| p.display().to_string());
             print(&report, json);

@@ -403,6 +403,10 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
             outcome.verdict = Verdict::Fail;
             outcome.reasons.push(message);
         }
+        Err(Error::Usage(message)) => {
+            outcome.verdict = Verdict::BadInput;
+            outcome.reasons.push(message);
+        }
     }
 }
 
