@@ -33,8 +33,8 @@ pub enum Discovery {
 #[derive(Debug, Clone)]
 pub struct KnownWorld {
     solids: SolidSet,
+    /// Voxels reported so far, so that one seen again adds nothing.
     voxels: HashSet<[i32; 3]>,
-    boxes: Vec<Obstacle>,
 }
 
 impl KnownWorld {
@@ -43,7 +43,6 @@ impl KnownWorld {
         Self {
             solids: SolidSet::new(table),
             voxels: HashSet::new(),
-            boxes: Vec::new(),
         }
     }
 
@@ -55,16 +54,6 @@ impl KnownWorld {
     /// The known obstacle solids, in discovery order.
     pub fn solids(&self) -> &[Solid] {
         self.solids.solids()
-    }
-
-    /// The whole boxes reported so far.
-    pub fn boxes(&self) -> &[Obstacle] {
-        &self.boxes
-    }
-
-    /// Number of distinct voxels reported so far.
-    pub fn voxel_count(&self) -> usize {
-        self.voxels.len()
     }
 
     /// Adds what a sensor found; returns the indices of the solids that are
@@ -92,10 +81,7 @@ impl KnownWorld {
                     ));
                 }
             }
-            Discovery::Box(o) => {
-                self.boxes.push(o.clone());
-                self.solids.push(Solid::from_obstacle(o));
-            }
+            Discovery::Box(o) => self.solids.push(Solid::from_obstacle(o)),
         }
         first..self.solids.solids().len()
     }

@@ -404,11 +404,6 @@ impl CollisionOracle {
         self.redo_edges(s, None, &mut HashMap::new(), Some(&mut changes));
         changes
     }
-
-    /// Number of states whose clearance the active cache holds.
-    pub fn touched(&self) -> usize {
-        self.caches[self.active].touched.len()
-    }
 }
 
 /// Bounding boxes of an arm's parts (column, links, tool, body); unused

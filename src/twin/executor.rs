@@ -176,7 +176,7 @@ impl<'a> Executor<'a> {
             }
         }
 
-        let probe = CollisionOracle::new(
+        let oracle = CollisionOracle::new(
             lattice.clone(),
             geometry.clone(),
             KnownWorld::new(&scene.table),
@@ -185,7 +185,7 @@ impl<'a> Executor<'a> {
         let mut body = Load::centred(scene.body.size.map(|v| 0.5 * v));
         // Held below the cup's rounded end, with the grasp gap.
         body.offset[2] -= geometry.tool_radius + GAP;
-        let needed = probe.safe_sensor_range(Some(body));
+        let needed = oracle.safe_sensor_range(Some(body));
         if options.sensor != SensorModel::Contact && scene.sensor.range < needed {
             return Err(loaded
                 .error(
@@ -199,7 +199,6 @@ impl<'a> Executor<'a> {
                 )
                 .into());
         }
-        let oracle = probe;
 
         let home = Joints::from_degrees(scene.arm.home_deg);
         let body_at = calibration
@@ -528,8 +527,7 @@ impl<'a> Executor<'a> {
     /// changed. Returns whether anything new was found.
     fn sense(&mut self, planner: &mut dyn planning::Planner) -> bool {
         let q = self.world.joints();
-        let geometry = self.oracle.geometry().clone();
-        let reading = self.sensor.sense(&geometry, q);
+        let reading = self.sensor.sense(self.oracle.geometry(), q);
         self.rec.sensor(&reading.rays);
         let Some(discovery) = reading.discovery else {
             return false;
@@ -566,8 +564,10 @@ impl<'a> Executor<'a> {
         if self.sensor.model() != SensorModel::Contact || i + 1 >= joints.len() {
             return false;
         }
-        let geometry = self.oracle.geometry().clone();
-        if !self.sensor.would_touch(&geometry, joints[i], joints[i + 1]) {
+        if !self
+            .sensor
+            .would_touch(self.oracle.geometry(), joints[i], joints[i + 1])
+        {
             return false;
         }
         let t = Instant::now();
