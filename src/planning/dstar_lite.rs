@@ -64,7 +64,7 @@ impl DstarLite {
     }
 
     fn h(&self, a: StateId, b: StateId) -> f64 {
-        (self.lattice.gripper(a) - self.lattice.gripper(b)).norm()
+        self.lattice.cost_lower_bound(a, b)
     }
 
     fn key(&self, s: StateId, start: StateId) -> Key {

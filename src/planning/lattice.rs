@@ -31,6 +31,9 @@ pub struct Lattice {
     shoulder: Point3<f64>,
     /// The joint-space term of an edge's cost, per direction.
     joint_term: [f64; 26],
+    /// `cos(yaw step / 2)`: an edge whose ends reach to opposite sides of
+    /// the base axis is at least this share of the through-axis distance.
+    axis_crossing: f64,
 }
 
 impl Lattice {
@@ -76,6 +79,7 @@ impl Lattice {
             planar,
             shoulder: arm.shoulder(),
             joint_term,
+            axis_crossing: (0.5 * step[0]).cos(),
         }
     }
 
@@ -208,6 +212,38 @@ impl Lattice {
         Some(self.id(out))
     }
 
+    /// A lower bound on the cost of any path between `a` and `b`, which
+    /// makes an admissible and consistent heuristic obeying the triangle
+    /// inequality (D* Lite's `k_m` relies on that).
+    ///
+    /// Its gripper part is the straight-line distance, raised when the two
+    /// states reach to opposite sides of the base axis: a path between them
+    /// must cross the axis, and so cover at least the through-axis distance
+    /// (scaled by `cos(yaw step / 2)`, which every lattice edge that crosses
+    /// the axis provably exceeds). Its joint part is [`JOINT_COST_WEIGHT`]
+    /// times the straight-line joint distance, a bound on the sum of the
+    /// edges' joint terms.
+    ///
+    /// Both parts matter for a goal made of several inverse kinematics
+    /// branches: they put the gripper at the same point, so the
+    /// straight-line distance alone cannot tell them apart and a search
+    /// from the goal set would spread along every branch.
+    pub fn cost_lower_bound(&self, a: StateId, b: StateId) -> f64 {
+        let (ca, cb) = (self.coords(a), self.coords(b));
+        let joint = (0..3)
+            .map(|i| ((ca[i] as f64 - cb[i] as f64) * self.step[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let mut gripper = (self.gripper_at(ca) - self.gripper_at(cb)).norm();
+        let (ra, ha) = self.planar[ca[1] + self.dims[1] * ca[2]];
+        let (rb, hb) = self.planar[cb[1] + self.dims[1] * cb[2]];
+        if (ra > 0.0) != (rb > 0.0) {
+            let through = (ra.abs() + rb.abs()).hypot(ha - hb);
+            gripper = gripper.max(self.axis_crossing * through);
+        }
+        gripper + JOINT_COST_WEIGHT * joint
+    }
+
     /// The cost of the edge between neighbours `a` and `b`: the gripper's
     /// straight-line distance plus [`JOINT_COST_WEIGHT`] times the joint
     /// distance. Symmetric, and at least `JOINT_COST_WEIGHT * min(step)`.
@@ -315,6 +351,58 @@ mod tests {
                 let want = (l.gripper(s) - l.gripper(n)).norm() + JOINT_COST_WEIGHT * joint;
                 assert!((c - want).abs() < 1e-12, "the per-direction table");
             }
+        }
+    }
+
+    /// Whether the gripper of `s` reaches to the positive side of the axis.
+    fn front(l: &Lattice, s: StateId) -> bool {
+        let c = l.coords(s);
+        l.planar[c[1] + l.dims[1] * c[2]].0 > 0.0
+    }
+
+    #[test]
+    fn the_lower_bound_is_consistent_also_across_the_base_axis() {
+        let l = lattice();
+        let mut rng = crate::rng::Rng::new(7);
+        let mut pick = || (rng.next_u64() % l.len() as u64) as StateId;
+        let targets: Vec<StateId> = (0..40).map(|_| pick()).collect();
+        assert!(targets.iter().any(|&t| front(&l, t)) && targets.iter().any(|&t| !front(&l, t)));
+        let (mut out, mut crossing, mut raised) = (Vec::new(), 0, 0);
+        for s in (0..l.len() as StateId).step_by(211) {
+            l.neighbors(s, &mut out);
+            for &n in &out {
+                let c = l.edge_cost(s, n);
+                crossing += usize::from(front(&l, s) != front(&l, n));
+                for &t in &targets {
+                    let (hs, hn) = (l.cost_lower_bound(s, t), l.cost_lower_bound(n, t));
+                    assert!(hs <= c + hn + 1e-12, "consistent: {hs} > {c} + {hn}");
+                    let plain = (l.gripper(s) - l.gripper(t)).norm();
+                    raised += usize::from(hs > plain + 0.05);
+                }
+            }
+        }
+        assert!(crossing > 0, "some sampled edges cross the axis");
+        // The tight case: every edge against its own bound, over the
+        // whole lattice (an edge that crosses the axis with a yaw step
+        // is shorter than the through-axis distance).
+        let mut yawing = 0;
+        for s in 0..l.len() as StateId {
+            l.neighbors(s, &mut out);
+            for &n in &out {
+                let (c, h) = (l.edge_cost(s, n), l.cost_lower_bound(s, n));
+                assert!(h <= c + 1e-12, "edge {s}->{n}: bound {h} > cost {c}");
+                yawing +=
+                    usize::from(front(&l, s) != front(&l, n) && l.coords(s)[0] != l.coords(n)[0]);
+            }
+        }
+        assert!(yawing > 0);
+        assert!(raised > 0, "the through-axis part raises some bounds");
+        for _ in 0..2000 {
+            let (a, b, c) = (pick(), pick(), pick());
+            assert_eq!(l.cost_lower_bound(a, a), 0.0);
+            assert!((l.cost_lower_bound(a, b) - l.cost_lower_bound(b, a)).abs() < 1e-12);
+            let direct = l.cost_lower_bound(a, c);
+            assert!(direct <= l.cost_lower_bound(a, b) + l.cost_lower_bound(b, c) + 1e-12);
         }
     }
 }

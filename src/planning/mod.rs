@@ -34,17 +34,15 @@ use std::time::Instant;
 #[derive(Debug, Clone, Default)]
 pub struct Goal {
     states: Vec<StateId>,
-    points: Vec<nalgebra::Point3<f64>>,
 }
 
 impl Goal {
     /// A goal made of `states` (duplicates are dropped).
-    pub fn new(lattice: &Lattice, states: &[StateId]) -> Self {
+    pub fn new(states: &[StateId]) -> Self {
         let mut states = states.to_vec();
         states.sort_unstable();
         states.dedup();
-        let points = states.iter().map(|&s| lattice.gripper(s)).collect();
-        Self { states, points }
+        Self { states }
     }
 
     /// The goal states.
@@ -57,17 +55,13 @@ impl Goal {
         self.states.binary_search(&s).is_ok()
     }
 
-    /// Straight-line gripper distance from `s` to the nearest goal:
-    /// admissible and consistent, since every edge costs at least the
-    /// gripper's straight-line displacement.
+    /// The least [`Lattice::cost_lower_bound`] from `s` to a goal state:
+    /// admissible and consistent, as a minimum of consistent bounds.
     pub fn heuristic(&self, lattice: &Lattice, s: StateId) -> f64 {
-        let p = lattice.gripper(s);
-        // One square root for the nearest, not one per goal.
-        self.points
+        self.states
             .iter()
-            .map(|g| (p - g).norm_squared())
+            .map(|&g| lattice.cost_lower_bound(s, g))
             .fold(f64::INFINITY, f64::min)
-            .sqrt()
     }
 }
 
