@@ -1,6 +1,7 @@
 //! Planner correctness on small lattices: optimality against an independent
-//! Dijkstra, D* Lite's repairs against A* from scratch, sweep safety of every
-//! returned edge, and bounded failure on unreachable goals.
+//! Dijkstra, D* Lite's repairs (and a reused D* Lite) against A* from
+//! scratch, sweep safety of every returned edge, and bounded failure on
+//! unreachable goals.
 
 use armtwin::kinematics::{Arm, JointLimits, Joints};
 use armtwin::planning::{
@@ -149,13 +150,16 @@ fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
 #[test]
 fn dstar_lite_repairs_match_astar_from_scratch() {
     let mut rng = Rng::new(23);
+    // One D* Lite for all cases, as a run keeps one for all its motions:
+    // what it searched for the last goal must not leak into the next.
+    let mut dstar = DstarLite::new(oracle(false).lattice(), Goal::default(), u64::MAX);
     for case in 0..6 {
         let mut o = oracle(false);
         let start = free_state(&mut o, &mut rng);
         let g = free_state(&mut o, &mut rng);
         let goal = Goal::new(&[g]);
         let lattice = o.lattice().clone();
-        let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
+        dstar.retarget(goal.clone());
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
         let mut current = start;
         for step in 0..5 {

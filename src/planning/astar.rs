@@ -193,4 +193,10 @@ impl Planner for Astar {
     fn expanded(&self) -> &[StateId] {
         &self.expanded
     }
+
+    fn retarget(&mut self, goal: Goal) {
+        // Each search starts a new generation: nothing else to reset.
+        self.goal = goal;
+        self.expanded.clear();
+    }
 }

@@ -34,6 +34,9 @@ pub struct DstarLite {
     /// expanded again at least once, so this is a floor on the repair.
     damaged: u64,
     restarts: u64,
+    /// Every state whose rhs became finite (possibly more than once):
+    /// dropping the search resets just these, not the whole lattice.
+    touched: Vec<StateId>,
 }
 
 /// A repair that must touch more than this share of what a fresh search
@@ -60,7 +63,17 @@ impl DstarLite {
             fresh_cost: 0,
             damaged: 0,
             restarts: 0,
+            touched: Vec::new(),
         }
+    }
+
+    /// Sets `rhs(s)`, remembering the states it makes finite.
+    fn set_rhs(&mut self, s: StateId, v: f64) {
+        let i = s as usize;
+        if v.is_finite() && !self.rhs.get(i).is_finite() {
+            self.touched.push(s);
+        }
+        self.rhs.set(i, v);
     }
 
     fn h(&self, a: StateId, b: StateId) -> f64 {
@@ -105,11 +118,14 @@ impl DstarLite {
         self.restarts
     }
 
-    /// Drops the search, so that the next plan starts from scratch.
+    /// Drops the search, so that the next plan starts from scratch. Only
+    /// `g` values that were once `rhs` values can be finite, so resetting
+    /// the touched states resets everything.
     fn forget(&mut self) {
-        let n = self.lattice.len();
-        self.g = Costs::new(n);
-        self.rhs = Costs::new(n);
+        for s in self.touched.drain(..) {
+            self.g.set(s as usize, f64::INFINITY);
+            self.rhs.set(s as usize, f64::INFINITY);
+        }
         self.open.clear();
         self.start = None;
     }
@@ -119,7 +135,7 @@ impl DstarLite {
         self.km = 0.0;
         for i in 0..self.goal.states().len() {
             let s = self.goal.states()[i];
-            self.rhs.set(s as usize, 0.0);
+            self.set_rhs(s, 0.0);
             let k = self.key(s, start);
             self.open.push(s, k);
         }
@@ -158,7 +174,7 @@ impl DstarLite {
                     if gu + self.lattice.edge_cost(s, u) < self.rhs.get(s as usize) {
                         let c = oracle.edge_cost(s, u);
                         if gu + c < self.rhs.get(s as usize) {
-                            self.rhs.set(s as usize, gu + c);
+                            self.set_rhs(s, gu + c);
                             self.update_vertex(s, start);
                         }
                     }
@@ -184,7 +200,7 @@ impl DstarLite {
                     };
                     if depends {
                         let best = self.best_rhs(oracle, s);
-                        self.rhs.set(si, best);
+                        self.set_rhs(s, best);
                     }
                     self.update_vertex(s, start);
                 }
@@ -322,7 +338,7 @@ impl Planner for DstarLite {
                     if best > self.rhs.get(ui) {
                         self.damaged += 1;
                     }
-                    self.rhs.set(ui, best);
+                    self.set_rhs(u, best);
                     self.update_vertex(u, start);
                 }
             }
@@ -331,5 +347,13 @@ impl Planner for DstarLite {
 
     fn expanded(&self) -> &[StateId] {
         &self.expanded
+    }
+
+    fn retarget(&mut self, goal: Goal) {
+        self.forget();
+        self.goal = goal;
+        self.expanded.clear();
+        self.fresh_cost = 0;
+        self.damaged = 0;
     }
 }

@@ -105,6 +105,9 @@ pub trait Planner {
     fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]);
     /// The states the last plan expanded, in order (for the recording).
     fn expanded(&self) -> &[StateId];
+    /// Aims at a new goal (the next motion), dropping the previous search
+    /// but keeping its arrays: a run allocates them once, not per motion.
+    fn retarget(&mut self, goal: Goal);
 }
 
 /// A planner of kind `kind` towards `goal`, giving up after

@@ -17,7 +17,7 @@ use super::solids::{SolidSet, TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
 use parry3d::bounding_volume::Aabb;
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Per-load cache of state clearances.
 #[derive(Debug, Clone)]
@@ -281,6 +281,7 @@ impl CollisionOracle {
         let active = self.active;
         for ci in 0..self.caches.len() {
             let mut memo = HashMap::new();
+            let mut redone = HashSet::new();
             let reach = self.margin + 0.5 * (self.caches[ci].cap - self.margin);
             // Every cached clearance the new solids undercut must drop (a
             // stale one would overstate the room); only the nearer states'
@@ -312,7 +313,8 @@ impl CollisionOracle {
                     } else {
                         None
                     };
-                    self.redo_edges(s, Some(&fresh), &mut memo, out);
+                    self.redo_edges(s, Some(&fresh), &mut memo, &redone, out);
+                    redone.insert(s);
                 }
             }
         }
@@ -322,12 +324,14 @@ impl CollisionOracle {
 
     /// Re-decides the free edges of `s` (costs only rise: a blocked edge
     /// stays blocked), against `fresh` solids only when given, reporting
-    /// those that are now blocked.
+    /// those that are now blocked. Edges to the states in `done` were
+    /// re-decided from their other end already.
     fn redo_edges(
         &mut self,
         s: StateId,
         fresh: Option<&SolidSet>,
         memo: &mut HashMap<StateId, f32>,
+        done: &HashSet<StateId>,
         mut changes: Option<&mut Vec<EdgeChange>>,
     ) {
         let cache = &self.caches[self.active];
@@ -342,6 +346,9 @@ impl CollisionOracle {
             let Some(n) = self.lattice.neighbor_in(s, d) else {
                 continue;
             };
+            if done.contains(&n) {
+                continue;
+            }
             let free = match fresh {
                 Some(set) => self.edge_clear_of(s, n, set, memo),
                 None => self.decide_edge(s, n),
@@ -401,7 +408,8 @@ impl CollisionOracle {
             return Vec::new();
         }
         let mut changes = Vec::new();
-        self.redo_edges(s, None, &mut HashMap::new(), Some(&mut changes));
+        let none = HashSet::new();
+        self.redo_edges(s, None, &mut HashMap::new(), &none, Some(&mut changes));
         changes
     }
 }

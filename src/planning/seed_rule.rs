@@ -117,4 +117,9 @@ impl Planner for SeedRule {
     fn expanded(&self) -> &[StateId] {
         self.astar.expanded()
     }
+
+    fn retarget(&mut self, goal: Goal) {
+        self.astar.retarget(goal);
+        self.mode = Mode::Normal;
+    }
 }

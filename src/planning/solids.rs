@@ -176,7 +176,8 @@ fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
         let b = s
             .pose
             .inverse_transform_point(part.pose.transform_point(c.segment.b));
-        return (segment_box_distance(a, b, s.cuboid.half_extents) - c.radius).max(0.0);
+        let d = segment_box_distance(a, b, s.cuboid.half_extents, limit + c.radius);
+        return (d - c.radius).max(0.0);
     }
     // Cuboid-cuboid is a supported pair, so this never fails; were it to,
     // contact is the safe answer.
@@ -187,12 +188,14 @@ fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
 
 /// A lower bound, tight to a few micrometres, on the distance between the
 /// segment `a b` and the box of half extents `h` centred at the origin.
+/// Once the bound reaches `limit` the search stops: the caller only needs
+/// to know the pair is at least that far apart.
 ///
 /// The distance from a point moving along the segment to a convex set is a
 /// convex function of the segment parameter, so a golden-section search
 /// brackets its minimum; it is `|b - a|`-Lipschitz, so the value found
-/// minus `|b - a|` times the final bracket is below the true minimum.
-pub fn segment_box_distance(a: Vector, b: Vector, h: Vector) -> f32 {
+/// minus `|b - a|` times the bracket is below the true minimum.
+pub fn segment_box_distance(a: Vector, b: Vector, h: Vector, limit: f32) -> f32 {
     let point = |t: f32| {
         let p = a + (b - a) * t;
         (p.abs() - h).max(Vector::ZERO).length()
@@ -202,11 +205,16 @@ pub fn segment_box_distance(a: Vector, b: Vector, h: Vector) -> f32 {
     let mut x1 = hi - INV_PHI * (hi - lo);
     let mut x2 = lo + INV_PHI * (hi - lo);
     let (mut f1, mut f2) = (point(x1), point(x2));
+    let length = (b - a).length();
     // 20 rounds shrink the bracket to 6.6e-5 of the segment: for a 35 cm
     // link the bound gives away 23 um, nothing against a 1 cm margin.
     for _ in 0..20 {
         if f1 == 0.0 || f2 == 0.0 {
             return 0.0;
+        }
+        let bound = f1.min(f2) - length * (hi - lo);
+        if bound >= limit {
+            return bound;
         }
         if f1 < f2 {
             hi = x2;
@@ -223,7 +231,7 @@ pub fn segment_box_distance(a: Vector, b: Vector, h: Vector) -> f32 {
         }
     }
     let best = f1.min(f2).min(point(0.0)).min(point(1.0));
-    (best - (b - a).length() * (hi - lo)).max(0.0)
+    (best - length * (hi - lo)).max(0.0)
 }
 
 /// A lower bound on the distance between anything in `a` and anything in `b`.
@@ -249,7 +257,8 @@ mod tests {
             let h = Vector::new(r(0.005, 0.2), r(0.005, 0.2), r(0.005, 0.2));
             let a = Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5));
             let b = Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5));
-            let ours = segment_box_distance(a, b, h);
+            let ours = segment_box_distance(a, b, h, f32::INFINITY);
+            let limit = r(0.0, 0.3);
             let sampled = (0..=20_000)
                 .map(|k| {
                     let p = a + (b - a) * (k as f32 / 20_000.0);
@@ -262,6 +271,15 @@ mod tests {
                     .unwrap()
                     .distance;
             assert!(ours <= sampled + 1e-6, "ours {ours} > sampled {sampled}");
+            // With a limit, the search may stop early, but only once it has
+            // proven the pair at least that far apart.
+            let early = segment_box_distance(a, b, h, limit);
+            assert!(early <= sampled + 1e-6, "early {early} > sampled {sampled}");
+            assert!(
+                early >= limit || early == ours,
+                "early {early} vs full {ours}"
+            );
+
             assert!(ours <= parry + 1e-6, "ours {ours} > parry {parry}");
             // Sampling every 1/20000 of a segment up to 1.7 m long overshoots
             // the minimum by at most 85 um; the bracket costs up to 0.11 mm

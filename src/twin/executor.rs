@@ -115,6 +115,9 @@ struct Executor<'a> {
     arm: Arm,
     lattice: Lattice,
     oracle: CollisionOracle,
+    /// One planner for the whole run, aimed at each motion's goal in turn
+    /// (its arrays are made once); out of its slot while a motion runs.
+    planner: Option<Box<dyn planning::Planner>>,
     world: TwinWorld,
     sensor: Sensor,
     way: Waypoints,
@@ -224,6 +227,12 @@ impl<'a> Executor<'a> {
             options,
             rec: Recorder::disabled(),
             arm,
+            planner: Some(planning::planner(
+                options.planner,
+                &lattice,
+                Goal::default(),
+                scene.planner.max_expansions,
+            )),
             lattice,
             oracle,
             world,
@@ -419,19 +428,27 @@ impl<'a> Executor<'a> {
         start: StateId,
         goal: Goal,
     ) -> Result<StateId, Stop> {
-        let scene = &self.loaded.scene;
-        let mut planner = planning::planner(
-            self.options.planner,
-            &self.lattice,
-            goal.clone(),
-            scene.planner.max_expansions,
-        );
+        let mut planner = self.planner.take().expect("no motion runs inside another");
+        planner.retarget(goal.clone());
+        let result = self.follow_plans(phase, start, &goal, planner.as_mut());
+        self.planner = Some(planner);
+        result
+    }
+
+    /// Plans, follows and replans towards `goal` until it is reached.
+    fn follow_plans(
+        &mut self,
+        phase: &'static str,
+        start: StateId,
+        goal: &Goal,
+        planner: &mut dyn planning::Planner,
+    ) -> Result<StateId, Stop> {
         let mut motion = MotionReport::new(phase);
         let mut current = start;
         let mut speed = 0.0;
         let mut first = true;
         // Sense where we stand before the first plan.
-        if self.sense(planner.as_mut()) {
+        if self.sense(planner) {
             motion.discoveries += 1;
         }
         loop {
@@ -487,7 +504,7 @@ impl<'a> Executor<'a> {
             let mut replan = false;
             let mut i = 0;
             // The contact sensor checks each move before it is made.
-            if self.touches_next(planner.as_mut(), &joints, i, &plan.path) {
+            if self.touches_next(planner, &joints, i, &plan.path) {
                 motion.discoveries += 1;
                 continue;
             }
@@ -499,14 +516,12 @@ impl<'a> Executor<'a> {
                 current = plan.path[i];
                 self.steps += 1;
                 motion.steps += 1;
-                if self.sense(planner.as_mut()) {
+                if self.sense(planner) {
                     motion.discoveries += 1;
                     replan = true;
                     break;
                 }
-                if i + 1 < plan.path.len()
-                    && self.touches_next(planner.as_mut(), &joints, i, &plan.path)
-                {
+                if i + 1 < plan.path.len() && self.touches_next(planner, &joints, i, &plan.path) {
                     motion.discoveries += 1;
                     replan = true;
                     break;
