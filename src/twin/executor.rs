@@ -10,7 +10,7 @@
 //! measured throughout.
 
 use super::sensor::Sensor;
-use super::trajectory::Follower;
+use super::trajectory::{self, Follower};
 use super::world::{RATE_HZ, TwinWorld};
 use crate::error::Error;
 use crate::kinematics::{Arm, Joints};
@@ -445,7 +445,9 @@ impl<'a> Executor<'a> {
     ) -> Result<StateId, Stop> {
         let mut motion = MotionReport::new(phase);
         let mut current = start;
+        // The target's speed and direction when the last plan was left.
         let mut speed = 0.0;
+        let mut heading: Option<(Joints, Joints)> = None;
         let mut first = true;
         // Sense where we stand before the first plan.
         if self.sense(planner) {
@@ -500,7 +502,8 @@ impl<'a> Executor<'a> {
                 break;
             }
             let joints: Vec<Joints> = plan.path.iter().map(|&s| self.lattice.joints(s)).collect();
-            let mut f = Follower::new(&joints, self.max_speed, self.max_accel, speed);
+            let v0 = trajectory::entry_speed(speed, heading, &joints);
+            let mut f = Follower::new(&joints, self.max_speed, self.max_accel, v0);
             let mut replan = false;
             let mut i = 0;
             // The contact sensor checks each move before it is made.
@@ -528,6 +531,7 @@ impl<'a> Executor<'a> {
                 }
             }
             speed = f.speed();
+            heading = (i > 0).then(|| (joints[i - 1], joints[i]));
             // A plan may end short of the goal (the seed rule's climb):
             // then plan on from where it ended.
             if !replan && goal.contains(current) {

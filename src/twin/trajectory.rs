@@ -131,6 +131,27 @@ impl Follower {
     }
 }
 
+/// The speed to enter polyline `points` with, coming from a target that
+/// moved at `speed` along the segment `heading` (from, to) when the last
+/// polyline was left: the component of that velocity along the new first
+/// segment, never negative. The target's velocity then jumps by as little
+/// as it can at the junction (a replan can turn the arm round), which is
+/// what the motors' tracking error follows.
+pub fn entry_speed(speed: f64, heading: Option<(Joints, Joints)>, points: &[Joints]) -> f64 {
+    let (Some((from, to)), [first, second, ..]) = (heading, points) else {
+        return speed;
+    };
+    let unit = |a: Joints, b: Joints| {
+        let d: [f64; 3] = std::array::from_fn(|k| b.to_array()[k] - a.to_array()[k]);
+        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        (n > 0.0).then(|| d.map(|x| x / n))
+    };
+    match (unit(from, to), unit(*first, *second)) {
+        (Some(u), Some(w)) => speed * (0..3).map(|k| u[k] * w[k]).sum::<f64>().max(0.0),
+        _ => speed,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -165,5 +186,20 @@ mod tests {
             })
             .fold(0.0, f64::max);
         assert!(max > 0.5, "max speed {max}");
+    }
+
+    #[test]
+    fn a_new_polyline_is_entered_with_the_velocity_along_it() {
+        let q = |a: f64, b: f64| Joints::new(a, b, 0.0);
+        let heading = Some((q(0.0, 0.0), q(1.0, 0.0)));
+        let straight = [q(1.0, 0.0), q(2.0, 0.0)];
+        let square = [q(1.0, 0.0), q(1.0, 1.0)];
+        let back = [q(1.0, 0.0), q(0.0, 0.0)];
+        let diagonal = [q(1.0, 0.0), q(2.0, 1.0)];
+        assert_eq!(entry_speed(0.8, heading, &straight), 0.8);
+        assert_eq!(entry_speed(0.8, heading, &square), 0.0);
+        assert_eq!(entry_speed(0.8, heading, &back), 0.0);
+        assert!((entry_speed(0.8, heading, &diagonal) - 0.8 / 2f64.sqrt()).abs() < 1e-12);
+        assert_eq!(entry_speed(0.8, None, &square), 0.8);
     }
 }
