@@ -181,7 +181,7 @@ fn problem(loaded: &LoadedScene, calibration: &Calibration) -> Problem {
     Problem {
         oracle,
         start,
-        goal: Goal::new(&goals),
+        goal: Goal::new(&lattice, &goals),
     }
 }
 

@@ -109,7 +109,7 @@ fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
         }
         let start = free_state(&mut o, &mut rng);
         let goal_states: Vec<StateId> = (0..2).map(|_| free_state(&mut o, &mut rng)).collect();
-        let goal = Goal::new(&goal_states);
+        let goal = Goal::new(o.lattice(), &goal_states);
         let reference = dijkstra_cost(&mut o, start, &goal);
         let lattice = o.lattice().clone();
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
@@ -157,7 +157,7 @@ fn dstar_lite_repairs_match_astar_from_scratch() {
         let mut o = oracle(false);
         let start = free_state(&mut o, &mut rng);
         let g = free_state(&mut o, &mut rng);
-        let goal = Goal::new(&[g]);
+        let goal = Goal::new(o.lattice(), &[g]);
         let lattice = o.lattice().clone();
         dstar.retarget(goal.clone());
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
@@ -227,7 +227,7 @@ fn every_edge_of_every_path_is_clear_when_checked_densely() {
         if !o.state_free(start) || !o.state_free(g) {
             continue;
         }
-        let goal = Goal::new(&[g]);
+        let goal = Goal::new(o.lattice(), &[g]);
         let lattice = o.lattice().clone();
         let plan = DstarLite::new(&lattice, goal, u64::MAX).plan(&mut o, start);
         if plan.outcome != Outcome::Found {
@@ -290,7 +290,7 @@ fn a_goal_behind_a_wall_is_unreachable_in_bounded_time() {
     let start = lattice.id([1, d[1] / 2, d[2] / 2]);
     let goal_state = lattice.id([d[0] - 2, d[1] / 2, d[2] / 2]);
     assert!(o.state_free(start) && o.state_free(goal_state));
-    let goal = Goal::new(&[goal_state]);
+    let goal = Goal::new(&lattice, &[goal_state]);
     for mut planner in [
         Box::new(Astar::new(&lattice, goal.clone(), u64::MAX)) as Box<dyn Planner>,
         Box::new(DstarLite::new(&lattice, goal.clone(), u64::MAX)),
@@ -321,7 +321,7 @@ fn dstar_lite_restarts_when_a_repair_would_cost_more() {
         let mut o = oracle(false);
         let start = free_state(&mut o, &mut rng);
         let g = free_state(&mut o, &mut rng);
-        let goal = Goal::new(&[g]);
+        let goal = Goal::new(o.lattice(), &[g]);
         let lattice = o.lattice().clone();
         let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
         let first = dstar.plan(&mut o, start);

@@ -7,7 +7,7 @@
 
 use super::lattice::{Lattice, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
-use super::queue::Queue;
+use super::queue::Heap;
 use super::{Goal, Outcome, Plan, Planner, timed};
 
 /// What a search looks for: the goal of a motion, or another target (the
@@ -63,7 +63,9 @@ pub struct Astar {
     /// Per-state bookkeeping, packed so that one state's fits one cache line.
     nodes: Vec<Node>,
     generation: u32,
-    open: Queue,
+    /// Entries of improved states stay behind; they pop after the state
+    /// is closed and are skipped.
+    open: Heap,
     expanded: Vec<StateId>,
     neighbors: Vec<StateId>,
 }
@@ -78,7 +80,7 @@ impl Astar {
             max_expansions,
             nodes: vec![[0; 3]; n],
             generation: 0,
-            open: Queue::new(n),
+            open: Heap::default(),
             expanded: Vec::new(),
             neighbors: Vec::with_capacity(26),
         }

@@ -8,7 +8,7 @@
 //! `rhs` recomputed only if it was finite.
 
 use super::dense::Costs;
-use super::lattice::{Lattice, StateId};
+use super::lattice::{Lattice, Probe, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::{Key, Queue};
 use super::{Goal, Outcome, Plan, Planner, timed};
@@ -24,6 +24,8 @@ pub struct DstarLite {
     open: Queue,
     /// The start the keys were last computed for.
     start: Option<StateId>,
+    /// The start, probed once for the heuristic of every key.
+    start_probe: Probe,
     km: f64,
     expanded: Vec<StateId>,
     neighbors: Vec<StateId>,
@@ -56,6 +58,7 @@ impl DstarLite {
             rhs: Costs::new(n),
             open: Queue::new(n),
             start: None,
+            start_probe: lattice.probe(0),
             km: 0.0,
             expanded: Vec::new(),
             neighbors: Vec::with_capacity(26),
@@ -80,15 +83,19 @@ impl DstarLite {
         self.lattice.cost_lower_bound(a, b)
     }
 
-    fn key(&self, s: StateId, start: StateId) -> Key {
+    /// The key of `s` for the current start (whose probe is cached).
+    fn key(&self, s: StateId) -> Key {
         let m = self.g.get(s as usize).min(self.rhs.get(s as usize));
-        (m + self.h(start, s) + self.km, m)
+        let h = self
+            .lattice
+            .bound(&self.start_probe, &self.lattice.probe(s));
+        (m + h + self.km, m)
     }
 
-    fn update_vertex(&mut self, u: StateId, start: StateId) {
+    fn update_vertex(&mut self, u: StateId) {
         let i = u as usize;
         if self.g.get(i) != self.rhs.get(i) {
-            let k = self.key(u, start);
+            let k = self.key(u);
             self.open.push(u, k);
         } else {
             self.open.remove(u);
@@ -132,11 +139,12 @@ impl DstarLite {
 
     fn initialize(&mut self, start: StateId) {
         self.start = Some(start);
+        self.start_probe = self.lattice.probe(start);
         self.km = 0.0;
         for i in 0..self.goal.states().len() {
             let s = self.goal.states()[i];
             self.set_rhs(s, 0.0);
-            let k = self.key(s, start);
+            let k = self.key(s);
             self.open.push(s, k);
         }
     }
@@ -146,14 +154,14 @@ impl DstarLite {
         loop {
             let top = self.open.top_key();
             let si = start as usize;
-            let start_key = self.key(start, start);
+            let start_key = self.key(start);
             if !(lt(top, start_key) || self.rhs.get(si) > self.g.get(si)) {
                 return Outcome::Found;
             }
             let Some((u, k_old)) = self.open.pop() else {
                 return Outcome::Unreachable;
             };
-            let k_new = self.key(u, start);
+            let k_new = self.key(u);
             let ui = u as usize;
             if lt(k_old, k_new) {
                 self.open.push(u, k_new);
@@ -175,7 +183,7 @@ impl DstarLite {
                         let c = oracle.edge_cost(s, u);
                         if gu + c < self.rhs.get(s as usize) {
                             self.set_rhs(s, gu + c);
-                            self.update_vertex(s, start);
+                            self.update_vertex(s);
                         }
                     }
                 }
@@ -202,7 +210,7 @@ impl DstarLite {
                         let best = self.best_rhs(oracle, s);
                         self.set_rhs(s, best);
                     }
-                    self.update_vertex(s, start);
+                    self.update_vertex(s);
                 }
                 affected.pop();
                 self.neighbors = affected;
@@ -267,6 +275,7 @@ impl DstarLite {
             Some(last) if last != start => {
                 self.km += self.h(last, start);
                 self.start = Some(start);
+                self.start_probe = self.lattice.probe(start);
             }
             Some(_) => {}
         }
@@ -320,10 +329,10 @@ impl Planner for DstarLite {
     }
 
     fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
-        let Some(start) = self.start else {
+        if self.start.is_none() {
             // Nothing searched yet: the first plan will ask the oracle.
             return;
-        };
+        }
         // An edge that got dearer matters to an end only if that end's rhs
         // came through it (the optimised version's test).
         for change in changes {
@@ -339,7 +348,7 @@ impl Planner for DstarLite {
                         self.damaged += 1;
                     }
                     self.set_rhs(u, best);
-                    self.update_vertex(u, start);
+                    self.update_vertex(u);
                 }
             }
         }

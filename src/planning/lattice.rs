@@ -16,6 +16,26 @@ pub type StateId = u32;
 /// breaks ties between Cartesian-equal paths towards less joint motion.
 pub const JOINT_COST_WEIGHT: f64 = 0.01;
 
+/// A state as the edges out of it see it (see [`Lattice::origin`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Origin {
+    /// The state.
+    pub id: StateId,
+    coords: [usize; 3],
+    gripper: Point3<f64>,
+}
+
+/// A state as the cost bound sees it: joint offsets from the grid's
+/// origin, the gripper point, and the gripper's planar position relative
+/// to the shoulder (`r` signed: which side of the base axis).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Probe {
+    q: [f64; 3],
+    gripper: Point3<f64>,
+    r: f64,
+    h: f64,
+}
+
 /// The grid and the arm it moves.
 #[derive(Debug, Clone)]
 pub struct Lattice {
@@ -110,9 +130,11 @@ impl Lattice {
 
     /// Grid coordinates of a state.
     pub fn coords(&self, s: StateId) -> [usize; 3] {
-        let s = s as usize;
-        let (d0, d1) = (self.dims[0], self.dims[1]);
-        [s % d0, (s / d0) % d1, s / (d0 * d1)]
+        // In 32 bits (state ids are): the divisions are the cost of every
+        // edge lookup, and narrower ones are faster.
+        let (d0, d1) = (self.dims[0] as u32, self.dims[1] as u32);
+        let (row, x) = (s / d0, s % d0);
+        [x as usize, (row % d1) as usize, (row / d1) as usize]
     }
 
     /// The state at grid coordinates `c` (which must be within the grid).
@@ -190,9 +212,25 @@ impl Lattice {
     /// The direction of the edge `a -> b` and its free-space cost (see
     /// [`Lattice::edge_cost`]), with the grid arithmetic done once.
     pub fn edge(&self, a: StateId, b: StateId) -> (usize, f64) {
-        let (ca, cb) = (self.coords(a), self.coords(b));
-        let dir = direction_of(ca, cb);
-        let cost = (self.gripper_at(ca) - self.gripper_at(cb)).norm() + self.joint_term[dir];
+        self.edge_from(&self.origin(a), b)
+    }
+
+    /// What the edges out of `s` share, looked up once: a search asks for
+    /// the edges of one state to each of its neighbours in turn.
+    pub fn origin(&self, s: StateId) -> Origin {
+        let coords = self.coords(s);
+        Origin {
+            id: s,
+            coords,
+            gripper: self.gripper_at(coords),
+        }
+    }
+
+    /// [`Lattice::edge`] from an origin.
+    pub fn edge_from(&self, a: &Origin, b: StateId) -> (usize, f64) {
+        let cb = self.coords(b);
+        let dir = direction_of(a.coords, cb);
+        let cost = (a.gripper - self.gripper_at(cb)).norm() + self.joint_term[dir];
         (dir, cost)
     }
 
@@ -229,16 +267,33 @@ impl Lattice {
     /// straight-line distance alone cannot tell them apart and a search
     /// from the goal set would spread along every branch.
     pub fn cost_lower_bound(&self, a: StateId, b: StateId) -> f64 {
-        let (ca, cb) = (self.coords(a), self.coords(b));
+        self.bound(&self.probe(a), &self.probe(b))
+    }
+
+    /// What [`Lattice::bound`] needs of a state, looked up once: a search
+    /// compares one state with several goals.
+    pub fn probe(&self, s: StateId) -> Probe {
+        let c = self.coords(s);
+        let (r, h) = self.planar[c[1] + self.dims[1] * c[2]];
+        Probe {
+            q: std::array::from_fn(|i| c[i] as f64 * self.step[i]),
+            gripper: self.gripper_at(c),
+            r,
+            h,
+        }
+    }
+
+    /// [`Lattice::cost_lower_bound`] between two probed states.
+    pub fn bound(&self, a: &Probe, b: &Probe) -> f64 {
         let joint = (0..3)
-            .map(|i| ((ca[i] as f64 - cb[i] as f64) * self.step[i]).powi(2))
+            .map(|i| (a.q[i] - b.q[i]).powi(2))
             .sum::<f64>()
             .sqrt();
-        let mut gripper = (self.gripper_at(ca) - self.gripper_at(cb)).norm();
-        let (ra, ha) = self.planar[ca[1] + self.dims[1] * ca[2]];
-        let (rb, hb) = self.planar[cb[1] + self.dims[1] * cb[2]];
-        if (ra > 0.0) != (rb > 0.0) {
-            let through = (ra.abs() + rb.abs()).hypot(ha - hb);
+        let mut gripper = (a.gripper - b.gripper).norm();
+        if (a.r > 0.0) != (b.r > 0.0) {
+            // Not `hypot`: its care for overflow costs more than the rest.
+            let (dr, dh) = (a.r.abs() + b.r.abs(), a.h - b.h);
+            let through = (dr * dr + dh * dh).sqrt();
             gripper = gripper.max(self.axis_crossing * through);
         }
         gripper + JOINT_COST_WEIGHT * joint

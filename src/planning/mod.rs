@@ -21,7 +21,7 @@ pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};
 pub use astar::Astar;
 pub use dstar_lite::DstarLite;
 pub use known_world::{Discovery, KnownWorld};
-pub use lattice::{Lattice, StateId};
+pub use lattice::{Lattice, Probe, StateId};
 pub use oracle::{CollisionOracle, EdgeChange, OracleStats};
 pub use seed_rule::SeedRule;
 pub use solids::{Solid, SolidSet, TableRule};
@@ -34,15 +34,17 @@ use std::time::Instant;
 #[derive(Debug, Clone, Default)]
 pub struct Goal {
     states: Vec<StateId>,
+    probes: Vec<Probe>,
 }
 
 impl Goal {
     /// A goal made of `states` (duplicates are dropped).
-    pub fn new(states: &[StateId]) -> Self {
+    pub fn new(lattice: &Lattice, states: &[StateId]) -> Self {
         let mut states = states.to_vec();
         states.sort_unstable();
         states.dedup();
-        Self { states }
+        let probes = states.iter().map(|&s| lattice.probe(s)).collect();
+        Self { states, probes }
     }
 
     /// The goal states.
@@ -58,9 +60,10 @@ impl Goal {
     /// The least [`Lattice::cost_lower_bound`] from `s` to a goal state:
     /// admissible and consistent, as a minimum of consistent bounds.
     pub fn heuristic(&self, lattice: &Lattice, s: StateId) -> f64 {
-        self.states
+        let p = lattice.probe(s);
+        self.probes
             .iter()
-            .map(|&g| lattice.cost_lower_bound(s, g))
+            .map(|g| lattice.bound(&p, g))
             .fold(f64::INFINITY, f64::min)
     }
 }

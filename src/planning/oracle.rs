@@ -12,7 +12,7 @@
 use super::arm_shape::{ArmGeometry, Load, Part};
 use super::dense::Lazy32;
 use super::known_world::{Discovery, KnownWorld};
-use super::lattice::{Lattice, StateId};
+use super::lattice::{Lattice, Origin, StateId};
 use super::solids::{SolidSet, TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
@@ -91,6 +91,8 @@ pub struct CollisionOracle {
     active: usize,
     parts: Vec<Part>,
     stats: OracleStats,
+    /// The state whose edges were asked for last.
+    origin: Origin,
 }
 
 impl CollisionOracle {
@@ -99,6 +101,7 @@ impl CollisionOracle {
     pub fn new(lattice: Lattice, geometry: ArmGeometry, world: KnownWorld, margin: f64) -> Self {
         let margin = margin as f32;
         let cache = Cache::new(geometry, &lattice, margin);
+        let origin = lattice.origin(0);
         Self {
             lattice,
             world,
@@ -107,6 +110,7 @@ impl CollisionOracle {
             active: 0,
             parts: Vec::new(),
             stats: OracleStats::default(),
+            origin,
         }
     }
 
@@ -222,7 +226,10 @@ impl CollisionOracle {
 
     /// The cost of moving from `a` to neighbour `b`: infinite if blocked.
     pub fn edge_cost(&mut self, a: StateId, b: StateId) -> f64 {
-        let (d, cost) = self.lattice.edge(a, b);
+        if self.origin.id != a {
+            self.origin = self.lattice.origin(a);
+        }
+        let (d, cost) = self.lattice.edge_from(&self.origin, b);
         if self.edge_free_dir(a, b, d) {
             cost
         } else {

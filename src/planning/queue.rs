@@ -1,5 +1,7 @@
-//! A min-priority queue of lattice states with lexicographic two-part keys
-//! and lazy deletion: re-inserting a state supersedes its older entries.
+//! Min-priority queues of lattice states with lexicographic two-part keys:
+//! [`Queue`], where re-inserting a state supersedes its older entries (D*
+//! Lite moves states up and down), and the plain [`Heap`], which keeps
+//! every entry (enough for A*, which skips a state once it is closed).
 
 use super::lattice::StateId;
 use std::cmp::Ordering;
@@ -116,6 +118,34 @@ impl Queue {
     }
 }
 
+/// A plain min-heap of states: no per-state bookkeeping at all, so pushes
+/// and pops touch nothing but the heap.
+#[derive(Debug, Clone, Default)]
+pub struct Heap {
+    heap: BinaryHeap<Entry>,
+}
+
+impl Heap {
+    /// Inserts `s` with `key` (older entries of `s` stay).
+    pub fn push(&mut self, s: StateId, key: Key) {
+        self.heap.push(Entry {
+            key,
+            state: s,
+            version: 0,
+        });
+    }
+
+    /// Removes and returns the entry with the smallest key.
+    pub fn pop(&mut self) -> Option<(StateId, Key)> {
+        self.heap.pop().map(|e| (e.state, e.key))
+    }
+
+    /// Empties the heap.
+    pub fn clear(&mut self) {
+        self.heap.clear();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -137,5 +167,16 @@ mod tests {
         q.push(7, (1.0, 1.0));
         q.clear();
         assert!(q.pop().is_none());
+    }
+
+    #[test]
+    fn the_plain_heap_pops_every_entry_in_key_order() {
+        let mut h = Heap::default();
+        h.push(1, (3.0, 0.0));
+        h.push(2, (1.0, 5.0));
+        h.push(1, (0.5, 0.0));
+        h.push(3, (1.0, 2.0));
+        let order: Vec<StateId> = std::iter::from_fn(|| h.pop().map(|p| p.0)).collect();
+        assert_eq!(order, vec![1, 3, 2, 1]);
     }
 }

@@ -328,7 +328,7 @@ impl<'a> Executor<'a> {
         let here = self.target;
         let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
         self.straight(phase, &[here, self.lattice.joints(start)])?;
-        let goal = Goal::new(&goal_states);
+        let goal = Goal::new(&self.lattice, &goal_states);
         let end = self.lattice_motion(phase, start, goal)?;
         let q = exact
             .iter()
