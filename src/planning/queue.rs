@@ -4,7 +4,7 @@
 //! every entry (enough for A*, which skips a state once it is closed).
 
 use super::lattice::StateId;
-use std::cmp::Ordering;
+use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
 
 /// A two-part key, compared lexicographically.
@@ -119,25 +119,28 @@ impl Queue {
 }
 
 /// A plain min-heap of states: no per-state bookkeeping at all, so pushes
-/// and pops touch nothing but the heap.
+/// and pops touch nothing but the heap. Keys must not be negative: they are
+/// kept as their bits, which order non-negative floats as the floats do and
+/// compare as plain integers.
 #[derive(Debug, Clone, Default)]
 pub struct Heap {
-    heap: BinaryHeap<Entry>,
+    heap: BinaryHeap<Reverse<(u64, u64, StateId)>>,
 }
 
 impl Heap {
     /// Inserts `s` with `key` (older entries of `s` stay).
     pub fn push(&mut self, s: StateId, key: Key) {
-        self.heap.push(Entry {
-            key,
-            state: s,
-            version: 0,
-        });
+        debug_assert!(key.0 >= 0.0 && key.1 >= 0.0, "negative key {key:?}");
+        self.heap
+            .push(Reverse((key.0.to_bits(), key.1.to_bits(), s)));
     }
 
-    /// Removes and returns the entry with the smallest key.
+    /// Removes and returns the entry with the smallest key (ties: the
+    /// smaller state, for deterministic runs).
     pub fn pop(&mut self) -> Option<(StateId, Key)> {
-        self.heap.pop().map(|e| (e.state, e.key))
+        self.heap
+            .pop()
+            .map(|Reverse((f, h, s))| (s, (f64::from_bits(f), f64::from_bits(h))))
     }
 
     /// Empties the heap.
