@@ -5,6 +5,7 @@
 //! clearing the arrays, so a replan costs nothing proportional to the
 //! lattice size.
 
+use super::dense::Zeroed;
 use super::lattice::{Lattice, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
@@ -35,8 +36,7 @@ impl Target for Goal {
 /// A state's bookkeeping in one search, packed into three words: the cost
 /// from the start (read only where `seen` is this search), the parent with
 /// the search that last wrote both, and the search that closed the state.
-/// Plain words, so that a planner's array is a zeroed allocation the
-/// system hands out page by page.
+/// Plain words, so that a planner's array is a [`Zeroed`] one.
 type Node = [u64; 3];
 
 fn node(g: f64, parent: StateId, seen: u32) -> Node {
@@ -61,7 +61,7 @@ pub struct Astar {
     goal: Goal,
     max_expansions: u64,
     /// Per-state bookkeeping, packed so that one state's fits one cache line.
-    nodes: Vec<Node>,
+    nodes: Zeroed<Node>,
     generation: u32,
     /// Entries of improved states stay behind; they pop after the state
     /// is closed and are skipped.
@@ -78,7 +78,7 @@ impl Astar {
             lattice: lattice.clone(),
             goal,
             max_expansions,
-            nodes: vec![[0; 3]; n],
+            nodes: Zeroed::new(n),
             generation: 0,
             open: Heap::default(),
             expanded: Vec::new(),

@@ -10,7 +10,7 @@
 //! and the loaded arm separately.
 
 use super::arm_shape::{ArmGeometry, Load, Part};
-use super::dense::Lazy32;
+use super::dense::{Lazy32, Zeroed};
 use super::known_world::{Discovery, KnownWorld};
 use super::lattice::{Lattice, Origin, StateId};
 use super::solids::{SolidSet, TableRule, aabb_gap};
@@ -28,16 +28,16 @@ struct Cache {
     cap: f32,
     /// Clearance per state; NaN where not yet computed.
     clearance: Lazy32,
-    /// States removed by a contact sensor.
-    blocked: Vec<bool>,
+    /// States removed by a contact sensor (0 or 1).
+    blocked: Zeroed<u8>,
     /// States whose clearance has been computed, in order, with the
     /// bounding boxes of the arm's parts there (to find them near a
     /// discovery without recomputing the arm).
     touched: Vec<(StateId, PartBoxes)>,
     /// Per state, bit `d` set: the edge in direction `d` has been decided.
-    edge_known: Vec<u32>,
+    edge_known: Zeroed<u32>,
     /// Per state, bit `d` set: that edge is free.
-    edge_free: Vec<u32>,
+    edge_free: Zeroed<u32>,
 }
 
 impl Cache {
@@ -48,10 +48,10 @@ impl Cache {
             geometry,
             cap,
             clearance: Lazy32::new(n),
-            blocked: vec![false; n],
+            blocked: Zeroed::new(n),
             touched: Vec::new(),
-            edge_known: vec![0; n],
-            edge_free: vec![0; n],
+            edge_known: Zeroed::new(n),
+            edge_free: Zeroed::new(n),
         }
     }
 }
@@ -183,7 +183,7 @@ impl CollisionOracle {
 
     /// Whether state `s` is clear of everything known.
     pub fn state_free(&mut self, s: StateId) -> bool {
-        !self.caches[self.active].blocked[s as usize] && self.clearance(s) >= self.margin
+        self.caches[self.active].blocked[s as usize] == 0 && self.clearance(s) >= self.margin
     }
 
     /// Whether the motion between neighbouring states `a` and `b` is clear.
@@ -386,7 +386,7 @@ impl CollisionOracle {
         memo: &mut HashMap<StateId, f32>,
     ) -> bool {
         let cache = &self.caches[self.active];
-        if cache.blocked[a as usize] || cache.blocked[b as usize] {
+        if cache.blocked[a as usize] != 0 || cache.blocked[b as usize] != 0 {
             return false;
         }
         let mut sweep = Sweep {
@@ -411,7 +411,7 @@ impl CollisionOracle {
     /// sensor's report); returns the edges a search used that it blocked.
     pub fn block(&mut self, s: StateId) -> Vec<EdgeChange> {
         let cache = &mut self.caches[self.active];
-        if std::mem::replace(&mut cache.blocked[s as usize], true) {
+        if std::mem::replace(&mut cache.blocked[s as usize], 1) != 0 {
             return Vec::new();
         }
         let mut changes = Vec::new();

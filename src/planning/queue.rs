@@ -3,6 +3,7 @@
 //! Lite moves states up and down), and the plain [`Heap`], which keeps
 //! every entry (enough for A*, which skips a state once it is closed).
 
+use super::dense::Zeroed;
 use super::lattice::StateId;
 use std::cmp::{Ordering, Reverse};
 use std::collections::BinaryHeap;
@@ -47,9 +48,9 @@ impl Ord for Entry {
 pub struct Queue {
     heap: BinaryHeap<Entry>,
     /// Version of each state's live entry; entries with another are stale.
-    version: Vec<u32>,
-    /// Whether the state has a live entry.
-    queued: Vec<bool>,
+    version: Zeroed<u32>,
+    /// Whether the state has a live entry (0 or 1).
+    queued: Zeroed<u8>,
 }
 
 impl Queue {
@@ -57,8 +58,8 @@ impl Queue {
     pub fn new(n: usize) -> Self {
         Self {
             heap: BinaryHeap::new(),
-            version: vec![0; n],
-            queued: vec![false; n],
+            version: Zeroed::new(n),
+            queued: Zeroed::new(n),
         }
     }
 
@@ -66,7 +67,7 @@ impl Queue {
     pub fn push(&mut self, s: StateId, key: Key) {
         let i = s as usize;
         self.version[i] = self.version[i].wrapping_add(1);
-        self.queued[i] = true;
+        self.queued[i] = 1;
         self.heap.push(Entry {
             key,
             state: s,
@@ -77,8 +78,8 @@ impl Queue {
     /// Removes `s` if it is queued.
     pub fn remove(&mut self, s: StateId) {
         let i = s as usize;
-        if self.queued[i] {
-            self.queued[i] = false;
+        if self.queued[i] != 0 {
+            self.queued[i] = 0;
             self.version[i] = self.version[i].wrapping_add(1);
         }
     }
@@ -86,7 +87,7 @@ impl Queue {
     fn drop_stale(&mut self) {
         while let Some(top) = self.heap.peek() {
             let i = top.state as usize;
-            if self.queued[i] && self.version[i] == top.version {
+            if self.queued[i] != 0 && self.version[i] == top.version {
                 return;
             }
             self.heap.pop();
@@ -105,7 +106,7 @@ impl Queue {
     pub fn pop(&mut self) -> Option<(StateId, Key)> {
         self.drop_stale();
         let e = self.heap.pop()?;
-        self.queued[e.state as usize] = false;
+        self.queued[e.state as usize] = 0;
         Some((e.state, e.key))
     }
 
@@ -113,7 +114,7 @@ impl Queue {
     /// state has its live entry in the heap).
     pub fn clear(&mut self) {
         for e in self.heap.drain() {
-            self.queued[e.state as usize] = false;
+            self.queued[e.state as usize] = 0;
         }
     }
 }
