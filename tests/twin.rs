@@ -31,7 +31,9 @@ fn run_in_process(loaded: &LoadedScene, options: &RunOptions) -> RunReport {
 }
 
 /// Every reachable shipped scene: placed, no collision, within 5 mm, and
-/// within its own `[expect]` table (the binary exits 0 only then).
+/// within its own `[expect]` table (the binary exits 0 only then); the
+/// physical gripper never more than 2 mm off its target, so the arm moves
+/// where the planner checked (well inside its 1 cm margin).
 #[test]
 fn reachable_scenes_are_placed_without_collisions() {
     for name in ["seed", "seed-empty", "wall", "gap", "rendered"] {
@@ -46,6 +48,8 @@ fn reachable_scenes_are_placed_without_collisions() {
         );
         let err = report["placement_error_m"].as_f64().unwrap();
         assert!(err <= 0.005, "{name}: placement error {err} m");
+        let lag = report["max_tracking_error_m"].as_f64().unwrap();
+        assert!(lag < 0.002, "{name}: tracking error {lag} m");
     }
 }
 
