@@ -8,8 +8,9 @@ use crate::convert::yaw_pose;
 use crate::scene::{Obstacle, Table};
 use nalgebra::Point3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
-use parry3d::math::{Pose, Vector};
+use parry3d::math::{Pose, Vec2, Vector};
 use parry3d::partitioning::{Bvh, BvhNode};
+use parry3d::query::ClosestPoints;
 use parry3d::shape::{Cuboid, Shape};
 use std::ops::Range;
 
@@ -179,11 +180,68 @@ fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
         let d = segment_box_distance(a, b, s.cuboid.half_extents, limit + c.radius);
         return (d - c.radius).max(0.0);
     }
-    // Cuboid-cuboid is a supported pair, so this never fails; were it to,
-    // contact is the safe answer.
-    parry3d::query::distance(&part.pose, part.shape(), &s.pose, &s.cuboid)
-        .map(|d| d.distance)
-        .unwrap_or(0.0)
+    if let PartShape::Cuboid(c) = &part.shape
+        && let Some(d) = prism_distance(c.half_extents, &part.pose, s.cuboid.half_extents, &s.pose)
+    {
+        return d;
+    }
+    // Not `query::distance`: for two cuboids it can overstate the gap
+    // (dimforge/parry#431, seen here with parry3d 0.31), which would make
+    // the planner believe in room that is not there. The closest points
+    // are right. Cuboid-cuboid is a supported pair, so this never fails;
+    // were it to, contact is the safe answer.
+    match parry3d::query::closest_points(&part.pose, part.shape(), &s.pose, &s.cuboid, limit) {
+        Ok(ClosestPoints::WithinMargin(a, b)) => (a - b).length(),
+        Ok(ClosestPoints::Disjoint) => limit,
+        _ => 0.0,
+    }
+}
+
+/// The distance between two boxes (half extents and poses) that are both
+/// turned about the vertical only, as the carried body, the obstacles and
+/// the voxels are; `None` for any other pair. Such a box is a rectangle
+/// (seen from above) times a height interval, so the distance is exactly
+/// `hypot(d_xy, d_z)`: the distance between the rectangles and the gap
+/// between the intervals. Much cheaper than a general 3D query, and the
+/// body is in every clearance query of a transfer.
+pub fn prism_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> Option<f32> {
+    let upright = |p: &Pose| p.rotation.x.abs() < 1e-6 && p.rotation.y.abs() < 1e-6;
+    if !upright(pa) || !upright(pb) {
+        return None;
+    }
+    let rect = |h: Vector, p: &Pose| {
+        let u = p.rotation * Vector::X;
+        let (u, v) = (Vec2::new(u.x, u.y), Vec2::new(-u.y, u.x));
+        (Vec2::new(p.translation.x, p.translation.y), u, v, h)
+    };
+    let (a, b) = (rect(ha, pa), rect(hb, pb));
+    let gap_z = ((pa.translation.z - pb.translation.z).abs() - ha.z - hb.z).max(0.0);
+    // Overlapping from above unless one of the four edge directions
+    // separates them.
+    let d = b.0 - a.0;
+    let separated = [a.1, a.2, b.1, b.2].iter().any(|&n| {
+        let reach =
+            |(_, u, v, h): &(Vec2, Vec2, Vec2, Vector)| h.x * u.dot(n).abs() + h.y * v.dot(n).abs();
+        d.dot(n).abs() > reach(&a) + reach(&b)
+    });
+    let gap_xy = if separated {
+        // Disjoint convex polygons: a closest pair has a corner of one.
+        let corner_to = |(c, u, v, h): &(Vec2, Vec2, Vec2, Vector),
+                         (oc, ou, ov, oh): &(Vec2, Vec2, Vec2, Vector)| {
+            let mut best = f32::INFINITY;
+            for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+                let p = *c + *u * (sx * h.x) + *v * (sy * h.y) - *oc;
+                let local = Vec2::new(p.dot(*ou).abs() - oh.x, p.dot(*ov).abs() - oh.y);
+                best = best.min(local.max(Vec2::ZERO).length());
+            }
+            best
+        };
+        corner_to(&a, &b).min(corner_to(&b, &a))
+    } else {
+        0.0
+    };
+    // A hair below the exact value, so that rounding never overstates it.
+    Some(((gap_xy * gap_xy + gap_z * gap_z).sqrt() - 1e-6).max(0.0))
 }
 
 /// A lower bound, tight to a few micrometres, on the distance between the
@@ -245,6 +303,60 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
     use parry3d::shape::Capsule;
+
+    /// The upright box-box distance, over separated, overlapping and
+    /// crossing pairs, against an independent reference: the nearest of
+    /// every edge of each box to the other box (two convex boxes are
+    /// nearest, or meet, at an edge of one of them), by the segment-box
+    /// distance. Not against parry's cuboid-cuboid queries: `distance`
+    /// overstates some pairs by centimetres (dimforge/parry#431) and
+    /// `closest_points` by millimetres.
+    #[test]
+    fn prism_distance_matches_parry() {
+        let mut rng = Rng::new(11);
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        let mut overlapping = 0;
+        for _ in 0..5000 {
+            let ha = Vector::new(r(0.005, 0.2), r(0.005, 0.2), r(0.005, 0.2));
+            let hb = Vector::new(r(0.005, 0.2), r(0.005, 0.2), r(0.005, 0.2));
+            let pose = |x: f32, y: f32, z: f32, yaw: f32| {
+                Pose::from_parts(
+                    Vector::new(x, y, z),
+                    parry3d::math::Rot3::from_rotation_z(yaw),
+                )
+            };
+            let pa = pose(r(-0.3, 0.3), r(-0.3, 0.3), r(-0.3, 0.3), r(-3.2, 3.2));
+            let pb = pose(r(-0.3, 0.3), r(-0.3, 0.3), r(-0.3, 0.3), r(-3.2, 3.2));
+            let ours = prism_distance(ha, &pa, hb, &pb).expect("upright boxes");
+            let edges_to = |h: Vector, p: &Pose, oh: Vector, op: &Pose| {
+                let corner = |k: usize| {
+                    let s = |bit: usize| if k & bit != 0 { 1.0 } else { -1.0 };
+                    let local = Vector::new(s(1) * h.x, s(2) * h.y, s(4) * h.z);
+                    op.inverse_transform_point(p.transform_point(local))
+                };
+                let mut best = f32::INFINITY;
+                for k in 0..8 {
+                    for bit in [1, 2, 4] {
+                        if k & bit == 0 {
+                            let d = segment_box_distance(corner(k), corner(k | bit), oh, f32::MAX);
+                            best = best.min(d);
+                        }
+                    }
+                }
+                best
+            };
+            let reference = edges_to(ha, &pa, hb, &pb).min(edges_to(hb, &pb, ha, &pa));
+            assert!(
+                (ours - reference).abs() < 1e-4,
+                "ours {ours} vs reference {reference}"
+            );
+            overlapping += usize::from(reference == 0.0);
+        }
+        assert!(overlapping > 100, "overlapping pairs are tested too");
+        // A tilted box is left to parry.
+        let tilted = Pose::from_parts(Vector::ZERO, parry3d::math::Rot3::from_rotation_x(0.3));
+        assert!(prism_distance(Vector::ONE, &tilted, Vector::ONE, &Pose::IDENTITY).is_none());
+    }
 
     /// The fast segment-box distance never exceeds the true distance (nor
     /// parry's GJK answer) and is within a few micrometres of the true one,
