@@ -17,6 +17,7 @@
 
 use super::flag_error;
 use crate::error::Error;
+use crate::planning::Footprint;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
 use crate::vision;
@@ -187,85 +188,6 @@ pub fn to_toml(layout: &Layout) -> String {
     toml::to_string(layout).expect("a layout serialises")
 }
 
-/// A rectangle seen from above: a box's footprint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Footprint {
-    /// Centre, table frame.
-    pub center: [f64; 2],
-    /// Half extents along the rectangle's own axes.
-    pub half: [f64; 2],
-    /// Rotation about z, radians.
-    pub yaw: f64,
-}
-
-impl Footprint {
-    /// The footprint of an obstacle.
-    pub fn of(o: &Obstacle) -> Self {
-        Self {
-            center: [o.center[0], o.center[1]],
-            half: [0.5 * o.size[0], 0.5 * o.size[1]],
-            yaw: o.yaw_deg.to_radians(),
-        }
-    }
-
-    /// The four corners, counter-clockwise.
-    pub fn corners(&self) -> [[f64; 2]; 4] {
-        let (s, c) = self.yaw.sin_cos();
-        let [hx, hy] = self.half;
-        [(hx, hy), (-hx, hy), (-hx, -hy), (hx, -hy)].map(|(x, y)| {
-            [
-                self.center[0] + c * x - s * y,
-                self.center[1] + s * x + c * y,
-            ]
-        })
-    }
-
-    /// Distance from a point to the rectangle (0 inside).
-    pub fn distance_to_point(&self, p: [f64; 2]) -> f64 {
-        let (s, c) = self.yaw.sin_cos();
-        let d = [p[0] - self.center[0], p[1] - self.center[1]];
-        let local = [c * d[0] + s * d[1], -s * d[0] + c * d[1]];
-        let qx = (local[0].abs() - self.half[0]).max(0.0);
-        let qy = (local[1].abs() - self.half[1]).max(0.0);
-        qx.hypot(qy)
-    }
-
-    /// Distance between two rectangles (0 when they overlap). For disjoint
-    /// convex polygons the closest pair always includes a corner of one of
-    /// them, so corners against rectangles suffice once overlap is ruled
-    /// out by the separating axis test.
-    pub fn distance(&self, other: &Footprint) -> f64 {
-        if self.overlaps(other) {
-            return 0.0;
-        }
-        let a = self.corners().map(|p| other.distance_to_point(p));
-        let b = other.corners().map(|p| self.distance_to_point(p));
-        a.into_iter().chain(b).fold(f64::INFINITY, f64::min)
-    }
-
-    fn overlaps(&self, other: &Footprint) -> bool {
-        let (ca, cb) = (self.corners(), other.corners());
-        let axes = [self.yaw, other.yaw].into_iter().flat_map(|yaw| {
-            let (s, c) = yaw.sin_cos();
-            [[c, s], [-s, c]]
-        });
-        for axis in axes {
-            let project = |cs: &[[f64; 2]; 4]| {
-                cs.iter()
-                    .map(|p| p[0] * axis[0] + p[1] * axis[1])
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                        (lo.min(v), hi.max(v))
-                    })
-            };
-            let (a, b) = (project(&ca), project(&cb));
-            if a.1 < b.0 || b.1 < a.0 {
-                return false;
-            }
-        }
-        true
-    }
-}
-
 /// What a layout must keep clear of, and where it may go.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Site {
@@ -297,11 +219,8 @@ impl Site {
                 ([a.x, a.y], [b.x, b.y])
             }
         };
-        let body = |center| Footprint {
-            center,
-            half: [0.5 * s.body.size[0], 0.5 * s.body.size[1]],
-            yaw: 0.0,
-        };
+        let body =
+            |center| Footprint::new(center, [0.5 * s.body.size[0], 0.5 * s.body.size[1]], 0.0);
         Ok(Self {
             table_x: s.table.x,
             table_y: s.table.y,
@@ -391,28 +310,6 @@ fn candidate(rng: &mut Rng, site: &Site, shape: &ShapeArgs) -> Obstacle {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn rect(center: [f64; 2], half: [f64; 2], yaw_deg: f64) -> Footprint {
-        Footprint {
-            center,
-            half,
-            yaw: yaw_deg.to_radians(),
-        }
-    }
-
-    #[test]
-    fn footprint_distances() {
-        let a = rect([0.0, 0.0], [0.1, 0.1], 0.0);
-        assert!((a.distance(&rect([0.5, 0.0], [0.1, 0.1], 0.0)) - 0.3).abs() < 1e-12);
-        // A diamond whose corner points at the square's side.
-        let d = rect([0.4, 0.0], [0.1, 0.1], 45.0);
-        let want = 0.4 - 0.1 - 0.1 * 2f64.sqrt();
-        assert!((a.distance(&d) - want).abs() < 1e-12);
-        // Crossing bars overlap with no corner inside the other.
-        let bar = rect([0.0, 0.0], [0.5, 0.01], 0.0);
-        assert_eq!(bar.distance(&rect([0.0, 0.0], [0.5, 0.01], 90.0)), 0.0);
-        assert_eq!(a.distance_to_point([0.05, 0.0]), 0.0);
-    }
 
     #[test]
     fn size_flags() {

@@ -4,11 +4,12 @@
 //! about the hidden obstacles is another.
 
 use super::arm_shape::{Part, PartShape};
+use super::footprint::Footprint;
 use crate::convert::yaw_pose;
 use crate::scene::{Obstacle, Table};
 use nalgebra::Point3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
-use parry3d::math::{Pose, Vec2, Vector};
+use parry3d::math::{Pose, Vector};
 use parry3d::partitioning::{Bvh, BvhNode};
 use parry3d::query::ClosestPoints;
 use parry3d::shape::{Cuboid, Shape};
@@ -205,43 +206,21 @@ fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
 /// between the intervals. Much cheaper than a general 3D query, and the
 /// body is in every clearance query of a transfer.
 pub fn prism_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> Option<f32> {
-    let upright = |p: &Pose| p.rotation.x.abs() < 1e-6 && p.rotation.y.abs() < 1e-6;
-    if !upright(pa) || !upright(pb) {
-        return None;
-    }
-    let rect = |h: Vector, p: &Pose| {
-        let u = p.rotation * Vector::X;
-        let (u, v) = (Vec2::new(u.x, u.y), Vec2::new(-u.y, u.x));
-        (Vec2::new(p.translation.x, p.translation.y), u, v, h)
+    let footprint = |h: Vector, p: &Pose| {
+        let q = p.rotation;
+        // Upright: the rotation is about z alone, by the angle whose cosine
+        // and sine (up to scale) follow from the quaternion.
+        (q.x.abs() < 1e-6 && q.y.abs() < 1e-6).then(|| {
+            let (z, w) = (q.z as f64, q.w as f64);
+            let center = [p.translation.x as f64, p.translation.y as f64];
+            Footprint::turned(center, [h.x as f64, h.y as f64], w * w - z * z, 2.0 * w * z)
+        })
     };
-    let (a, b) = (rect(ha, pa), rect(hb, pb));
-    let gap_z = ((pa.translation.z - pb.translation.z).abs() - ha.z - hb.z).max(0.0);
-    // Overlapping from above unless one of the four edge directions
-    // separates them.
-    let d = b.0 - a.0;
-    let separated = [a.1, a.2, b.1, b.2].iter().any(|&n| {
-        let reach =
-            |(_, u, v, h): &(Vec2, Vec2, Vec2, Vector)| h.x * u.dot(n).abs() + h.y * v.dot(n).abs();
-        d.dot(n).abs() > reach(&a) + reach(&b)
-    });
-    let gap_xy = if separated {
-        // Disjoint convex polygons: a closest pair has a corner of one.
-        let corner_to = |(c, u, v, h): &(Vec2, Vec2, Vec2, Vector),
-                         (oc, ou, ov, oh): &(Vec2, Vec2, Vec2, Vector)| {
-            let mut best = f32::INFINITY;
-            for (sx, sy) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                let p = *c + *u * (sx * h.x) + *v * (sy * h.y) - *oc;
-                let local = Vec2::new(p.dot(*ou).abs() - oh.x, p.dot(*ov).abs() - oh.y);
-                best = best.min(local.max(Vec2::ZERO).length());
-            }
-            best
-        };
-        corner_to(&a, &b).min(corner_to(&b, &a))
-    } else {
-        0.0
-    };
+    let (fa, fb) = (footprint(ha, pa)?, footprint(hb, pb)?);
+    let gap_xy = fa.distance(&fb);
+    let gap_z = ((pa.translation.z - pb.translation.z).abs() - ha.z - hb.z).max(0.0) as f64;
     // A hair below the exact value, so that rounding never overstates it.
-    Some(((gap_xy * gap_xy + gap_z * gap_z).sqrt() - 1e-6).max(0.0))
+    Some(((gap_xy * gap_xy + gap_z * gap_z).sqrt() as f32 - 1e-6).max(0.0))
 }
 
 /// A lower bound, tight to a few micrometres, on the distance between the
