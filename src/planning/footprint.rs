@@ -31,7 +31,7 @@ impl Footprint {
     /// A rectangle turned by the angle whose cosine and sine are given
     /// (normalised here), for callers that have them without the angle.
     pub fn turned(center: [f64; 2], half: [f64; 2], cos: f64, sin: f64) -> Self {
-        let n = cos.hypot(sin);
+        let n = (cos * cos + sin * sin).sqrt();
         Self {
             center,
             half,

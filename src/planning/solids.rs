@@ -119,14 +119,14 @@ impl SolidSet {
                 && table == TableRule::Include
                 && !part.may_touch_table()
             {
-                best = best.min(distance(part, t, best));
+                best = best.min(distance(part, &part.aabb(), t, best));
             }
             if !self.solids.is_empty() {
                 let aabb = part.aabb();
                 let found = self.bvh.find_best(
                     best,
                     |node: &BvhNode, _| aabb_gap(&aabb, &node.aabb()),
-                    |leaf, limit| Some(distance(part, &self.solids[leaf as usize], limit)),
+                    |leaf, limit| Some(distance(part, &aabb, &self.solids[leaf as usize], limit)),
                 );
                 if let Some((_, d)) = found {
                     best = best.min(d);
@@ -147,7 +147,7 @@ impl SolidSet {
             let aabb = part.aabb();
             for s in &self.solids[range.clone()] {
                 if aabb_gap(&aabb, &s.aabb) < best {
-                    best = best.min(distance(part, s, best));
+                    best = best.min(distance(part, &aabb, s, best));
                 }
             }
         }
@@ -162,11 +162,11 @@ impl SolidSet {
     }
 }
 
-/// Distance between a part and a solid, never more than the true one;
-/// `limit` lets the caller skip work when the boxes already prove the pair
-/// is farther.
-fn distance(part: &Part, s: &Solid, limit: f32) -> f32 {
-    if aabb_gap(&part.aabb(), &s.aabb) >= limit {
+/// Distance between a part (with its bounding box) and a solid, never
+/// more than the true one; `limit` lets the caller skip work when the
+/// boxes already prove the pair is farther.
+fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
+    if aabb_gap(part_aabb, &s.aabb) >= limit {
         return limit;
     }
     if let PartShape::Capsule(c) = &part.shape {

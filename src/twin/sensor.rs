@@ -145,6 +145,13 @@ impl Sensor {
         let mut reading = Reading::default();
         let mut cells = Vec::new();
         let reach = (self.range + 0.5 * self.voxel) as f32;
+        // A sample outside a part's box grown by the reach is out of that
+        // part's reach: most samples are decided without a distance query.
+        let near_boxes: Vec<Aabb> = self
+            .parts
+            .iter()
+            .map(|p| p.aabb().loosened(reach))
+            .collect();
         for (i, solid) in self.truth.solids().iter().enumerate() {
             if !arm_box.intersects(&solid.aabb) {
                 continue;
@@ -157,10 +164,10 @@ impl Sensor {
                 if self.seen.contains(&cell) {
                     continue;
                 }
-                let near = self
-                    .parts
-                    .iter()
-                    .any(|part| part.shape().distance_to_point(&part.pose, p, true) <= reach);
+                let near = self.parts.iter().zip(&near_boxes).any(|(part, grown)| {
+                    grown.contains_local_point(p)
+                        && part.shape().distance_to_point(&part.pose, p, true) <= reach
+                });
                 if near {
                     self.seen.insert(cell);
                     self.revealed[i] = true;
