@@ -33,14 +33,19 @@ impl Target for Goal {
     }
 }
 
-/// A state's bookkeeping in one search, packed into three words: the cost
-/// from the start (read only where `seen` is this search), the parent with
-/// the search that last wrote both, and the search that closed the state.
-/// Plain words, so that a planner's array is a [`Zeroed`] one.
-type Node = [u64; 3];
+/// A state's bookkeeping in one search, packed into two words: the cost
+/// from the start (read only where `seen` is this search), and the parent,
+/// the search that last wrote both (31 bits) and whether that search closed
+/// the state (the top bit). Plain words, so that a planner's array is a
+/// [`Zeroed`] one; 16 bytes, so that a cold search touches fewer pages.
+type Node = [u64; 2];
+
+const CLOSED: u64 = 1 << 63;
+/// Searches are numbered 1..=MAX_GENERATION, then the array is reset.
+const MAX_GENERATION: u32 = (1 << 31) - 1;
 
 fn node(g: f64, parent: StateId, seen: u32) -> Node {
-    [g.to_bits(), parent as u64 | (seen as u64) << 32, 0]
+    [g.to_bits(), parent as u64 | (seen as u64) << 32]
 }
 fn node_g(n: &Node) -> f64 {
     f64::from_bits(n[0])
@@ -49,7 +54,10 @@ fn node_parent(n: &Node) -> StateId {
     n[1] as u32
 }
 fn node_seen(n: &Node) -> u32 {
-    (n[1] >> 32) as u32
+    ((n[1] & !CLOSED) >> 32) as u32
+}
+fn node_closed(n: &Node, generation: u32) -> bool {
+    n[1] & CLOSED != 0 && node_seen(n) == generation
 }
 
 /// A* on the lattice.
@@ -102,10 +110,10 @@ impl Astar {
         start: StateId,
         target: &T,
     ) -> Plan {
-        self.generation = self.generation.wrapping_add(1);
-        if self.generation == 0 {
-            // After 2^32 searches the stamps could collide: reset once.
-            self.nodes.fill([0; 3]);
+        self.generation += 1;
+        if self.generation > MAX_GENERATION {
+            // After 2^31 searches the stamps could collide: reset once.
+            self.nodes.fill([0; 2]);
             self.generation = 1;
         }
         self.open.clear();
@@ -127,10 +135,10 @@ impl Astar {
         let h = target.heuristic(lattice, start);
         self.open.push(start, (h, h));
         while let Some((s, _)) = self.open.pop() {
-            if self.nodes[s as usize][2] == gen_ as u64 {
+            if node_closed(&self.nodes[s as usize], gen_) {
                 continue;
             }
-            self.nodes[s as usize][2] = gen_ as u64;
+            self.nodes[s as usize][1] |= CLOSED;
             expansions += 1;
             self.expanded.push(s);
             if target.is_goal(s) {
@@ -156,7 +164,7 @@ impl Astar {
             lattice.neighbors(s, &mut self.neighbors);
             for i in 0..self.neighbors.len() {
                 let n = self.neighbors[i];
-                if self.nodes[n as usize][2] == gen_ as u64 || !target.allows(lattice, s, n) {
+                if node_closed(&self.nodes[n as usize], gen_) || !target.allows(lattice, s, n) {
                     continue;
                 }
                 let c = oracle.edge_cost(s, n);
