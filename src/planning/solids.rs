@@ -186,13 +186,16 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
     {
         return d;
     }
-    // Not `query::distance`: for two cuboids it can overstate the gap
-    // (dimforge/parry#431, seen here with parry3d 0.31), which would make
-    // the planner believe in room that is not there. The closest points
-    // are right. Cuboid-cuboid is a supported pair, so this never fails;
-    // were it to, contact is the safe answer.
+    // Only a tilted box gets here, and nothing the twin builds is tilted.
+    // Not `query::distance`: for two cuboids it can overstate the gap by
+    // centimetres (dimforge/parry#431, seen here with parry3d 0.31), which
+    // would make the planner believe in room that is not there. The
+    // closest points were within 4 mm of the truth in our tests, so that
+    // much is taken off. Cuboid-cuboid is a supported pair, so this never
+    // fails; were it to, contact is the safe answer.
+    const CLOSEST_POINTS_SLACK: f32 = 0.005;
     match parry3d::query::closest_points(&part.pose, part.shape(), &s.pose, &s.cuboid, limit) {
-        Ok(ClosestPoints::WithinMargin(a, b)) => (a - b).length(),
+        Ok(ClosestPoints::WithinMargin(a, b)) => ((a - b).length() - CLOSEST_POINTS_SLACK).max(0.0),
         Ok(ClosestPoints::Disjoint) => limit,
         _ => 0.0,
     }
