@@ -166,31 +166,33 @@ impl ArmGeometry {
         }
     }
 
-    /// The farthest any point of the solid parts can be from the gripper
-    /// point along the tool/body (below it) or across a link (beside it).
-    fn reach_beyond_gripper(&self) -> f64 {
-        let link = self.arm.link_radius;
-        let tool = self.tool_length + self.tool_radius;
+    /// The farthest any point of the tool or the body is from the vertical
+    /// through the gripper point, seen from above.
+    fn hanging_radius(&self) -> f64 {
         let body = self.load.map_or(0.0, |l| {
-            // The farthest corner: offset plus the half diagonal.
-            let [x, y, z] = l.half_extents;
-            let [ox, oy, oz] = l.offset.map(f64::abs);
-            let diagonal = (x * x + y * y + z * z).sqrt();
-            self.tool_length + (ox * ox + oy * oy + oz * oz).sqrt() + diagonal
+            let [x, y, _] = l.half_extents;
+            let [ox, oy, _] = l.offset;
+            ox.hypot(oy) + x.hypot(y)
         });
-        link.max(tool).max(body)
+        self.tool_radius.max(body)
     }
 
     /// An upper bound on how far any point of the solid parts moves when
     /// the joints move linearly from `a` to `b`. Each joint's rotation moves
     /// a point by at most its distance from that joint's axis times the
-    /// angle; the bound adds them up (the triangle inequality). Distances
-    /// are bounded over the whole motion: from the shoulder (which is on
-    /// the yaw axis too) by the longest the arm gets for the elbow angles
-    /// passed, from the elbow by the forearm.
+    /// angle; the bound adds them up (the triangle inequality), part by
+    /// part, and takes the largest.
+    /// - The links turn with their joints. Distances are bounded over the
+    ///   whole motion: from the shoulder (which is on the yaw axis too) by
+    ///   the longest the arm gets for the elbow angles passed, from the
+    ///   elbow by the forearm.
+    /// - The tool and the body hang from the gripper point, kept upright by
+    ///   the tool joint: they move with the gripper point, plus their turn
+    ///   about the vertical with the yaw. Shoulder and elbow do not turn
+    ///   them, so their length below the gripper does not count.
     pub fn sweep_bound(&self, a: Joints, b: Joints) -> f64 {
         let arm = &self.arm;
-        let beyond = self.reach_beyond_gripper();
+        let r = arm.link_radius;
         let (lo, hi) = if a.elbow <= b.elbow {
             (a.elbow, b.elbow)
         } else {
@@ -202,11 +204,15 @@ impl ArmGeometry {
         let reach = (u * u + f * f + 2.0 * u * f * straightest.cos())
             .max(0.0)
             .sqrt();
-        let from_shoulder = (reach + beyond).max(u + arm.link_radius);
-        let from_elbow = f + beyond;
-        (a.yaw - b.yaw).abs() * from_shoulder
-            + (a.shoulder - b.shoulder).abs() * from_shoulder
-            + (a.elbow - b.elbow).abs() * from_elbow
+        let (dy, ds, de) = (
+            (a.yaw - b.yaw).abs(),
+            (a.shoulder - b.shoulder).abs(),
+            (a.elbow - b.elbow).abs(),
+        );
+        let upper_arm = (dy + ds) * (u + r);
+        let forearm = (dy + ds) * (reach + r) + de * (f + r);
+        let hanging = dy * (reach + self.hanging_radius()) + ds * reach + de * f;
+        upper_arm.max(forearm).max(hanging)
     }
 }
 
@@ -236,29 +242,55 @@ mod tests {
         }))
     }
 
-    /// Sampled corners of every part's AABB never move farther than the
-    /// sweep bound: a check that the bound is an upper bound.
+    /// Sampled support points of every part never move farther than the
+    /// sweep bound: a check that the bound is an upper bound. Random small
+    /// motions, and the tight case for the hanging parts: the arm stretched
+    /// out level, turning by the yaw alone, where the far corner of the
+    /// body is the point that moves most.
     #[test]
     fn sweep_bound_covers_sampled_motion() {
         let g = geometry();
         let mut rng = Rng::new(5);
         let (mut pa, mut pb) = (Vec::new(), Vec::new());
-        for _ in 0..2000 {
+        let d = 0.06;
+        let random = (0..2000).map(|_| {
             let a = Joints::new(
                 rng.uniform(-3.0, 3.0),
                 rng.uniform(-3.0, 3.0),
                 rng.uniform(-3.0, 3.0),
             );
-            let d = 0.06;
             let b = Joints::new(
                 a.yaw + rng.uniform(-d, d),
                 a.shoulder + rng.uniform(-d, d),
                 a.elbow + rng.uniform(-d, d),
             );
+            (a, b)
+        });
+        let level = (0..60).map(|k| {
+            let a = Joints::new(-3.0 + 0.1 * k as f64, 0.0, 0.0);
+            (a, Joints::new(a.yaw + d, 0.0, 0.0))
+        });
+        let motions: Vec<(Joints, Joints)> = random.chain(level).collect();
+        for (a, b) in motions {
             g.parts(a, &mut pa);
             g.parts(b, &mut pb);
             let bound = g.sweep_bound(a, b);
             for (x, y) in pa.iter().zip(&pb) {
+                // The body's corners are points of it: how far they move is
+                // exactly known.
+                if let (PartShape::Cuboid(c), PartShape::Cuboid(_)) = (&x.shape, &y.shape) {
+                    for k in 0..8 {
+                        let s = |bit: usize| if k & bit != 0 { 1.0 } else { -1.0 };
+                        let h = c.half_extents;
+                        let local = Vector::new(s(1) * h.x, s(2) * h.y, s(4) * h.z);
+                        let moved = (x.pose.transform_point(local) - y.pose.transform_point(local))
+                            .length() as f64;
+                        assert!(
+                            moved <= bound + 1e-5,
+                            "a body corner moved {moved} > {bound}"
+                        );
+                    }
+                }
                 // Support points in 14 directions stand in for "every point".
                 for dir in [
                     Vector::X,
