@@ -122,10 +122,11 @@ impl Queue {
 /// A plain min-heap of states: no per-state bookkeeping at all, so pushes
 /// and pops touch nothing but the heap. Keys must not be negative: they are
 /// kept as their bits, which order non-negative floats as the floats do and
-/// compare as plain integers.
+/// compare as plain integers. The second part only breaks ties, so it is
+/// kept in single precision: an entry is 16 bytes.
 #[derive(Debug, Clone, Default)]
 pub struct Heap {
-    heap: BinaryHeap<Reverse<(u64, u64, StateId)>>,
+    heap: BinaryHeap<Reverse<(u64, u32, StateId)>>,
 }
 
 impl Heap {
@@ -133,15 +134,16 @@ impl Heap {
     pub fn push(&mut self, s: StateId, key: Key) {
         debug_assert!(key.0 >= 0.0 && key.1 >= 0.0, "negative key {key:?}");
         self.heap
-            .push(Reverse((key.0.to_bits(), key.1.to_bits(), s)));
+            .push(Reverse((key.0.to_bits(), (key.1 as f32).to_bits(), s)));
     }
 
-    /// Removes and returns the entry with the smallest key (ties: the
-    /// smaller state, for deterministic runs).
-    pub fn pop(&mut self) -> Option<(StateId, Key)> {
+    /// Removes the entry with the smallest key (ties: the smaller second
+    /// part, then the smaller state, for deterministic runs); returns its
+    /// state and the key's first part.
+    pub fn pop(&mut self) -> Option<(StateId, f64)> {
         self.heap
             .pop()
-            .map(|Reverse((f, h, s))| (s, (f64::from_bits(f), f64::from_bits(h))))
+            .map(|Reverse((f, _, s))| (s, f64::from_bits(f)))
     }
 
     /// Empties the heap.
