@@ -75,16 +75,19 @@ impl Footprint {
     /// them, so corners against rectangles suffice once overlap is ruled
     /// out by the separating axis test.
     pub fn distance(&self, other: &Footprint) -> f64 {
-        if self.overlaps(other) {
+        // Corners once: the overlap test and the distances both use them,
+        // and the carried body asks this for every solid near it.
+        let (ca, cb) = (self.corners(), other.corners());
+        if self.overlaps(other, &ca, &cb) {
             return 0.0;
         }
-        let a = self.corners().map(|p| other.distance_to_point(p));
-        let b = other.corners().map(|p| self.distance_to_point(p));
+        let a = ca.map(|p| other.distance_to_point(p));
+        let b = cb.map(|p| self.distance_to_point(p));
         a.into_iter().chain(b).fold(f64::INFINITY, f64::min)
     }
 
-    fn overlaps(&self, other: &Footprint) -> bool {
-        let (ca, cb) = (self.corners(), other.corners());
+    /// The separating axis test, with both rectangles' corners given.
+    fn overlaps(&self, other: &Footprint, ca: &[[f64; 2]; 4], cb: &[[f64; 2]; 4]) -> bool {
         let axes = [self.turn, other.turn]
             .into_iter()
             .flat_map(|[c, s]| [[c, s], [-s, c]]);
@@ -96,7 +99,7 @@ impl Footprint {
                         (lo.min(v), hi.max(v))
                     })
             };
-            let (a, b) = (project(&ca), project(&cb));
+            let (a, b) = (project(ca), project(cb));
             if a.1 < b.0 || b.1 < a.0 {
                 return false;
             }
