@@ -294,7 +294,7 @@ mod tests {
     /// overstates some pairs by centimetres (dimforge/parry#431) and
     /// `closest_points` by millimetres.
     #[test]
-    fn prism_distance_matches_parry() {
+    fn prism_distance_matches_an_edge_by_edge_reference() {
         let mut rng = Rng::new(11);
         let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
         let mut overlapping = 0;

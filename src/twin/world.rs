@@ -20,9 +20,8 @@ use std::sync::Mutex;
 pub const RATE_HZ: f32 = 240.0;
 /// Motor stiffness (acceleration-based motors: per unit inertia), with
 /// critical damping and velocity feed-forward. At 1e5 this arm lagged up
-/// to about 4 mm at the corners of the seed scene's path (its links are longer
-/// and heavier at the tip than the reference arm); 4e5 keeps the
-/// lag under 2 mm everywhere and is still stable at 240 Hz.
+/// to about 4 mm at the corners of the seed scene's path; 4e5 keeps the
+/// lag under 2 mm on every shipped scene and is still stable at 240 Hz.
 const MOTOR_STIFFNESS: f32 = 4.0e5;
 /// Link density, kg/m^3 (hollow aluminium tubes, roughly).
 const LINK_DENSITY: f32 = 1500.0;
