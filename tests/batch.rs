@@ -38,6 +38,19 @@ fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
 }
 
+/// `armtwin check DIR --no-record --junit DIR/junit.xml`: exit code,
+/// stdout, stderr and the JUnit file's path.
+fn check_dir(dir: &Path) -> (i32, String, String, PathBuf) {
+    let junit = dir.join("junit.xml");
+    let (code, out, err) = run(armtwin()
+        .arg("check")
+        .arg(dir)
+        .arg("--no-record")
+        .arg("--junit")
+        .arg(&junit));
+    (code, out, err, junit)
+}
+
 /// The seed scene with `edit` applied to its text, written into `dir`.
 fn seed_variant(dir: &Path, file: &str, edit: impl Fn(String) -> String) -> PathBuf {
     let text = std::fs::read_to_string(repo("scenes/seed.toml")).unwrap();
@@ -131,13 +144,7 @@ fn check_fails_on_a_violated_expectation_and_names_it() {
         t.replace("name = \"seed\"", "name = \"seed-tight\"")
             .replace("[expect]\n", "[expect]\nmax_steps = 1\n")
     });
-    let junit = tmp.path().join("junit.xml");
-    let (code, out, err) = run(armtwin()
-        .arg("check")
-        .arg(tmp.path())
-        .arg("--no-record")
-        .arg("--junit")
-        .arg(&junit));
+    let (code, out, err, junit) = check_dir(tmp.path());
     assert_eq!(code, 1, "stdout:\n{out}\nstderr:\n{err}");
     let row = out
         .lines()
@@ -178,13 +185,7 @@ fn check_reports_bad_input_and_expected_rejections() {
         far(t).replace("name = \"seed\"", "name = \"c-unexpected\"")
     });
     std::fs::write(tmp.path().join("d-broken.toml"), "name = [").unwrap();
-    let junit = tmp.path().join("junit.xml");
-    let (code, out, err) = run(armtwin()
-        .arg("check")
-        .arg(tmp.path())
-        .arg("--no-record")
-        .arg("--junit")
-        .arg(&junit));
+    let (code, out, err, junit) = check_dir(tmp.path());
     // Bad input outranks failures; every scene still has its row.
     assert_eq!(code, 2, "stdout:\n{out}\nstderr:\n{err}");
     let verdict = |name: &str| {
