@@ -84,7 +84,7 @@ fn expansion_table() {
             .collect();
     println!("\nwhole runs, repeated A* against D* Lite (the runs both planners finished):");
     println!(
-        "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>6} | {:>9} {:>9} {:>6} | {:>7} {:>7}",
+        "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>6} | {:>9} {:>9} {:>6} | {:>7} {:>6} {:>6} | {:>7} {:>6} | {:>7} {:>7}",
         "sensor",
         "scene",
         "runs",
@@ -94,6 +94,11 @@ fn expansion_table() {
         "A* repl",
         "D* repl",
         "ratio",
+        "D* new",
+        "ceil",
+        "ceil r",
+        "A* new",
+        "ceil",
         "A* s",
         "D* s"
     );
@@ -103,7 +108,7 @@ fn expansion_table() {
         SensorModel::Object,
     ] {
         for (name, loaded, calibration, sets) in &scenes {
-            let (mut n, mut a, mut d) = (0, [0u64; 2], [0u64; 2]);
+            let (mut n, mut a, mut d) = (0, Work::default(), Work::default());
             let (mut ta, mut td) = (0.0, 0.0);
             for obstacles in sets {
                 let ra = run(loaded, calibration, PlannerKind::Astar, sensor, obstacles);
@@ -118,31 +123,60 @@ fn expansion_table() {
                     continue;
                 };
                 n += 1;
-                a[0] += ra.expansions;
-                a[1] += ra.replan_expansions;
-                d[0] += rd.expansions;
-                d[1] += rd.replan_expansions;
+                a.add(&ra);
+                d.add(&rd);
                 ta += ra.plan_time_s;
                 td += rd.plan_time_s;
             }
             let ratio = |x: u64, y: u64| x as f64 / (y.max(1)) as f64;
+            // The first plan of a motion expands each state once, so the
+            // states first expanded in replans are the distinct ones less
+            // the first plans' expansions.
+            let first = d.all - d.replans;
             println!(
-                "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>5.1}x | {:>9} {:>9} {:>5.1}x | {:>7.3} {:>7.3}",
+                "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>5.1}x | {:>9} {:>9} {:>5.1}x | {:>7} {:>5.1}x {:>5.1}x | {:>7} {:>5.1}x | {:>7.3} {:>7.3}",
                 format!("{sensor:?}").to_lowercase(),
                 name,
                 n,
-                a[0],
-                d[0],
-                ratio(a[0], d[0]),
-                a[1],
-                d[1],
-                ratio(a[1], d[1]),
+                a.all,
+                d.all,
+                ratio(a.all, d.all),
+                a.replans,
+                d.replans,
+                ratio(a.replans, d.replans),
+                d.distinct,
+                ratio(a.all, d.distinct),
+                ratio(a.replans, d.distinct - first),
+                a.distinct,
+                ratio(a.all, a.distinct),
                 ta,
                 td
             );
         }
     }
-    println!("(ratio = A* / D* Lite: above 1 means D* Lite did less; repl = replans only)\n");
+    println!(
+        "(ratio = A* / D* Lite: above 1 means D* Lite did less; repl = replans only;\n \
+         D* new, A* new = distinct states each expanded per motion, summed; ceil = the \
+         ratio to repeated A* of a planner that expanded each of those states once: \
+         D* Lite over the whole run and over the replans, and a forward search that \
+         kept A*'s work)\n"
+    );
+}
+
+/// Expansions of runs, summed.
+#[derive(Default)]
+struct Work {
+    all: u64,
+    replans: u64,
+    distinct: u64,
+}
+
+impl Work {
+    fn add(&mut self, r: &RunReport) {
+        self.all += r.expansions;
+        self.replans += r.replan_expansions;
+        self.distinct += r.expanded_states;
+    }
 }
 
 /// The search problem of the seed scene's transfer: home to above B, with

@@ -184,6 +184,10 @@ pub struct MotionReport {
     pub expansions: u64,
     /// Expansions of the replans only.
     pub replan_expansions: u64,
+    /// Distinct states its plans expanded: the rest of `expansions` went
+    /// to states an earlier plan of the motion (or the same one) had
+    /// already expanded.
+    pub expanded_states: u64,
     /// Sensing steps that found something.
     pub discoveries: u64,
     /// Planning wall time, seconds.
@@ -199,6 +203,7 @@ impl MotionReport {
             replans: 0,
             expansions: 0,
             replan_expansions: 0,
+            expanded_states: 0,
             discoveries: 0,
             plan_time_s: 0.0,
         }
@@ -224,6 +229,9 @@ pub struct RunReport {
     pub expansions: u64,
     /// The part of `expansions` spent after the first plan of each motion.
     pub replan_expansions: u64,
+    /// Distinct states expanded in each motion, summed over the motions:
+    /// `expansions` minus this is the work spent expanding a state again.
+    pub expanded_states: u64,
     /// Planning wall time, seconds.
     pub plan_time_s: f64,
     /// Length of the path the physical gripper travelled.
@@ -342,8 +350,13 @@ impl fmt::Display for RunReport {
         )?;
         writeln!(
             f,
-            "  steps {}  replans {}  expansions {} ({} in replans)  plan time {:.3} s",
-            self.steps, self.replans, self.expansions, self.replan_expansions, self.plan_time_s
+            "  steps {}  replans {}  expansions {} ({} in replans, {} distinct states)  plan time {:.3} s",
+            self.steps,
+            self.replans,
+            self.expansions,
+            self.replan_expansions,
+            self.expanded_states,
+            self.plan_time_s
         )?;
         writeln!(
             f,

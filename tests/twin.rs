@@ -61,6 +61,30 @@ fn seed_empty_needs_no_replan() {
     assert!(report["steps"].as_u64().unwrap() > 0);
 }
 
+/// `expanded_states` counts each state once per motion: a run without a
+/// replan never expands a state twice (consistent heuristics), while
+/// repeated A* re-expands what its earlier searches of the motion did.
+#[test]
+fn expanded_states_counts_distinct_states() {
+    for planner in ["astar", "dstar-lite"] {
+        let (_, r, _) = run_binary("scenes/seed-empty.toml", &["--planner", planner]);
+        assert_eq!(r["replans"], 0, "{planner}");
+        assert_eq!(r["expanded_states"], r["expansions"], "{planner}");
+    }
+    let (_, r, _) = run_binary(
+        "scenes/seed.toml",
+        &["--planner", "astar", "--sensor", "contact"],
+    );
+    let all = r["expansions"].as_u64().unwrap();
+    let first_plans = all - r["replan_expansions"].as_u64().unwrap();
+    let distinct = r["expanded_states"].as_u64().unwrap();
+    assert!(r["replans"].as_u64().unwrap() > 0);
+    assert!(
+        first_plans <= distinct && distinct < all,
+        "first plans {first_plans}, distinct {distinct}, all {all}"
+    );
+}
+
 #[test]
 fn an_enclosed_goal_ends_unreached_with_a_clean_report_and_exit_1() {
     let (code, report, stderr) = run_binary("scenes/enclosed.toml", &[]);

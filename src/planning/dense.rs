@@ -154,6 +154,53 @@ impl Lazy32 {
     }
 }
 
+/// A set of states: one bit each, emptied in time proportional to what
+/// it holds rather than to the lattice.
+#[derive(Debug, Clone)]
+pub struct StateSet {
+    bits: Zeroed<u64>,
+    members: Vec<u32>,
+}
+
+impl StateSet {
+    /// An empty set over `n` states.
+    pub fn new(n: usize) -> Self {
+        Self {
+            bits: Zeroed::new(n.div_ceil(64)),
+            members: Vec::new(),
+        }
+    }
+
+    /// Adds state `s`; returns whether it was new.
+    #[inline]
+    pub fn insert(&mut self, s: u32) -> bool {
+        let (word, bit) = ((s / 64) as usize, 1u64 << (s % 64));
+        let new = self.bits[word] & bit == 0;
+        if new {
+            self.bits[word] |= bit;
+            self.members.push(s);
+        }
+        new
+    }
+
+    /// How many states it holds.
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+
+    /// Whether it holds no state.
+    pub fn is_empty(&self) -> bool {
+        self.members.is_empty()
+    }
+
+    /// Empties it.
+    pub fn clear(&mut self) {
+        for s in self.members.drain(..) {
+            self.bits[(s / 64) as usize] = 0;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -178,5 +225,22 @@ mod tests {
         z[999][2] = 7;
         assert_eq!(z.len(), 1000);
         assert!(Zeroed::<u8>::new(0).is_empty());
+    }
+
+    #[test]
+    fn state_set_counts_each_state_once_and_empties() {
+        let mut set = StateSet::new(200);
+        assert!(set.insert(3));
+        assert!(set.insert(64));
+        assert!(set.insert(199));
+        assert!(!set.insert(64));
+        // Same word as 3: emptying must not leave either behind.
+        assert!(set.insert(5));
+        assert_eq!(set.len(), 4);
+        set.clear();
+        assert!(set.is_empty());
+        for s in [3, 5, 64, 199] {
+            assert!(set.insert(s), "state {s} left behind by clear");
+        }
     }
 }

@@ -20,6 +20,7 @@ pub mod sweep;
 
 pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};
 pub use astar::Astar;
+pub use dense::StateSet;
 pub use dstar_lite::DstarLite;
 pub use footprint::Footprint;
 pub use known_world::{Discovery, KnownWorld};

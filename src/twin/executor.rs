@@ -16,7 +16,7 @@ use crate::error::Error;
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{
     self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Load, Outcome, StateId,
-    TableRule,
+    StateSet, TableRule,
 };
 use crate::record::Recorder;
 use crate::report::{MotionReport, RunReport};
@@ -118,6 +118,8 @@ struct Executor<'a> {
     /// One planner for the whole run, aimed at each motion's goal in turn
     /// (its arrays are made once); out of its slot while a motion runs.
     planner: Option<Box<dyn planning::Planner>>,
+    /// The states the current motion's plans have expanded.
+    expanded_once: StateSet,
     world: TwinWorld,
     sensor: Sensor,
     way: Waypoints,
@@ -233,6 +235,7 @@ impl<'a> Executor<'a> {
                 Goal::default(),
                 scene.planner.max_expansions,
             )),
+            expanded_once: StateSet::new(lattice.len()),
             lattice,
             oracle,
             world,
@@ -449,6 +452,7 @@ impl<'a> Executor<'a> {
         let mut speed = 0.0;
         let mut heading: Option<(Joints, Joints)> = None;
         let mut first = true;
+        self.expanded_once.clear();
         // Sense where we stand before the first plan.
         if self.sense(planner) {
             motion.discoveries += 1;
@@ -462,6 +466,11 @@ impl<'a> Executor<'a> {
             } else {
                 motion.replans += 1;
                 motion.replan_expansions += plan.expansions;
+            }
+            for &s in planner.expanded() {
+                if self.expanded_once.insert(s) {
+                    motion.expanded_states += 1;
+                }
             }
             let expanded: Vec<Point3<f64>> = planner
                 .expanded()
@@ -737,6 +746,7 @@ impl<'a> Executor<'a> {
             replans: sum(|m| m.replans),
             expansions: sum(|m| m.expansions),
             replan_expansions: sum(|m| m.replan_expansions),
+            expanded_states: sum(|m| m.expanded_states),
             plan_time_s: self.motions.iter().map(|m| m.plan_time_s).sum::<f64>() + self.update_time,
             path_length_m: self.path_length,
             discovered_obstacles: self.sensor.discovered_obstacles() as u64,
