@@ -478,6 +478,16 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
     let csv = std::fs::read_to_string(p("full.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4 * 2);
     assert!(csv.starts_with("layout,layout_seed,planner,"));
+    // Each row's distinct states (the last column, after the quoted error
+    // text) are part of its expansions; none for a run that never planned.
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    assert_eq!(header.last(), Some(&"expanded_states"));
+    let all = header.iter().position(|h| *h == "expansions").unwrap();
+    for line in csv.lines().skip(1) {
+        let a: u64 = line.split(',').nth(all).unwrap().parse().unwrap();
+        let d: u64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        assert!(d <= a && (d > 0) == (a > 0), "{line}");
+    }
 
     // Shards of different sweeps, or an incomplete set, do not merge.
     let (code, _, err) = run(armtwin().arg("merge").arg(p("s1.json")));

@@ -4,7 +4,8 @@ use super::stats::RunRow;
 use std::fmt::Write as _;
 
 /// The column names, in order.
-pub const COLUMNS: [&str; 18] = [
+/// New columns go last, so that readers by position keep working.
+pub const COLUMNS: [&str; 19] = [
     "layout",
     "layout_seed",
     "planner",
@@ -23,6 +24,7 @@ pub const COLUMNS: [&str; 18] = [
     "plan_time_s",
     "wall_time_s",
     "error",
+    "expanded_states",
 ];
 
 /// The CSV text (RFC 4180: a header line, then one line per row; empty
@@ -51,6 +53,7 @@ pub fn rows(rows: &[RunRow]) -> String {
             r.plan_time_s.to_string(),
             r.wall_time_s.to_string(),
             field(r.error.as_deref().unwrap_or("")),
+            r.expanded_states.to_string(),
         ];
         let _ = writeln!(out, "{}", cells.join(","));
     }

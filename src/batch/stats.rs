@@ -45,6 +45,10 @@ pub struct RunRow {
     pub expansions: u64,
     /// The part of them spent replanning.
     pub replan_expansions: u64,
+    /// Distinct states expanded per motion, summed (shards written before
+    /// this field existed read as 0).
+    #[serde(default)]
+    pub expanded_states: u64,
     /// Physics contacts with obstacles (must be 0).
     pub collisions: u64,
     /// Hidden boxes the sensor saw any of.

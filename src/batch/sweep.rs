@@ -326,6 +326,7 @@ fn run_one(
         replans: 0,
         expansions: 0,
         replan_expansions: 0,
+        expanded_states: 0,
         collisions: 0,
         discovered_obstacles: 0,
         obstacles: options.obstacles.len() as u64,
@@ -361,6 +362,7 @@ fn run_one(
             row.replans = r.replans;
             row.expansions = r.expansions;
             row.replan_expansions = r.replan_expansions;
+            row.expanded_states = r.expanded_states;
             row.collisions = r.collisions;
             row.discovered_obstacles = r.discovered_obstacles;
             row.path_length_m = quantize(r.path_length_m);
