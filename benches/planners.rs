@@ -64,24 +64,28 @@ fn run(
     Some(mission.run(Recorder::disabled()))
 }
 
+/// A scene to compare the planners on: its name, the scene, its
+/// calibration and the obstacle sets to run it with.
+type Case = (String, LoadedScene, Calibration, Vec<Vec<Obstacle>>);
+
 /// Whole-run totals per sensor model, D* Lite against repeated A*: on the
 /// shipped seed, wall and gap scenes, and summed over the generated
-/// layouts.
+/// layouts; then the proximity sensor again at longer ranges than the
+/// scenes' 10 cm.
 fn expansion_table() {
-    let scenes: Vec<(String, LoadedScene, Calibration, Vec<Vec<Obstacle>>)> =
-        ["seed", "wall", "gap"]
-            .into_iter()
-            .map(|name| {
-                let (l, c) = load(name);
-                let obstacles = vec![l.scene.obstacles.clone()];
-                (name.to_string(), l, c, obstacles)
-            })
-            .chain(std::iter::once({
-                let (l, c) = load("seed");
-                let sets = layouts(&l);
-                (format!("{LAYOUTS} layouts"), l, c, sets)
-            }))
-            .collect();
+    let cases: Vec<Case> = ["seed", "wall", "gap"]
+        .into_iter()
+        .map(|name| {
+            let (l, c) = load(name);
+            let obstacles = vec![l.scene.obstacles.clone()];
+            (name.to_string(), l, c, obstacles)
+        })
+        .chain(std::iter::once({
+            let (l, c) = load("seed");
+            let sets = layouts(&l);
+            (format!("{LAYOUTS} layouts"), l, c, sets)
+        }))
+        .collect();
     println!("\nwhole runs, repeated A* against D* Lite (the runs both planners finished):");
     println!(
         "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>6} | {:>9} {:>9} {:>6} | {:>7} {:>6} {:>6} | {:>7} {:>6} | {:>7} {:>7}",
@@ -107,51 +111,17 @@ fn expansion_table() {
         SensorModel::Proximity,
         SensorModel::Object,
     ] {
-        for (name, loaded, calibration, sets) in &scenes {
-            let (mut n, mut a, mut d) = (0, Work::default(), Work::default());
-            let (mut ta, mut td) = (0.0, 0.0);
-            for obstacles in sets {
-                let ra = run(loaded, calibration, PlannerKind::Astar, sensor, obstacles);
-                let rd = run(
-                    loaded,
-                    calibration,
-                    PlannerKind::DstarLite,
-                    sensor,
-                    obstacles,
-                );
-                let (Some(ra), Some(rd)) = (ra, rd) else {
-                    continue;
-                };
-                n += 1;
-                a.add(&ra);
-                d.add(&rd);
-                ta += ra.plan_time_s;
-                td += rd.plan_time_s;
-            }
-            let ratio = |x: u64, y: u64| x as f64 / (y.max(1)) as f64;
-            // The first plan of a motion expands each state once, so the
-            // states first expanded in replans are the distinct ones less
-            // the first plans' expansions.
-            let first = d.all - d.replans;
-            println!(
-                "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>5.1}x | {:>9} {:>9} {:>5.1}x | {:>7} {:>5.1}x {:>5.1}x | {:>7} {:>5.1}x | {:>7.3} {:>7.3}",
-                format!("{sensor:?}").to_lowercase(),
-                name,
-                n,
-                a.all,
-                d.all,
-                ratio(a.all, d.all),
-                a.replans,
-                d.replans,
-                ratio(a.replans, d.replans),
-                d.distinct,
-                ratio(a.all, d.distinct),
-                ratio(a.replans, d.distinct - first),
-                a.distinct,
-                ratio(a.all, a.distinct),
-                ta,
-                td
-            );
+        for case in &cases {
+            compare(&format!("{sensor:?}").to_lowercase(), sensor, case);
+        }
+    }
+    for range in [0.15, 0.20] {
+        for (name, loaded, calibration, sets) in &cases {
+            let mut longer = loaded.clone();
+            longer.scene.sensor.range = range;
+            let case = (name.clone(), longer, calibration.clone(), sets.clone());
+            let label = format!("prox {:.0}cm", range * 100.0);
+            compare(&label, SensorModel::Proximity, &case);
         }
     }
     println!(
@@ -159,7 +129,61 @@ fn expansion_table() {
          D* new, A* new = distinct states each expanded per motion, summed; ceil = the \
          ratio to repeated A* of a planner that expanded each of those states once: \
          D* Lite over the whole run and over the replans, and a forward search that \
-         kept A*'s work)\n"
+         kept A*'s work; prox N cm = the proximity sensor with its range set to N cm)\n"
+    );
+}
+
+/// One row of the table: both planners on every obstacle set of `case`.
+fn compare(label: &str, sensor: SensorModel, case: &Case) {
+    let (name, loaded, calibration, sets) = case;
+    let (mut n, mut a, mut d) = (0, Work::default(), Work::default());
+    let (mut ta, mut td) = (0.0, 0.0);
+    for obstacles in sets {
+        let ra = run(loaded, calibration, PlannerKind::Astar, sensor, obstacles);
+        let rd = run(
+            loaded,
+            calibration,
+            PlannerKind::DstarLite,
+            sensor,
+            obstacles,
+        );
+        let (Some(ra), Some(rd)) = (ra, rd) else {
+            continue;
+        };
+        n += 1;
+        a.add(&ra);
+        d.add(&rd);
+        ta += ra.plan_time_s;
+        td += rd.plan_time_s;
+    }
+    // Ratios with nothing below the line print as "-" (0 / 0) or "inf".
+    let ratio = |x: u64, y: u64| match (x, y) {
+        (0, 0) => "-".to_string(),
+        (_, 0) => "inf".to_string(),
+        _ => format!("{:.1}x", x as f64 / y as f64),
+    };
+    // The first plan of a motion expands each state once, so the states
+    // first expanded in replans are the distinct ones less the first
+    // plans' expansions.
+    let first = d.all - d.replans;
+    println!(
+        "{:>10} {:>10} {:>4} | {:>8} {:>8} {:>6} | {:>9} {:>9} {:>6} | {:>7} {:>6} {:>6} | {:>7} {:>6} | {:>7.3} {:>7.3}",
+        label,
+        name,
+        n,
+        a.all,
+        d.all,
+        ratio(a.all, d.all),
+        a.replans,
+        d.replans,
+        ratio(a.replans, d.replans),
+        d.distinct,
+        ratio(a.all, d.distinct),
+        ratio(a.replans, d.distinct - first),
+        a.distinct,
+        ratio(a.all, a.distinct),
+        ta,
+        td
     );
 }
 
