@@ -171,6 +171,21 @@ impl fmt::Display for IkReport {
     }
 }
 
+/// Statistics of one (re)plan.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanReport {
+    /// `found`, `unreachable` or `gave_up`.
+    pub outcome: String,
+    /// Lattice moves in the plan (0 unless found).
+    pub moves: u64,
+    /// Its cost (edge costs summed); null unless found.
+    pub cost: Option<f64>,
+    /// Node expansions it took.
+    pub expansions: u64,
+    /// Wall time it took, seconds.
+    pub time_s: f64,
+}
+
 /// Statistics of one lattice motion (home -> A, A -> B, B -> home).
 #[derive(Debug, Clone, Serialize)]
 pub struct MotionReport {
@@ -192,6 +207,8 @@ pub struct MotionReport {
     pub discoveries: u64,
     /// Planning wall time, seconds.
     pub plan_time_s: f64,
+    /// Each plan in order: the first, then the replans.
+    pub plans: Vec<PlanReport>,
 }
 
 impl MotionReport {
@@ -206,6 +223,7 @@ impl MotionReport {
             expanded_states: 0,
             discoveries: 0,
             plan_time_s: 0.0,
+            plans: Vec::new(),
         }
     }
 }

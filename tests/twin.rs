@@ -85,6 +85,33 @@ fn expanded_states_counts_distinct_states() {
     );
 }
 
+/// Each motion lists its plans: the first and every replan, whose numbers
+/// add up to the motion's; an unreachable goal ends on a plan that says so.
+#[test]
+fn per_plan_statistics_add_up_to_the_motion() {
+    let (_, r, _) = run_binary("scenes/wall.toml", &[]);
+    for m in r["motions"].as_array().unwrap() {
+        let plans = m["plans"].as_array().unwrap();
+        assert_eq!(plans.len() as u64, m["replans"].as_u64().unwrap() + 1);
+        let sum: u64 = plans
+            .iter()
+            .map(|p| p["expansions"].as_u64().unwrap())
+            .sum();
+        assert_eq!(sum, m["expansions"].as_u64().unwrap(), "{}", m["phase"]);
+        for p in plans {
+            assert_eq!(p["outcome"], "found", "{p}");
+            // Zero moves: the arm already stands on a goal state.
+            let (cost, moves) = (p["cost"].as_f64().unwrap(), p["moves"].as_u64().unwrap());
+            assert_eq!(cost > 0.0, moves > 0, "{p}");
+        }
+    }
+    let (_, r, _) = run_binary("scenes/enclosed.toml", &[]);
+    let last = r["motions"].as_array().unwrap().last().unwrap();
+    let last = last["plans"].as_array().unwrap().last().unwrap().clone();
+    assert_eq!(last["outcome"], "unreachable", "{last}");
+    assert!(last["cost"].is_null() && last["moves"] == 0, "{last}");
+}
+
 #[test]
 fn an_enclosed_goal_ends_unreached_with_a_clean_report_and_exit_1() {
     let (code, report, stderr) = run_binary("scenes/enclosed.toml", &[]);
@@ -217,6 +244,9 @@ fn the_same_scene_gives_the_same_run() {
         }
         for m in v["motions"].as_array_mut().unwrap() {
             m["plan_time_s"] = Value::Null;
+            for p in m["plans"].as_array_mut().unwrap() {
+                p["time_s"] = Value::Null;
+            }
         }
         v
     };

@@ -19,7 +19,7 @@ use crate::planning::{
     StateSet, TableRule,
 };
 use crate::record::Recorder;
-use crate::report::{MotionReport, RunReport};
+use crate::report::{MotionReport, PlanReport, RunReport};
 use crate::scene::{FieldError, LoadedScene, Obstacle, PlannerKind, SceneError, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::{Point3, Vector3};
@@ -472,6 +472,18 @@ impl<'a> Executor<'a> {
                     motion.expanded_states += 1;
                 }
             }
+            motion.plans.push(PlanReport {
+                outcome: match plan.outcome {
+                    Outcome::Found => "found",
+                    Outcome::Unreachable => "unreachable",
+                    Outcome::GaveUp => "gave_up",
+                }
+                .to_string(),
+                moves: plan.path.len().saturating_sub(1) as u64,
+                cost: plan.cost.is_finite().then_some(plan.cost),
+                expansions: plan.expansions,
+                time_s: plan.time_s,
+            });
             let expanded: Vec<Point3<f64>> = planner
                 .expanded()
                 .iter()
