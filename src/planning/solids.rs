@@ -170,7 +170,7 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
         return limit;
     }
     if let PartShape::Capsule(c) = &part.shape {
-        // The common pair (a link against a box) has a fast exact-enough
+        // The common pair (a link against a box) has a cheap exact
         // answer; see `segment_box_distance`.
         let a = s
             .pose
@@ -178,7 +178,7 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
         let b = s
             .pose
             .inverse_transform_point(part.pose.transform_point(c.segment.b));
-        let d = segment_box_distance(a, b, s.cuboid.half_extents, limit + c.radius);
+        let d = segment_box_distance(a, b, s.cuboid.half_extents);
         return (d - c.radius).max(0.0);
     }
     if let PartShape::Cuboid(c) = &part.shape
@@ -226,52 +226,72 @@ pub fn prism_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> Option<f3
     Some(((gap_xy * gap_xy + gap_z * gap_z).sqrt() as f32 - 1e-6).max(0.0))
 }
 
-/// A lower bound, tight to a few micrometres, on the distance between the
-/// segment `a b` and the box of half extents `h` centred at the origin.
-/// Once the bound reaches `limit` the search stops: the caller only needs
-/// to know the pair is at least that far apart.
+/// The distance between the segment `a b` and the box of half extents `h`
+/// centred at the origin, a hair below the exact value so that rounding
+/// never overstates it.
 ///
-/// The distance from a point moving along the segment to a convex set is a
-/// convex function of the segment parameter, so a golden-section search
-/// brackets its minimum; it is `|b - a|`-Lipschitz, so the value found
-/// minus `|b - a|` times the bracket is below the true minimum.
-pub fn segment_box_distance(a: Vector, b: Vector, h: Vector, limit: f32) -> f32 {
-    let point = |t: f32| {
-        let p = a + (b - a) * t;
-        (p.abs() - h).max(Vector::ZERO).length()
-    };
-    const INV_PHI: f32 = 0.618_034;
-    let (mut lo, mut hi) = (0.0f32, 1.0f32);
-    let mut x1 = hi - INV_PHI * (hi - lo);
-    let mut x2 = lo + INV_PHI * (hi - lo);
-    let (mut f1, mut f2) = (point(x1), point(x2));
-    let length = (b - a).length();
-    // 20 rounds shrink the bracket to 6.6e-5 of the segment: for a 35 cm
-    // link the bound gives away 23 um, nothing against a 1 cm margin.
-    for _ in 0..20 {
-        if f1 == 0.0 || f2 == 0.0 {
-            return 0.0;
-        }
-        let bound = f1.min(f2) - length * (hi - lo);
-        if bound >= limit {
-            return bound;
-        }
-        if f1 < f2 {
-            hi = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = hi - INV_PHI * (hi - lo);
-            f1 = point(x1);
-        } else {
-            lo = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = lo + INV_PHI * (hi - lo);
-            f2 = point(x2);
+/// Along the segment, the squared distance to the box is a sum over the
+/// axes of `max(|a_i + t d_i| - h_i, 0)^2`: a quadratic in `t` between the
+/// (at most six) parameters where the point crosses a face plane. So the
+/// minimum is exact: on each piece, at the vertex of its quadratic, clamped
+/// to the piece; the distance is then measured at that parameter directly,
+/// not read off the expanded quadratic, whose cancellation near contact
+/// would cost precision.
+pub fn segment_box_distance(a: Vector, b: Vector, h: Vector) -> f32 {
+    let d = b - a;
+    let (a, d, h) = (a.to_array(), d.to_array(), h.to_array());
+    let mut breaks = [0.0f32; 8];
+    breaks[1] = 1.0;
+    let mut n = 2;
+    for i in 0..3 {
+        if d[i] != 0.0 {
+            for face in [-h[i], h[i]] {
+                let t = (face - a[i]) / d[i];
+                if t > 0.0 && t < 1.0 {
+                    breaks[n] = t;
+                    n += 1;
+                }
+            }
         }
     }
-    let best = f1.min(f2).min(point(0.0)).min(point(1.0));
-    (best - length * (hi - lo)).max(0.0)
+    let breaks = &mut breaks[..n];
+    breaks.sort_unstable_by(f32::total_cmp);
+    let at = |t: f32| {
+        (0..3)
+            .map(|i| {
+                let out = ((a[i] + t * d[i]).abs() - h[i]).max(0.0);
+                out * out
+            })
+            .sum::<f32>()
+    };
+    let mut best = f32::INFINITY;
+    for w in breaks.windows(2) {
+        let (t0, t1) = (w[0], w[1]);
+        let mid = 0.5 * (t0 + t1);
+        // The piece's quadratic: the axes outside the box there, each
+        // contributing (c_i + t d_i)^2 with c_i = a_i -+ h_i.
+        let (mut qa, mut qb) = (0.0f32, 0.0f32);
+        for i in 0..3 {
+            let p = a[i] + mid * d[i];
+            let c = if p > h[i] {
+                a[i] - h[i]
+            } else if p < -h[i] {
+                a[i] + h[i]
+            } else {
+                continue;
+            };
+            qa += d[i] * d[i];
+            qb += c * d[i];
+        }
+        let t = if qa > 0.0 {
+            (-qb / qa).clamp(t0, t1)
+        } else {
+            // Inside the box's slabs on every axis at once: touching.
+            mid
+        };
+        best = best.min(at(t));
+    }
+    (best.sqrt() - 1e-6).max(0.0)
 }
 
 /// A lower bound on the distance between anything in `a` and anything in `b`.
@@ -320,7 +340,7 @@ mod tests {
                 for k in 0..8 {
                     for bit in [1, 2, 4] {
                         if k & bit == 0 {
-                            let d = segment_box_distance(corner(k), corner(k | bit), oh, f32::MAX);
+                            let d = segment_box_distance(corner(k), corner(k | bit), oh);
                             best = best.min(d);
                         }
                     }
@@ -344,15 +364,20 @@ mod tests {
     /// parry's GJK answer) and is within a few micrometres of the true one,
     /// found here by dense sampling of the segment (an upper bound).
     #[test]
-    fn segment_box_distance_is_a_tight_lower_bound() {
+    fn segment_box_distance_is_exact_and_never_above_the_truth() {
         let mut rng = Rng::new(9);
         let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
-        for _ in 0..2000 {
+        let mut touching = 0;
+        for k in 0..3000 {
             let h = Vector::new(r(0.005, 0.2), r(0.005, 0.2), r(0.005, 0.2));
             let a = Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5));
-            let b = Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5));
-            let ours = segment_box_distance(a, b, h, f32::INFINITY);
-            let limit = r(0.0, 0.3);
+            // Every third segment runs parallel to an axis, as links over
+            // voxels often nearly do.
+            let b = match k % 3 {
+                0 => Vector::new(a.x, a.y, r(-0.5, 0.5)),
+                _ => Vector::new(r(-0.5, 0.5), r(-0.5, 0.5), r(-0.5, 0.5)),
+            };
+            let ours = segment_box_distance(a, b, h);
             let sampled = (0..=20_000)
                 .map(|k| {
                     let p = a + (b - a) * (k as f32 / 20_000.0);
@@ -365,20 +390,15 @@ mod tests {
                     .unwrap()
                     .distance;
             assert!(ours <= sampled + 1e-6, "ours {ours} > sampled {sampled}");
-            // With a limit, the search may stop early, but only once it has
-            // proven the pair at least that far apart.
-            let early = segment_box_distance(a, b, h, limit);
-            assert!(early <= sampled + 1e-6, "early {early} > sampled {sampled}");
-            assert!(
-                early >= limit || early == ours,
-                "early {early} vs full {ours}"
-            );
-
             assert!(ours <= parry + 1e-6, "ours {ours} > parry {parry}");
-            // Sampling every 1/20000 of a segment up to 1.7 m long overshoots
-            // the minimum by at most 85 um; the bracket costs up to 0.11 mm
-            // more on segments this long.
-            assert!(sampled - ours < 2e-4, "ours {ours} vs sampled {sampled}");
+            // Sampling every 1/20000 of a segment up to 1.7 m long
+            // overshoots the minimum by at most 85 um.
+            assert!(sampled - ours < 9e-5, "ours {ours} vs sampled {sampled}");
+            if sampled == 0.0 {
+                touching += 1;
+                assert_eq!(ours, 0.0);
+            }
         }
+        assert!(touching > 100, "only {touching} segments touch their box");
     }
 }
