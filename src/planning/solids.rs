@@ -123,11 +123,36 @@ impl SolidSet {
             }
             if !self.solids.is_empty() {
                 let aabb = part.aabb();
-                let found = self.bvh.find_best(
-                    best,
-                    |node: &BvhNode, _| aabb_gap(&aabb, &node.aabb()),
-                    |leaf, limit| Some(distance(part, &aabb, &self.solids[leaf as usize], limit)),
-                );
+                // A link's bounding box is loose (a diagonal link's spans
+                // most of its length in every axis), so for links the
+                // search is pruned by the distance from the link itself to
+                // each node's box.
+                let link = match &part.shape {
+                    PartShape::Capsule(c) => Some((
+                        part.pose.transform_point(c.segment.a),
+                        part.pose.transform_point(c.segment.b),
+                        c.radius,
+                    )),
+                    _ => None,
+                };
+                let node_gap = |node: &BvhNode, best: f32| {
+                    let node = node.aabb();
+                    let gap = aabb_gap(&aabb, &node);
+                    match link {
+                        Some((a, b, radius)) if gap < best => {
+                            // The box lies within its circumscribed ball.
+                            let (c, h) = (node.center(), node.half_extents());
+                            let ab = b - a;
+                            let t =
+                                ((c - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+                            gap.max((a + ab * t - c).length() - h.length() - radius)
+                        }
+                        _ => gap,
+                    }
+                };
+                let found = self.bvh.find_best(best, node_gap, |leaf, limit| {
+                    Some(distance(part, &aabb, &self.solids[leaf as usize], limit))
+                });
                 if let Some((_, d)) = found {
                     best = best.min(d);
                 }
@@ -363,6 +388,66 @@ mod tests {
     /// The fast segment-box distance never exceeds the true distance (nor
     /// parry's GJK answer) and is within a few micrometres of the true one,
     /// found here by dense sampling of the segment (an upper bound).
+    /// The broad phase prunes only what cannot be nearer: the clearance
+    /// through the BVH equals the nearest of all solids, one by one, for a
+    /// loaded arm among voxels and turned boxes.
+    #[test]
+    fn bvh_clearance_equals_the_nearest_solid_checked_one_by_one() {
+        use crate::kinematics::{Arm, JointLimits, Joints};
+        use crate::planning::{ArmGeometry, Load};
+        let arm = Arm {
+            base: Point3::new(0.0, 0.0, 0.0),
+            base_yaw: 0.0,
+            column: 0.25,
+            upper_arm: 0.35,
+            forearm: 0.35,
+            link_radius: 0.02,
+            limits: JointLimits {
+                min: [-3.0; 3],
+                max: [3.0; 3],
+            },
+        };
+        let geometry = ArmGeometry::new(&arm, 0.05).with_load(Some(Load {
+            half_extents: [0.02, 0.03, 0.02],
+            yaw_offset: 0.3,
+            offset: [0.0, 0.0, -0.035],
+        }));
+        let mut rng = Rng::new(5);
+        let mut parts = Vec::new();
+        let mut near = 0;
+        for _ in 0..300 {
+            let n = 20 + (rng.uniform(0.0, 150.0) as usize);
+            let solids: Vec<Solid> = (0..n)
+                .map(|k| {
+                    let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+                    let at = Vector::new(r(-0.7, 0.7), r(-0.7, 0.7), r(0.0, 0.9));
+                    if k % 10 == 0 {
+                        let half = Vector::new(r(0.01, 0.1), r(0.01, 0.1), r(0.01, 0.1));
+                        let turn = parry3d::math::Rot3::from_rotation_z(r(-3.0, 3.0));
+                        Solid::new(half, Pose::from_parts(at, turn))
+                    } else {
+                        Solid::new(Vector::splat(0.005), Pose::from_translation(at))
+                    }
+                })
+                .collect();
+            let set = SolidSet::of(&solids);
+            let q = Joints::new(
+                rng.uniform(-3.0, 3.0),
+                rng.uniform(-0.5, 2.5),
+                rng.uniform(-2.5, 2.5),
+            );
+            geometry.parts(q, &mut parts);
+            let cap = 0.3;
+            let fast = set.clearance(&parts, cap, TableRule::Ignore);
+            let each = set.clearance_to(&parts, 0..n, cap);
+            assert_eq!(fast, each, "q {q:?}, {n} solids");
+            if each < 0.05 {
+                near += 1;
+            }
+        }
+        assert!(near > 30, "only {near} cases near a solid");
+    }
+
     #[test]
     fn segment_box_distance_is_exact_and_never_above_the_truth() {
         let mut rng = Rng::new(9);
