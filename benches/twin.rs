@@ -29,7 +29,7 @@ fn run(s: &(LoadedScene, Calibration, RunOptions), recorder: Recorder) -> RunRep
 /// next to criterion's timings: headless and recording, side by side.
 fn real_time_factors() {
     let dir = tempfile::tempdir().expect("temp dir");
-    for name in ["seed", "seed-empty", "wall"] {
+    for name in ["seed", "seed-empty", "wall", "gap"] {
         let s = setup(name);
         let mut factors = [Vec::new(), Vec::new()];
         for round in 0..3 {
