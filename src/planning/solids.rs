@@ -125,8 +125,10 @@ impl SolidSet {
                 let aabb = part.aabb();
                 // A link's bounding box is loose (a diagonal link's spans
                 // most of its length in every axis), so for links the
-                // search is pruned by the distance from the link itself to
-                // each node's box.
+                // search is also pruned by the distance from the link
+                // itself to the ball around each node's box: cheaper than
+                // to the box, and nearly as tight for the small boxes near
+                // the leaves.
                 let link = match &part.shape {
                     PartShape::Capsule(c) => Some((
                         part.pose.transform_point(c.segment.a),
@@ -140,7 +142,6 @@ impl SolidSet {
                     let gap = aabb_gap(&aabb, &node);
                     match link {
                         Some((a, b, radius)) if gap < best => {
-                            // The box lies within its circumscribed ball.
                             let (c, h) = (node.center(), node.half_extents());
                             let ab = b - a;
                             let t =
