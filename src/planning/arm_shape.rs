@@ -217,12 +217,14 @@ impl ArmGeometry {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::kinematics::JointLimits;
     use crate::rng::Rng;
 
-    fn geometry() -> ArmGeometry {
+    /// A reference-sized arm with free joints, carrying a turned body a
+    /// little off the tool's axis (also used by the solids' tests).
+    pub(crate) fn geometry() -> ArmGeometry {
         let arm = Arm {
             base: Point3::new(0.0, 0.0, 0.0),
             base_yaw: 0.0,

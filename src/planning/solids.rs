@@ -386,33 +386,13 @@ mod tests {
         assert!(prism_distance(Vector::ONE, &tilted, Vector::ONE, &Pose::IDENTITY).is_none());
     }
 
-    /// The fast segment-box distance never exceeds the true distance (nor
-    /// parry's GJK answer) and is within a few micrometres of the true one,
-    /// found here by dense sampling of the segment (an upper bound).
     /// The broad phase prunes only what cannot be nearer: the clearance
     /// through the BVH equals the nearest of all solids, one by one, for a
     /// loaded arm among voxels and turned boxes.
     #[test]
     fn bvh_clearance_equals_the_nearest_solid_checked_one_by_one() {
-        use crate::kinematics::{Arm, JointLimits, Joints};
-        use crate::planning::{ArmGeometry, Load};
-        let arm = Arm {
-            base: Point3::new(0.0, 0.0, 0.0),
-            base_yaw: 0.0,
-            column: 0.25,
-            upper_arm: 0.35,
-            forearm: 0.35,
-            link_radius: 0.02,
-            limits: JointLimits {
-                min: [-3.0; 3],
-                max: [3.0; 3],
-            },
-        };
-        let geometry = ArmGeometry::new(&arm, 0.05).with_load(Some(Load {
-            half_extents: [0.02, 0.03, 0.02],
-            yaw_offset: 0.3,
-            offset: [0.0, 0.0, -0.035],
-        }));
+        use crate::kinematics::Joints;
+        let geometry = crate::planning::arm_shape::tests::geometry();
         let mut rng = Rng::new(5);
         let mut parts = Vec::new();
         let mut near = 0;
@@ -449,6 +429,9 @@ mod tests {
         assert!(near > 30, "only {near} cases near a solid");
     }
 
+    /// The segment-box distance never exceeds the true distance (nor
+    /// parry's GJK answer) and is within the sampling error of the true
+    /// one, found here by dense sampling of the segment (an upper bound).
     #[test]
     fn segment_box_distance_is_exact_and_never_above_the_truth() {
         let mut rng = Rng::new(9);
