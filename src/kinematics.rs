@@ -125,6 +125,36 @@ pub struct IkSolutions {
     pub solutions: Vec<Joints>,
 }
 
+/// Joint values closer than this (radians, modulo a whole turn) are the same
+/// physical pose in [`IkSolutions::distinct_poses`].
+const SAME_POSE_TOL: f64 = 1e-9;
+
+impl IkSolutions {
+    /// The solutions with each physical pose once. Joint values that differ
+    /// by whole turns put every link in the same place (yaw -180 and +180
+    /// degrees with the default limits), and only the first of them is
+    /// kept. The full list stays in `solutions`: every representation is a
+    /// separate lattice state, and each is a valid goal for the planner.
+    pub fn distinct_poses(&self) -> IkSolutions {
+        let mut solutions: Vec<Joints> = Vec::with_capacity(self.solutions.len());
+        for &q in &self.solutions {
+            let same = |o: &Joints| {
+                o.to_array().iter().zip(q.to_array()).all(|(&a, b)| {
+                    let d = (a - b).rem_euclid(TAU);
+                    d.min(TAU - d) < SAME_POSE_TOL
+                })
+            };
+            if !solutions.iter().any(same) {
+                solutions.push(q);
+            }
+        }
+        IkSolutions {
+            kind: self.kind,
+            solutions,
+        }
+    }
+}
+
 /// Relative tolerance of the boundary test on the elbow's cosine: inside it
 /// the two elbow branches coincide (a straight or fully folded arm). Picking
 /// the boundary solution there moves the gripper by about `1e-13` m.
@@ -412,6 +442,26 @@ mod tests {
         // (20 deg has no second representation: -340 is beyond the limit).
         assert_eq!(sols.solutions.len(), 6, "{sols:?}");
         assert_reaches(&arm, &sols, target);
+    }
+
+    #[test]
+    fn a_pose_on_the_yaw_limit_is_listed_once() {
+        // Limits of exactly one turn: a solution at yaw pi is also one at -pi.
+        let arm = arm();
+        let target = arm.forward(Joints::new(PI, 1.0, 0.5));
+        let sols = arm.inverse(target);
+        assert_eq!(sols.solutions.len(), 6, "{sols:?}");
+        let poses = sols.distinct_poses();
+        assert_eq!(poses.kind, IkKind::Finite);
+        assert_eq!(poses.solutions.len(), 4, "{poses:?}");
+        assert_reaches(&arm, &poses, target);
+        // Representations a turn apart are the same pose; other solutions stay.
+        let mut wide = arm.clone();
+        wide.limits.min[0] = -1.5 * PI;
+        wide.limits.max[0] = 1.5 * PI;
+        let target = wide.forward(Joints::from_degrees([20.0, 60.0, -30.0]));
+        assert_eq!(wide.inverse(target).solutions.len(), 6);
+        assert_eq!(wide.inverse(target).distinct_poses().solutions.len(), 4);
     }
 
     #[test]

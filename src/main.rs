@@ -157,7 +157,10 @@ fn run(command: Command) -> Result<ExitCode, Error> {
         } => {
             let loaded = scene::load(&scene)?;
             let arm = Arm::from_spec(&loaded.scene.arm);
-            let report = IkReport::new(target, &arm.inverse(target.into()));
+            // Each physical pose once: the planner's goal states keep every
+            // representation, the user needs to see a pose only once.
+            let poses = arm.inverse(target.into()).distinct_poses();
+            let report = IkReport::new(target, &poses);
             print(&report, json);
             if report.solutions.is_empty() {
                 // The report says `none`; stderr says why, for scripts and humans.

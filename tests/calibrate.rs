@@ -92,3 +92,41 @@ fn ik_on_the_base_axis_is_infinite() {
     ]);
     assert_eq!(report["kind"], "infinite");
 }
+
+#[test]
+fn ik_lists_each_pose_once() {
+    // Behind the base: the yaw limits [-180, 180] reach this pose as -180
+    // and as +180 degrees, one pose.
+    let args = ["ik", "scenes/seed.toml", "--target", "0.19,0.1,0.3"];
+    let report = json(&[&args[..], &["--json"]].concat());
+    assert_eq!(report["kind"], "finite");
+    let sols: Vec<Vec<f64>> = report["solutions"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|q| {
+            q.as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
+        })
+        .collect();
+    assert_eq!(sols.len(), 2, "{sols:?}");
+    for (i, a) in sols.iter().enumerate() {
+        for b in &sols[..i] {
+            let same = a.iter().zip(b).all(|(x, y)| {
+                let d = (x - y).rem_euclid(360.0);
+                d.min(360.0 - d) < 1e-6
+            });
+            assert!(!same, "{a:?} and {b:?} are one pose");
+        }
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(args)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    // A header line, the column names and one line per solution.
+    assert_eq!(text.lines().count(), 2 + sols.len(), "{text}");
+}
