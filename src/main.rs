@@ -39,6 +39,10 @@ enum Command {
         /// Print the report as JSON.
         #[arg(long)]
         json: bool,
+        /// Check every "no path" verdict with an independent exhaustive
+        /// search on the same knowledge (`confirmed` in each plan's report).
+        #[arg(long)]
+        verify: bool,
         #[command(flatten)]
         record: RecordArgs,
     },
@@ -113,12 +117,14 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             sensor,
             obstacles,
             json,
+            verify,
             record,
         } => {
             let loaded = scene::load(&scene)?;
             let mut options = RunOptions::from_scene(&loaded);
             options.planner = planner.unwrap_or(options.planner);
             options.sensor = sensor.unwrap_or(options.sensor);
+            options.verify_verdicts = verify;
             if let Some(layout) = &obstacles {
                 options.obstacles = scene::load_layout(layout)?.obstacles;
                 options.obstacles_file = Some(layout.clone());

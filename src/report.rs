@@ -184,6 +184,11 @@ pub struct PlanReport {
     pub expansions: u64,
     /// Wall time it took, seconds.
     pub time_s: f64,
+    /// For a plan that found no path, when the run was asked to check
+    /// verdicts: whether an independent exhaustive search on the same
+    /// knowledge agrees that none exists. Absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub confirmed: Option<bool>,
 }
 
 /// Statistics of one lattice motion (home -> A, A -> B, B -> home).

@@ -183,6 +183,12 @@ impl StateSet {
         new
     }
 
+    /// Whether it holds state `s`.
+    #[inline]
+    pub fn contains(&self, s: u32) -> bool {
+        self.bits[(s / 64) as usize] & (1u64 << (s % 64)) != 0
+    }
+
     /// How many states it holds.
     pub fn len(&self) -> usize {
         self.members.len()

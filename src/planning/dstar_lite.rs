@@ -46,6 +46,11 @@ pub struct DstarLite {
 /// can cost a repair more than starting over.
 const RESTART_SHARE: f64 = 0.5;
 
+/// Keys closer than this (metres) are ties: far below any real cost
+/// difference (an edge costs at least `JOINT_COST_WEIGHT` times the
+/// smallest joint step), far above rounding.
+const KEY_TIE: f64 = 1e-9;
+
 impl DstarLite {
     /// A planner towards `goal` on `lattice`.
     pub fn new(lattice: &Lattice, goal: Goal, max_expansions: u64) -> Self {
@@ -155,7 +160,12 @@ impl DstarLite {
             let top = self.open.top_key();
             let si = start as usize;
             let start_key = self.key(start);
-            if !(lt(top, start_key) || self.rhs.get(si) > self.g.get(si)) {
+            // Every state whose key ties the start's must be expanded too:
+            // the heuristic equals the cost of a single edge, so the first
+            // state of the path ties the start exactly, and rounding can
+            // put its key an ulp above. Left inconsistent, its stale g
+            // sends the path round in a cycle (a false "unreachable").
+            if !(top.0 <= start_key.0 + KEY_TIE || self.rhs.get(si) > self.g.get(si)) {
                 return Outcome::Found;
             }
             let Some((u, k_old)) = self.open.pop() else {

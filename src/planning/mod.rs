@@ -17,6 +17,7 @@ mod queue;
 pub mod seed_rule;
 pub mod solids;
 pub mod sweep;
+pub mod verify;
 
 pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};
 pub use astar::Astar;
@@ -28,6 +29,7 @@ pub use lattice::{Lattice, Probe, StateId};
 pub use oracle::{CollisionOracle, EdgeChange, OracleStats};
 pub use seed_rule::SeedRule;
 pub use solids::{Solid, SolidSet, TableRule};
+pub use verify::{Connectivity, connectivity};
 
 use crate::scene::PlannerKind;
 use std::time::Instant;

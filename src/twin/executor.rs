@@ -37,6 +37,10 @@ pub struct RunOptions {
     pub obstacles: Vec<Obstacle>,
     /// The layout file they came from, when not the scene (for errors).
     pub obstacles_file: Option<std::path::PathBuf>,
+    /// Check every "no path" verdict with an independent exhaustive search
+    /// on the same knowledge (slow where the lattice is open on both sides;
+    /// for regression suites and tests).
+    pub verify_verdicts: bool,
 }
 
 impl RunOptions {
@@ -48,6 +52,7 @@ impl RunOptions {
             sensor: s.sensor.model,
             obstacles: s.obstacles.clone(),
             obstacles_file: None,
+            verify_verdicts: false,
         }
     }
 }
@@ -483,6 +488,9 @@ impl<'a> Executor<'a> {
                 cost: plan.cost.is_finite().then_some(plan.cost),
                 expansions: plan.expansions,
                 time_s: plan.time_s,
+                confirmed: (plan.outcome != Outcome::Found && self.options.verify_verdicts).then(
+                    || !planning::connectivity(&mut self.oracle.clone(), current, goal).connected(),
+                ),
             });
             let expanded: Vec<Point3<f64>> = planner
                 .expanded()

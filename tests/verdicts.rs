@@ -1,0 +1,99 @@
+//! A planner's "no path" is a verdict users act on: whenever any planner
+//! ends a plan `unreachable` (or gives up), an independent exhaustive
+//! search on the same knowledge must agree that no path exists. Checked
+//! over random layouts from the generator users sweep with, every sensor
+//! and every planner.
+
+use armtwin::batch::generate::{self, ShapeArgs, Site, SizeRange};
+use armtwin::record::Recorder;
+use armtwin::scene::{self, PlannerKind, SensorModel};
+use armtwin::twin::{self, RunOptions};
+use armtwin::vision;
+use std::path::Path;
+
+const PLANNERS: [PlannerKind; 3] = [
+    PlannerKind::Astar,
+    PlannerKind::DstarLite,
+    PlannerKind::Seed,
+];
+const SENSORS: [SensorModel; 3] = [
+    SensorModel::Proximity,
+    SensorModel::Contact,
+    SensorModel::Object,
+];
+
+/// Runs `layouts` layouts of `count` boxes of `shape` from `seed` with
+/// every planner and sensor, checking every verdict; returns how many
+/// plans ended without a path (all confirmed).
+fn check_verdicts(count: usize, shape: ShapeArgs, seed: u64, layouts: u64) -> usize {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let site = Site::of_scene(&loaded).unwrap();
+    let mut verdicts = 0;
+    for i in 0..layouts {
+        let layout = generate::generate(&site, count, &shape, seed + i).unwrap();
+        for planner in PLANNERS {
+            for sensor in SENSORS {
+                let options = RunOptions {
+                    planner,
+                    sensor,
+                    obstacles: layout.obstacles.clone(),
+                    verify_verdicts: true,
+                    ..RunOptions::from_scene(&loaded)
+                };
+                let Ok(mission) = twin::prepare(&loaded, &calibration, &options) else {
+                    continue;
+                };
+                let report = mission.run(Recorder::disabled());
+                for m in &report.motions {
+                    for p in m.plans.iter().filter(|p| p.outcome != "found") {
+                        assert_eq!(
+                            p.confirmed,
+                            Some(true),
+                            "layout seed {} ({count} boxes, {shape}), {planner:?} with {sensor:?}: \
+                             {} says {} but a path exists",
+                            seed + i,
+                            m.phase,
+                            p.outcome
+                        );
+                        verdicts += 1;
+                    }
+                }
+            }
+        }
+    }
+    verdicts
+}
+
+/// One box in the way, as the planner benchmark and the issue's sweep draw
+/// them; seeds around the one that made D* Lite stop short of a path
+/// (157: its key tie with the start was broken by rounding).
+#[test]
+fn one_box_verdicts_are_confirmed() {
+    let shape = ShapeArgs {
+        size: SizeRange {
+            min: 0.06,
+            max: 0.16,
+        },
+        near_path: Some(0.05),
+        ..ShapeArgs::default()
+    };
+    check_verdicts(1, shape, 150, 12);
+}
+
+/// Two boxes close to each other near the path: some layouts (10056 and
+/// 10065) leave no
+/// path at all, and those verdicts are checked too.
+#[test]
+fn two_box_verdicts_are_confirmed() {
+    let shape = ShapeArgs {
+        size: SizeRange {
+            min: 0.04,
+            max: 0.12,
+        },
+        clearance: 0.02,
+        near_path: Some(0.08),
+    };
+    let verdicts = check_verdicts(2, shape, 10_054, 12);
+    assert!(verdicts > 0, "some of these layouts leave no path");
+}
