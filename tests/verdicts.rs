@@ -11,7 +11,8 @@ use armtwin::twin::{self, RunOptions};
 use armtwin::vision;
 use std::path::Path;
 
-const PLANNERS: [PlannerKind; 3] = [
+const PLANNERS: [PlannerKind; 4] = [
+    PlannerKind::Mpaa,
     PlannerKind::Astar,
     PlannerKind::DstarLite,
     PlannerKind::Seed,

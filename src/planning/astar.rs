@@ -38,25 +38,25 @@ impl Target for Goal {
 /// the search that last wrote both (31 bits) and whether that search closed
 /// the state (the top bit). Plain words, so that a planner's array is a
 /// [`Zeroed`] one; 16 bytes, so that a cold search touches fewer pages.
-type Node = [u64; 2];
+pub(super) type Node = [u64; 2];
 
-const CLOSED: u64 = 1 << 63;
+pub(super) const CLOSED: u64 = 1 << 63;
 /// Searches are numbered 1..=MAX_GENERATION, then the array is reset.
-const MAX_GENERATION: u32 = (1 << 31) - 1;
+pub(super) const MAX_GENERATION: u32 = (1 << 31) - 1;
 
-fn node(g: f64, parent: StateId, seen: u32) -> Node {
+pub(super) fn node(g: f64, parent: StateId, seen: u32) -> Node {
     [g.to_bits(), parent as u64 | (seen as u64) << 32]
 }
-fn node_g(n: &Node) -> f64 {
+pub(super) fn node_g(n: &Node) -> f64 {
     f64::from_bits(n[0])
 }
-fn node_parent(n: &Node) -> StateId {
+pub(super) fn node_parent(n: &Node) -> StateId {
     n[1] as u32
 }
-fn node_seen(n: &Node) -> u32 {
+pub(super) fn node_seen(n: &Node) -> u32 {
     ((n[1] & !CLOSED) >> 32) as u32
 }
-fn node_closed(n: &Node, generation: u32) -> bool {
+pub(super) fn node_closed(n: &Node, generation: u32) -> bool {
     n[1] & CLOSED != 0 && node_seen(n) == generation
 }
 

@@ -12,6 +12,7 @@ pub mod dstar_lite;
 pub mod footprint;
 pub mod known_world;
 pub mod lattice;
+pub mod mpaa;
 pub mod oracle;
 mod queue;
 pub mod seed_rule;
@@ -26,7 +27,8 @@ pub use dstar_lite::DstarLite;
 pub use footprint::Footprint;
 pub use known_world::{Discovery, KnownWorld};
 pub use lattice::{Lattice, Probe, StateId};
-pub use oracle::{CollisionOracle, EdgeChange, OracleStats};
+pub use mpaa::Mpaa;
+pub use oracle::{Blocker, CollisionOracle, EdgeChange, OracleStats};
 pub use seed_rule::SeedRule;
 pub use solids::{Solid, SolidSet, TableRule};
 pub use verify::{Connectivity, connectivity};
@@ -130,6 +132,7 @@ pub fn planner(
         PlannerKind::Astar => Box::new(Astar::new(lattice, goal, max_expansions)),
         PlannerKind::DstarLite => Box::new(DstarLite::new(lattice, goal, max_expansions)),
         PlannerKind::Seed => Box::new(SeedRule::new(lattice, goal, max_expansions)),
+        PlannerKind::Mpaa => Box::new(Mpaa::new(lattice, goal, max_expansions)),
     }
 }
 

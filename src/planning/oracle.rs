@@ -68,6 +68,28 @@ pub struct EdgeChange {
     pub old_cost: f64,
 }
 
+/// What keeps a lattice state out of the free space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Blocker {
+    /// The contact sensor reported the state.
+    Contact,
+    /// The arm or the body there comes within the margin of a known
+    /// obstacle (the sensor's voxels, which cover the surface they saw).
+    Obstacle,
+    /// The arm or the body there comes within the margin of the table.
+    Table,
+}
+
+impl std::fmt::Display for Blocker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Blocker::Contact => "the contact sensor reported it",
+            Blocker::Obstacle => "within the margin of a known obstacle",
+            Blocker::Table => "within the margin of the table",
+        })
+    }
+}
+
 /// Counters of the oracle's work, for the statistics of a run.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct OracleStats {
@@ -181,9 +203,37 @@ impl CollisionOracle {
         c
     }
 
+    /// What keeps state `s` out of the free space, if anything: the first
+    /// of a contact report, a known obstacle, the table.
+    pub fn blocker(&mut self, s: StateId) -> Option<Blocker> {
+        if self.caches[self.active].blocked[s as usize] != 0 {
+            return Some(Blocker::Contact);
+        }
+        if self.clearance(s) >= self.margin {
+            return None;
+        }
+        let q = self.lattice.joints(s);
+        let obstacles = self.sweep(TableRule::Ignore).clearance(q);
+        Some(if obstacles < self.margin {
+            Blocker::Obstacle
+        } else {
+            Blocker::Table
+        })
+    }
+
     /// Whether state `s` is clear of everything known.
     pub fn state_free(&mut self, s: StateId) -> bool {
         self.caches[self.active].blocked[s as usize] == 0 && self.clearance(s) >= self.margin
+    }
+
+    /// Whether the edge from `a` in direction `dir` (see
+    /// [`Lattice::direction`]) is already known to be blocked, without
+    /// deciding it: a lazy search skips what is known closed at no cost.
+    pub fn edge_known_blocked(&self, a: StateId, dir: usize) -> bool {
+        let d = dir;
+        let cache = &self.caches[self.active];
+        let bit = 1 << d;
+        cache.edge_known[a as usize] & bit != 0 && cache.edge_free[a as usize] & bit == 0
     }
 
     /// Whether the motion between neighbouring states `a` and `b` is clear.

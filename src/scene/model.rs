@@ -315,6 +315,9 @@ pub enum PlannerKind {
     Astar,
     /// The source's "up and over" modification.
     Seed,
+    /// Multipath Adaptive A*: forward A* that keeps what earlier searches
+    /// learned (heuristic and paths), with lazy edge checks.
+    Mpaa,
 }
 
 /// The planner settings.

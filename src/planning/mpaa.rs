@@ -1,0 +1,401 @@
+//! Multipath Adaptive A* (Hernández, Baier and Asín, ICAPS 2014): a
+//! forward A* that keeps what its earlier searches towards the same goal
+//! learned.
+//!
+//! - *Adaptive*: after a search that found a path of cost `C`, every state
+//!   it expanded knows it is at least `C - g(s)` from the goal. Costs only
+//!   rise as obstacles are found, so that stays admissible and consistent,
+//!   and each replan starts from a heuristic that is exact along the last
+//!   path and tight around it.
+//! - *Multipath*: every path found leaves `next` pointers behind. A search
+//!   that expands a state whose pointers still lead to the goal along
+//!   edges whose heuristic is exact stops there: the rest of the path is
+//!   already known to be optimal. Discovered edges cut the pointers that
+//!   cross them.
+//! - *Lazy edges*: a neighbour is queued at its free-space edge cost and
+//!   the oracle is asked about the edge only when the neighbour comes out
+//!   of the queue (Cohen, Phillips and Likhachev's lazy evaluation). Most
+//!   queued states never come out, so most edges are never checked.
+//! - *Goal side*: a search that runs long also grows the goal's component
+//!   (breadth first, one state per [`BACK_EVERY`] of its own), so a goal
+//!   that is walled in is proven unreachable from its small side instead
+//!   of by exhausting the lattice from the start's.
+
+use super::astar::{MAX_GENERATION, Node, node, node_closed, node_g, node_parent, node_seen};
+use super::dense::{Costs, StateSet, Zeroed};
+use super::lattice::{Lattice, StateId};
+use super::oracle::{CollisionOracle, EdgeChange};
+use super::queue::Heap;
+use super::{Goal, Outcome, Plan, Planner, timed};
+use std::collections::VecDeque;
+
+/// Forward expansions in one search before the goal side starts to grow.
+const BACK_AFTER: u64 = 2048;
+/// Past that, one goal-side expansion per this many forward ones.
+const BACK_EVERY: u64 = 4;
+/// Heuristic values closer than this (metres) are equal: far below any
+/// edge cost, far above rounding.
+const TIE: f64 = 1e-9;
+
+/// The goal's component, grown breadth first across the plans of a motion.
+/// Costs only rise, so once it is exhausted it holds every state that can
+/// still reach the goal (and maybe some that no longer can).
+#[derive(Debug, Clone)]
+struct GoalSide {
+    seen: StateSet,
+    queue: VecDeque<StateId>,
+    started: bool,
+    exhausted: bool,
+    neighbors: Vec<StateId>,
+}
+
+impl GoalSide {
+    fn new(n: usize) -> Self {
+        Self {
+            seen: StateSet::new(n),
+            queue: VecDeque::new(),
+            started: false,
+            exhausted: false,
+            neighbors: Vec::with_capacity(26),
+        }
+    }
+
+    fn reset(&mut self) {
+        self.seen.clear();
+        self.queue.clear();
+        self.started = false;
+        self.exhausted = false;
+    }
+
+    /// Whether `s` may still reach the goal.
+    fn admits(&self, s: StateId) -> bool {
+        !self.exhausted || self.seen.contains(s)
+    }
+
+    /// Expands one state; returns the expanded state, if any.
+    fn step(&mut self, oracle: &mut CollisionOracle, goal: &Goal) -> Option<StateId> {
+        if !self.started {
+            self.started = true;
+            for &g in goal.states() {
+                if oracle.state_free(g) && self.seen.insert(g) {
+                    self.queue.push_back(g);
+                }
+            }
+        }
+        let Some(s) = self.queue.pop_front() else {
+            self.exhausted = true;
+            return None;
+        };
+        oracle.lattice().neighbors(s, &mut self.neighbors);
+        for k in 0..self.neighbors.len() {
+            let m = self.neighbors[k];
+            if !self.seen.contains(m) && oracle.edge_free(s, m) {
+                self.seen.insert(m);
+                self.queue.push_back(m);
+            }
+        }
+        if self.queue.is_empty() {
+            self.exhausted = true;
+        }
+        Some(s)
+    }
+}
+
+/// Multipath Adaptive A* on the lattice.
+#[derive(Debug, Clone)]
+pub struct Mpaa {
+    lattice: Lattice,
+    goal: Goal,
+    max_expansions: u64,
+    /// Per-state bookkeeping of the current search (as A*'s).
+    nodes: Zeroed<Node>,
+    generation: u32,
+    open: Heap,
+    /// What earlier searches of this motion learned of each state's
+    /// distance to the goal; infinite where nothing was learned.
+    learned: Costs,
+    /// Per state, the next state of a path found earlier, plus one (0:
+    /// none).
+    next: Zeroed<u32>,
+    /// States whose `learned` or `next` is set, to reset at a new goal.
+    touched: Vec<StateId>,
+    marked: StateSet,
+    back: GoalSide,
+    expanded: Vec<StateId>,
+    neighbors: Vec<StateId>,
+    reroute: Vec<(f64, StateId)>,
+}
+
+impl Mpaa {
+    /// A planner towards `goal` on `lattice`.
+    pub fn new(lattice: &Lattice, goal: Goal, max_expansions: u64) -> Self {
+        let n = lattice.len();
+        Self {
+            lattice: lattice.clone(),
+            goal,
+            max_expansions,
+            nodes: Zeroed::new(n),
+            generation: 0,
+            open: Heap::default(),
+            learned: Costs::new(n),
+            next: Zeroed::new(n),
+            touched: Vec::new(),
+            marked: StateSet::new(n),
+            back: GoalSide::new(n),
+            expanded: Vec::new(),
+            neighbors: Vec::with_capacity(26),
+            reroute: Vec::with_capacity(26),
+        }
+    }
+
+    fn g(&self, s: StateId) -> f64 {
+        let n = &self.nodes[s as usize];
+        if node_seen(n) == self.generation {
+            node_g(n)
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    fn closed(&self, s: StateId) -> bool {
+        node_closed(&self.nodes[s as usize], self.generation)
+    }
+
+    /// The heuristic: the lattice's bound, raised by what was learned.
+    fn h(&self, s: StateId) -> f64 {
+        let base = self.goal.heuristic(&self.lattice, s);
+        let learned = self.learned.get(s as usize);
+        if learned.is_finite() {
+            base.max(learned)
+        } else {
+            base
+        }
+    }
+
+    fn next_of(&self, s: StateId) -> Option<StateId> {
+        self.next[s as usize].checked_sub(1)
+    }
+
+    fn touch(&mut self, s: StateId) {
+        if self.marked.insert(s) {
+            self.touched.push(s);
+        }
+    }
+
+    /// The states after `s` along earlier paths, if they lead to the goal
+    /// with the heuristic exact on every edge (so that they are a shortest
+    /// way on from `s`).
+    fn reaches_goal(&self, s: StateId) -> Option<Vec<StateId>> {
+        let mut chain = Vec::new();
+        let mut t = s;
+        while !self.goal.contains(t) {
+            let n = self.next_of(t)?;
+            let exact = self.h(n) + self.lattice.edge_cost(t, n);
+            if (self.h(t) - exact).abs() > TIE || chain.len() >= self.lattice.len() {
+                return None;
+            }
+            chain.push(n);
+            t = n;
+        }
+        Some(chain)
+    }
+
+    /// Queues `s` again through the best closed neighbour whose edge to it
+    /// is free, after the edge it was queued through proved blocked.
+    fn reroute(&mut self, oracle: &mut CollisionOracle, s: StateId) {
+        let gen_ = self.generation;
+        self.lattice.neighbors(s, &mut self.neighbors);
+        self.reroute.clear();
+        for k in 0..self.neighbors.len() {
+            let c = self.neighbors[k];
+            if self.closed(c) {
+                self.reroute
+                    .push((self.g(c) + self.lattice.edge_cost(c, s), c));
+            }
+        }
+        self.reroute
+            .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        self.nodes[s as usize] = node(f64::INFINITY, s, gen_);
+        for k in 0..self.reroute.len() {
+            let (g, c) = self.reroute[k];
+            if oracle.edge_free(c, s) {
+                self.nodes[s as usize] = node(g, c, gen_);
+                let h = self.h(s);
+                self.open.push(s, (g + h, h));
+                return;
+            }
+        }
+    }
+
+    fn search(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
+        self.generation += 1;
+        if self.generation > MAX_GENERATION {
+            self.nodes.fill([0; 2]);
+            self.generation = 1;
+        }
+        let gen_ = self.generation;
+        self.open.clear();
+        self.expanded.clear();
+        let fail = |outcome, expansions| Plan {
+            outcome,
+            path: Vec::new(),
+            cost: f64::INFINITY,
+            expansions,
+            time_s: 0.0,
+        };
+        // Free states only ever get blocked: a goal with none left free is
+        // settled without a search.
+        let goal_open = self.goal.states().iter().any(|&g| oracle.state_free(g));
+        if !goal_open || !oracle.state_free(start) || !self.back.admits(start) {
+            return fail(Outcome::Unreachable, 0);
+        }
+        self.nodes[start as usize] = node(0.0, start, gen_);
+        let h = self.h(start);
+        self.open.push(start, (h, h));
+        let (mut forward, mut backward) = (0u64, 0u64);
+        loop {
+            if forward >= BACK_AFTER
+                && forward.is_multiple_of(BACK_EVERY)
+                && !self.back.exhausted
+                && let Some(s) = self.back.step(oracle, &self.goal)
+            {
+                backward += 1;
+                self.expanded.push(s);
+                if !self.back.admits(start) {
+                    return fail(Outcome::Unreachable, forward + backward);
+                }
+            }
+            let Some((s, f)) = self.open.pop() else {
+                return fail(Outcome::Unreachable, forward + backward);
+            };
+            if self.closed(s) {
+                continue;
+            }
+            let gs = self.g(s);
+            // An entry left behind by a route that was replaced.
+            if f != gs + self.h(s) {
+                continue;
+            }
+            let parent = node_parent(&self.nodes[s as usize]);
+            if s != start && !oracle.edge_free(parent, s) {
+                self.reroute(oracle, s);
+                continue;
+            }
+            self.nodes[s as usize][1] |= super::astar::CLOSED;
+            forward += 1;
+            self.expanded.push(s);
+            let chain = if self.goal.contains(s) {
+                Some(Vec::new())
+            } else {
+                self.reaches_goal(s)
+            };
+            if let Some(chain) = chain {
+                return self.found(start, s, chain, forward + backward);
+            }
+            if forward + backward >= self.max_expansions {
+                return fail(Outcome::GaveUp, forward + backward);
+            }
+            let origin = self.lattice.origin(s);
+            self.lattice.neighbors(s, &mut self.neighbors);
+            for k in 0..self.neighbors.len() {
+                let n = self.neighbors[k];
+                if self.closed(n) || !self.back.admits(n) {
+                    continue;
+                }
+                let (dir, cost) = self.lattice.edge_from(&origin, n);
+                if oracle.edge_known_blocked(s, dir) {
+                    continue;
+                }
+                let tentative = gs + cost;
+                if tentative < self.g(n) {
+                    self.nodes[n as usize] = node(tentative, s, gen_);
+                    let h = self.h(n);
+                    self.open.push(n, (tentative + h, h));
+                }
+            }
+        }
+    }
+
+    /// The path through `reached` (expanded, with `chain` the known rest
+    /// of the way), and what the search learned.
+    fn found(
+        &mut self,
+        start: StateId,
+        reached: StateId,
+        chain: Vec<StateId>,
+        expansions: u64,
+    ) -> Plan {
+        let mut path = vec![reached];
+        let mut cur = reached;
+        while cur != start {
+            cur = node_parent(&self.nodes[cur as usize]);
+            path.push(cur);
+        }
+        path.reverse();
+        let cost = self.g(reached) + self.h(reached);
+        // Adaptive A*'s update: every expanded state is at least this far
+        // from the goal.
+        for k in 0..self.expanded.len() {
+            let s = self.expanded[k];
+            if !self.closed(s) {
+                // A goal-side state.
+                continue;
+            }
+            let learned = cost - self.g(s);
+            if learned > self.learned.get(s as usize) || !self.learned.get(s as usize).is_finite() {
+                self.learned.set(s as usize, learned);
+                self.touch(s);
+            }
+        }
+        path.extend(chain);
+        for w in path.windows(2) {
+            self.next[w[0] as usize] = w[1] + 1;
+            self.touch(w[0]);
+        }
+        Plan {
+            outcome: Outcome::Found,
+            path,
+            cost,
+            expansions,
+            time_s: 0.0,
+        }
+    }
+}
+
+impl Planner for Mpaa {
+    fn name(&self) -> &'static str {
+        "mpaa"
+    }
+
+    fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
+        timed(|| self.search(oracle, start))
+    }
+
+    fn update(&mut self, _oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
+        // What was learned stays admissible (costs only rose); paths
+        // through a blocked edge are cut there.
+        for c in changes {
+            if self.next_of(c.a) == Some(c.b) {
+                self.next[c.a as usize] = 0;
+            }
+            if self.next_of(c.b) == Some(c.a) {
+                self.next[c.b as usize] = 0;
+            }
+        }
+    }
+
+    fn expanded(&self) -> &[StateId] {
+        &self.expanded
+    }
+
+    fn retarget(&mut self, goal: Goal) {
+        for s in self.touched.drain(..) {
+            self.learned.set(s as usize, f64::INFINITY);
+            self.next[s as usize] = 0;
+        }
+        self.marked.clear();
+        self.back.reset();
+        self.goal = goal;
+        self.expanded.clear();
+    }
+}
