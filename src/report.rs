@@ -278,6 +278,9 @@ pub struct RunReport {
     pub outcome: String,
     /// The phase that failed, if any.
     pub failed_phase: Option<String>,
+    /// Why it failed, in words (what blocks the start or the goal, or that
+    /// no path joins them); null when placed.
+    pub reason: Option<String>,
     /// Each counted collision: what touched what, when.
     pub collision_log: Vec<String>,
     /// Largest distance between the planned and the physical gripper.
@@ -371,6 +374,13 @@ impl fmt::Display for RunReport {
                 format!("NOT placed ({})", self.outcome)
             }
         )?;
+        if let Some(reason) = &self.reason {
+            writeln!(
+                f,
+                "  {}: {reason}",
+                self.failed_phase.as_deref().unwrap_or("run")
+            )?;
+        }
         writeln!(
             f,
             "  steps {}  replans {}  expansions {} ({} in replans, {} distinct states)  plan time {:.3} s",

@@ -15,7 +15,7 @@ use super::world::{RATE_HZ, TwinWorld};
 use crate::error::Error;
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{
-    self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Load, Outcome, StateId,
+    self, ArmGeometry, Blocker, CollisionOracle, Goal, KnownWorld, Lattice, Load, Outcome, StateId,
     StateSet, TableRule,
 };
 use crate::record::Recorder;
@@ -61,7 +61,11 @@ impl RunOptions {
 #[derive(Debug, Clone, PartialEq)]
 enum Stop {
     /// No path exists in what the planner knows (or the search gave up).
-    Unreachable { phase: &'static str, gave_up: bool },
+    Unreachable {
+        phase: &'static str,
+        gave_up: bool,
+        reason: String,
+    },
     /// A move off the lattice is blocked by what the sensor found.
     Blocked { phase: &'static str },
     /// The suction cup found no body where the camera said it was.
@@ -331,6 +335,9 @@ impl<'a> Executor<'a> {
             return Err(Stop::Unreachable {
                 phase,
                 gave_up: false,
+                reason:
+                    "no lattice state next to the target can be reached from it in a straight move"
+                        .to_string(),
             });
         }
         let here = self.target;
@@ -500,10 +507,11 @@ impl<'a> Executor<'a> {
             self.rec.expanded(&expanded);
             if plan.outcome != Outcome::Found {
                 let gave_up = plan.outcome == Outcome::GaveUp;
+                let reason = self.why_no_path(current, goal, gave_up);
                 self.event(
                     "ERROR",
                     &format!(
-                        "{phase}: {} after {} expansions",
+                        "{phase}: {} after {} expansions: {reason}",
                         if gave_up {
                             "search gave up"
                         } else {
@@ -513,7 +521,11 @@ impl<'a> Executor<'a> {
                     ),
                 );
                 self.motions.push(motion);
-                return Err(Stop::Unreachable { phase, gave_up });
+                return Err(Stop::Unreachable {
+                    phase,
+                    gave_up,
+                    reason,
+                });
             }
             self.event(
                 "INFO",
@@ -569,6 +581,52 @@ impl<'a> Executor<'a> {
         }
         self.motions.push(motion);
         Ok(current)
+    }
+
+    /// Why a plan from `start` to `goal` found no path, in words: a blocked
+    /// start, every goal state blocked, or no way between them.
+    fn why_no_path(&mut self, start: StateId, goal: &Goal, gave_up: bool) -> String {
+        if let Some(b) = self.oracle.blocker(start) {
+            let margin = self.loaded.scene.planner.margin;
+            let mut why = format!("the start (the arm where it stands) is blocked: {b}");
+            if b != Blocker::Contact {
+                why += &format!(
+                    " ({:.2} mm away, planner.margin is {:.2} mm)",
+                    self.oracle.clearance(start) * 1e3,
+                    margin * 1e3
+                );
+            }
+            if b == Blocker::Obstacle && self.options.sensor == SensorModel::Proximity {
+                why += &format!(
+                    "; the sensor reports whole voxels of sensor.voxel = {} m, which stand up to a voxel proud of the surface",
+                    self.loaded.scene.sensor.voxel
+                );
+            }
+            return why;
+        }
+        let mut blockers: Vec<Blocker> = goal
+            .states()
+            .iter()
+            .filter_map(|&g| self.oracle.blocker(g))
+            .collect();
+        if blockers.len() == goal.states().len() {
+            blockers.sort();
+            blockers.dedup();
+            let list: Vec<String> = blockers.iter().map(Blocker::to_string).collect();
+            return format!(
+                "every goal state ({} inverse-kinematics solution(s) on the lattice) is blocked: {}",
+                goal.states().len(),
+                list.join("; ")
+            );
+        }
+        if gave_up {
+            format!(
+                "the search hit planner.max_expansions ({}) before finding a path",
+                self.loaded.scene.planner.max_expansions
+            )
+        } else {
+            "start and goal are free, but no path joins them through what is known".to_string()
+        }
     }
 
     /// Senses at the arm's actual configuration; tells the planner what
@@ -730,17 +788,36 @@ impl<'a> Executor<'a> {
 
     fn report(&mut self, outcome: Result<(), Stop>, wall_time_s: f64) -> RunReport {
         let scene = &self.loaded.scene;
-        let (reached, outcome_name, failed_phase) = match &outcome {
-            Ok(()) => (true, "placed".to_string(), None),
-            Err(Stop::Unreachable { phase, gave_up }) => (
+        let (reached, outcome_name, failed_phase, reason) = match &outcome {
+            Ok(()) => (true, "placed".to_string(), None, None),
+            Err(Stop::Unreachable {
+                phase,
+                gave_up,
+                reason,
+            }) => (
                 false,
                 if *gave_up { "gave_up" } else { "unreachable" }.to_string(),
                 Some(phase.to_string()),
+                Some(reason.clone()),
             ),
-            Err(Stop::Blocked { phase }) => (false, "blocked".to_string(), Some(phase.to_string())),
-            Err(Stop::GraspFailed { .. }) => {
-                (false, "grasp_failed".to_string(), Some("grasp".into()))
-            }
+            Err(Stop::Blocked { phase }) => (
+                false,
+                "blocked".to_string(),
+                Some(phase.to_string()),
+                Some(
+                    "a straight move off the lattice (onto it, off it, down or up) comes within the margin of a known obstacle"
+                        .to_string(),
+                ),
+            ),
+            Err(Stop::GraspFailed { distance_m }) => (
+                false,
+                "grasp_failed".to_string(),
+                Some("grasp".into()),
+                Some(format!(
+                    "the body is {:.1} mm from the suction cup",
+                    distance_m * 1e3
+                )),
+            ),
         };
         let (center, _) = self.world.body_pose();
         let b = self.calibration.b.truth.unwrap_or(self.calibration.b.table);
@@ -781,6 +858,7 @@ impl<'a> Executor<'a> {
             wall_time_s,
             outcome: outcome_name,
             failed_phase,
+            reason,
             max_tracking_error_m: self.max_tracking,
             oracle_state_queries: self.oracle.stats().state_queries,
             oracle_split_queries: self.oracle.stats().split_queries,
@@ -853,6 +931,7 @@ pub fn planner_name(kind: PlannerKind) -> &'static str {
         PlannerKind::DstarLite => "dstar-lite",
         PlannerKind::Astar => "astar",
         PlannerKind::Seed => "seed",
+        PlannerKind::Mpaa => "mpaa",
     }
 }
 
