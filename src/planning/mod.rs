@@ -113,6 +113,13 @@ pub trait Planner {
     /// returned by [`CollisionOracle::discover`] and
     /// [`CollisionOracle::block`]).
     fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]);
+    /// Tells the planner the contact sensor removed state `s`, blocking
+    /// `changes` (as returned by [`CollisionOracle::block`]). By default
+    /// the same as [`Planner::update`].
+    fn contact(&mut self, oracle: &mut CollisionOracle, s: StateId, changes: &[EdgeChange]) {
+        let _ = s;
+        self.update(oracle, changes);
+    }
     /// The states the last plan expanded, in order (for the recording).
     fn expanded(&self) -> &[StateId];
     /// Aims at a new goal (the next motion), dropping the previous search

@@ -4,11 +4,18 @@
 //!
 //! The report leaves details open; we read it as follows. The frozen joint
 //! is the base yaw (the report's "G", the base-side joint), so the arm
-//! climbs in its current vertical plane. "Over the obstacle" means a
-//! gripper height at least one safety margin above the top of everything
-//! known. When a discovery arrives in normal mode, the next plan is such a
-//! climb; once the arm stands above the obstacles (or no climb exists),
-//! plans are plain A* to the goal again.
+//! climbs in its current vertical plane. How high depends on what the
+//! sensor tells:
+//! - the source's contact sensor reports a state the arm must not enter,
+//!   not a solid: the climb goes until the gripper is one safety margin
+//!   above the gripper at that state (the source's "up and over" the
+//!   collision);
+//! - sensors that report solids: until everything hanging below the
+//!   gripper is one margin above the top of everything known.
+//!
+//! When a discovery arrives in normal mode, the next plan is such a climb;
+//! once the arm stands that high (or no climb exists), plans are plain A*
+//! to the goal again.
 
 use super::astar::{Astar, Target};
 use super::lattice::{Lattice, StateId};
@@ -112,6 +119,15 @@ impl Planner for SeedRule {
                 height: top + below + oracle.margin(),
             };
         }
+    }
+
+    fn contact(&mut self, oracle: &mut CollisionOracle, s: StateId, changes: &[EdgeChange]) {
+        if self.mode == Mode::Normal {
+            self.mode = Mode::Climb {
+                height: self.lattice.gripper(s).z + oracle.margin(),
+            };
+        }
+        self.astar.update(oracle, changes);
     }
 
     fn expanded(&self) -> &[StateId] {

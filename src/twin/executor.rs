@@ -686,7 +686,7 @@ impl<'a> Executor<'a> {
             &format!("contact ahead: state {} removed", path[i + 1]),
         );
         let t = Instant::now();
-        planner.update(&mut self.oracle, &changed);
+        planner.contact(&mut self.oracle, path[i + 1], &changed);
         self.update_time += t.elapsed().as_secs_f64();
         true
     }
