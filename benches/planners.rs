@@ -1,7 +1,9 @@
-//! Planner work: D* Lite against repeated A* over whole runs (every sensor
-//! model; the seed, wall and gap scenes and 20 generated layouts with boxes
-//! in the way), and our A* against the `pathfinding` crate's on the same
-//! lattice and oracle.
+//! Planner work: first the default planner's targets (MPAA* against
+//! repeated A* and D* Lite on 200 generated layouts, on layouts with no
+//! path, and in free space), then D* Lite against repeated A* over whole
+//! runs (every sensor model; the seed, wall and gap scenes and 20
+//! generated layouts with boxes in the way), and our A* against the
+//! `pathfinding` crate's on the same lattice and oracle.
 //!
 //!     cargo bench --bench planners
 //!
@@ -267,7 +269,158 @@ fn pathfinding_astar(p: &mut Problem) -> Option<u64> {
     .map(|(_, c)| c)
 }
 
+/// Layouts of the sweep (`gen --obstacles 1 --near-path 0.05
+/// --size 0.06..0.16`) for the default planner's targets.
+const TARGET_LAYOUTS: u64 = 200;
+/// Two-box layouts (`gen --obstacles 2 --near-path 0.08 --size 0.04..0.12
+/// --clearance 0.02 --seed S`) that leave no path: the first four such
+/// seeds from 10000 on.
+const NO_PATH_SEEDS: [u64; 4] = [10056, 10065, 10145, 10165];
+
+/// The numbers the default planner is held to, against repeated A* and D*
+/// Lite, each run side by side with the others layout by layout: the
+/// proximity sensor's sweep, layouts with no path, and free space.
+fn target_table() {
+    let planners = [
+        PlannerKind::Astar,
+        PlannerKind::DstarLite,
+        PlannerKind::Mpaa,
+    ];
+    let (loaded, calibration) = load("seed");
+    let site = Site::of_scene(&loaded).expect("the seed scene is a site");
+    let one = ShapeArgs {
+        size: SizeRange {
+            min: 0.06,
+            max: 0.16,
+        },
+        near_path: Some(0.05),
+        ..ShapeArgs::default()
+    };
+    #[derive(Default, Clone)]
+    struct Sum {
+        runs: u64,
+        placed: u64,
+        false_unreachable: u64,
+        collisions: u64,
+        expansions: u64,
+        plan_s: f64,
+    }
+    let mut sums = vec![Sum::default(); planners.len()];
+    for seed in 0..TARGET_LAYOUTS {
+        let obstacles = generate(&site, 1, &one, seed).expect("layout").obstacles;
+        let reports: Vec<Option<RunReport>> = planners
+            .iter()
+            .map(|&p| run(&loaded, &calibration, p, SensorModel::Proximity, &obstacles))
+            .collect();
+        let astar_placed = reports[0].as_ref().is_some_and(|r| r.reached);
+        for (sum, r) in sums.iter_mut().zip(&reports) {
+            let Some(r) = r else { continue };
+            sum.runs += 1;
+            sum.placed += u64::from(r.reached);
+            sum.false_unreachable += u64::from(astar_placed && r.outcome == "unreachable");
+            sum.collisions += r.collisions;
+            sum.expansions += r.expansions;
+            sum.plan_s += r.plan_time_s;
+        }
+    }
+    println!(
+        "\nproximity sensor (10 cm), {TARGET_LAYOUTS} layouts of one box near the path, whole runs summed:"
+    );
+    println!(
+        "{:>10} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7} {:>8} {:>7}",
+        "planner",
+        "runs",
+        "placed",
+        "unreachable, A* placed",
+        "collisions",
+        "expansions",
+        "of A*",
+        "plan s",
+        "of A*"
+    );
+    for (p, sum) in planners.iter().zip(&sums) {
+        println!(
+            "{:>10} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7.3} {:>8.3} {:>7.3}",
+            format!("{p:?}").to_lowercase(),
+            sum.runs,
+            sum.placed,
+            sum.false_unreachable,
+            sum.collisions,
+            sum.expansions,
+            sum.expansions as f64 / sums[0].expansions as f64,
+            sum.plan_s,
+            sum.plan_s / sums[0].plan_s
+        );
+    }
+
+    let two = ShapeArgs {
+        size: SizeRange {
+            min: 0.04,
+            max: 0.12,
+        },
+        clearance: 0.02,
+        near_path: Some(0.08),
+    };
+    println!(
+        "\nlayouts with no path (two boxes, seeds {NO_PATH_SEEDS:?}), planning until the verdict:"
+    );
+    println!(
+        "{:>10} {:>12} {:>10} {:>8} {:>7}",
+        "planner", "unreachable", "expansions", "plan s", "of A*"
+    );
+    let mut astar_s = 0.0;
+    for &p in &planners {
+        let (mut unreachable, mut expansions, mut plan_s) = (0, 0, 0.0);
+        for &seed in &NO_PATH_SEEDS {
+            let obstacles = generate(&site, 2, &two, seed).expect("layout").obstacles;
+            let r = run(&loaded, &calibration, p, SensorModel::Proximity, &obstacles)
+                .expect("a valid layout");
+            unreachable += u64::from(r.outcome == "unreachable");
+            expansions += r.expansions;
+            plan_s += r.plan_time_s;
+        }
+        if p == PlannerKind::Astar {
+            astar_s = plan_s;
+        }
+        println!(
+            "{:>10} {:>12} {:>10} {:>8.3} {:>7.4}",
+            format!("{p:?}").to_lowercase(),
+            format!("{unreachable}/{}", NO_PATH_SEEDS.len()),
+            expansions,
+            plan_s,
+            plan_s / astar_s
+        );
+    }
+
+    println!("\nfree space (seed-empty): expansions per executed lattice move, per motion:");
+    let (empty, empty_calibration) = load("seed-empty");
+    for &p in &planners {
+        let r = run(&empty, &empty_calibration, p, SensorModel::Proximity, &[])
+            .expect("seed-empty runs");
+        let per_move: Vec<String> = r
+            .motions
+            .iter()
+            .map(|m| {
+                format!(
+                    "{} {}/{} = {:.1}",
+                    m.phase,
+                    m.expansions,
+                    m.steps,
+                    m.expansions as f64 / m.steps.max(1) as f64
+                )
+            })
+            .collect();
+        println!(
+            "{:>10}  {}",
+            format!("{p:?}").to_lowercase(),
+            per_move.join(", ")
+        );
+    }
+    println!();
+}
+
 fn bench(c: &mut Criterion) {
+    target_table();
     expansion_table();
     let (loaded, calibration) = load("seed");
 
@@ -278,7 +431,11 @@ fn bench(c: &mut Criterion) {
         SensorModel::Proximity,
         SensorModel::Object,
     ] {
-        for planner in [PlannerKind::Astar, PlannerKind::DstarLite] {
+        for planner in [
+            PlannerKind::Astar,
+            PlannerKind::DstarLite,
+            PlannerKind::Mpaa,
+        ] {
             let name = format!("{planner:?}/{sensor:?}").to_lowercase();
             let obstacles = loaded.scene.obstacles.clone();
             group.bench_function(name, |b| {

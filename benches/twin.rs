@@ -1,11 +1,12 @@
 //! The twin's speed: a whole seed-scene run, headless and recording, and
-//! its real-time factor (simulated time over wall time).
+//! its real-time factor (simulated time over wall time), also with the
+//! default planner before and after MPAA* took over from D* Lite.
 //!
 //!     cargo bench --bench twin
 
 use armtwin::record::Recorder;
 use armtwin::report::RunReport;
-use armtwin::scene::{self, LoadedScene};
+use armtwin::scene::{self, LoadedScene, PlannerKind};
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision::{self, Calibration};
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -56,8 +57,37 @@ fn real_time_factors() {
     }
 }
 
+/// The seed scene headless with the default planner before and after it
+/// changed (D* Lite, then MPAA*), runs alternating.
+fn planner_real_time_factors() {
+    let s = setup("seed");
+    let planners = [PlannerKind::DstarLite, PlannerKind::Mpaa];
+    let mut factors = [Vec::new(), Vec::new()];
+    for _ in 0..5 {
+        for (k, &planner) in planners.iter().enumerate() {
+            let options = RunOptions {
+                planner,
+                ..s.2.clone()
+            };
+            let t = Instant::now();
+            let report = twin::prepare(&s.0, &s.1, &options)
+                .expect("valid task")
+                .run(Recorder::disabled());
+            factors[k].push(report.sim_time_s / t.elapsed().as_secs_f64());
+        }
+    }
+    for (planner, f) in planners.iter().zip(factors.iter_mut()) {
+        f.sort_by(f64::total_cmp);
+        println!(
+            "real-time factor       seed: headless {:6.1}x with {planner:?}  (median of 5)",
+            f[2]
+        );
+    }
+}
+
 fn bench(c: &mut Criterion) {
     real_time_factors();
+    planner_real_time_factors();
     let s = setup("seed");
     let dir = tempfile::tempdir().expect("temp dir");
     let file = dir.path().join("bench.rrd");

@@ -238,7 +238,7 @@ impl MotionReport {
 pub struct RunReport {
     /// The scene's name.
     pub scene: String,
-    /// `dstar-lite`, `astar` or `seed`.
+    /// `mpaa`, `dstar-lite`, `astar` or `seed`.
     pub planner: String,
     /// `proximity`, `contact` or `object`.
     pub sensor: String,

@@ -1,12 +1,12 @@
 //! Planner correctness on small lattices: optimality against an independent
-//! Dijkstra, D* Lite's repairs (and a reused D* Lite) against A* from
-//! scratch, sweep safety of every returned edge, and bounded failure on
+//! Dijkstra, D* Lite's repairs and MPAA*'s replans (each planner reused
+//! across goals) against A* from scratch, sweep safety of every returned edge, and bounded failure on
 //! unreachable goals.
 
 use armtwin::kinematics::{Arm, JointLimits, Joints};
 use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, DstarLite, Goal, KnownWorld, Lattice, Load,
-    Outcome, Planner, StateId, path_cost,
+    Mpaa, Outcome, Planner, StateId, path_cost,
 };
 use armtwin::rng::Rng;
 use armtwin::scene::{Obstacle, Table};
@@ -98,7 +98,7 @@ fn dijkstra_cost(o: &mut CollisionOracle, start: StateId, goal: &Goal) -> Option
 }
 
 #[test]
-fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
+fn astar_dstar_lite_and_mpaa_are_optimal_against_dijkstra() {
     let mut rng = Rng::new(11);
     let mut compared = 0;
     for case in 0..12 {
@@ -114,8 +114,10 @@ fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
         let lattice = o.lattice().clone();
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
         let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
+        let mut mpaa = Mpaa::new(&lattice, goal.clone(), u64::MAX);
         let a = astar.plan(&mut o, start);
         let d = dstar.plan(&mut o, start);
+        let m = mpaa.plan(&mut o, start);
         match reference {
             Some(c) => {
                 compared += 1;
@@ -131,13 +133,21 @@ fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
                     "case {case}: D* Lite {} vs Dijkstra {c}",
                     d.cost
                 );
-                assert!((path_cost(&mut o, &d.path) - d.cost).abs() < 1e-9);
-                assert_eq!(d.path.first(), Some(&start));
-                assert!(goal.contains(*d.path.last().unwrap()));
+                assert!(
+                    (m.cost - c).abs() < 1e-6,
+                    "case {case}: MPAA* {} vs Dijkstra {c}",
+                    m.cost
+                );
+                for p in [&d, &m] {
+                    assert!((path_cost(&mut o, &p.path) - p.cost).abs() < 1e-9);
+                    assert_eq!(p.path.first(), Some(&start));
+                    assert!(goal.contains(*p.path.last().unwrap()));
+                }
             }
             None => {
                 assert_eq!(a.outcome, Outcome::Unreachable, "case {case}");
                 assert_eq!(d.outcome, Outcome::Unreachable, "case {case}");
+                assert_eq!(m.outcome, Outcome::Unreachable, "case {case}");
             }
         }
     }
@@ -149,10 +159,30 @@ fn astar_and_dstar_lite_are_optimal_against_dijkstra() {
 
 #[test]
 fn dstar_lite_repairs_match_astar_from_scratch() {
+    let lattice = oracle(false).lattice().clone();
+    incremental_replans_match_astar_from_scratch(&mut DstarLite::new(
+        &lattice,
+        Goal::default(),
+        u64::MAX,
+    ));
+}
+
+/// MPAA*'s learned heuristic and kept paths give what A* from scratch
+/// gives, replan after replan.
+#[test]
+fn mpaa_replans_match_astar_from_scratch() {
+    let lattice = oracle(false).lattice().clone();
+    incremental_replans_match_astar_from_scratch(&mut Mpaa::new(
+        &lattice,
+        Goal::default(),
+        u64::MAX,
+    ));
+}
+
+fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
     let mut rng = Rng::new(23);
-    // One D* Lite for all cases, as a run keeps one for all its motions:
+    // One planner for all cases, as a run keeps one for all its motions:
     // what it searched for the last goal must not leak into the next.
-    let mut dstar = DstarLite::new(oracle(false).lattice(), Goal::default(), u64::MAX);
     for case in 0..6 {
         let mut o = oracle(false);
         let start = free_state(&mut o, &mut rng);
@@ -171,7 +201,8 @@ fn dstar_lite_repairs_match_astar_from_scratch() {
             }
             assert!(
                 (plan.cost - fresh.cost).abs() < 1e-9,
-                "case {case} step {step}: D* Lite {} vs A* {}",
+                "case {case} step {step}: {} {} vs A* {}",
+                dstar.name(),
                 plan.cost,
                 fresh.cost
             );
@@ -294,6 +325,7 @@ fn a_goal_behind_a_wall_is_unreachable_in_bounded_time() {
     for mut planner in [
         Box::new(Astar::new(&lattice, goal.clone(), u64::MAX)) as Box<dyn Planner>,
         Box::new(DstarLite::new(&lattice, goal.clone(), u64::MAX)),
+        Box::new(Mpaa::new(&lattice, goal.clone(), u64::MAX)),
     ] {
         let plan = planner.plan(&mut o, start);
         assert_eq!(plan.outcome, Outcome::Unreachable, "{}", planner.name());

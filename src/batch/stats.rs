@@ -30,7 +30,7 @@ pub struct RunRow {
     /// The layout's seed (the sweep's seed + `layout`): `armtwin gen
     /// --seed` with it gives the layout back.
     pub layout_seed: u64,
-    /// `dstar-lite`, `astar` or `seed`.
+    /// `mpaa`, `dstar-lite`, `astar` or `seed`.
     pub planner: String,
     /// Whether the body was placed at B.
     pub reached: bool,

@@ -309,15 +309,15 @@ impl Default for Sensor {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlannerKind {
+    /// Multipath Adaptive A*: forward A* that keeps what earlier searches
+    /// learned (heuristic and paths), with lazy edge checks.
+    Mpaa,
     /// D* Lite: reuses its search across discoveries.
     DstarLite,
     /// A* from scratch at every replan (the source's method).
     Astar,
     /// The source's "up and over" modification.
     Seed,
-    /// Multipath Adaptive A*: forward A* that keeps what earlier searches
-    /// learned (heuristic and paths), with lazy edge checks.
-    Mpaa,
 }
 
 /// The planner settings.
@@ -340,7 +340,7 @@ fn default_margin() -> f64 {
 }
 
 fn default_planner_kind() -> PlannerKind {
-    PlannerKind::DstarLite
+    PlannerKind::Mpaa
 }
 fn default_max_expansions() -> u64 {
     2_000_000
