@@ -341,7 +341,7 @@ fn target_table() {
     for (p, sum) in planners.iter().zip(&sums) {
         println!(
             "{:>10} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7.3} {:>8.3} {:>7.3}",
-            format!("{p:?}").to_lowercase(),
+            twin::planner_name(*p),
             sum.runs,
             sum.placed,
             sum.false_unreachable,
@@ -384,7 +384,7 @@ fn target_table() {
         }
         println!(
             "{:>10} {:>12} {:>10} {:>8.3} {:>7.4}",
-            format!("{p:?}").to_lowercase(),
+            twin::planner_name(p),
             format!("{unreachable}/{}", NO_PATH_SEEDS.len()),
             expansions,
             plan_s,
@@ -410,11 +410,7 @@ fn target_table() {
                 )
             })
             .collect();
-        println!(
-            "{:>10}  {}",
-            format!("{p:?}").to_lowercase(),
-            per_move.join(", ")
-        );
+        println!("{:>10}  {}", twin::planner_name(p), per_move.join(", "));
     }
     println!();
 }
