@@ -1,6 +1,7 @@
 //! Every class of bad input, through the real binary: exit code 2, one line
 //! on stderr naming the file and the field, no panic, nothing on stdout.
 
+use armtwin::scene;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -216,4 +217,215 @@ fn target_outside_the_workspace_is_exit_2_with_kind_none() {
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(json["kind"], "none");
     assert_eq!(json["solutions"].as_array().unwrap().len(), 0);
+}
+
+/// Runs `run` on `text` (saved as `bad.toml`, recording to a file in the
+/// same folder) and checks the bad-input contract: nothing on stdout, no
+/// recording. Returns the stderr line.
+fn check_run(text: &str, field: &str) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let path = scene_file(&dir, "bad.toml", text);
+    let rrd = dir.path().join("bad.rrd");
+    let out = armtwin(&[
+        "run",
+        path.to_str().unwrap(),
+        "--save",
+        rrd.to_str().unwrap(),
+    ]);
+    assert!(out.stdout.is_empty(), "no output on bad input");
+    assert!(!rrd.exists(), "no recording on bad input");
+    assert_bad_input(&out, &path, field)
+}
+
+#[test]
+fn a_lattice_too_large_to_hold_names_its_size_and_the_limit() {
+    let line = check_run(
+        &seed_with(
+            "step_deg = [2.0, 2.0, 3.4]",
+            "step_deg = [0.001, 0.001, 0.001]",
+        ),
+        "arm.step_deg:",
+    );
+    // 360001 x 180001 x 320001 states, where 2^24 is the most.
+    assert!(line.contains("20736237600860001"), "{line}");
+    assert!(line.contains("16777216"), "{line}");
+    assert!(line.contains(&scene::MAX_LATTICE_STATES.to_string()));
+    // A step too fine to count in 64 bits is the same error.
+    check_run(
+        &seed_with(
+            "step_deg = [2.0, 2.0, 3.4]",
+            "step_deg = [1e-300, 2.0, 3.4]",
+        ),
+        "arm.step_deg:",
+    );
+}
+
+#[test]
+fn a_link_too_thin_for_the_physics_is_rejected() {
+    let line = check_run(
+        &seed_with("link_radius = 0.02", "link_radius = 0.0000001"),
+        "arm.link_radius",
+    );
+    assert!(
+        line.ends_with("arm.link_radius: must be between 0.005 and 0.2 m, got 0.0000001\n"),
+        "{line}"
+    );
+}
+
+#[test]
+fn a_voxel_too_fine_for_the_range_is_rejected() {
+    let line = check_run(
+        &seed_with("voxel = 0.01", "voxel = 0.0000001"),
+        "sensor.voxel",
+    );
+    assert!(line.contains("got 0.0000001"), "{line}");
+    // The lower bound grows with the range: 0.5 m / 50.
+    let text =
+        seed_with("range = 0.10", "range = 0.5").replacen("voxel = 0.01", "voxel = 0.005", 1);
+    let line = check_run(&text, "sensor.voxel");
+    assert!(line.contains("between 0.01 and 0.5 m"), "{line}");
+    assert!(line.contains("sensor.range / 50"), "{line}");
+}
+
+#[test]
+fn obstacles_with_too_much_surface_for_the_voxel_are_rejected() {
+    // A 4 m x 0.5 m x 2 m block far from the arm, sampled every 1 mm.
+    let far = "center = [0.20, -3.0, 1.0]\nsize = [4.0, 0.5, 2.0]";
+    let text = seed_with(
+        "center = [0.20, 0.13, 0.06]\nsize = [0.04, 0.16, 0.12]",
+        far,
+    )
+    .replacen("voxel = 0.01", "voxel = 0.002", 1);
+    let line = check_run(&text, "sensor.voxel");
+    assert!(line.contains("sensor samples"), "{line}");
+    // The same block in a layout file: the layout's `obstacles` are named.
+    let dir = tempfile::tempdir().unwrap();
+    let scene = scene_file(
+        &dir,
+        "fine.toml",
+        &seed_with("voxel = 0.01", "voxel = 0.002"),
+    );
+    let layout = scene_file(&dir, "layout.toml", &format!("[[obstacles]]\n{far}\n"));
+    let out = armtwin(&[
+        "run",
+        scene.to_str().unwrap(),
+        "--obstacles",
+        layout.to_str().unwrap(),
+        "--no-record",
+    ]);
+    assert!(out.stdout.is_empty(), "no output on bad input");
+    let line = assert_bad_input(&out, &layout, "obstacles:");
+    assert!(line.contains("sensor.voxel"), "{line}");
+}
+
+#[test]
+fn too_many_obstacles_in_a_layout_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let boxes = "[[obstacles]]\ncenter = [0.4, 0.0, 0.01]\nsize = [0.01, 0.01, 0.01]\n"
+        .repeat(scene::MAX_OBSTACLES + 1);
+    let layout = scene_file(&dir, "many.toml", &boxes);
+    let out = armtwin(&[
+        "run",
+        "scenes/seed.toml",
+        "--obstacles",
+        layout.to_str().unwrap(),
+        "--no-record",
+    ]);
+    let line = assert_bad_input(&out, &layout, "obstacles:");
+    assert!(line.contains("at most 1000"), "{line}");
+}
+
+#[test]
+fn every_numeric_field_has_a_range() {
+    for (from, to, field) in [
+        ("column = 0.25", "column = 5.0", "arm.column"),
+        (
+            "base = [0.19, 0.50, 0.0]",
+            "base = [0.19, 50.0, 0.0]",
+            "arm.base[1]",
+        ),
+        (
+            "base_yaw_deg = -90.0",
+            "base_yaw_deg = -9000.0",
+            "arm.base_yaw_deg",
+        ),
+        ("thickness = 0.04", "thickness = 400.0", "table.thickness"),
+        ("x = [-0.05, 0.45]", "x = [-0.05, 45.0]", "table.x[1]"),
+        ("range = 0.10", "range = 100.0", "sensor.range"),
+        ("mass = 0.1", "mass = 1000.0", "body.mass"),
+        (
+            "size = [0.04, 0.04, 0.04]",
+            "size = [0.04, 4.0, 0.04]",
+            "body.size[1]",
+        ),
+        (
+            "size = [0.04, 0.16, 0.12]",
+            "size = [0.04, 0.16, 12.0]",
+            "obstacles[0].size[2]",
+        ),
+        ("yaw_deg = 0.0", "yaw_deg = 1e7", "obstacles[0].yaw_deg"),
+        (
+            "pixel = [61.0, 174.0]",
+            "pixel = [61.0, 1.74e7]",
+            "camera.markers[3].pixel[1]",
+        ),
+        (
+            "home_deg = [0.0, 60.0, -100.0]",
+            "home_deg = [0.0, 60.0, -100.0]\nmax_speed_deg_s = 0.06",
+            "arm.max_speed_deg_s",
+        ),
+        (
+            "home_deg = [0.0, 60.0, -100.0]",
+            "home_deg = [0.0, 60.0, -100.0]\ntool_length = 50.0",
+            "arm.tool_length",
+        ),
+        (
+            "[planner]\n",
+            "[planner]\nmax_expansions = 2000000000\n",
+            "planner.max_expansions",
+        ),
+        (
+            "[planner]\n",
+            "[planner]\nmargin = 10.0\n",
+            "planner.margin",
+        ),
+        (
+            "[expect]\n",
+            "[expect]\nmax_placement_error_m = 5.0\n",
+            "expect.max_placement_error_m",
+        ),
+    ] {
+        let line = check_run(&seed_with(from, to), &format!("{field}:"));
+        assert!(line.contains("must be between"), "{line}");
+    }
+    let rendered = include_str!("../scenes/rendered.toml");
+    for (from, to, field) in [
+        (
+            "resolution = [1280, 960]",
+            "resolution = [8192, 960]",
+            "camera.model.resolution[0]",
+        ),
+        (
+            "focal_px = 1100.0",
+            "focal_px = 1.1e9",
+            "camera.model.focal_px",
+        ),
+        (
+            "marker_radius = 0.01",
+            "marker_radius = 10.0",
+            "camera.model.marker_radius",
+        ),
+        (
+            "noise_std = 2.0",
+            "noise_std = 2000.0",
+            "camera.model.noise_std",
+        ),
+    ] {
+        assert!(
+            rendered.contains(from),
+            "rendered.toml no longer contains {from:?}"
+        );
+        let line = check_run(&rendered.replacen(from, to, 1), &format!("{field}:"));
+        assert!(line.contains("must be between"), "{line}");
+    }
 }

@@ -15,6 +15,9 @@ pub use model::{
     ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, Planner, PlannerKind, Scene,
     Sensor, SensorModel, Table, Task, TaskPoint,
 };
+pub use validate::{
+    MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, layout_for, sensor_samples,
+};
 
 use serde::Deserialize;
 use std::path::{Path, PathBuf};
@@ -108,9 +111,7 @@ pub fn load_layout(path: &Path) -> Result<Layout, SceneError> {
 /// Parses and validates layout text.
 pub fn parse_layout(text: &str) -> Result<Layout, FieldError> {
     let layout: Layout = deserialize(text)?;
-    for (i, o) in layout.obstacles.iter().enumerate() {
-        validate::obstacle(&format!("obstacles[{i}]"), o)?;
-    }
+    validate::obstacles(&layout.obstacles)?;
     Ok(layout)
 }
 

@@ -1,11 +1,87 @@
-//! Semantic checks of a parsed scene: every number finite, every size
-//! positive, every range ordered, every point where it must be.
+//! Semantic checks of a parsed scene: every number finite and within a
+//! range that keeps a run finite and its cost bounded, every range ordered,
+//! every point where it must be.
+//!
+//! The ranges are physical (an arm of centimetres to metres, a sensor that
+//! sees up to a metre) and each one bounds a cost: link and tool sizes keep
+//! the physics' masses and inertias well conditioned, speeds keep the
+//! simulated time short, steps keep the lattice in memory, the voxel keeps
+//! the sensor's samples and readings few, the resolution keeps rendering
+//! cheap. The README's "Scene files" table lists them all.
 
 use super::error::FieldError;
-use super::model::{ArmSpec, Camera, CameraModel, Expect, Obstacle, Scene, Table, TaskPoint};
+use super::model::{
+    ArmSpec, Camera, CameraModel, Expect, Obstacle, Scene, Sensor, Table, TaskPoint,
+};
 use crate::vision::render::MARKER_PALETTE;
 
 type Check = Result<(), FieldError>;
+
+/// Most states a scene's joint lattice may have: the planners keep several
+/// arrays of this length, and state ids are `u32`. The seed lattice has
+/// about 1.56 million.
+pub const MAX_LATTICE_STATES: u64 = 1 << 24;
+/// Most obstacles in a scene or layout: each may cost a replan with the
+/// `object` sensor.
+pub const MAX_OBSTACLES: usize = 1000;
+/// Most surface samples the proximity sensor may take of the obstacles (it
+/// samples their surfaces at half a voxel and scans the samples near the
+/// arm at every lattice state): about 50 MB, and a few milliseconds a step.
+pub const MAX_SENSOR_SAMPLES: f64 = 4_194_304.0;
+
+/// Every coordinate of a position (table, base, obstacles, camera,
+/// markers) lies within this distance of the table origin, metres.
+const WORLD: f64 = 10.0;
+/// Pixel coordinates given directly lie within this many pixels of the
+/// image origin.
+const PIXELS: f64 = 100_000.0;
+/// Link lengths (column, upper arm, forearm), metres.
+const LINK_LENGTH: (f64, f64) = (0.02, 2.0);
+/// Link radius, metres: thinner links (and the tool, 0.6 of it) are too
+/// light for the physics' joint motors, which then diverge.
+const LINK_RADIUS: (f64, f64) = (0.005, 0.2);
+/// Suction tool length, metres.
+const TOOL_LENGTH: (f64, f64) = (0.005, 0.5);
+/// Joint speed limit, degrees per second: the simulated time of a run is
+/// about proportional to its inverse.
+const MAX_SPEED: (f64, f64) = (5.0, 720.0);
+/// Joint acceleration limit, degrees per second squared.
+const MAX_ACCEL: (f64, f64) = (10.0, 7200.0);
+/// Angles that are not joint limits (base yaw, obstacle yaw), degrees.
+const TURN: (f64, f64) = (-360.0, 360.0);
+/// Table thickness, metres.
+const THICKNESS: (f64, f64) = (0.005, 1.0);
+/// Each extent of the body, metres.
+const BODY_SIZE: (f64, f64) = (0.005, 0.5);
+/// Body mass, kilograms.
+const BODY_MASS: (f64, f64) = (0.001, 10.0);
+/// Each extent of an obstacle, metres.
+const OBSTACLE_SIZE: (f64, f64) = (0.001, 5.0);
+/// Approach height above the body, metres.
+const APPROACH: (f64, f64) = (0.005, 1.0);
+/// Safety margin, metres.
+const MARGIN: (f64, f64) = (0.001, 0.1);
+/// Sensor range, metres.
+const RANGE: (f64, f64) = (0.01, 1.0);
+/// Smallest voxel edge, metres.
+const MIN_VOXEL: f64 = 0.002;
+/// The voxel is at least the range over this: a reading then spans at most
+/// this many voxels outwards from the arm.
+const RANGE_VOXELS: f64 = 50.0;
+/// Camera focal length, pixels.
+const FOCAL: (f64, f64) = (10.0, 100_000.0);
+/// Camera image side, pixels: rendering and detection are linear in the
+/// pixel count (4096 x 4096 takes seconds and a few hundred MB).
+const RESOLUTION: (u32, u32) = (16, 4096);
+/// Marker disc radius, metres.
+const MARKER_RADIUS: (f64, f64) = (0.001, 0.1);
+/// Pixel noise, intensity levels (of 255).
+const NOISE: (f64, f64) = (0.0, 100.0);
+/// Expansions per plan: past the largest lattice, a search has nothing
+/// left to gain from more.
+const MAX_EXPANSIONS: u64 = MAX_LATTICE_STATES;
+/// Error bounds of `[expect]`, metres.
+const EXPECT_ERROR: (f64, f64) = (0.0, 1.0);
 
 /// Checks `scene`; the first problem found is returned.
 pub fn validate(scene: &Scene) -> Check {
@@ -15,47 +91,145 @@ pub fn validate(scene: &Scene) -> Check {
     let direct = scene.camera.model.is_none() && scene.camera.image.is_none();
     task_point("task.a", &scene.task.a, &scene.table, &scene.camera, direct)?;
     task_point("task.b", &scene.task.b, &scene.table, &scene.camera, direct)?;
-    positive3("body.size", scene.body.size)?;
-    positive("body.mass", scene.body.mass)?;
-    for (i, o) in scene.obstacles.iter().enumerate() {
-        obstacle(&format!("obstacles[{i}]"), o)?;
+    for (i, &v) in scene.body.size.iter().enumerate() {
+        within(&format!("body.size[{i}]"), v, BODY_SIZE, "m")?;
     }
-    positive("task.approach_height", scene.task.approach_height)?;
-    positive("planner.margin", scene.planner.margin)?;
-    positive("sensor.range", scene.sensor.range)?;
-    positive("sensor.voxel", scene.sensor.voxel)?;
-    if scene.planner.max_expansions == 0 {
+    within("body.mass", scene.body.mass, BODY_MASS, "kg")?;
+    obstacles(&scene.obstacles)?;
+    within(
+        "task.approach_height",
+        scene.task.approach_height,
+        APPROACH,
+        "m",
+    )?;
+    within("planner.margin", scene.planner.margin, MARGIN, "m")?;
+    sensor(&scene.sensor)?;
+    if let Some(e) = sensor_samples_error(scene.sensor.voxel, &scene.obstacles) {
+        return Err(FieldError::new(
+            "sensor.voxel",
+            format!("must be coarser for this scene's obstacles: {e}"),
+        ));
+    }
+    let n = scene.planner.max_expansions;
+    if !(1..=MAX_EXPANSIONS).contains(&n) {
         return Err(FieldError::new(
             "planner.max_expansions",
-            "must be > 0, got 0",
+            format!("must be between 1 and {MAX_EXPANSIONS}, got {n}"),
         ));
     }
     expect(&scene.expect)
 }
 
+/// Checks the obstacles of a scene or layout file: their number and each
+/// one.
+pub fn obstacles(list: &[Obstacle]) -> Check {
+    if list.len() > MAX_OBSTACLES {
+        return Err(FieldError::new(
+            "obstacles",
+            format!("must be at most {MAX_OBSTACLES} boxes, got {}", list.len()),
+        ));
+    }
+    for (i, o) in list.iter().enumerate() {
+        obstacle(&format!("obstacles[{i}]"), o)?;
+    }
+    Ok(())
+}
+
 /// Checks one obstacle of a scene or layout file.
 pub fn obstacle(path: &str, o: &Obstacle) -> Check {
-    finite3(&format!("{path}.center"), o.center)?;
-    positive3(&format!("{path}.size"), o.size)?;
-    finite(&format!("{path}.yaw_deg"), o.yaw_deg)
+    position3(&format!("{path}.center"), o.center)?;
+    for (i, &v) in o.size.iter().enumerate() {
+        within(&format!("{path}.size[{i}]"), v, OBSTACLE_SIZE, "m")?;
+    }
+    within(&format!("{path}.yaw_deg"), o.yaw_deg, TURN, "deg")
+}
+
+/// Checks a layout's obstacles against the scene they replace the
+/// obstacles of: the proximity sensor's samples of their surfaces at the
+/// scene's voxel must stay bounded. The error names the field `obstacles`
+/// (of the layout file).
+pub fn layout_for(scene: &Scene, list: &[Obstacle]) -> Check {
+    match sensor_samples_error(scene.sensor.voxel, list) {
+        Some(e) => Err(FieldError::new(
+            "obstacles",
+            format!("too much surface for the scene's sensor.voxel: {e}"),
+        )),
+        None => Ok(()),
+    }
+}
+
+/// How many surface samples the proximity sensor takes of `obstacles` with
+/// voxels of `voxel`: each face sampled on a grid at most half a voxel
+/// apart, edges included (as `twin::sensor` does).
+pub fn sensor_samples(voxel: f64, obstacles: &[Obstacle]) -> f64 {
+    let spacing = 0.5 * voxel;
+    obstacles
+        .iter()
+        .map(|o| {
+            let n = o.size.map(|e| (e / spacing).ceil().max(1.0) + 1.0);
+            2.0 * (n[0] * n[1] + n[1] * n[2] + n[2] * n[0])
+        })
+        .sum()
+}
+
+/// The reason `obstacles` are too much surface for `voxel`, if they are.
+fn sensor_samples_error(voxel: f64, obstacles: &[Obstacle]) -> Option<String> {
+    let n = sensor_samples(voxel, obstacles);
+    (n > MAX_SENSOR_SAMPLES).then(|| {
+        format!(
+            "at {voxel} m the obstacles' surfaces take {n:.0} sensor samples, at most {MAX_SENSOR_SAMPLES:.0}; use a coarser voxel or fewer, smaller obstacles"
+        )
+    })
+}
+
+fn sensor(s: &Sensor) -> Check {
+    within("sensor.range", s.range, RANGE, "m")?;
+    let least = MIN_VOXEL.max(s.range / RANGE_VOXELS);
+    finite("sensor.voxel", s.voxel)?;
+    if s.voxel <= 0.0 {
+        return Err(FieldError::new(
+            "sensor.voxel",
+            format!("must be > 0, got {}", s.voxel),
+        ));
+    }
+    if s.voxel < least || s.voxel > s.range {
+        return Err(FieldError::new(
+            "sensor.voxel",
+            format!(
+                "must be between {least} and {} m (at least {MIN_VOXEL} m and sensor.range / {RANGE_VOXELS}, at most sensor.range), got {}",
+                s.range, s.voxel
+            ),
+        ));
+    }
+    Ok(())
 }
 
 fn table(t: &Table) -> Check {
     ordered("table.x", t.x)?;
     ordered("table.y", t.y)?;
-    positive("table.thickness", t.thickness)
+    for (path, v) in [("table.x", t.x), ("table.y", t.y)] {
+        for (i, &x) in v.iter().enumerate() {
+            within(&format!("{path}[{i}]"), x, (-WORLD, WORLD), "m")?;
+        }
+    }
+    within("table.thickness", t.thickness, THICKNESS, "m")
 }
 
 fn arm(a: &ArmSpec) -> Check {
-    finite3("arm.base", a.base)?;
-    finite("arm.base_yaw_deg", a.base_yaw_deg)?;
-    positive("arm.column", a.column)?;
-    positive("arm.upper_arm", a.upper_arm)?;
-    positive("arm.forearm", a.forearm)?;
-    positive("arm.link_radius", a.link_radius)?;
-    positive("arm.tool_length", a.tool_length)?;
-    positive("arm.max_speed_deg_s", a.max_speed_deg_s)?;
-    positive("arm.max_accel_deg_s2", a.max_accel_deg_s2)?;
+    position3("arm.base", a.base)?;
+    within("arm.base_yaw_deg", a.base_yaw_deg, TURN, "deg")?;
+    within("arm.column", a.column, LINK_LENGTH, "m")?;
+    within("arm.upper_arm", a.upper_arm, LINK_LENGTH, "m")?;
+    within("arm.forearm", a.forearm, LINK_LENGTH, "m")?;
+    within("arm.link_radius", a.link_radius, LINK_RADIUS, "m")?;
+    within("arm.tool_length", a.tool_length, TOOL_LENGTH, "m")?;
+    within("arm.max_speed_deg_s", a.max_speed_deg_s, MAX_SPEED, "deg/s")?;
+    within(
+        "arm.max_accel_deg_s2",
+        a.max_accel_deg_s2,
+        MAX_ACCEL,
+        "deg/s^2",
+    )?;
     let limits = [
         ("arm.yaw_limits_deg", a.yaw_limits_deg),
         ("arm.shoulder_limits_deg", a.shoulder_limits_deg),
@@ -91,7 +265,50 @@ fn arm(a: &ArmSpec) -> Check {
             ));
         }
     }
-    Ok(())
+    lattice_size(a)
+}
+
+/// Grid points per joint of the lattice `Lattice::new` makes of `a`
+/// (computed the same way, in radians), as floats: a step far too fine
+/// must not overflow.
+fn lattice_points(a: &ArmSpec) -> [f64; 3] {
+    let limits = [a.yaw_limits_deg, a.shoulder_limits_deg, a.elbow_limits_deg];
+    std::array::from_fn(|i| {
+        let span = limits[i][1].to_radians() - limits[i][0].to_radians();
+        (span / a.step_deg[i].to_radians() + 1e-9).floor() + 1.0
+    })
+}
+
+fn lattice_size(a: &ArmSpec) -> Check {
+    let points = lattice_points(a);
+    let states: f64 = points.iter().product();
+    if states <= MAX_LATTICE_STATES as f64 {
+        return Ok(());
+    }
+    // Exact while the counts fit (u128 holds three factors below 1e12).
+    let count = if points.iter().all(|&p| p < 1e12) {
+        points
+            .iter()
+            .map(|&p| p as u128)
+            .product::<u128>()
+            .to_string()
+    } else {
+        format!("{states:.3e}")
+    };
+    let per_joint = points.map(|p| {
+        if p < 1e12 {
+            format!("{p:.0}")
+        } else {
+            format!("{p:.3e}")
+        }
+    });
+    Err(FieldError::new(
+        "arm.step_deg",
+        format!(
+            "must make a lattice of at most {MAX_LATTICE_STATES} states, got {count} ({} points per joint); use coarser steps",
+            per_joint.join(" x ")
+        ),
+    ))
 }
 
 fn camera(c: &Camera) -> Check {
@@ -114,7 +331,7 @@ fn camera(c: &Camera) -> Check {
     }
     for (i, m) in c.markers.iter().enumerate() {
         let path = format!("camera.markers[{i}]");
-        finite2(&format!("{path}.table"), m.table)?;
+        position2(&format!("{path}.table"), m.table)?;
         match (m.pixel, from_image) {
             (Some(_), true) => {
                 return Err(FieldError::new(
@@ -130,7 +347,7 @@ fn camera(c: &Camera) -> Check {
                 };
                 return Err(FieldError::new(format!("{path}.pixel"), hint));
             }
-            (Some(p), false) => finite2(&format!("{path}.pixel"), p)?,
+            (Some(p), false) => pixel(&format!("{path}.pixel"), p)?,
             (None, true) => {}
         }
     }
@@ -156,8 +373,8 @@ fn camera(c: &Camera) -> Check {
 }
 
 fn camera_model(m: &CameraModel) -> Check {
-    finite3("camera.model.position", m.position)?;
-    finite3("camera.model.look_at", m.look_at)?;
+    position3("camera.model.position", m.position)?;
+    position3("camera.model.look_at", m.look_at)?;
     if m.position[2] <= 0.0 {
         return Err(FieldError::new(
             "camera.model.position",
@@ -177,22 +394,28 @@ fn camera_model(m: &CameraModel) -> Check {
             "must differ from camera.model.position",
         ));
     }
-    positive("camera.model.focal_px", m.focal_px)?;
+    within("camera.model.focal_px", m.focal_px, FOCAL, "px")?;
+    let (lo, hi) = RESOLUTION;
     for (i, &r) in m.resolution.iter().enumerate() {
-        if !(16..=8192).contains(&r) {
+        if !(lo..=hi).contains(&r) {
             return Err(FieldError::new(
                 format!("camera.model.resolution[{i}]"),
-                format!("must be between 16 and 8192 pixels, got {r}"),
+                format!("must be between {lo} and {hi} pixels, got {r}"),
             ));
         }
     }
-    positive("camera.model.marker_radius", m.marker_radius)?;
-    non_negative("camera.model.noise_std", m.noise_std)
+    within(
+        "camera.model.marker_radius",
+        m.marker_radius,
+        MARKER_RADIUS,
+        "m",
+    )?;
+    within("camera.model.noise_std", m.noise_std, NOISE, "levels")
 }
 
 fn task_point(path: &str, p: &TaskPoint, t: &Table, c: &Camera, direct: bool) -> Check {
     if let Some(px) = p.pixel {
-        finite2(&format!("{path}.pixel"), px)?;
+        pixel(&format!("{path}.pixel"), px)?;
         if !direct {
             return Err(FieldError::new(
                 format!("{path}.pixel"),
@@ -235,12 +458,51 @@ fn task_point(path: &str, p: &TaskPoint, t: &Table, c: &Camera, direct: bool) ->
 
 fn expect(e: &Expect) -> Check {
     if let Some(v) = e.max_placement_error_m {
-        non_negative("expect.max_placement_error_m", v)?;
+        within("expect.max_placement_error_m", v, EXPECT_ERROR, "m")?;
     }
     if let Some(v) = e.max_calibration_error_m {
-        non_negative("expect.max_calibration_error_m", v)?;
+        within("expect.max_calibration_error_m", v, EXPECT_ERROR, "m")?;
     }
     Ok(())
+}
+
+/// `v` within `[lo, hi]` (`unit` names them in the message). Below a
+/// positive `lo`, a value that is not above zero reads "must be > 0", and
+/// below a zero `lo` "must be >= 0": the plainest thing to say.
+fn within(path: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Check {
+    finite(path, v)?;
+    if lo > 0.0 && v <= 0.0 {
+        return positive(path, v);
+    }
+    if lo == 0.0 && v < 0.0 {
+        return non_negative(path, v);
+    }
+    if (lo..=hi).contains(&v) {
+        Ok(())
+    } else {
+        Err(FieldError::new(
+            path,
+            format!("must be between {lo} and {hi} {unit}, got {v}"),
+        ))
+    }
+}
+
+fn position2(path: &str, v: [f64; 2]) -> Check {
+    v.iter()
+        .enumerate()
+        .try_for_each(|(i, &x)| within(&format!("{path}[{i}]"), x, (-WORLD, WORLD), "m"))
+}
+
+fn position3(path: &str, v: [f64; 3]) -> Check {
+    v.iter()
+        .enumerate()
+        .try_for_each(|(i, &x)| within(&format!("{path}[{i}]"), x, (-WORLD, WORLD), "m"))
+}
+
+fn pixel(path: &str, v: [f64; 2]) -> Check {
+    v.iter()
+        .enumerate()
+        .try_for_each(|(i, &x)| within(&format!("{path}[{i}]"), x, (-PIXELS, PIXELS), "px"))
 }
 
 fn finite(path: &str, v: f64) -> Check {
@@ -255,12 +517,6 @@ fn finite(path: &str, v: f64) -> Check {
 }
 
 fn finite2(path: &str, v: [f64; 2]) -> Check {
-    v.iter()
-        .enumerate()
-        .try_for_each(|(i, &x)| finite(&format!("{path}[{i}]"), x))
-}
-
-fn finite3(path: &str, v: [f64; 3]) -> Check {
     v.iter()
         .enumerate()
         .try_for_each(|(i, &x)| finite(&format!("{path}[{i}]"), x))
@@ -284,12 +540,6 @@ fn non_negative(path: &str, v: f64) -> Check {
     }
 }
 
-fn positive3(path: &str, v: [f64; 3]) -> Check {
-    v.iter()
-        .enumerate()
-        .try_for_each(|(i, &x)| positive(&format!("{path}[{i}]"), x))
-}
-
 fn ordered(path: &str, v: [f64; 2]) -> Check {
     finite2(path, v)?;
     if v[0] < v[1] {
@@ -299,5 +549,45 @@ fn ordered(path: &str, v: [f64; 2]) -> Check {
             path,
             format!("lower bound must be below the upper, got {v:?}"),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Arm;
+    use crate::planning::Lattice;
+
+    const SEED: &str = include_str!("../../scenes/seed.toml");
+
+    #[test]
+    fn lattice_points_count_as_the_lattice_does() {
+        let mut spec = crate::scene::parse(SEED, "seed").unwrap().arm;
+        for steps in [
+            [2.0, 2.0, 3.4],
+            [1.0, 1.0, 1.7],
+            [7.0, 3.3, 0.9],
+            [360.0, 180.0, 320.0],
+        ] {
+            spec.step_deg = steps;
+            let lattice = Lattice::new(&Arm::from_spec(&spec), steps.map(f64::to_radians));
+            let dims = lattice.dims().map(|d| d as f64);
+            assert_eq!(lattice_points(&spec), dims, "{steps:?}");
+        }
+        spec.step_deg = [2.0, 2.0, 3.4];
+        let states: f64 = lattice_points(&spec).iter().product();
+        assert_eq!(states, 181.0 * 91.0 * 95.0);
+        assert!(states < MAX_LATTICE_STATES as f64 / 10.0);
+    }
+
+    #[test]
+    fn sensor_samples_count_each_face_with_its_edges() {
+        let cube = Obstacle {
+            center: [0.0; 3],
+            size: [0.1; 3],
+            yaw_deg: 0.0,
+        };
+        // 0.1 m at 5 mm spacing: 20 intervals, 21 samples along each edge.
+        assert_eq!(sensor_samples(0.01, &[cube]), 6.0 * 21.0 * 21.0);
     }
 }
