@@ -29,7 +29,7 @@ use crate::kinematics::Joints;
 use crate::planning::arm_shape::PartShape;
 use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
-use crate::scene::Scene;
+use crate::scene::{Obstacle, Scene};
 use crate::vision::{Calibration, MARKER_PALETTE, POINT_A_COLOR, POINT_B_COLOR};
 use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
@@ -326,9 +326,10 @@ impl Recorder {
         }
     }
 
-    /// Once at the start: coordinates, table, hidden obstacles, A and B,
+    /// Once at the start: coordinates, table, the run's hidden obstacles
+    /// (the scene's, or the layout that replaced them), A and B,
     /// calibration markers, the arm base and the default blueprint.
-    pub fn scene(&self, scene: &Scene) {
+    pub fn scene(&self, scene: &Scene, obstacles: &[Obstacle]) {
         let Some(inner) = &self.inner else { return };
         let rec = &inner.rec;
         let _ = blueprint(scene.camera.model.is_some()).send(
@@ -384,7 +385,7 @@ impl Recorder {
             );
         }
 
-        for (i, o) in scene.obstacles.iter().enumerate() {
+        for (i, o) in obstacles.iter().enumerate() {
             let half = o.size.map(|s| 0.5 * s);
             let _ = rec.log_static(
                 format!("{}/{i}", path::HIDDEN),
@@ -845,7 +846,7 @@ mod tests {
 
         let rec = Recorder::to_file(path).expect("can record into the temp dir");
         assert!(rec.is_enabled());
-        rec.scene(scene);
+        rec.scene(scene, &scene.obstacles);
         rec.calibration(&calibration);
         rec.event("INFO", "phase: to A");
 

@@ -1,5 +1,6 @@
 //! The recording of every shipped scene loads in the real Rerun CLI of the
-//! crate's version and has the entity tree and timelines of DESIGN.md.
+//! crate's version, has the entity tree and timelines users replay, and
+//! shows the run's own hidden obstacles.
 
 use std::path::Path;
 use std::process::Command;
@@ -112,5 +113,90 @@ fn a_rendered_scene_records_its_camera() {
             text.contains(entity),
             "no {entity} in the rendered recording"
         );
+    }
+}
+
+/// The boxes a recording draws as hidden obstacles, read back with the
+/// real CLI: per entity `/world/obstacles/hidden/N`, its centre and half
+/// sizes.
+fn hidden_boxes(cli: &Path, rrd: &Path) -> Vec<([f64; 3], [f64; 3])> {
+    let print = Command::new(cli)
+        .args(["rrd", "print", "-vvv"])
+        .arg(rrd)
+        .output()
+        .unwrap();
+    assert!(print.status.success());
+    let text = String::from_utf8_lossy(&print.stdout);
+    let cells = |line: &str| -> Vec<String> {
+        line.split('┆')
+            .map(|c| {
+                c.trim_matches(|ch: char| ch == '│' || ch.is_whitespace())
+                    .to_string()
+            })
+            .collect()
+    };
+    let numbers = |cell: &str| -> [f64; 3] {
+        let v: Vec<f64> = cell
+            .trim_matches(|c| c == '[' || c == ']')
+            .split(',')
+            .map(|x| x.trim().parse().unwrap())
+            .collect();
+        [v[0], v[1], v[2]]
+    };
+    let (mut boxes, mut in_hidden, mut columns) = (Vec::new(), false, Vec::new());
+    for line in text.lines() {
+        if line.contains("* entity_path: ") {
+            in_hidden = line.contains("/world/obstacles/hidden/");
+            columns.clear();
+        } else if in_hidden && line.contains("Boxes3D:centers") && columns.is_empty() {
+            columns = cells(line);
+        } else if in_hidden && line.contains("row_") {
+            let values = cells(line);
+            let at = |name: &str| columns.iter().position(|c| c == name).unwrap();
+            boxes.push((
+                numbers(&values[at("Boxes3D:centers")]),
+                numbers(&values[at("Boxes3D:half_sizes")]),
+            ));
+        }
+    }
+    boxes
+}
+
+/// A run with `--obstacles` records the layout's boxes as its hidden
+/// obstacles, not the scene's own.
+#[test]
+fn a_layout_run_records_the_layout_boxes() {
+    let Some(cli) = cli() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("layout.toml");
+    let gen_ = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["gen", "--obstacles", "3", "--seed", "7", "--out"])
+        .arg(&layout)
+        .output()
+        .unwrap();
+    assert!(gen_.status.success());
+    let out = dir.path().join("layout.rrd");
+    let run = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", "scenes/seed.toml", "--obstacles"])
+        .arg(&layout)
+        .arg("--save")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(matches!(run.status.code(), Some(0 | 1)));
+    let want = armtwin::scene::load_layout(&layout).unwrap().obstacles;
+    let got = hidden_boxes(&cli, &out);
+    assert_eq!(got.len(), want.len(), "{got:?}");
+    for (o, (center, half)) in want.iter().zip(&got) {
+        for k in 0..3 {
+            assert!(
+                (center[k] - o.center[k]).abs() < 1e-6,
+                "{center:?} vs {o:?}"
+            );
+            assert!(
+                (half[k] - 0.5 * o.size[k]).abs() < 1e-6,
+                "{half:?} vs {o:?}"
+            );
+        }
     }
 }
