@@ -111,9 +111,11 @@ pub struct Mpaa {
     nodes: Zeroed<Node>,
     generation: u32,
     open: Heap,
-    /// What earlier searches of this motion learned of each state's
-    /// distance to the goal; infinite where nothing was learned.
-    learned: Costs,
+    /// Each state's heuristic in this motion: the lattice's bound, raised
+    /// by what earlier searches learned; infinite where not yet computed
+    /// (kept, since the bound against several goal states is the cost of
+    /// every push).
+    h: Costs,
     /// Per state, the next state of a path found earlier, plus one (0:
     /// none).
     next: Zeroed<u32>,
@@ -137,7 +139,7 @@ impl Mpaa {
             nodes: Zeroed::new(n),
             generation: 0,
             open: Heap::default(),
-            learned: Costs::new(n),
+            h: Costs::new(n),
             next: Zeroed::new(n),
             touched: Vec::new(),
             marked: StateSet::new(n),
@@ -162,14 +164,15 @@ impl Mpaa {
     }
 
     /// The heuristic: the lattice's bound, raised by what was learned.
-    fn h(&self, s: StateId) -> f64 {
-        let base = self.goal.heuristic(&self.lattice, s);
-        let learned = self.learned.get(s as usize);
-        if learned.is_finite() {
-            base.max(learned)
-        } else {
-            base
+    fn h(&mut self, s: StateId) -> f64 {
+        let known = self.h.get(s as usize);
+        if known.is_finite() {
+            return known;
         }
+        let base = self.goal.heuristic(&self.lattice, s);
+        self.h.set(s as usize, base);
+        self.touch(s);
+        base
     }
 
     fn next_of(&self, s: StateId) -> Option<StateId> {
@@ -185,7 +188,7 @@ impl Mpaa {
     /// The states after `s` along earlier paths, if they lead to the goal
     /// with the heuristic exact on every edge (so that they are a shortest
     /// way on from `s`).
-    fn reaches_goal(&self, s: StateId) -> Option<Vec<StateId>> {
+    fn reaches_goal(&mut self, s: StateId) -> Option<Vec<StateId>> {
         let mut chain = Vec::new();
         let mut t = s;
         while !self.goal.contains(t) {
@@ -334,7 +337,7 @@ impl Mpaa {
         path.reverse();
         let cost = self.g(reached) + self.h(reached);
         // Adaptive A*'s update: every expanded state is at least this far
-        // from the goal.
+        // from the goal. (Each has its heuristic cached: it was pushed.)
         for k in 0..self.expanded.len() {
             let s = self.expanded[k];
             if !self.closed(s) {
@@ -342,9 +345,8 @@ impl Mpaa {
                 continue;
             }
             let learned = cost - self.g(s);
-            if learned > self.learned.get(s as usize) || !self.learned.get(s as usize).is_finite() {
-                self.learned.set(s as usize, learned);
-                self.touch(s);
+            if learned > self.h.get(s as usize) {
+                self.h.set(s as usize, learned);
             }
         }
         path.extend(chain);
@@ -390,7 +392,7 @@ impl Planner for Mpaa {
 
     fn retarget(&mut self, goal: Goal) {
         for s in self.touched.drain(..) {
-            self.learned.set(s as usize, f64::INFINITY);
+            self.h.set(s as usize, f64::INFINITY);
             self.next[s as usize] = 0;
         }
         self.marked.clear();
