@@ -127,8 +127,6 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             options.verify_verdicts = verify;
             if let Some(layout) = &obstacles {
                 options.obstacles = scene::load_layout(layout)?.obstacles;
-                scene::layout_for(&loaded.scene, &options.obstacles)
-                    .map_err(|e| SceneError::new(layout, e))?;
                 options.obstacles_file = Some(layout.clone());
             }
             let calibration = vision::calibrate(&loaded)?;

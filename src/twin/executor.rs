@@ -214,6 +214,12 @@ impl<'a> Executor<'a> {
                 .into());
         }
 
+        // However the obstacles came (the scene, a layout file, a generated
+        // layout), their surface must stay within what the sensor can take.
+        if let Err(e) = crate::scene::layout_for(scene, &options.obstacles) {
+            let file = options.obstacles_file.as_deref().unwrap_or(&loaded.path);
+            return Err(SceneError::new(file, e).into());
+        }
         let home = Joints::from_degrees(scene.arm.home_deg);
         let body_at = calibration
             .a
@@ -266,7 +272,7 @@ impl<'a> Executor<'a> {
 
     /// The whole pick and place.
     fn mission(&mut self) -> Result<(), Stop> {
-        self.rec.scene(&self.loaded.scene);
+        self.rec.scene(&self.loaded.scene, &self.options.obstacles);
         self.rec.calibration(self.calibration);
         self.record(true);
         self.event("INFO", "phase: settle at home");
