@@ -1,12 +1,10 @@
 //! A* from scratch at every (re)plan: the source's method.
 //!
-//! Bookkeeping lives in dense arrays sized once per planner; a new search
-//! invalidates the previous one by bumping a generation counter instead of
-//! clearing the arrays, so a replan costs nothing proportional to the
-//! lattice size.
+//! Its bookkeeping ([`Nodes`]) is sized once per planner and reset in
+//! constant time by each search.
 
-use super::dense::Zeroed;
 use super::lattice::{Lattice, StateId};
+use super::nodes::Nodes;
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
 use super::{Goal, Outcome, Plan, Planner, timed};
@@ -33,33 +31,6 @@ impl Target for Goal {
     }
 }
 
-/// A state's bookkeeping in one search, packed into two words: the cost
-/// from the start (read only where `seen` is this search), and the parent,
-/// the search that last wrote both (31 bits) and whether that search closed
-/// the state (the top bit). Plain words, so that a planner's array is a
-/// [`Zeroed`] one; 16 bytes, so that a cold search touches fewer pages.
-pub(super) type Node = [u64; 2];
-
-pub(super) const CLOSED: u64 = 1 << 63;
-/// Searches are numbered 1..=MAX_GENERATION, then the array is reset.
-pub(super) const MAX_GENERATION: u32 = (1 << 31) - 1;
-
-pub(super) fn node(g: f64, parent: StateId, seen: u32) -> Node {
-    [g.to_bits(), parent as u64 | (seen as u64) << 32]
-}
-pub(super) fn node_g(n: &Node) -> f64 {
-    f64::from_bits(n[0])
-}
-pub(super) fn node_parent(n: &Node) -> StateId {
-    n[1] as u32
-}
-pub(super) fn node_seen(n: &Node) -> u32 {
-    ((n[1] & !CLOSED) >> 32) as u32
-}
-pub(super) fn node_closed(n: &Node, generation: u32) -> bool {
-    n[1] & CLOSED != 0 && node_seen(n) == generation
-}
-
 /// A* on the lattice.
 #[derive(Debug, Clone)]
 pub struct Astar {
@@ -68,9 +39,8 @@ pub struct Astar {
     lattice: Lattice,
     goal: Goal,
     max_expansions: u64,
-    /// Per-state bookkeeping, packed so that one state's fits one cache line.
-    nodes: Zeroed<Node>,
-    generation: u32,
+    /// Per-state bookkeeping of the current search.
+    nodes: Nodes,
     /// Entries of improved states stay behind; they pop after the state
     /// is closed and are skipped.
     open: Heap,
@@ -86,20 +56,10 @@ impl Astar {
             lattice: lattice.clone(),
             goal,
             max_expansions,
-            nodes: Zeroed::new(n),
-            generation: 0,
+            nodes: Nodes::new(n),
             open: Heap::default(),
             expanded: Vec::new(),
             neighbors: Vec::with_capacity(26),
-        }
-    }
-
-    fn g(&self, s: StateId) -> f64 {
-        let n = &self.nodes[s as usize];
-        if node_seen(n) == self.generation {
-            node_g(n)
-        } else {
-            f64::INFINITY
         }
     }
 
@@ -110,61 +70,41 @@ impl Astar {
         start: StateId,
         target: &T,
     ) -> Plan {
-        self.generation += 1;
-        if self.generation > MAX_GENERATION {
-            // After 2^31 searches the stamps could collide: reset once.
-            self.nodes.fill([0; 2]);
-            self.generation = 1;
-        }
+        self.nodes.begin();
         self.open.clear();
         self.expanded.clear();
-        let gen_ = self.generation;
         let mut expansions = 0;
-        let fail = |outcome, expansions| Plan {
-            outcome,
-            path: Vec::new(),
-            cost: f64::INFINITY,
-            expansions,
-            time_s: 0.0,
-        };
         if !oracle.state_free(start) {
-            return fail(Outcome::Unreachable, 0);
+            return Plan::failed(Outcome::Unreachable, 0);
         }
         let lattice = &self.lattice;
-        self.nodes[start as usize] = node(0.0, start, gen_);
+        self.nodes.set(start, 0.0, start);
         let h = target.heuristic(lattice, start);
         self.open.push(start, (h, h));
         while let Some((s, _)) = self.open.pop() {
-            if node_closed(&self.nodes[s as usize], gen_) {
+            if self.nodes.closed(s) {
                 continue;
             }
-            self.nodes[s as usize][1] |= CLOSED;
+            self.nodes.close(s);
             expansions += 1;
             self.expanded.push(s);
             if target.is_goal(s) {
-                let mut path = vec![s];
-                let mut cur = s;
-                while cur != start {
-                    cur = node_parent(&self.nodes[cur as usize]);
-                    path.push(cur);
-                }
-                path.reverse();
                 return Plan {
                     outcome: Outcome::Found,
-                    path,
-                    cost: node_g(&self.nodes[s as usize]),
+                    path: self.nodes.path(start, s),
+                    cost: self.nodes.g(s),
                     expansions,
                     time_s: 0.0,
                 };
             }
             if expansions >= self.max_expansions {
-                return fail(Outcome::GaveUp, expansions);
+                return Plan::failed(Outcome::GaveUp, expansions);
             }
-            let gs = node_g(&self.nodes[s as usize]);
+            let gs = self.nodes.g(s);
             lattice.neighbors(s, &mut self.neighbors);
             for i in 0..self.neighbors.len() {
                 let n = self.neighbors[i];
-                if node_closed(&self.nodes[n as usize], gen_) || !target.allows(lattice, s, n) {
+                if self.nodes.closed(n) || !target.allows(lattice, s, n) {
                     continue;
                 }
                 let c = oracle.edge_cost(s, n);
@@ -172,14 +112,14 @@ impl Astar {
                     continue;
                 }
                 let tentative = gs + c;
-                if tentative < self.g(n) {
-                    self.nodes[n as usize] = node(tentative, s, gen_);
+                if tentative < self.nodes.g(n) {
+                    self.nodes.set(n, tentative, s);
                     let h = target.heuristic(lattice, n);
                     self.open.push(n, (tentative + h, h));
                 }
             }
         }
-        fail(Outcome::Unreachable, expansions)
+        Plan::failed(Outcome::Unreachable, expansions)
     }
 }
 

@@ -310,17 +310,14 @@ impl DstarLite {
                 expansions,
                 time_s: 0.0,
             },
-            None => Plan {
-                outcome: if outcome == Outcome::GaveUp {
+            None => Plan::failed(
+                if outcome == Outcome::GaveUp {
                     Outcome::GaveUp
                 } else {
                     Outcome::Unreachable
                 },
-                path: Vec::new(),
-                cost: f64::INFINITY,
                 expansions,
-                time_s: 0.0,
-            },
+            ),
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod footprint;
 pub mod known_world;
 pub mod lattice;
 pub mod mpaa;
+mod nodes;
 pub mod oracle;
 mod queue;
 pub mod seed_rule;
@@ -100,6 +101,19 @@ pub struct Plan {
     pub expansions: u64,
     /// Wall time this plan took, seconds.
     pub time_s: f64,
+}
+
+impl Plan {
+    /// A plan that found no path (`outcome` is not [`Outcome::Found`]).
+    pub fn failed(outcome: Outcome, expansions: u64) -> Self {
+        Self {
+            outcome,
+            path: Vec::new(),
+            cost: f64::INFINITY,
+            expansions,
+            time_s: 0.0,
+        }
+    }
 }
 
 /// A planner over a lattice: A*, D* Lite or the seed rule.

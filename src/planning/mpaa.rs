@@ -21,9 +21,9 @@
 //!   that is walled in is proven unreachable from its small side instead
 //!   of by exhausting the lattice from the start's.
 
-use super::astar::{MAX_GENERATION, Node, node, node_closed, node_g, node_parent, node_seen};
 use super::dense::{Costs, StateSet, Zeroed};
 use super::lattice::{Lattice, StateId};
+use super::nodes::Nodes;
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
 use super::{Goal, Outcome, Plan, Planner, timed};
@@ -108,8 +108,7 @@ pub struct Mpaa {
     goal: Goal,
     max_expansions: u64,
     /// Per-state bookkeeping of the current search (as A*'s).
-    nodes: Zeroed<Node>,
-    generation: u32,
+    nodes: Nodes,
     open: Heap,
     /// Each state's heuristic in this motion: the lattice's bound, raised
     /// by what earlier searches learned; infinite where not yet computed
@@ -136,8 +135,7 @@ impl Mpaa {
             lattice: lattice.clone(),
             goal,
             max_expansions,
-            nodes: Zeroed::new(n),
-            generation: 0,
+            nodes: Nodes::new(n),
             open: Heap::default(),
             h: Costs::new(n),
             next: Zeroed::new(n),
@@ -148,19 +146,6 @@ impl Mpaa {
             neighbors: Vec::with_capacity(26),
             reroute: Vec::with_capacity(26),
         }
-    }
-
-    fn g(&self, s: StateId) -> f64 {
-        let n = &self.nodes[s as usize];
-        if node_seen(n) == self.generation {
-            node_g(n)
-        } else {
-            f64::INFINITY
-        }
-    }
-
-    fn closed(&self, s: StateId) -> bool {
-        node_closed(&self.nodes[s as usize], self.generation)
     }
 
     /// The heuristic: the lattice's bound, raised by what was learned.
@@ -206,23 +191,22 @@ impl Mpaa {
     /// Queues `s` again through the best closed neighbour whose edge to it
     /// is free, after the edge it was queued through proved blocked.
     fn reroute(&mut self, oracle: &mut CollisionOracle, s: StateId) {
-        let gen_ = self.generation;
         self.lattice.neighbors(s, &mut self.neighbors);
         self.reroute.clear();
         for k in 0..self.neighbors.len() {
             let c = self.neighbors[k];
-            if self.closed(c) {
+            if self.nodes.closed(c) {
                 self.reroute
-                    .push((self.g(c) + self.lattice.edge_cost(c, s), c));
+                    .push((self.nodes.g(c) + self.lattice.edge_cost(c, s), c));
             }
         }
         self.reroute
             .sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
-        self.nodes[s as usize] = node(f64::INFINITY, s, gen_);
+        self.nodes.set(s, f64::INFINITY, s);
         for k in 0..self.reroute.len() {
             let (g, c) = self.reroute[k];
             if oracle.edge_free(c, s) {
-                self.nodes[s as usize] = node(g, c, gen_);
+                self.nodes.set(s, g, c);
                 let h = self.h(s);
                 self.open.push(s, (g + h, h));
                 return;
@@ -231,28 +215,17 @@ impl Mpaa {
     }
 
     fn search(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
-        self.generation += 1;
-        if self.generation > MAX_GENERATION {
-            self.nodes.fill([0; 2]);
-            self.generation = 1;
-        }
-        let gen_ = self.generation;
+        self.nodes.begin();
         self.open.clear();
         self.expanded.clear();
-        let fail = |outcome, expansions| Plan {
-            outcome,
-            path: Vec::new(),
-            cost: f64::INFINITY,
-            expansions,
-            time_s: 0.0,
-        };
+        let fail = Plan::failed;
         // Free states only ever get blocked: a goal with none left free is
         // settled without a search.
         let goal_open = self.goal.states().iter().any(|&g| oracle.state_free(g));
         if !goal_open || !oracle.state_free(start) || !self.back.admits(start) {
             return fail(Outcome::Unreachable, 0);
         }
-        self.nodes[start as usize] = node(0.0, start, gen_);
+        self.nodes.set(start, 0.0, start);
         let h = self.h(start);
         self.open.push(start, (h, h));
         let (mut forward, mut backward) = (0u64, 0u64);
@@ -271,20 +244,20 @@ impl Mpaa {
             let Some((s, f)) = self.open.pop() else {
                 return fail(Outcome::Unreachable, forward + backward);
             };
-            if self.closed(s) {
+            if self.nodes.closed(s) {
                 continue;
             }
-            let gs = self.g(s);
+            let gs = self.nodes.g(s);
             // An entry left behind by a route that was replaced.
             if f != gs + self.h(s) {
                 continue;
             }
-            let parent = node_parent(&self.nodes[s as usize]);
+            let parent = self.nodes.parent(s);
             if s != start && !oracle.edge_free(parent, s) {
                 self.reroute(oracle, s);
                 continue;
             }
-            self.nodes[s as usize][1] |= super::astar::CLOSED;
+            self.nodes.close(s);
             forward += 1;
             self.expanded.push(s);
             let chain = if self.goal.contains(s) {
@@ -302,7 +275,7 @@ impl Mpaa {
             self.lattice.neighbors(s, &mut self.neighbors);
             for k in 0..self.neighbors.len() {
                 let n = self.neighbors[k];
-                if self.closed(n) || !self.back.admits(n) {
+                if self.nodes.closed(n) || !self.back.admits(n) {
                     continue;
                 }
                 let (dir, cost) = self.lattice.edge_from(&origin, n);
@@ -310,8 +283,8 @@ impl Mpaa {
                     continue;
                 }
                 let tentative = gs + cost;
-                if tentative < self.g(n) {
-                    self.nodes[n as usize] = node(tentative, s, gen_);
+                if tentative < self.nodes.g(n) {
+                    self.nodes.set(n, tentative, s);
                     let h = self.h(n);
                     self.open.push(n, (tentative + h, h));
                 }
@@ -328,23 +301,17 @@ impl Mpaa {
         chain: Vec<StateId>,
         expansions: u64,
     ) -> Plan {
-        let mut path = vec![reached];
-        let mut cur = reached;
-        while cur != start {
-            cur = node_parent(&self.nodes[cur as usize]);
-            path.push(cur);
-        }
-        path.reverse();
-        let cost = self.g(reached) + self.h(reached);
+        let mut path = self.nodes.path(start, reached);
+        let cost = self.nodes.g(reached) + self.h(reached);
         // Adaptive A*'s update: every expanded state is at least this far
         // from the goal. (Each has its heuristic cached: it was pushed.)
         for k in 0..self.expanded.len() {
             let s = self.expanded[k];
-            if !self.closed(s) {
+            if !self.nodes.closed(s) {
                 // A goal-side state.
                 continue;
             }
-            let learned = cost - self.g(s);
+            let learned = cost - self.nodes.g(s);
             if learned > self.h.get(s as usize) {
                 self.h.set(s as usize, learned);
             }
