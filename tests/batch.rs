@@ -507,3 +507,80 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
     assert_eq!(code, 2);
     assert!(err.contains("sweep.seed"), "{err}");
 }
+
+/// The `.rrd` files in `dir`, by name.
+fn recordings_in(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".rrd"))
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    names
+}
+
+/// After a sweep of thousands, the failures are what users replay: only
+/// they are recorded, named after the layout and the planner.
+#[test]
+fn sweep_records_only_its_failures() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("failures");
+    // Of the layouts from seed 84, the second (seed 85: a tall box beside
+    // A) blocks the way down to A; the first is placed.
+    let (code, _, stderr) = run(armtwin().args([
+        "sweep",
+        "scenes/seed.toml",
+        "--layouts",
+        "2",
+        "--seed",
+        "84",
+        "--obstacles",
+        "1",
+        "--near-path",
+        "0.05",
+        "--size",
+        "0.06..0.16",
+        "--planner",
+        "astar,mpaa",
+        "--record-failures",
+        out.to_str().unwrap(),
+    ]));
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(
+        recordings_in(&out),
+        vec!["seed-1-astar.rrd", "seed-1-mpaa.rrd"],
+        "{stderr}"
+    );
+    assert!(stderr.contains("recorded"), "{stderr}");
+    assert!(!stderr.contains("differs"), "{stderr}");
+}
+
+/// `check --record-failures` keeps the scenes that did not place the body
+/// or failed, and records nothing else (not even into `runs/`).
+#[test]
+fn check_records_only_what_did_not_place_or_failed() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = dir.path().join("scenes");
+    std::fs::create_dir(&scenes).unwrap();
+    for name in ["seed", "enclosed"] {
+        std::fs::copy(
+            repo(&format!("scenes/{name}.toml")),
+            scenes.join(format!("{name}.toml")),
+        )
+        .unwrap();
+    }
+    let out = dir.path().join("failures");
+    let (code, _, stderr) = run(armtwin().current_dir(dir.path()).args([
+        "check",
+        "scenes",
+        "--record-failures",
+        "failures",
+    ]));
+    assert_eq!(code, 0, "{stderr}");
+    assert_eq!(recordings_in(&out), vec!["enclosed-mpaa.rrd"], "{stderr}");
+    assert!(!dir.path().join("runs").exists(), "{stderr}");
+}

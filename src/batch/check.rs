@@ -16,7 +16,7 @@ use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool, write_file};
 use crate::error::Error;
-use crate::record::RecordArgs;
+use crate::record::{RecordArgs, Recorder};
 use crate::report::RunReport;
 use crate::scene::{self, LoadedScene, SceneError};
 use crate::twin::{self, RunOptions};
@@ -51,6 +51,12 @@ pub struct CheckArgs {
     /// Record nothing.
     #[arg(long, conflicts_with = "record_dir")]
     pub no_record: bool,
+    /// Record only the scenes that did not place the body, collided or
+    /// broke an expectation, into DIR/<scene>-<planner>.rrd (each runs
+    /// again with a recorder: runs are deterministic, so it is the same
+    /// run).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["record_dir", "no_record"])]
+    pub record_failures: Option<PathBuf>,
     /// Print the results as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
@@ -148,7 +154,9 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
         args.paths.clone()
     };
     let files = collect_scenes(&paths)?;
-    let record = if args.no_record {
+    let record = if let Some(dir) = &args.record_failures {
+        Record::Failures(dir.clone())
+    } else if args.no_record {
         Record::Off
     } else {
         Record::Into(args.record_dir.clone())
@@ -197,6 +205,9 @@ pub enum Record {
     Off,
     /// One per scene, in this folder (`None`: the default `runs/`).
     Into(Option<PathBuf>),
+    /// Only the scenes that did not place the body, collided or failed,
+    /// in this folder.
+    Failures(PathBuf),
 }
 
 /// The scene files named by `paths`: files as given, folders expanded to
@@ -243,12 +254,17 @@ pub fn check(
     let loaded: Vec<Result<LoadedScene, SceneError>> =
         files.iter().map(|f| scene::load(f)).collect();
     let recordings = recording_paths(&loaded, record);
-    if let Record::Into(Some(dir)) = record {
+    let folder = match record {
+        Record::Into(Some(dir)) => Some(("--record-dir", dir)),
+        Record::Failures(dir) => Some(("--record-failures", dir)),
+        _ => None,
+    };
+    if let Some((flag, dir)) = folder {
         // A folder that cannot be made is one clear error, not a failure
         // of every scene.
         std::fs::create_dir_all(dir).map_err(|e| {
             super::flag_error(
-                "--record-dir",
+                flag,
                 format!("{}: cannot create the folder: {e}", dir.display()),
             )
         })?;
@@ -260,7 +276,17 @@ pub fn check(
     let scenes: Vec<SceneOutcome> = pool.install(|| {
         work.into_par_iter()
             .map(|((file, loaded), recording)| {
-                let outcome = check_one(file, loaded, recording);
+                let outcome = match (record, recording) {
+                    (Record::Failures(_), Some(path)) => {
+                        let first = check_one(file, loaded, None);
+                        if failed(&first) {
+                            record_again(file, first, path)
+                        } else {
+                            first
+                        }
+                    }
+                    (_, recording) => check_one(file, loaded, recording),
+                };
                 let mut verdict = outcome.verdict.word().to_string();
                 if let Some(first) = outcome.reasons.first() {
                     let _ = write!(verdict, " ({first})");
@@ -275,6 +301,37 @@ pub fn check(
     Ok(CheckSummary::new(scenes, started.elapsed().as_secs_f64()))
 }
 
+/// Whether a scene's run is one `--record-failures` keeps: it did not
+/// place the body, collided, or broke an expectation.
+fn failed(outcome: &SceneOutcome) -> bool {
+    outcome.verdict == Verdict::Fail
+        || outcome
+            .report
+            .as_ref()
+            .is_some_and(|r| !r.reached || r.collisions > 0)
+}
+
+/// Runs the scene of `first` again, recording into `path`. Runs are
+/// deterministic, so this is the same run; a difference is reported as
+/// the bug it is.
+fn record_again(file: &Path, first: SceneOutcome, path: PathBuf) -> SceneOutcome {
+    let Ok(loaded) = scene::load(file) else {
+        return first;
+    };
+    let mut again = check_one(file, Ok(loaded), Some(path));
+    let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome.clone(), r.steps));
+    if again.verdict != first.verdict || steps(&again) != steps(&first) {
+        again.verdict = Verdict::Fail;
+        again.reasons.push(format!(
+            "the recorded run differs from the first ({:?} against {:?}): a determinism bug, please report it",
+            steps(&again),
+            steps(&first)
+        ));
+    }
+    again.wall_time_s += first.wall_time_s;
+    again
+}
+
 /// One recording path per scene (none for unreadable scenes or when not
 /// recording). Scenes sharing a name (a copied file) get `-2`, `-3`, ...
 /// after the first, so that no two runs write the same file.
@@ -282,22 +339,31 @@ fn recording_paths(
     loaded: &[Result<LoadedScene, SceneError>],
     record: &Record,
 ) -> Vec<Option<PathBuf>> {
-    let Record::Into(dir) = record else {
-        return vec![None; loaded.len()];
+    let (dir, planner_suffix) = match record {
+        Record::Off => return vec![None; loaded.len()],
+        Record::Into(dir) => (dir.clone(), false),
+        Record::Failures(dir) => (Some(dir.clone()), true),
     };
     let mut seen: HashMap<&str, usize> = HashMap::new();
     loaded
         .iter()
         .map(|l| {
-            let name = l.as_ref().ok()?.scene.name.as_str();
+            let scene = &l.as_ref().ok()?.scene;
+            let name = scene.name.as_str();
             let n = seen.entry(name).or_insert(0);
             *n += 1;
-            let stem = if *n == 1 {
+            let mut stem = if *n == 1 {
                 name.to_string()
             } else {
                 format!("{name}-{n}")
             };
-            Some(match dir {
+            if planner_suffix {
+                stem = format!(
+                    "{stem}-{}",
+                    crate::twin::planner_name(scene.planner.algorithm)
+                );
+            }
+            Some(match &dir {
                 Some(dir) => dir.join(format!("{stem}.rrd")),
                 None => RecordArgs::default_path(&stem),
             })
@@ -354,13 +420,12 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
                 )));
             }
             let (recorder, path) = match &recording {
-                Some(path) => RecordArgs {
-                    save: Some(path.clone()),
-                    ..RecordArgs::default()
-                }
-                .open(&loaded.scene.name)
-                .map_err(|e| Error::Failed(format!("recording: {e}")))?,
-                None => (crate::record::Recorder::disabled(), None),
+                Some(path) => (
+                    Recorder::to_file(path)
+                        .map_err(|e| Error::Failed(format!("recording: {e}")))?,
+                    Some(path.clone()),
+                ),
+                None => (Recorder::disabled(), None),
             };
             let mut report = mission.run(recorder);
             report.recording = path.as_ref().map(|p| p.display().to_string());

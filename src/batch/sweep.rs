@@ -13,7 +13,7 @@ use super::shard::{self, Shard};
 use super::stats::{self, PlannerStats, RunRow, quantize};
 use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
 use crate::error::Error;
-use crate::record::{RecordArgs, Recorder};
+use crate::record::Recorder;
 use crate::scene::{self, LoadedScene, PlannerKind, SensorModel};
 use crate::twin::{self, RunOptions, planner_name, sensor_name};
 use crate::vision;
@@ -79,6 +79,11 @@ pub struct SweepArgs {
     /// record nothing).
     #[arg(long, value_name = "DIR")]
     pub record_dir: Option<PathBuf>,
+    /// Record only the runs that did not place the body or collided, into
+    /// DIR/<scene>-<layout>-<planner>.rrd (each is run again with a
+    /// recorder: runs are deterministic, so it is the same run).
+    #[arg(long, value_name = "DIR", conflicts_with = "record_dir")]
+    pub record_failures: Option<PathBuf>,
     /// Where the results go.
     #[command(flatten)]
     pub output: OutputArgs,
@@ -227,14 +232,26 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
             generate::generate(&site, args.obstacles, &args.shape, seed).map(|l| (i, seed, l))
         })
         .collect::<Result<Vec<_>, Error>>()?;
-    if let Some(dir) = &args.record_dir {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            flag_error(
-                "--record-dir",
-                format!("{}: cannot create the folder: {e}", dir.display()),
-            )
-        })?;
+    for (flag, dir) in [
+        ("--record-dir", &args.record_dir),
+        ("--record-failures", &args.record_failures),
+    ] {
+        if let Some(dir) = dir {
+            std::fs::create_dir_all(dir).map_err(|e| {
+                flag_error(
+                    flag,
+                    format!("{}: cannot create the folder: {e}", dir.display()),
+                )
+            })?;
+        }
     }
+    let recording_of = |dir: &Path, i: usize, planner: PlannerKind| {
+        dir.join(format!(
+            "{}-{i}-{}.rrd",
+            loaded.scene.name,
+            planner_name(planner)
+        ))
+    };
 
     let work: Vec<_> = layouts
         .iter()
@@ -252,13 +269,10 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
                     obstacles: layout.obstacles.clone(),
                     ..RunOptions::from_scene(&loaded)
                 };
-                let recording = args.record_dir.as_ref().map(|dir| {
-                    dir.join(format!(
-                        "{}-{i}-{}.rrd",
-                        loaded.scene.name,
-                        planner_name(planner)
-                    ))
-                });
+                let recording = args
+                    .record_dir
+                    .as_ref()
+                    .map(|dir| recording_of(dir, i, planner));
                 let row = run_one(&loaded, &calibration, &options, i, seed, recording.as_deref());
                 let mut verdict = row.outcome.clone();
                 if row.collisions > 0 {
@@ -282,6 +296,48 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
         rows.len(),
         human_duration(started.elapsed().as_secs_f64())
     );
+    if let Some(dir) = &args.record_failures {
+        // Only the failures pay for a recording: each runs again with one.
+        let failed: Vec<_> = rows
+            .iter()
+            .filter(|r| r.error.is_none() && (!r.reached || r.collisions > 0))
+            .filter_map(|r| {
+                let (_, seed, layout) = layouts.iter().find(|(i, ..)| *i == r.layout)?;
+                let planner = *planners.iter().find(|&&p| planner_name(p) == r.planner)?;
+                Some((r, *seed, layout, planner))
+            })
+            .collect();
+        pool.install(|| {
+            failed.into_par_iter().for_each(|(row, seed, layout, planner)| {
+                let options = RunOptions {
+                    planner,
+                    sensor,
+                    obstacles: layout.obstacles.clone(),
+                    ..RunOptions::from_scene(&loaded)
+                };
+                let path = recording_of(dir, row.layout, planner);
+                let again = run_one(&loaded, &calibration, &options, row.layout, seed, Some(&path));
+                if let Some(e) = &again.error {
+                    eprintln!("sweep: layout {} ({}): {e}", row.layout, row.planner);
+                } else if (&again.outcome, again.steps, again.expansions)
+                    != (&row.outcome, row.steps, row.expansions)
+                {
+                    eprintln!(
+                        "sweep: layout {} ({}): the recorded run differs from the first ({} in {} steps, was {} in {}): a determinism bug, please report it",
+                        row.layout, row.planner, again.outcome, again.steps, row.outcome, row.steps
+                    );
+                } else {
+                    eprintln!(
+                        "sweep: layout {} ({}) {}: recorded {}",
+                        row.layout,
+                        row.planner,
+                        row.outcome,
+                        path.display()
+                    );
+                }
+            })
+        });
+    }
     let spec = SweepSpec {
         scene: loaded.scene.name.clone(),
         scene_fingerprint: fingerprint(&bytes),
@@ -339,12 +395,7 @@ fn run_one(
     };
     let recorder = match recording {
         None => Ok(Recorder::disabled()),
-        Some(path) => RecordArgs {
-            save: Some(path.to_path_buf()),
-            ..RecordArgs::default()
-        }
-        .open(&loaded.scene.name)
-        .map(|(r, _)| r),
+        Some(path) => Recorder::to_file(path).map_err(|e| e.to_string()),
     };
     let report = recorder
         .map_err(|e| format!("recording: {e}"))
