@@ -377,3 +377,52 @@ fn dstar_lite_restarts_when_a_repair_would_cost_more() {
     }
     assert!(restarted >= 1, "no big discovery triggered a fresh search");
 }
+
+/// A goal walled in on every side (the states two steps around it
+/// removed, as the contact sensor removes them) while it and its
+/// neighbours stay free: MPAA* proves it unreachable from the goal's small
+/// side, where A* exhausts everything the start can reach.
+#[test]
+fn mpaa_proves_a_walled_in_goal_unreachable_from_its_side() {
+    let arm = arm();
+    let lattice = Lattice::new(
+        &arm,
+        [2f64.to_radians(), 2f64.to_radians(), 3f64.to_radians()],
+    );
+    let geometry = ArmGeometry::new(&arm, 0.05);
+    let mut o = CollisionOracle::new(lattice.clone(), geometry, KnownWorld::new(&table()), 0.01);
+    let d = lattice.dims();
+    let c = [d[0] / 2, d[1] / 2, d[2] / 2];
+    let goal_state = lattice.id(c);
+    let around = |r: usize| {
+        let mut out = Vec::new();
+        for x in c[0] - r..=c[0] + r {
+            for y in c[1] - r..=c[1] + r {
+                for z in c[2] - r..=c[2] + r {
+                    let ring = [x.abs_diff(c[0]), y.abs_diff(c[1]), z.abs_diff(c[2])];
+                    if ring.into_iter().max() == Some(r) {
+                        out.push(lattice.id([x, y, z]));
+                    }
+                }
+            }
+        }
+        out
+    };
+    for s in around(2) {
+        o.block(s);
+    }
+    assert!(o.state_free(goal_state) && around(1).into_iter().all(|s| o.state_free(s)));
+    let start = lattice.id([2, d[1] / 2, d[2] / 2]);
+    assert!(o.state_free(start));
+    let goal = Goal::new(&lattice, &[goal_state]);
+    let a = Astar::new(&lattice, goal.clone(), u64::MAX).plan(&mut o, start);
+    let m = Mpaa::new(&lattice, goal, u64::MAX).plan(&mut o, start);
+    assert_eq!(a.outcome, Outcome::Unreachable);
+    assert_eq!(m.outcome, Outcome::Unreachable);
+    assert!(
+        m.expansions * 10 < a.expansions,
+        "MPAA* {} against A* {} expansions",
+        m.expansions,
+        a.expansions
+    );
+}

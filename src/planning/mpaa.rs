@@ -118,7 +118,7 @@ pub struct Mpaa {
     /// Per state, the next state of a path found earlier, plus one (0:
     /// none).
     next: Zeroed<u32>,
-    /// States whose `learned` or `next` is set, to reset at a new goal.
+    /// States whose `h` or `next` is set, to reset at a new goal.
     touched: Vec<StateId>,
     marked: StateSet,
     back: GoalSide,
@@ -230,17 +230,6 @@ impl Mpaa {
         self.open.push(start, (h, h));
         let (mut forward, mut backward) = (0u64, 0u64);
         loop {
-            if forward >= BACK_AFTER
-                && forward.is_multiple_of(BACK_EVERY)
-                && !self.back.exhausted
-                && let Some(s) = self.back.step(oracle, &self.goal)
-            {
-                backward += 1;
-                self.expanded.push(s);
-                if !self.back.admits(start) {
-                    return fail(Outcome::Unreachable, forward + backward);
-                }
-            }
             let Some((s, f)) = self.open.pop() else {
                 return fail(Outcome::Unreachable, forward + backward);
             };
@@ -267,6 +256,17 @@ impl Mpaa {
             };
             if let Some(chain) = chain {
                 return self.found(start, s, chain, forward + backward);
+            }
+            if forward >= BACK_AFTER
+                && forward.is_multiple_of(BACK_EVERY)
+                && !self.back.exhausted
+                && let Some(b) = self.back.step(oracle, &self.goal)
+            {
+                backward += 1;
+                self.expanded.push(b);
+                if !self.back.admits(start) {
+                    return fail(Outcome::Unreachable, forward + backward);
+                }
             }
             if forward + backward >= self.max_expansions {
                 return fail(Outcome::GaveUp, forward + backward);
