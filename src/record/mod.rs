@@ -1,47 +1,28 @@
-//! Recording to Rerun: the only module that knows Rerun entity paths.
+//! Recording to Rerun: what a run shows in the viewer.
 //!
-//! A run is recorded into one entity tree (the roots are a contract, see
-//! `DESIGN.md`):
-//!
-//! | entity | what |
-//! |---|---|
-//! | `/` | `ViewCoordinates::RIGHT_HAND_Z_UP` (static) |
-//! | `world/table` | the table top (static), `world/table/markers` the calibration markers |
-//! | `world/task` | A and B where the scene says they are (static), `world/task/estimated` where the camera found them |
-//! | `world/obstacles/hidden/N` | hidden obstacle `N` of the scene, dim and transparent (static) |
-//! | `world/obstacles/known/N` | what the sensor revealed, one batch per discovery; `N` is the index of its first solid |
-//! | `world/arm/base`, `world/arm/column`, `world/arm/upper_arm`, `world/arm/forearm`, `world/arm/tool` | the arm |
-//! | `world/body` | the carried body |
-//! | `world/plan` | the current plan (gripper path) |
-//! | `world/trail/K` | the executed gripper path, in pieces of [`TRAIL_PIECE`] points that join up |
-//! | `world/sensor` | this step's sensor rays or contacts |
-//! | `world/camera` | pinhole and pose; `world/camera/image` its image, `.../markers` and `.../task` the detected pixels |
-//! | `camera/image` | the image and pixels when the scene has no camera model (2D only) |
-//! | `planner/expanded` | the states the last search expanded (gripper points) |
-//! | `plots/joints/{yaw,shoulder,elbow}/{target,actual}` | joint angles, degrees |
-//! | `plots/tracking_error_mm`, `plots/expansions` | scalars |
-//! | `events` | text log |
-//!
-//! Timelines: `step` (lattice moves executed) and `sim_time` (seconds).
+//! A [`Recorder`] writes into a [`RecordingStream`]: one the caller owns
+//! ([`Recorder::new`]), a file ([`Recorder::to_file`]) or none at all
+//! ([`Recorder::disabled`]). The entity tree it writes is listed in
+//! `src/record/paths.rs`, the only file that spells entity paths; the
+//! timelines are `step` (lattice moves executed) and `sim_time` (seconds).
 //! Logging errors are ignored: a viewer that goes away must not end a run.
+
+mod blueprint;
+mod paths;
+mod style;
 
 use crate::kinematics::Joints;
 use crate::planning::arm_shape::PartShape;
 use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
 use crate::scene::{Obstacle, Scene};
-use crate::vision::{Calibration, MARKER_PALETTE, POINT_A_COLOR, POINT_B_COLOR};
+use crate::vision::{Calibration, POINT_A_COLOR, POINT_B_COLOR};
 use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
-use rerun::blueprint::components::PanelState;
-use rerun::blueprint::{
-    Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel,
-    Spatial2DView, Spatial3DView, TextLogView, TimePanel, TimeSeriesView, Vertical,
-};
 use rerun::{
-    Boxes3D, Capsules3D, Clear, Color, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole,
-    Points2D, Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars,
-    SeriesLines, SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
+    Boxes3D, Capsules3D, Clear, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole, Points2D,
+    Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
+    SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -65,72 +46,6 @@ pub const TRAIL_PIECE: usize = 256;
 const TRAIL_MIN_STEP: f32 = 5e-4;
 /// How long `finish` waits for a live viewer to take the data.
 const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
-
-/// Entity paths (all of them live here).
-mod path {
-    pub const ROOT: &str = "/";
-    pub const TABLE: &str = "world/table";
-    pub const TABLE_MARKERS: &str = "world/table/markers";
-    pub const TASK: &str = "world/task";
-    pub const TASK_ESTIMATED: &str = "world/task/estimated";
-    pub const HIDDEN: &str = "world/obstacles/hidden";
-    pub const KNOWN: &str = "world/obstacles/known";
-    pub const ARM: &str = "world/arm";
-    pub const ARM_BASE: &str = "world/arm/base";
-    pub const BODY: &str = "world/body";
-    pub const PLAN: &str = "world/plan";
-    pub const TRAIL: &str = "world/trail";
-    pub const SENSOR: &str = "world/sensor";
-    pub const CAMERA: &str = "world/camera";
-    pub const CAMERA_IMAGE: &str = "world/camera/image";
-    /// Where the image goes when there is no camera model to place it in 3D.
-    pub const IMAGE_2D: &str = "camera/image";
-    pub const EXPANDED: &str = "planner/expanded";
-    pub const JOINTS: &str = "plots/joints";
-    pub const TRACKING_ERROR: &str = "plots/tracking_error_mm";
-    pub const EXPANSIONS: &str = "plots/expansions";
-    pub const EVENTS: &str = "events";
-    pub const STEP: &str = "step";
-    pub const SIM_TIME: &str = "sim_time";
-}
-
-/// Colours and sizes (metres), chosen to read well on Rerun's dark background.
-mod style {
-    use rerun::{Color, Rgba32};
-
-    const fn rgba(r: u8, g: u8, b: u8, a: u8) -> Color {
-        Color(Rgba32::from_unmultiplied_rgba(r, g, b, a))
-    }
-
-    pub const TABLE: Color = rgba(205, 196, 178, 255);
-    pub const TABLE_MARKER_RADIUS: f32 = 0.008;
-    pub const ARM_BASE: Color = rgba(70, 78, 92, 255);
-    pub const ARM_LINK: Color = rgba(110, 160, 230, 255);
-    pub const ARM_TOOL: Color = rgba(60, 90, 150, 255);
-    pub const BODY: Color = rgba(240, 200, 60, 255);
-    pub const HIDDEN: Color = rgba(200, 200, 210, 45);
-    pub const KNOWN: Color = rgba(255, 120, 20, 230);
-    pub const PLAN: Color = rgba(60, 220, 110, 255);
-    pub const PLAN_RADIUS: f32 = 0.003;
-    pub const TRAIL: Color = rgba(230, 80, 220, 255);
-    pub const TRAIL_RADIUS: f32 = 0.004;
-    pub const SENSOR: Color = rgba(255, 60, 60, 255);
-    pub const SENSOR_RADIUS: f32 = 0.0015;
-    pub const EXPANDED: Color = rgba(140, 210, 255, 150);
-    pub const EXPANDED_RADIUS: f32 = 0.002;
-    pub const TASK_RADIUS: f32 = 0.012;
-    pub const ESTIMATE: Color = rgba(255, 255, 255, 255);
-    pub const ESTIMATE_RADIUS: f32 = 0.005;
-    pub const PIXEL: Color = rgba(255, 255, 255, 255);
-    /// 2D points are sized in UI points so they read at any image size.
-    pub const PIXEL_RADIUS_UI: f32 = 3.5;
-    pub const CAMERA: Color = rgba(160, 160, 170, 255);
-    pub const IMAGE_PLANE_M: f32 = 0.07;
-    /// Joint colours: yaw, shoulder, elbow. Targets are drawn thinner and paler.
-    pub const JOINTS: [[u8; 3]; 3] = [[90, 160, 255], [90, 220, 120], [255, 110, 90]];
-    pub const TRACKING: Color = rgba(255, 170, 60, 255);
-    pub const EXPANSIONS: Color = rgba(140, 210, 255, 255);
-}
 
 /// Where a recording goes: built from CLI flags with Rerun's semantics.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -286,8 +201,8 @@ impl Recorder {
         // Only our own timelines: a wall-clock one would only confuse.
         rec.set_log_time_enabled(false);
         // Nothing may be logged without a time: that would make it static.
-        rec.set_time_sequence(path::STEP, 0);
-        rec.set_duration_secs(path::SIM_TIME, 0.0);
+        rec.set_time_sequence(paths::STEP, 0);
+        rec.set_duration_secs(paths::SIM_TIME, 0.0);
         Self {
             inner: Some(Inner {
                 rec,
@@ -320,9 +235,9 @@ impl Recorder {
         let Some(inner) = &self.inner else { return };
         inner
             .rec
-            .set_time_sequence(path::STEP, i64::try_from(step).unwrap_or(i64::MAX));
+            .set_time_sequence(paths::STEP, i64::try_from(step).unwrap_or(i64::MAX));
         if sim_time_s.is_finite() {
-            inner.rec.set_duration_secs(path::SIM_TIME, sim_time_s);
+            inner.rec.set_duration_secs(paths::SIM_TIME, sim_time_s);
         }
     }
 
@@ -332,14 +247,8 @@ impl Recorder {
     pub fn scene(&self, scene: &Scene, obstacles: &[Obstacle]) {
         let Some(inner) = &self.inner else { return };
         let rec = &inner.rec;
-        let _ = blueprint(scene.camera.model.is_some()).send(
-            rec,
-            BlueprintActivation {
-                make_active: true,
-                make_default: true,
-            },
-        );
-        let _ = rec.log_static(path::ROOT, &ViewCoordinates::RIGHT_HAND_Z_UP());
+        blueprint::send(rec, scene.camera.model.is_some());
+        let _ = rec.log_static(paths::ROOT, &ViewCoordinates::RIGHT_HAND_Z_UP());
 
         let t = &scene.table;
         let center = [
@@ -353,17 +262,17 @@ impl Recorder {
             0.5 * t.thickness,
         ];
         let _ = rec.log_static(
-            path::TABLE,
+            paths::TABLE,
             &Boxes3D::from_centers_and_half_sizes([f3(center)], [f3(half)])
                 .with_colors([style::TABLE])
                 .with_fill_mode(FillMode::Solid),
         );
         let markers = &scene.camera.markers;
         let _ = rec.log_static(
-            path::TABLE_MARKERS,
+            paths::TABLE_MARKERS,
             &Points3D::new(markers.iter().map(|m| on_table(m.table)))
                 .with_radii([style::TABLE_MARKER_RADIUS])
-                .with_colors((0..markers.len()).map(marker_color))
+                .with_colors((0..markers.len()).map(style::marker_color))
                 .with_labels((1..=markers.len()).map(|i| format!("M{i}")))
                 .with_show_labels(false),
         );
@@ -372,11 +281,11 @@ impl Recorder {
         let (points, labels, colors): (Vec<_>, Vec<_>, Vec<_>) =
             [(a, "A", POINT_A_COLOR), (b, "B", POINT_B_COLOR)]
                 .into_iter()
-                .filter_map(|(p, l, c)| p.map(|p| (on_table(p), l, rgb(c))))
+                .filter_map(|(p, l, c)| p.map(|p| (on_table(p), l, style::rgb(c))))
                 .collect();
         if !points.is_empty() {
             let _ = rec.log_static(
-                path::TASK,
+                paths::TASK,
                 &Points3D::new(points)
                     .with_radii([style::TASK_RADIUS])
                     .with_colors(colors)
@@ -388,7 +297,7 @@ impl Recorder {
         for (i, o) in obstacles.iter().enumerate() {
             let half = o.size.map(|s| 0.5 * s);
             let _ = rec.log_static(
-                format!("{}/{i}", path::HIDDEN),
+                paths::hidden(i),
                 &Boxes3D::from_centers_and_half_sizes([f3(o.center)], [f3(half)])
                     .with_quaternions([yaw_quaternion(o.yaw_deg.to_radians())])
                     .with_colors([style::HIDDEN])
@@ -402,7 +311,7 @@ impl Recorder {
         let r = (3.0 * scene.arm.link_radius).max(0.03) as f32;
         let base = scene.arm.base;
         let _ = rec.log_static(
-            path::ARM_BASE,
+            paths::ARM_BASE,
             &Cylinders3D::from_lengths_and_radii([0.02f32], [r])
                 .with_centers([[base[0] as f32, base[1] as f32, base[2] as f32 + 0.01]])
                 .with_colors([style::ARM_BASE])
@@ -417,36 +326,34 @@ impl Recorder {
         let Some(inner) = &self.inner else { return };
         let rec = &inner.rec;
         for (j, name) in JOINT_NAMES.iter().enumerate() {
-            let [r, g, b] = style::JOINTS[j];
             let _ = rec.log_static(
-                format!("{}/{name}/actual", path::JOINTS),
+                paths::joint(name, "actual"),
                 &SeriesLines::new()
                     .with_names([format!("{name} actual")])
-                    .with_colors([Color::from_rgb(r, g, b)])
-                    .with_widths([2.0]),
+                    .with_colors([style::rgb(style::JOINTS[j])])
+                    .with_widths([style::JOINT_ACTUAL_WIDTH]),
             );
-            let pale = |c: u8| c / 2 + 64;
             let _ = rec.log_static(
-                format!("{}/{name}/target", path::JOINTS),
+                paths::joint(name, "target"),
                 &SeriesLines::new()
                     .with_names([format!("{name} target")])
-                    .with_colors([Color::from_rgb(pale(r), pale(g), pale(b))])
-                    .with_widths([1.0]),
+                    .with_colors([style::pale(style::JOINTS[j])])
+                    .with_widths([style::JOINT_TARGET_WIDTH]),
             );
         }
         let _ = rec.log_static(
-            path::TRACKING_ERROR,
+            paths::TRACKING_ERROR,
             &SeriesLines::new()
                 .with_names(["tracking error (mm)"])
                 .with_colors([style::TRACKING])
-                .with_widths([1.5]),
+                .with_widths([style::TRACKING_WIDTH]),
         );
         let _ = rec.log_static(
-            path::EXPANSIONS,
+            paths::EXPANSIONS,
             &SeriesPoints::new()
                 .with_names(["expansions per plan"])
                 .with_colors([style::EXPANSIONS])
-                .with_marker_sizes([4.0]),
+                .with_marker_sizes([style::EXPANSIONS_MARKER_SIZE]),
         );
     }
 
@@ -461,7 +368,7 @@ impl Recorder {
             let q = UnitQuaternion::from_rotation_matrix(&camera.rotation());
             let c = q.coords; // i, j, k, w
             let _ = rec.log_static(
-                path::CAMERA,
+                paths::CAMERA,
                 &Transform3D::from_translation_rotation(
                     [p.x as f32, p.y as f32, p.z as f32],
                     Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32]),
@@ -469,7 +376,7 @@ impl Recorder {
             );
             let f = camera.focal_px() as f32;
             let _ = rec.log_static(
-                path::CAMERA,
+                paths::CAMERA,
                 &Pinhole::from_focal_length_and_resolution(
                     [f, f],
                     [camera.width() as f32, camera.height() as f32],
@@ -478,9 +385,9 @@ impl Recorder {
                 .with_image_plane_distance(style::IMAGE_PLANE_M)
                 .with_color(style::CAMERA),
             );
-            path::CAMERA_IMAGE
+            paths::CAMERA_IMAGE
         } else {
-            path::IMAGE_2D
+            paths::IMAGE_2D
         };
         if let Some(image) = &calibration.image {
             let _ = rec.log_static(
@@ -490,7 +397,7 @@ impl Recorder {
         }
         let markers = &calibration.marker_pixels;
         let _ = rec.log_static(
-            format!("{image_path}/markers"),
+            paths::image_markers(image_path),
             &Points2D::new(markers.iter().map(pixel))
                 .with_radii([Radius::new_ui_points(style::PIXEL_RADIUS_UI)])
                 .with_colors([style::PIXEL])
@@ -498,10 +405,10 @@ impl Recorder {
                 .with_show_labels(true),
         );
         let _ = rec.log_static(
-            format!("{image_path}/task"),
+            paths::image_task(image_path),
             &Points2D::new([pixel(&calibration.a.pixel), pixel(&calibration.b.pixel)])
                 .with_radii([Radius::new_ui_points(style::PIXEL_RADIUS_UI + 1.0)])
-                .with_colors([rgb(POINT_A_COLOR), rgb(POINT_B_COLOR)])
+                .with_colors([style::rgb(POINT_A_COLOR), style::rgb(POINT_B_COLOR)])
                 .with_labels(["A", "B"])
                 .with_show_labels(true),
         );
@@ -517,7 +424,7 @@ impl Recorder {
                 .with_labels(["A (camera)", "B (camera)"])
                 .with_show_labels(true);
         }
-        let _ = rec.log_static(path::TASK_ESTIMATED, &estimated);
+        let _ = rec.log_static(paths::TASK_ESTIMATED, &estimated);
 
         let mut text = format!(
             "calibration: rms reprojection error {:.3} mm over {} markers",
@@ -542,7 +449,7 @@ impl Recorder {
                 PartKind::Tool => ("tool", style::ARM_TOOL),
                 PartKind::Body => continue,
             };
-            let entity = format!("{}/{name}", path::ARM);
+            let entity = paths::arm_part(name);
             match &part.shape {
                 PartShape::Capsule(c) => {
                     let a = part.pose.transform_point(c.segment.a);
@@ -583,7 +490,7 @@ impl Recorder {
     pub fn body(&self, center: Point3<f64>, yaw: f64, half_extents: [f64; 3]) {
         let Some(inner) = &self.inner else { return };
         let _ = inner.rec.log(
-            path::BODY,
+            paths::BODY,
             &Boxes3D::from_centers_and_half_sizes([p3(&center)], [f3(half_extents)])
                 .with_quaternions([yaw_quaternion(yaw)])
                 .with_colors([style::BODY])
@@ -600,16 +507,16 @@ impl Recorder {
         let a = [actual.yaw, actual.shoulder, actual.elbow];
         for (j, name) in JOINT_NAMES.iter().enumerate() {
             let _ = rec.log(
-                format!("{}/{name}/target", path::JOINTS),
+                paths::joint(name, "target"),
                 &Scalars::new([t[j].to_degrees()]),
             );
             let _ = rec.log(
-                format!("{}/{name}/actual", path::JOINTS),
+                paths::joint(name, "actual"),
                 &Scalars::new([a[j].to_degrees()]),
             );
         }
         let _ = rec.log(
-            path::TRACKING_ERROR,
+            paths::TRACKING_ERROR,
             &Scalars::new([tracking_error_m * 1e3]),
         );
     }
@@ -620,10 +527,10 @@ impl Recorder {
         let Some(inner) = &self.inner else { return };
         let strip: Vec<[f32; 3]> = gripper_points.iter().map(p3).collect();
         let _ = if strip.len() < 2 {
-            inner.rec.log(path::PLAN, &Clear::flat())
+            inner.rec.log(paths::PLAN, &Clear::flat())
         } else {
             inner.rec.log(
-                path::PLAN,
+                paths::PLAN,
                 &LineStrips3D::new([strip])
                     .with_radii([style::PLAN_RADIUS])
                     .with_colors([style::PLAN]),
@@ -652,7 +559,7 @@ impl Recorder {
             trail.points.push(last);
         }
         trail.points.push(p);
-        let entity = format!("{}/{}", path::TRAIL, trail.piece);
+        let entity = paths::trail(trail.piece);
         let _ = inner.rec.log(
             entity,
             &LineStrips3D::new([trail.points.clone()])
@@ -670,12 +577,12 @@ impl Recorder {
         let stride = n.div_ceil(MAX_EXPANDED_POINTS).max(1);
         let points: Vec<[f32; 3]> = gripper_points.iter().step_by(stride).map(p3).collect();
         let _ = inner.rec.log(
-            path::EXPANDED,
+            paths::EXPANDED,
             &Points3D::new(points)
                 .with_radii([style::EXPANDED_RADIUS])
                 .with_colors([style::EXPANDED]),
         );
-        let _ = inner.rec.log(path::EXPANSIONS, &Scalars::new([n as f64]));
+        let _ = inner.rec.log(paths::EXPANSIONS, &Scalars::new([n as f64]));
     }
 
     /// Newly known obstacles `solids`, the first of which has index
@@ -692,7 +599,7 @@ impl Recorder {
             .iter()
             .map(|s| Quaternion::from_xyzw(s.pose.rotation.to_array()));
         let _ = inner.rec.log(
-            format!("{}/{first_index}", path::KNOWN),
+            paths::known(first_index),
             &Boxes3D::from_centers_and_half_sizes(centers, halves)
                 .with_quaternions(quats)
                 .with_colors([style::KNOWN])
@@ -706,14 +613,14 @@ impl Recorder {
         let Some(inner) = &self.inner else { return };
         if segments.is_empty() {
             if inner.sensor_shown.swap(false, Ordering::Relaxed) {
-                let _ = inner.rec.log(path::SENSOR, &Clear::flat());
+                let _ = inner.rec.log(paths::SENSOR, &Clear::flat());
             }
             return;
         }
         inner.sensor_shown.store(true, Ordering::Relaxed);
         let strips = segments.iter().map(|(a, b)| vec![p3(a), p3(b)]);
         let _ = inner.rec.log(
-            path::SENSOR,
+            paths::SENSOR,
             &LineStrips3D::new(strips)
                 .with_radii([style::SENSOR_RADIUS])
                 .with_colors([style::SENSOR]),
@@ -724,7 +631,7 @@ impl Recorder {
     pub fn event(&self, level: &str, text: &str) {
         let Some(inner) = &self.inner else { return };
         let _ = inner.rec.log(
-            path::EVENTS,
+            paths::EVENTS,
             &TextLog::new(text).with_level(TextLogLevel::from(level)),
         );
     }
@@ -732,38 +639,6 @@ impl Recorder {
 
 /// The joints in plot order.
 const JOINT_NAMES: [&str; 3] = ["yaw", "shoulder", "elbow"];
-
-/// The default layout: the 3D world large on the left; the camera, the
-/// joint plots, tracking error and expansions, and the events on the right.
-fn blueprint(has_camera_model: bool) -> Blueprint {
-    let world = Spatial3DView::new("World")
-        .with_origin(path::ROOT)
-        .with_contents(["world/**", "planner/**"]);
-    let camera = Spatial2DView::new("Camera").with_origin(if has_camera_model {
-        path::CAMERA
-    } else {
-        path::IMAGE_2D
-    });
-    let joints = TimeSeriesView::new("Joints (deg): target vs actual").with_origin(path::JOINTS);
-    let tracking = TimeSeriesView::new("Tracking error (mm)").with_origin(path::TRACKING_ERROR);
-    let expansions = TimeSeriesView::new("Expansions per plan").with_origin(path::EXPANSIONS);
-    let events = TextLogView::new("Events").with_origin(path::EVENTS);
-    let right = Vertical::new([
-        ContainerLike::from(camera),
-        joints.into(),
-        Horizontal::new([tracking.into(), expansions.into()]).into(),
-        events.into(),
-    ])
-    .with_row_shares([3.0, 2.0, 1.6, 1.6]);
-    Blueprint::new(Horizontal::new([world.into(), right.into()]).with_column_shares([3.0, 2.0]))
-        .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
-        .with_time_panel(
-            TimePanel::new()
-                .with_timeline(path::SIM_TIME)
-                .with_state(PanelState::Collapsed),
-        )
-}
 
 fn f3(v: [f64; 3]) -> [f32; 3] {
     v.map(|x| x as f32)
@@ -780,14 +655,6 @@ fn on_table(p: [f64; 2]) -> [f32; 3] {
 
 fn pixel(p: &Point2<f64>) -> [f32; 2] {
     [p.x as f32, p.y as f32]
-}
-
-fn rgb(c: [u8; 3]) -> Color {
-    Color::from_rgb(c[0], c[1], c[2])
-}
-
-fn marker_color(i: usize) -> Color {
-    rgb(MARKER_PALETTE[i % MARKER_PALETTE.len()])
 }
 
 /// The rotation by `yaw` radians about z.

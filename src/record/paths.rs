@@ -1,0 +1,87 @@
+//! Entity paths and timeline names: the only place in armtwin that spells
+//! them, so that the tree users replay (and tests read back) changes in
+//! one file or not at all. The roots are a contract: tests and users'
+//! scripts read them.
+//!
+//! | entity | what |
+//! |---|---|
+//! | `/` | `ViewCoordinates::RIGHT_HAND_Z_UP` (static) |
+//! | `world/table` | the table top (static), `world/table/markers` the calibration markers |
+//! | `world/task` | A and B where the scene says they are (static), `world/task/estimated` where the camera found them |
+//! | `world/obstacles/hidden/N` | hidden obstacle `N` of the run (the scene's, or the layout that replaced them), dim and transparent (static) |
+//! | `world/obstacles/known/N` | what the sensor revealed, one batch per discovery; `N` is the index of its first solid |
+//! | `world/arm/base`, `world/arm/column`, `world/arm/upper_arm`, `world/arm/forearm`, `world/arm/tool` | the arm |
+//! | `world/body` | the carried body |
+//! | `world/plan` | the current plan (gripper path) |
+//! | `world/trail/K` | the executed gripper path, in pieces of `TRAIL_PIECE` points that join up |
+//! | `world/sensor` | this step's sensor rays or contacts |
+//! | `world/camera` | pinhole and pose; `world/camera/image` its image, `.../markers` and `.../task` the detected pixels |
+//! | `camera/image` | the image and pixels when the scene has no camera model (2D only) |
+//! | `planner/expanded` | the states the last search expanded (gripper points) |
+//! | `plots/joints/{yaw,shoulder,elbow}/{target,actual}` | joint angles, degrees |
+//! | `plots/tracking_error_mm`, `plots/expansions` | scalars |
+//! | `events` | text log |
+//!
+//! Timelines: `step` (lattice moves executed) and `sim_time` (seconds).
+
+pub const ROOT: &str = "/";
+pub const TABLE: &str = "world/table";
+pub const TABLE_MARKERS: &str = "world/table/markers";
+pub const TASK: &str = "world/task";
+pub const TASK_ESTIMATED: &str = "world/task/estimated";
+pub const ARM_BASE: &str = "world/arm/base";
+pub const BODY: &str = "world/body";
+pub const PLAN: &str = "world/plan";
+pub const SENSOR: &str = "world/sensor";
+pub const CAMERA: &str = "world/camera";
+pub const CAMERA_IMAGE: &str = "world/camera/image";
+/// Where the image goes when there is no camera model to place it in 3D.
+pub const IMAGE_2D: &str = "camera/image";
+pub const EXPANDED: &str = "planner/expanded";
+pub const JOINTS: &str = "plots/joints";
+pub const TRACKING_ERROR: &str = "plots/tracking_error_mm";
+pub const EXPANSIONS: &str = "plots/expansions";
+pub const EVENTS: &str = "events";
+
+/// What the 3D view shows: the world and the planner's states in it.
+pub const WORLD_CONTENTS: [&str; 2] = ["world/**", "planner/**"];
+
+/// Timeline: lattice moves executed.
+pub const STEP: &str = "step";
+/// Timeline: simulated seconds.
+pub const SIM_TIME: &str = "sim_time";
+
+/// Hidden obstacle `i` of the run.
+pub fn hidden(i: usize) -> String {
+    format!("world/obstacles/hidden/{i}")
+}
+
+/// The batch of known solids whose first solid has index `first`.
+pub fn known(first: usize) -> String {
+    format!("world/obstacles/known/{first}")
+}
+
+/// Arm part `name` (`column`, `upper_arm`, `forearm`, `tool`).
+pub fn arm_part(name: &str) -> String {
+    format!("world/arm/{name}")
+}
+
+/// Piece `k` of the executed gripper trail.
+pub fn trail(k: usize) -> String {
+    format!("world/trail/{k}")
+}
+
+/// The `series` (`target` or `actual`) of joint `joint`.
+pub fn joint(joint: &str, series: &str) -> String {
+    format!("{JOINTS}/{joint}/{series}")
+}
+
+/// The detected marker pixels on the image at `image`.
+pub fn image_markers(image: &str) -> String {
+    format!("{image}/markers")
+}
+
+/// A and B's pixels on the image at `image`.
+pub fn image_task(image: &str) -> String {
+    format!("{image}/task")
+}
