@@ -8,6 +8,7 @@
 
 mod error;
 mod model;
+pub mod palette;
 mod validate;
 
 pub use error::{FieldError, SceneError};

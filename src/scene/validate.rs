@@ -13,7 +13,7 @@ use super::error::FieldError;
 use super::model::{
     ArmSpec, Camera, CameraModel, Expect, Obstacle, Scene, Sensor, Table, TaskPoint,
 };
-use crate::vision::render::MARKER_PALETTE;
+use super::palette::MARKER_PALETTE;
 
 type Check = Result<(), FieldError>;
 

@@ -4,9 +4,9 @@
 use super::camera::PinholeCamera;
 use super::detect::{DetectError, detect};
 use super::homography::Homography;
-use super::render::{
-    BACKGROUND_COLOR, Disc, MARKER_PALETTE, Noise, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
-    TableDrawing, render,
+use super::render::{Disc, Noise, TableDrawing, render};
+use crate::scene::palette::{
+    BACKGROUND_COLOR, MARKER_PALETTE, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
 };
 use crate::scene::{CameraModel, LoadedScene, SceneError, TaskPoint};
 use image::RgbImage;

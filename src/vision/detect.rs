@@ -310,12 +310,12 @@ fn components(mask: &[bool], width: usize, height: usize) -> Vec<Component> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::palette::{
+        BACKGROUND_COLOR, MARKER_PALETTE, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
+    };
     use crate::vision::camera::PinholeCamera;
     use crate::vision::homography::Homography;
-    use crate::vision::render::{
-        BACKGROUND_COLOR, Disc, MARKER_PALETTE, Noise, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
-        TableDrawing, render,
-    };
+    use crate::vision::render::{Disc, Noise, TableDrawing, render};
     use nalgebra::{Matrix3, Point3, Vector3};
 
     const RADIUS: f64 = 0.01;

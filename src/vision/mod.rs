@@ -5,12 +5,12 @@ pub mod detect;
 pub mod homography;
 pub mod render;
 
+pub use crate::scene::palette::{
+    BACKGROUND_COLOR, MARKER_PALETTE, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
+};
 pub use camera::{CameraError, MAX_IMAGE_SIDE, PinholeCamera};
 pub use detect::{DetectError, detect};
 pub use homography::{Homography, HomographyError};
-pub use render::{
-    BACKGROUND_COLOR, Disc, MARKER_PALETTE, Noise, POINT_A_COLOR, POINT_B_COLOR, TABLE_COLOR,
-    TableDrawing, render,
-};
+pub use render::{Disc, Noise, TableDrawing, render};
 pub mod calibrate;
 pub use calibrate::{Calibration, LocatedPoint, PixelSource, calibrate, render_scene};
