@@ -10,11 +10,12 @@
 //! what the [`twin`]'s sensor has reported of the hidden obstacles, while the
 //! twin moves the arm in a Rapier world; [`record`] streams every step to
 //! Rerun and [`report`] says what happened. [`batch`] runs many scenes or
-//! layouts at once.
+//! layouts at once; [`cli`] is what the command line's flags mean.
 
 #![warn(missing_docs)]
 
 pub mod batch;
+pub mod cli;
 pub mod convert;
 pub mod error;
 pub mod kinematics;

@@ -1,9 +1,9 @@
 //! The `armtwin` command line: parse, call the library, print.
 
 use armtwin::batch;
+use armtwin::cli::record::RecordArgs;
 use armtwin::error::Error;
 use armtwin::kinematics::Arm;
-use armtwin::record::RecordArgs;
 use armtwin::report::{CalibrationReport, IkReport};
 use armtwin::scene::{self, FieldError, SceneError};
 use armtwin::scene::{PlannerKind, SensorModel};
@@ -131,7 +131,9 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             }
             let calibration = vision::calibrate(&loaded)?;
             let mission = twin::prepare(&loaded, &calibration, &options)?;
-            let (recorder, path) = record.open(&loaded.scene.name).map_err(Error::Usage)?;
+            let (recorder, path) = record
+                .open(&loaded.scene.name)
+                .map_err(|e| Error::Usage(e.to_string()))?;
             let mut report = mission.run(recorder);
             report.recording = path.map(|p| p.display().to_string());
             print(&report, json);

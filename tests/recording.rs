@@ -7,7 +7,7 @@ use std::process::Command;
 
 /// The CLI, or `None` (a skip) outside CI; in CI its absence fails.
 fn cli() -> Option<std::path::PathBuf> {
-    let found = armtwin::record::rerun_cli();
+    let found = armtwin::cli::record::rerun_cli();
     if found.is_none() {
         let msg = "the `rerun` CLI is missing: `pip install rerun-sdk==0.36.3` (.ci/run does)";
         assert!(std::env::var_os("CI").is_none(), "{msg}");

@@ -24,17 +24,15 @@ use rerun::{
     Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
     SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
+use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// Rerun application id of every recording.
+/// Rerun application id of armtwin's own recordings. The viewer applies a
+/// recording's layout by application id, so every run shares one.
 pub const APPLICATION_ID: &str = "armtwin";
-/// Default URL of `--connect` (Rerun's own default).
-pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
-/// Folder of the default recordings (`runs/<scene name>.rrd`).
-pub const RUNS_DIR: &str = "runs";
 /// Above this many expanded states, `expanded` logs a deterministic subsample.
 pub const MAX_EXPANDED_POINTS: usize = 50_000;
 /// The trail is logged in pieces of at most this many points, each piece a
@@ -44,102 +42,79 @@ pub const TRAIL_PIECE: usize = 256;
 
 /// Trail points closer than this to the previous one are not added (m).
 const TRAIL_MIN_STEP: f32 = 5e-4;
-/// How long `finish` waits for a live viewer to take the data.
-const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
 
-/// Where a recording goes: built from CLI flags with Rerun's semantics.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct RecordArgs {
-    /// Save the recording to this .rrd file (default: runs/<scene name>.rrd).
-    #[arg(long, value_name = "FILE.rrd")]
-    pub save: Option<PathBuf>,
-    /// Stream to a running Rerun viewer (default URL rerun+http://127.0.0.1:9876/proxy).
-    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = "rerun+http://127.0.0.1:9876/proxy")]
-    pub connect: Option<String>,
-    /// Start a Rerun viewer and stream to it.
-    #[arg(long)]
-    pub spawn: bool,
-    /// Record nothing (for benchmarks).
-    #[arg(long)]
-    pub no_record: bool,
+/// The command line's sink flags. Kept at this path only while
+/// `batch::check` still takes its default recording path from here; new
+/// code takes it from [`crate::cli::record`].
+pub use crate::cli::record::RecordArgs;
+
+/// Why a recording file could not be opened. The message names the path,
+/// so that it can be shown to the user as it is.
+#[derive(Debug)]
+pub enum RecordError {
+    /// The folder the file goes in could not be created.
+    CreateFolder {
+        /// The folder.
+        dir: PathBuf,
+        /// What the file system said.
+        source: std::io::Error,
+    },
+    /// The file could not be opened for writing.
+    Save {
+        /// The file.
+        path: PathBuf,
+        /// What Rerun said.
+        source: rerun::RecordingStreamError,
+    },
 }
 
-impl RecordArgs {
-    /// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
-    pub fn default_path(scene_name: &str) -> PathBuf {
-        let name = if scene_name.trim().is_empty() {
-            "recording"
-        } else {
-            scene_name
-        };
-        Path::new(RUNS_DIR).join(format!("{name}.rrd"))
-    }
-
-    /// Opens the sink for scene `scene_name`; returns the recorder and, for
-    /// file sinks, the path (the caller prints it). Conflicting flags (e.g.
-    /// `--no-record` with `--save`) are an error message for exit code 2.
-    /// Creates `runs/` (or the `--save` file's folder) if needed.
-    pub fn open(&self, scene_name: &str) -> Result<(Recorder, Option<PathBuf>), String> {
-        let mut sinks = Vec::new();
-        if self.save.is_some() {
-            sinks.push("--save");
-        }
-        if self.connect.is_some() {
-            sinks.push("--connect");
-        }
-        if self.spawn {
-            sinks.push("--spawn");
-        }
-        if self.no_record {
-            if let Some(flag) = sinks.first() {
-                return Err(format!(
-                    "--no-record conflicts with {flag}: give one of them"
-                ));
+impl fmt::Display for RecordError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::CreateFolder { dir, source } => {
+                write!(f, "{}: cannot create the folder: {source}", dir.display())
             }
-            return Ok((Recorder::disabled(), None));
-        }
-        if sinks.len() > 1 {
-            return Err(format!(
-                "{} conflict: a recording goes to one place, give only one of them",
-                sinks.join(" and ")
-            ));
-        }
-        let builder = || builder(scene_name);
-        if let Some(url) = &self.connect {
-            let url = if url.trim().is_empty() {
-                DEFAULT_CONNECT_URL
-            } else {
-                url.as_str()
-            };
-            let rec = builder()
-                .connect_grpc_opts(url)
-                .map_err(|e| format!("--connect {url}: {e}"))?;
-            return Ok((Recorder::from_stream(rec, Sink::Network), None));
-        }
-        if self.spawn {
-            let rec = builder().spawn().map_err(|e| {
-                format!(
-                    "--spawn: cannot start the Rerun viewer ({e}); it is the `rerun` program \
-                     from `pip install rerun-sdk=={}`",
-                    rerun::build_info().version
+            Self::Save { path, source } => {
+                write!(
+                    f,
+                    "{}: cannot write the recording: {source}",
+                    path.display()
                 )
-            })?;
-            return Ok((Recorder::from_stream(rec, Sink::Network), None));
+            }
         }
-        let path = self
-            .save
-            .clone()
-            .unwrap_or_else(|| Self::default_path(scene_name));
-        let rec = Recorder::file(&path, scene_name)?;
-        Ok((rec, Some(path)))
     }
 }
 
-/// Which kind of sink a recorder writes to (decides how `finish` flushes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Sink {
-    File,
-    Network,
+impl std::error::Error for RecordError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::CreateFolder { source, .. } => Some(source),
+            Self::Save { source, .. } => Some(source),
+        }
+    }
+}
+
+/// The builder of armtwin's own streams: its application id (so that the
+/// layout applies) and the recording's name as the viewer lists it.
+pub fn stream_builder(name: &str) -> RecordingStreamBuilder {
+    RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name)
+}
+
+/// A stream into the `.rrd` file at `path`, named `name`; the file's folder
+/// is created if needed, so that `runs/` need not exist beforehand.
+pub fn file_stream(path: &Path, name: &str) -> Result<RecordingStream, RecordError> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(|source| RecordError::CreateFolder {
+            dir: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    stream_builder(name)
+        .save(path)
+        .map_err(|source| RecordError::Save {
+            path: path.to_path_buf(),
+            source,
+        })
 }
 
 /// Writes a run to Rerun. A disabled recorder holds nothing: every method
@@ -152,7 +127,8 @@ pub struct Recorder {
 #[derive(Debug)]
 struct Inner {
     rec: RecordingStream,
-    sink: Sink,
+    /// How long `finish` waits for the sink; `None`: until it is done.
+    flush_timeout: Option<Duration>,
     trail: Mutex<Trail>,
     /// Whether `world/sensor` currently shows something (so that an empty
     /// step clears it once, not every step).
@@ -166,51 +142,53 @@ struct Trail {
     points: Vec<[f32; 3]>,
 }
 
-fn builder(name: &str) -> RecordingStreamBuilder {
-    RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name)
-}
-
 impl Recorder {
     /// A recorder that records nothing and costs nothing.
     pub fn disabled() -> Self {
         Self { inner: None }
     }
 
-    /// For tests and library users: record into this file (its folder is
-    /// created if needed).
-    pub fn to_file(path: &Path) -> Result<Self, String> {
+    /// Records into `stream`, which the caller made and may keep a handle
+    /// of: a file, a viewer it spawned or connected to, a memory sink.
+    ///
+    /// A run's data lives on the `step` and `sim_time` timelines only, so
+    /// this turns off the stream's wall-clock `log_time` timeline. The
+    /// layout is sent with the stream's own application id, so it applies
+    /// whatever id the caller chose. [`Recorder::finish`] (which
+    /// `Mission::run` calls) waits until the sink has taken everything;
+    /// see [`Recorder::with_flush_timeout`] for sinks that may stall.
+    pub fn new(stream: RecordingStream) -> Self {
+        // Only our own timelines: a wall-clock one would only confuse.
+        stream.set_log_time_enabled(false);
+        let rec = Self {
+            inner: Some(Inner {
+                rec: stream,
+                flush_timeout: None,
+                trail: Mutex::new(Trail::default()),
+                sensor_shown: AtomicBool::new(false),
+            }),
+        };
+        rec.set_time(0, 0.0);
+        rec
+    }
+
+    /// Records into the `.rrd` file at `path` (its folder is created if
+    /// needed), named after the file.
+    pub fn to_file(path: &Path) -> Result<Self, RecordError> {
         let name = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "recording".to_string());
-        Self::file(path, &name)
+        file_stream(path, &name).map(Self::new)
     }
 
-    fn file(path: &Path, name: &str) -> Result<Self, String> {
-        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| format!("{}: cannot create the folder: {e}", dir.display()))?;
+    /// Bounds how long [`Recorder::finish`] waits for the sink: a live
+    /// viewer that stops reading must not hold up the end of a run.
+    pub fn with_flush_timeout(mut self, timeout: Duration) -> Self {
+        if let Some(inner) = &mut self.inner {
+            inner.flush_timeout = Some(timeout);
         }
-        let rec = builder(name)
-            .save(path)
-            .map_err(|e| format!("{}: cannot write the recording: {e}", path.display()))?;
-        Ok(Self::from_stream(rec, Sink::File))
-    }
-
-    fn from_stream(rec: RecordingStream, sink: Sink) -> Self {
-        // Only our own timelines: a wall-clock one would only confuse.
-        rec.set_log_time_enabled(false);
-        // Nothing may be logged without a time: that would make it static.
-        rec.set_time_sequence(paths::STEP, 0);
-        rec.set_duration_secs(paths::SIM_TIME, 0.0);
-        Self {
-            inner: Some(Inner {
-                rec,
-                sink,
-                trail: Mutex::new(Trail::default()),
-                sensor_shown: AtomicBool::new(false),
-            }),
-        }
+        self
     }
 
     /// Whether anything is recorded.
@@ -218,19 +196,21 @@ impl Recorder {
         self.inner.is_some()
     }
 
-    /// Flush and close (so the .rrd is complete when the process exits).
+    /// Flush and let go of the stream (so that a file is complete when the
+    /// last handle of it is dropped, at the latest when the process exits).
     pub fn finish(self) {
         if let Some(inner) = self.inner {
-            let _ = match inner.sink {
-                Sink::File => inner.rec.flush_blocking(),
-                Sink::Network => inner.rec.flush_with_timeout(NETWORK_FLUSH_TIMEOUT),
+            let _ = match inner.flush_timeout {
+                None => inner.rec.flush_blocking(),
+                Some(timeout) => inner.rec.flush_with_timeout(timeout),
             };
             // Dropping the last handle closes the file (and writes its footer).
         }
     }
 
-    /// Sets the time of everything logged after this call: `step` (lattice
-    /// moves executed so far) and `sim_time` (seconds).
+    /// Sets the time of everything logged after this call from this thread
+    /// (Rerun keeps the time per thread): `step` (lattice moves executed
+    /// so far) and `sim_time` (seconds).
     pub fn set_time(&self, step: u64, sim_time_s: f64) {
         let Some(inner) = &self.inner else { return };
         inner
@@ -246,6 +226,9 @@ impl Recorder {
     /// calibration markers, the arm base and the default blueprint.
     pub fn scene(&self, scene: &Scene, obstacles: &[Obstacle]) {
         let Some(inner) = &self.inner else { return };
+        // The run may log from another thread than the one that made the
+        // recorder, and what is logged without a time becomes static.
+        self.set_time(0, 0.0);
         let rec = &inner.rec;
         blueprint::send(rec, scene.camera.model.is_some());
         let _ = rec.log_static(paths::ROOT, &ViewCoordinates::RIGHT_HAND_Z_UP());
@@ -663,22 +646,6 @@ fn yaw_quaternion(yaw: f64) -> Quaternion {
     Quaternion::from_xyzw([0.0, 0.0, s as f32, c as f32])
 }
 
-/// The `rerun` program that checks recordings (`rerun rrd verify`):
-/// `$RERUN_VENV/bin/rerun` when set (what `.ci/run` installs), else the
-/// first `rerun` on `PATH`.
-pub fn rerun_cli() -> Option<PathBuf> {
-    if let Some(venv) = std::env::var_os("RERUN_VENV") {
-        let p = Path::new(&venv).join("bin").join("rerun");
-        if p.is_file() {
-            return Some(p);
-        }
-    }
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join("rerun"))
-        .find(|p| p.is_file())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -805,7 +772,7 @@ mod tests {
             std::fs::copy(&file, keep).unwrap();
         }
 
-        let Some(cli) = rerun_cli() else {
+        let Some(cli) = crate::cli::record::rerun_cli() else {
             let msg = format!(
                 "the `rerun` CLI was not found (neither $RERUN_VENV/bin/rerun nor on PATH); \
                  install it with `pip install rerun-sdk=={}`",
@@ -886,66 +853,13 @@ mod tests {
     }
 
     #[test]
-    fn flags_choose_one_sink() {
-        let no = RecordArgs {
-            no_record: true,
-            ..Default::default()
-        };
-        let (rec, path) = no.open("x").unwrap();
-        assert!(!rec.is_enabled() && path.is_none());
-
-        let both = RecordArgs {
-            no_record: true,
-            save: Some("a.rrd".into()),
-            ..Default::default()
-        };
-        let err = both.open("x").unwrap_err();
-        assert!(
-            err.contains("--no-record") && err.contains("--save"),
-            "{err}"
-        );
-
-        let two = RecordArgs {
-            save: Some("a.rrd".into()),
-            spawn: true,
-            ..Default::default()
-        };
-        let err = two.open("x").unwrap_err();
-        assert!(err.contains("--save") && err.contains("--spawn"), "{err}");
-
-        let bad = RecordArgs {
-            connect: Some("http://not-a-rerun-url".into()),
-            ..Default::default()
-        };
-        assert!(bad.open("x").unwrap_err().contains("--connect"));
-
-        assert_eq!(
-            RecordArgs::default_path("seed"),
-            Path::new("runs").join("seed.rrd")
-        );
-    }
-
-    #[test]
-    fn save_creates_the_folder_and_returns_the_path() {
-        let dir = tempfile::tempdir().unwrap();
-        let file = dir.path().join("deeper/runs/s.rrd");
-        let args = RecordArgs {
-            save: Some(file.clone()),
-            ..Default::default()
-        };
-        let (rec, path) = args.open("s").unwrap();
-        assert_eq!(path.as_deref(), Some(file.as_path()));
-        rec.event("INFO", "hello");
-        rec.finish();
-        assert!(file.is_file());
-    }
-
-    #[test]
     fn unwritable_file_is_an_error() {
         let dir = tempfile::tempdir().unwrap();
         // A folder where the file should be.
         let err = Recorder::to_file(dir.path()).unwrap_err();
-        assert!(err.contains(&dir.path().display().to_string()), "{err}");
+        assert!(matches!(err, RecordError::Save { .. }), "{err:?}");
+        let text = err.to_string();
+        assert!(text.contains(&dir.path().display().to_string()), "{text}");
     }
 
     #[test]

@@ -1,0 +1,249 @@
+//! Where `run` records to: `--save FILE`, `--connect [URL]`, `--spawn`,
+//! `--no-record`, or by default `runs/<scene name>.rrd`. The flags only
+//! choose a [`RecordingStream`]; what is recorded is [`Recorder`]'s
+//! business.
+
+use crate::record::{self, RecordError, Recorder};
+use rerun::RecordingStream;
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+/// Default URL of `--connect` (Rerun's own default).
+pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+/// Folder of the default recordings (`runs/<scene name>.rrd`).
+pub const RUNS_DIR: &str = "runs";
+/// How long a run waits at its end for a live viewer to take the data: a
+/// viewer that stops reading must not keep the process alive.
+const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// Where a recording goes: built from CLI flags with Rerun's semantics.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct RecordArgs {
+    /// Save the recording to this .rrd file (default: runs/<scene name>.rrd).
+    #[arg(long, value_name = "FILE.rrd")]
+    pub save: Option<PathBuf>,
+    /// Stream to a running Rerun viewer (default URL rerun+http://127.0.0.1:9876/proxy).
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL)]
+    pub connect: Option<String>,
+    /// Start a Rerun viewer and stream to it.
+    #[arg(long)]
+    pub spawn: bool,
+    /// Record nothing (for benchmarks).
+    #[arg(long)]
+    pub no_record: bool,
+}
+
+/// Why the flags give no recording. Every variant is bad input (exit code
+/// 2), and its message is one line naming the flag or the file.
+#[derive(Debug)]
+pub enum SinkError {
+    /// `--no-record` together with a sink flag.
+    NoRecordConflict {
+        /// The sink flag given with it.
+        flag: &'static str,
+    },
+    /// More than one sink flag.
+    Conflict {
+        /// The sink flags given, in the order of `--help`.
+        flags: Vec<&'static str>,
+    },
+    /// `--connect` could not reach a viewer at this URL.
+    Connect {
+        /// The URL as used.
+        url: String,
+        /// What Rerun said.
+        source: rerun::RecordingStreamError,
+    },
+    /// `--spawn` could not start a viewer.
+    Spawn {
+        /// What Rerun said.
+        source: rerun::RecordingStreamError,
+    },
+    /// The recording file could not be opened.
+    File(RecordError),
+}
+
+impl fmt::Display for SinkError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::NoRecordConflict { flag } => {
+                write!(f, "--no-record conflicts with {flag}: give one of them")
+            }
+            Self::Conflict { flags } => write!(
+                f,
+                "{} conflict: a recording goes to one place, give only one of them",
+                flags.join(" and ")
+            ),
+            Self::Connect { url, source } => write!(f, "--connect {url}: {source}"),
+            Self::Spawn { source } => write!(
+                f,
+                "--spawn: cannot start the Rerun viewer ({source}); it is the `rerun` program \
+                 from `pip install rerun-sdk=={}`",
+                rerun::build_info().version
+            ),
+            Self::File(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for SinkError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            Self::NoRecordConflict { .. } | Self::Conflict { .. } => None,
+            Self::Connect { source, .. } | Self::Spawn { source } => Some(source),
+            Self::File(e) => Some(e),
+        }
+    }
+}
+
+impl From<RecordError> for SinkError {
+    fn from(e: RecordError) -> Self {
+        Self::File(e)
+    }
+}
+
+impl RecordArgs {
+    /// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
+    pub fn default_path(scene_name: &str) -> PathBuf {
+        let name = if scene_name.trim().is_empty() {
+            "recording"
+        } else {
+            scene_name
+        };
+        Path::new(RUNS_DIR).join(format!("{name}.rrd"))
+    }
+
+    /// Opens the sink for scene `scene_name` and hands it to
+    /// [`Recorder::new`]; returns the recorder and, for file sinks, the path
+    /// (the caller prints it). Creates `runs/` (or the `--save` file's
+    /// folder) if needed.
+    pub fn open(&self, scene_name: &str) -> Result<(Recorder, Option<PathBuf>), SinkError> {
+        let mut flags = Vec::new();
+        if self.save.is_some() {
+            flags.push("--save");
+        }
+        if self.connect.is_some() {
+            flags.push("--connect");
+        }
+        if self.spawn {
+            flags.push("--spawn");
+        }
+        if self.no_record {
+            if let Some(&flag) = flags.first() {
+                return Err(SinkError::NoRecordConflict { flag });
+            }
+            return Ok((Recorder::disabled(), None));
+        }
+        if flags.len() > 1 {
+            return Err(SinkError::Conflict { flags });
+        }
+        let live = |stream: RecordingStream| {
+            Recorder::new(stream).with_flush_timeout(NETWORK_FLUSH_TIMEOUT)
+        };
+        if let Some(url) = &self.connect {
+            let url = if url.trim().is_empty() {
+                DEFAULT_CONNECT_URL
+            } else {
+                url.as_str()
+            };
+            let stream = record::stream_builder(scene_name)
+                .connect_grpc_opts(url)
+                .map_err(|source| SinkError::Connect {
+                    url: url.to_string(),
+                    source,
+                })?;
+            return Ok((live(stream), None));
+        }
+        if self.spawn {
+            let stream = record::stream_builder(scene_name)
+                .spawn()
+                .map_err(|source| SinkError::Spawn { source })?;
+            return Ok((live(stream), None));
+        }
+        let path = self
+            .save
+            .clone()
+            .unwrap_or_else(|| Self::default_path(scene_name));
+        let stream = record::file_stream(&path, scene_name)?;
+        Ok((Recorder::new(stream), Some(path)))
+    }
+}
+
+/// The `rerun` program that checks recordings (`rerun rrd verify`):
+/// `$RERUN_VENV/bin/rerun` when set (what `.ci/run` installs), else the
+/// first `rerun` on `PATH`.
+pub fn rerun_cli() -> Option<PathBuf> {
+    if let Some(venv) = std::env::var_os("RERUN_VENV") {
+        let p = Path::new(&venv).join("bin").join("rerun");
+        if p.is_file() {
+            return Some(p);
+        }
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("rerun"))
+        .find(|p| p.is_file())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn flags_choose_one_sink() {
+        let no = RecordArgs {
+            no_record: true,
+            ..Default::default()
+        };
+        let (rec, path) = no.open("x").unwrap();
+        assert!(!rec.is_enabled() && path.is_none());
+
+        let both = RecordArgs {
+            no_record: true,
+            save: Some("a.rrd".into()),
+            ..Default::default()
+        };
+        let err = both.open("x").unwrap_err().to_string();
+        assert!(
+            err.contains("--no-record") && err.contains("--save"),
+            "{err}"
+        );
+
+        let two = RecordArgs {
+            save: Some("a.rrd".into()),
+            spawn: true,
+            ..Default::default()
+        };
+        let err = two.open("x").unwrap_err().to_string();
+        assert!(err.contains("--save") && err.contains("--spawn"), "{err}");
+
+        let bad = RecordArgs {
+            connect: Some("http://not-a-rerun-url".into()),
+            ..Default::default()
+        };
+        let err = bad.open("x").unwrap_err();
+        assert!(matches!(err, SinkError::Connect { .. }), "{err:?}");
+        assert!(err.to_string().contains("--connect"), "{err}");
+
+        assert_eq!(
+            RecordArgs::default_path("seed"),
+            Path::new("runs").join("seed.rrd")
+        );
+    }
+
+    #[test]
+    fn save_creates_the_folder_and_returns_the_path() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("deeper/runs/s.rrd");
+        let args = RecordArgs {
+            save: Some(file.clone()),
+            ..Default::default()
+        };
+        let (rec, path) = args.open("s").unwrap();
+        assert_eq!(path.as_deref(), Some(file.as_path()));
+        rec.event("INFO", "hello");
+        rec.finish();
+        assert!(file.is_file());
+    }
+}
