@@ -61,6 +61,74 @@ impl Joints {
     pub fn to_degrees(self) -> [f64; 3] {
         self.to_array().map(f64::to_degrees)
     }
+
+    /// The sum of the squared joint values (radians squared).
+    pub fn norm_squared(self) -> f64 {
+        self.dot(self)
+    }
+
+    /// The Euclidean norm in joint space, radians.
+    pub fn norm(self) -> f64 {
+        self.norm_squared().sqrt()
+    }
+
+    /// The dot product in joint space.
+    pub fn dot(self, other: Joints) -> f64 {
+        self.yaw * other.yaw + self.shoulder * other.shoulder + self.elbow * other.elbow
+    }
+
+    /// The straight-line distance in joint space to `other`, radians.
+    pub fn distance(self, other: Joints) -> f64 {
+        (other - self).norm()
+    }
+
+    /// The configuration a share `t` of the way from `self` to `other`
+    /// along the straight joint-space line (`self + t (other - self)`).
+    pub fn lerp(self, other: Joints, t: f64) -> Joints {
+        self + (other - self) * t
+    }
+
+    /// Halfway to `other`, as `(self + other) / 2`: exact where the two
+    /// are equal, and symmetric.
+    pub fn midpoint(self, other: Joints) -> Joints {
+        (self + other) * 0.5
+    }
+}
+
+impl std::ops::Add for Joints {
+    type Output = Joints;
+    fn add(self, o: Joints) -> Joints {
+        Joints::new(
+            self.yaw + o.yaw,
+            self.shoulder + o.shoulder,
+            self.elbow + o.elbow,
+        )
+    }
+}
+
+impl std::ops::Sub for Joints {
+    type Output = Joints;
+    fn sub(self, o: Joints) -> Joints {
+        Joints::new(
+            self.yaw - o.yaw,
+            self.shoulder - o.shoulder,
+            self.elbow - o.elbow,
+        )
+    }
+}
+
+impl std::ops::Div<f64> for Joints {
+    type Output = Joints;
+    fn div(self, k: f64) -> Joints {
+        Joints::new(self.yaw / k, self.shoulder / k, self.elbow / k)
+    }
+}
+
+impl std::ops::Mul<f64> for Joints {
+    type Output = Joints;
+    fn mul(self, k: f64) -> Joints {
+        Joints::new(self.yaw * k, self.shoulder * k, self.elbow * k)
+    }
 }
 
 /// Inclusive lower and upper bounds per joint, radians.

@@ -51,8 +51,7 @@ impl Sweep<'_> {
         if splits == 0 {
             return false;
         }
-        let (a, b) = (qa.to_array(), qb.to_array());
-        let qm = Joints::from_array(std::array::from_fn(|i| 0.5 * (a[i] + b[i])));
+        let qm = qa.midpoint(qb);
         self.splits += 1;
         let cm = self.clearance(qm);
         cm >= self.margin
@@ -69,11 +68,9 @@ impl Sweep<'_> {
         }
         let sweep = self.geometry.sweep_bound(qa, qb);
         let pieces = (sweep / piece_sweep).ceil().max(1.0) as usize;
-        let (a, b) = (qa.to_array(), qb.to_array());
-        let at = |t: f64| Joints::from_array(std::array::from_fn(|i| a[i] + t * (b[i] - a[i])));
         let mut prev = (qa, ca);
         for k in 1..=pieces {
-            let q = at(k as f64 / pieces as f64);
+            let q = qa.lerp(qb, k as f64 / pieces as f64);
             let c = if k == pieces { cb } else { self.clearance(q) };
             if c < self.margin || !self.segment(prev.0, q, prev.1, c, MAX_SPLITS) {
                 return false;

@@ -367,11 +367,7 @@ impl<'a> Executor<'a> {
         let mut candidates = vec![nearest];
         let mut around = Vec::new();
         self.lattice.neighbors(nearest, &mut around);
-        let dist = |l: &Lattice, s: StateId| {
-            let a = l.joints(s).to_array();
-            let b = q.to_array();
-            (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>()
-        };
+        let dist = |l: &Lattice, s: StateId| (l.joints(s) - q).norm_squared();
         around.sort_by(|&x, &y| dist(&self.lattice, x).total_cmp(&dist(&self.lattice, y)));
         candidates.extend(around);
         candidates.into_iter().find(|&s| {
@@ -403,7 +399,7 @@ impl<'a> Executor<'a> {
                 .inverse(p)
                 .solutions
                 .into_iter()
-                .min_by(|a, b| joint_dist(*a, prev).total_cmp(&joint_dist(*b, prev)))
+                .min_by(|a, b| a.distance(prev).total_cmp(&b.distance(prev)))
                 .ok_or(Stop::Blocked { phase })?;
             points.push(next);
             prev = next;
@@ -421,8 +417,7 @@ impl<'a> Executor<'a> {
     /// A checked straight joint move through `points`.
     fn straight(&mut self, phase: &'static str, points: &[Joints]) -> Result<(), Stop> {
         for w in points.windows(2) {
-            if joint_dist(w[0], w[1]) > 0.0
-                && !self.oracle.motion_free(w[0], w[1], TableRule::Include)
+            if w[0].distance(w[1]) > 0.0 && !self.oracle.motion_free(w[0], w[1], TableRule::Include)
             {
                 self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
                 return Err(Stop::Blocked { phase });
@@ -924,11 +919,6 @@ fn check_obstacles_clear(
         }
     }
     Ok(())
-}
-
-fn joint_dist(a: Joints, b: Joints) -> f64 {
-    let (a, b) = (a.to_array(), b.to_array());
-    (0..3).map(|i| (a[i] - b[i]).powi(2)).sum::<f64>().sqrt()
 }
 
 /// The CLI spelling of a planner.

@@ -12,7 +12,7 @@ use crate::kinematics::Joints;
 /// vertex when it would cross one, so the caller sees every vertex.
 #[derive(Debug, Clone)]
 pub struct Follower {
-    points: Vec<[f64; 3]>,
+    points: Vec<Joints>,
     /// Arc length at each vertex.
     at: Vec<f64>,
     s: f64,
@@ -26,17 +26,12 @@ pub struct Follower {
 impl Follower {
     /// A follower starting at the first point of `points` with speed `v0`.
     pub fn new(points: &[Joints], max_speed: f64, max_accel: f64, v0: f64) -> Self {
-        let points: Vec<[f64; 3]> = points.iter().map(|q| q.to_array()).collect();
         let mut at = vec![0.0];
         for w in points.windows(2) {
-            let d = (0..3)
-                .map(|i| (w[1][i] - w[0][i]).powi(2))
-                .sum::<f64>()
-                .sqrt();
-            at.push(at.last().copied().unwrap_or(0.0) + d);
+            at.push(at.last().copied().unwrap_or(0.0) + w[0].distance(w[1]));
         }
         Self {
-            points,
+            points: points.to_vec(),
             at,
             s: 0.0,
             v: v0.min(max_speed),
@@ -103,7 +98,11 @@ impl Follower {
     /// The target now.
     pub fn position(&self) -> Joints {
         if self.points.len() < 2 {
-            return Joints::from_array(self.points.first().copied().unwrap_or([0.0; 3]));
+            return self
+                .points
+                .first()
+                .copied()
+                .unwrap_or(Joints::new(0.0, 0.0, 0.0));
         }
         let i = self.segment();
         let (a, b) = (self.points[i], self.points[i + 1]);
@@ -113,7 +112,7 @@ impl Follower {
         } else {
             1.0
         };
-        Joints::from_array(std::array::from_fn(|k| a[k] + t * (b[k] - a[k])))
+        a.lerp(b, t)
     }
 
     /// The target's velocity now (feed-forward for the motors).
@@ -127,7 +126,7 @@ impl Follower {
         if len <= 0.0 {
             return Joints::new(0.0, 0.0, 0.0);
         }
-        Joints::from_array(std::array::from_fn(|k| (b[k] - a[k]) / len * self.v))
+        (b - a) / len * self.v
     }
 }
 
@@ -142,12 +141,12 @@ pub fn entry_speed(speed: f64, heading: Option<(Joints, Joints)>, points: &[Join
         return speed;
     };
     let unit = |a: Joints, b: Joints| {
-        let d: [f64; 3] = std::array::from_fn(|k| b.to_array()[k] - a.to_array()[k]);
-        let n = d.iter().map(|x| x * x).sum::<f64>().sqrt();
-        (n > 0.0).then(|| d.map(|x| x / n))
+        let d = b - a;
+        let n = d.norm();
+        (n > 0.0).then(|| d / n)
     };
     match (unit(from, to), unit(*first, *second)) {
-        (Some(u), Some(w)) => speed * (0..3).map(|k| u[k] * w[k]).sum::<f64>().max(0.0),
+        (Some(u), Some(w)) => speed * u.dot(w).max(0.0),
         _ => speed,
     }
 }
@@ -167,7 +166,7 @@ mod tests {
         while !f.done() {
             let (_, v, hit) = f.advance(dt);
             hits += hit as usize;
-            let speed = v.to_array().iter().map(|x| x * x).sum::<f64>().sqrt();
+            let speed = v.norm();
             assert!(speed <= 1.0 + 1e-9);
             assert!(f.speed() - last_v <= 3.0 * dt + 1e-9, "acceleration bound");
             last_v = f.speed();
