@@ -200,3 +200,58 @@ fn a_layout_run_records_the_layout_boxes() {
         }
     }
 }
+
+/// The library path that `examples/record_into_own_stream.rs` shows, into
+/// a memory sink the test owns: the run arrives in the caller's stream, on
+/// armtwin's timelines only, with the layout beside it.
+#[test]
+fn a_callers_own_stream_receives_the_run() {
+    use armtwin::record::Recorder;
+    use armtwin::twin::{self, RunOptions};
+    use armtwin::{scene, vision};
+    use rerun::log::{Chunk, LogMsg};
+    use std::collections::BTreeSet;
+
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let options = RunOptions::from_scene(&loaded);
+    let mission = twin::prepare(&loaded, &calibration, &options).unwrap();
+    let (stream, storage) = rerun::RecordingStreamBuilder::new("armtwin-test")
+        .memory()
+        .unwrap();
+    let report = mission.run(Recorder::new(stream.clone()));
+    assert!(report.reached, "{}", report.outcome);
+
+    let recording = stream.store_info().unwrap().store_id;
+    let (mut entities, mut timelines, mut layout) = (BTreeSet::new(), BTreeSet::new(), 0);
+    let messages = storage.take();
+    assert!(!messages.is_empty());
+    for message in &messages {
+        let LogMsg::ArrowMsg(store, arrow) = message else {
+            continue;
+        };
+        let chunk = Chunk::from_arrow_msg(arrow).unwrap();
+        if *store == recording {
+            entities.insert(chunk.entity_path().to_string());
+            timelines.extend(chunk.timelines().keys().map(|t| t.to_string()));
+        } else if store.kind() == rerun::StoreKind::Blueprint
+            && store.application_id() == recording.application_id()
+        {
+            layout += 1;
+        }
+    }
+    for entity in [
+        "/world/table",
+        "/world/obstacles/hidden/0",
+        "/world/arm/upper_arm",
+        "/world/body",
+        "/world/trail/0",
+        "/plots/joints/yaw/actual",
+        "/events",
+    ] {
+        assert!(entities.contains(entity), "no {entity} in {entities:?}");
+    }
+    let want: BTreeSet<String> = ["sim_time", "step"].map(String::from).into();
+    assert_eq!(timelines, want, "only armtwin's timelines");
+    assert!(layout > 0, "no layout for the caller's application id");
+}
