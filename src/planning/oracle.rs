@@ -97,10 +97,6 @@ pub struct OracleStats {
     pub state_queries: u64,
     /// Clearances computed at mid-edge configurations.
     pub split_queries: u64,
-    /// Edge decisions answered from the cache.
-    pub edge_hits: u64,
-    /// Edge decisions computed.
-    pub edge_misses: u64,
 }
 
 /// The lattice, the known world and the cached answers about both.
@@ -246,10 +242,8 @@ impl CollisionOracle {
     fn edge_free_dir(&mut self, a: StateId, b: StateId, d: usize) -> bool {
         let cache = &self.caches[self.active];
         if cache.edge_known[a as usize] & (1 << d) != 0 {
-            self.stats.edge_hits += 1;
             return cache.edge_free[a as usize] & (1 << d) != 0;
         }
-        self.stats.edge_misses += 1;
         let free = self.decide_edge(a, b);
         let cache = &mut self.caches[self.active];
         let back = 25 - d;

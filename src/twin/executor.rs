@@ -144,6 +144,9 @@ struct Executor<'a> {
     motions: Vec<MotionReport>,
     update_time: f64,
     discover_time: f64,
+    /// Whether events also go to stderr as they happen (`ARMTWIN_TRACE`,
+    /// read once per run).
+    trace: bool,
 }
 
 impl<'a> Executor<'a> {
@@ -267,6 +270,7 @@ impl<'a> Executor<'a> {
             motions: Vec::new(),
             update_time: 0.0,
             discover_time: 0.0,
+            trace: std::env::var_os("ARMTWIN_TRACE").is_some(),
         })
     }
 
@@ -308,7 +312,7 @@ impl<'a> Executor<'a> {
     }
 
     fn event(&self, level: &str, text: &str) {
-        if std::env::var_os("ARMTWIN_TRACE").is_some() {
+        if self.trace {
             eprintln!("[{:8.3} s] {level:5} {text}", self.world.time());
         }
         self.rec.event(level, text);
