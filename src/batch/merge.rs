@@ -10,7 +10,8 @@
 //! planners, sensor, box parameters, version), each shard exactly once,
 //! none missing, and every (layout, planner) run exactly once.
 
-use super::sweep::{self, OutputArgs, SweepResult};
+use super::result::{SweepResult, SweepSpec};
+use super::sweep::{self, OutputArgs};
 use crate::error::Error;
 use crate::scene::{FieldError, SceneError};
 use std::collections::BTreeSet;
@@ -144,7 +145,7 @@ pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
 }
 
 /// The first field in which two specs differ, with both values.
-fn difference(a: &sweep::SweepSpec, b: &sweep::SweepSpec) -> (String, String, String) {
+fn difference(a: &SweepSpec, b: &SweepSpec) -> (String, String, String) {
     let (ja, jb) = (
         serde_json::to_value(a).unwrap_or_default(),
         serde_json::to_value(b).unwrap_or_default(),

@@ -25,6 +25,7 @@ pub mod junit;
 pub mod merge;
 pub mod plot;
 pub mod progress;
+pub mod result;
 pub mod shard;
 pub mod stats;
 pub mod sweep;

@@ -6,8 +6,8 @@
 //! `fonts/LICENSE-DejaVu.txt`): plotters' own font loading needs
 //! fontconfig and FreeType on the machine, which a CI runner may lack.
 
+use super::result::SweepResult;
 use super::stats::RunRow;
-use super::sweep::SweepResult;
 use crate::error::Error;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};

@@ -9,8 +9,9 @@
 
 use super::generate::{self, ShapeArgs, Site};
 use super::progress::Progress;
+pub use super::result::{SweepResult, SweepSpec};
 use super::shard::{self, Shard};
-use super::stats::{self, PlannerStats, RunRow, quantize};
+use super::stats::{self, RunRow, quantize};
 use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
 use crate::error::Error;
 use crate::record::Recorder;
@@ -18,7 +19,6 @@ use crate::scene::{self, LoadedScene, PlannerKind, SensorModel};
 use crate::twin::{self, RunOptions, planner_name, sensor_name};
 use crate::vision;
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -87,79 +87,6 @@ pub struct SweepArgs {
     /// Where the results go.
     #[command(flatten)]
     pub output: OutputArgs,
-}
-
-/// What identifies a sweep: shards with equal specs are parts of one
-/// sweep and can be merged.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepSpec {
-    /// The scene's name.
-    pub scene: String,
-    /// FNV-1a hash of the scene file's bytes, so that shards run on an
-    /// edited scene are not merged by mistake.
-    pub scene_fingerprint: String,
-    /// Seed of layout 0.
-    pub seed: u64,
-    /// Layouts in the whole sweep (not just this shard).
-    pub layouts: usize,
-    /// The planners, in the order given.
-    pub planners: Vec<String>,
-    /// The sensor model.
-    pub sensor: String,
-    /// Boxes per layout.
-    pub obstacles: usize,
-    /// Range of box extents.
-    pub size: generate::SizeRange,
-    /// Clearance of the boxes.
-    pub clearance: f64,
-    /// Boxes stand within this distance of the line from A to B, if set.
-    #[serde(default)]
-    pub near_path: Option<f64>,
-    /// The armtwin version that ran it (runs of other versions may differ).
-    pub armtwin_version: String,
-}
-
-/// A sweep's result (`--json`, `--out`); also what `merge` reads and
-/// writes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SweepResult {
-    /// The sweep this is (part of).
-    pub sweep: SweepSpec,
-    /// The shard this covers; `null` for a whole (or fully merged) sweep.
-    pub shard: Option<Shard>,
-    /// The scene file as given (informative only: shards may run from
-    /// different folders).
-    pub scene_file: String,
-    /// Per planner, over the rows below.
-    pub stats: Vec<PlannerStats>,
-    /// One row per (layout, planner), by layout then planner.
-    pub rows: Vec<RunRow>,
-}
-
-impl SweepResult {
-    /// A result over `rows`, sorted and with its statistics computed.
-    pub fn new(
-        sweep: SweepSpec,
-        shard: Option<Shard>,
-        scene_file: String,
-        mut rows: Vec<RunRow>,
-    ) -> Self {
-        let order = |p: &str| sweep.planners.iter().position(|q| q == p);
-        rows.sort_by_key(|r| (r.layout, order(&r.planner)));
-        let stats = stats::planner_stats(&rows, &sweep.planners);
-        Self {
-            sweep,
-            shard,
-            scene_file,
-            stats,
-            rows,
-        }
-    }
-
-    /// 1 if any run collided with an obstacle, else 0.
-    pub fn exit_code(&self) -> u8 {
-        u8::from(self.rows.iter().any(|r| r.collisions > 0))
-    }
 }
 
 /// `armtwin sweep`: runs the shard, writes the outputs; returns the exit
