@@ -1,4 +1,4 @@
-//! What commands print: the JSON contracts of `DESIGN.md` and their
+//! What commands print: the JSON contracts the README documents, and their
 //! human-readable forms.
 
 use crate::kinematics::{Arm, IkKind, IkSolutions};
@@ -233,7 +233,8 @@ impl MotionReport {
     }
 }
 
-/// `run --json`: what a run did (SI units; the fields of DESIGN.md first).
+/// `run --json`: what a run did (SI units; the README's `run` section lists
+/// the fields, the first ones first).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
     /// The scene's name.

@@ -1,7 +1,7 @@
 //! `armtwin gen`: random obstacle layouts, seeded and reproducible.
 //!
-//! A layout is a list of boxes standing on the table (the layout format of
-//! `DESIGN.md`). Each box is drawn from [`Rng`] (SplitMix64, so a seed gives
+//! A layout is a list of boxes standing on the table (the `[[obstacles]]`
+//! format of the README's "Scene files"). Each box is drawn from [`Rng`] (SplitMix64, so a seed gives
 //! the same file on every machine and every version of our dependencies)
 //! and kept only if, seen from above, it
 //! - lies wholly on the table and wholly within the arm's horizontal reach

@@ -245,7 +245,8 @@ impl Default for Body {
     }
 }
 
-/// A hidden obstacle: a box (layout format, see `DESIGN.md`).
+/// A hidden obstacle: a box (the `[[obstacles]]` format of scene and
+/// layout files).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Obstacle {
