@@ -9,18 +9,19 @@
 //! tracking error between the planned and the physical gripper is
 //! measured throughout.
 
+use super::preflight::{self, Waypoints};
 use super::sensor::Sensor;
 use super::trajectory::{self, Follower};
 use super::world::{RATE_HZ, TwinWorld};
 use crate::error::Error;
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{
-    self, ArmGeometry, Blocker, CollisionOracle, Goal, KnownWorld, Lattice, Load, Outcome, StateId,
-    StateSet, TableRule,
+    self, ArmGeometry, Blocker, CollisionOracle, Goal, KnownWorld, Lattice, Load, Outcome, Planner,
+    StateId, StateSet, TableRule,
 };
 use crate::record::Recorder;
 use crate::report::{MotionReport, PlanReport, RunReport};
-use crate::scene::{FieldError, LoadedScene, Obstacle, PlannerKind, SceneError, SensorModel};
+use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::{Point3, Vector3};
 use std::time::Instant;
@@ -72,17 +73,6 @@ enum Stop {
     GraspFailed { distance_m: f64 },
 }
 
-/// Gripper points of the task, computed once from the calibration.
-struct Waypoints {
-    above_a: Point3<f64>,
-    at_a: Point3<f64>,
-    above_b: Point3<f64>,
-    at_b: Point3<f64>,
-}
-
-/// Gap left between the suction cup and the body's top when grasping, and
-/// between the body and the table when releasing.
-const GAP: f64 = 0.002;
 /// Record every this many physics steps (60 Hz at 240 Hz physics).
 const RECORD_EVERY: u64 = 4;
 /// Spacing of the inverse-kinematics samples of a vertical move.
@@ -90,7 +80,12 @@ const VERTICAL_STEP: f64 = 0.005;
 
 /// A mission ready to run: everything checked that can be checked before
 /// the simulation starts, so that bad input fails before any output.
-pub struct Mission<'a>(Executor<'a>);
+pub struct Mission<'a> {
+    executor: Executor<'a>,
+    /// One planner for the whole run, aimed at each motion's goal in turn
+    /// (its arrays are made once).
+    planner: Box<dyn planning::Planner>,
+}
 
 /// Checks the task against the arm and the sensor, builds the twin world.
 /// Errors are bad input (exit code 2): a point out of reach, a sensor too
@@ -100,18 +95,28 @@ pub fn prepare<'a>(
     calibration: &'a Calibration,
     options: &'a RunOptions,
 ) -> Result<Mission<'a>, Error> {
-    Executor::new(loaded, calibration, options).map(Mission)
+    let executor = Executor::new(loaded, calibration, options)?;
+    let planner = planning::planner(
+        options.planner,
+        &executor.lattice,
+        Goal::default(),
+        loaded.scene.planner.max_expansions,
+    );
+    Ok(Mission { executor, planner })
 }
 
 impl Mission<'_> {
     /// Runs the pick and place, recording into `recorder`, and reports.
     pub fn run(self, recorder: Recorder) -> RunReport {
         let started = Instant::now();
-        let mut ex = self.0;
+        let Mission {
+            executor: mut ex,
+            mut planner,
+        } = self;
         ex.rec = recorder;
-        let outcome = ex.mission();
+        let outcome = ex.mission(planner.as_mut());
         let report = ex.report(outcome, started.elapsed().as_secs_f64());
-        std::mem::replace(&mut ex.rec, Recorder::disabled()).finish();
+        ex.rec.finish();
         report
     }
 }
@@ -124,9 +129,6 @@ struct Executor<'a> {
     arm: Arm,
     lattice: Lattice,
     oracle: CollisionOracle,
-    /// One planner for the whole run, aimed at each motion's goal in turn
-    /// (its arrays are made once); out of its slot while a motion runs.
-    planner: Option<Box<dyn planning::Planner>>,
     /// The states the current motion's plans have expanded.
     expanded_once: StateSet,
     world: TwinWorld,
@@ -162,75 +164,17 @@ impl<'a> Executor<'a> {
         let geometry = ArmGeometry::new(&arm, scene.arm.tool_length);
         let margin = scene.planner.margin;
 
-        let body_h = scene.body.size[2];
-        let grasp_z = body_h + geometry.tool_radius + GAP + geometry.tool_length;
-        let up = Vector3::z() * (scene.task.approach_height + geometry.tool_radius);
-        let (a, b) = (calibration.a.table, calibration.b.table);
-        let at_a = Point3::new(a.x, a.y, grasp_z);
-        let at_b = Point3::new(b.x, b.y, grasp_z + GAP);
-        let way = Waypoints {
-            above_a: at_a + up,
-            at_a,
-            above_b: at_b + up,
-            at_b,
-        };
-        for (field, p, what) in [
-            ("task.a", way.above_a, "above A"),
-            ("task.a", way.at_a, "A"),
-            ("task.b", way.above_b, "above B"),
-            ("task.b", way.at_b, "B"),
-        ] {
-            if arm.inverse(p).solutions.is_empty() {
-                return Err(loaded
-                    .error(
-                        field,
-                        format!(
-                            "the arm cannot reach {what}: gripper point ({:.3}, {:.3}, {:.3}) m is outside its workspace or joint limits",
-                            p.x, p.y, p.z
-                        ),
-                    )
-                    .into());
-            }
-        }
-
+        let way = preflight::waypoints(loaded, &arm, &geometry, calibration)?;
         let oracle = CollisionOracle::new(
             lattice.clone(),
             geometry.clone(),
             KnownWorld::new(&scene.table),
             margin,
         );
-        let mut body = Load::centred(scene.body.size.map(|v| 0.5 * v));
-        // Held below the cup's rounded end, with the grasp gap.
-        body.offset[2] -= geometry.tool_radius + GAP;
-        let needed = oracle.safe_sensor_range(Some(body));
-        if options.sensor != SensorModel::Contact && scene.sensor.range < needed {
-            return Err(loaded
-                .error(
-                    "sensor.range",
-                    format!(
-                        "{} m is too short for this arm and lattice: a lattice move sweeps the arm up to {:.3} m, so the sensor must see at least {:.3} m (sweep plus margin) to keep the arm off what it has not seen yet",
-                        scene.sensor.range,
-                        needed - margin,
-                        needed
-                    ),
-                )
-                .into());
-        }
-
-        // However the obstacles came (the scene, a layout file, a generated
-        // layout), their surface must stay within what the sensor can take.
-        if let Err(e) = crate::scene::layout_for(scene, &options.obstacles) {
-            let file = options.obstacles_file.as_deref().unwrap_or(&loaded.path);
-            return Err(SceneError::new(file, e).into());
-        }
+        preflight::sensor_range(loaded, &oracle, &geometry, options)?;
         let home = Joints::from_degrees(scene.arm.home_deg);
-        let body_at = calibration
-            .a
-            .truth
-            .unwrap_or(calibration.a.table)
-            .coords
-            .into();
-        check_obstacles_clear(loaded, &geometry, home, body_at, &way, options)?;
+        let body_at = preflight::body_at(calibration);
+        preflight::obstacles(loaded, &geometry, home, body_at, &way, options)?;
         let world = TwinWorld::new(scene, &geometry, home, body_at, &options.obstacles);
         let sensor = Sensor::new(
             options.sensor,
@@ -247,12 +191,6 @@ impl<'a> Executor<'a> {
             options,
             rec: Recorder::disabled(),
             arm,
-            planner: Some(planning::planner(
-                options.planner,
-                &lattice,
-                Goal::default(),
-                scene.planner.max_expansions,
-            )),
             expanded_once: StateSet::new(lattice.len()),
             lattice,
             oracle,
@@ -275,7 +213,7 @@ impl<'a> Executor<'a> {
     }
 
     /// The whole pick and place.
-    fn mission(&mut self) -> Result<(), Stop> {
+    fn mission(&mut self, planner: &mut dyn Planner) -> Result<(), Stop> {
         self.rec.scene(&self.loaded.scene, &self.options.obstacles);
         self.rec.calibration(self.calibration);
         self.record(true);
@@ -286,7 +224,7 @@ impl<'a> Executor<'a> {
 
         let home = self.target;
         self.event("INFO", "phase: to A");
-        let above_a = self.go_above("to A", self.way.above_a)?;
+        let above_a = self.go_above(planner, "to A", self.way.above_a)?;
         let at_a = self.vertical("down to A", above_a, self.way.at_a, TableRule::Include)?;
         self.settle(0.2);
         self.grasp()?;
@@ -296,7 +234,7 @@ impl<'a> Executor<'a> {
         self.vertical("lift at A", at_a, self.way.above_a, TableRule::Ignore)?;
 
         self.event("INFO", "phase: to B");
-        let above_b = self.go_above("to B", self.way.above_b)?;
+        let above_b = self.go_above(planner, "to B", self.way.above_b)?;
         let at_b = self.vertical("down to B", above_b, self.way.at_b, TableRule::Ignore)?;
         self.settle(0.3);
         self.world.release();
@@ -306,7 +244,7 @@ impl<'a> Executor<'a> {
         self.vertical("lift at B", at_b, self.way.above_b, TableRule::Include)?;
 
         self.event("INFO", "phase: home");
-        self.go_to("home", home)?;
+        self.go_to(planner, "home", home)?;
         self.settle(0.5);
         Ok(())
     }
@@ -320,19 +258,34 @@ impl<'a> Executor<'a> {
 
     /// Moves to the lattice state nearest an inverse-kinematics solution of
     /// `point`, then onto the exact solution. Returns it.
-    fn go_above(&mut self, phase: &'static str, point: Point3<f64>) -> Result<Joints, Stop> {
+    fn go_above(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        point: Point3<f64>,
+    ) -> Result<Joints, Stop> {
         let solutions = self.arm.inverse(point).solutions;
-        self.reach(phase, &solutions)
+        self.reach(planner, phase, &solutions)
     }
 
     /// Moves to configuration `q` through the lattice.
-    fn go_to(&mut self, phase: &'static str, q: Joints) -> Result<Joints, Stop> {
-        self.reach(phase, &[q])
+    fn go_to(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        q: Joints,
+    ) -> Result<Joints, Stop> {
+        self.reach(planner, phase, &[q])
     }
 
     /// Snap onto the lattice, plan and follow to the states nearest any of
     /// `targets`, then step off onto the exact target reached.
-    fn reach(&mut self, phase: &'static str, targets: &[Joints]) -> Result<Joints, Stop> {
+    fn reach(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        targets: &[Joints],
+    ) -> Result<Joints, Stop> {
         let mut goal_states = Vec::new();
         let mut exact = Vec::new();
         for &q in targets {
@@ -354,7 +307,8 @@ impl<'a> Executor<'a> {
         let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
         self.straight(phase, &[here, self.lattice.joints(start)])?;
         let goal = Goal::new(&self.lattice, &goal_states);
-        let end = self.lattice_motion(phase, start, goal)?;
+        planner.retarget(goal.clone());
+        let end = self.follow_plans(phase, start, &goal, planner)?;
         let q = exact
             .iter()
             .find(|(s, _)| *s == end)
@@ -439,29 +393,13 @@ impl<'a> Executor<'a> {
         }
     }
 
-    /// Plans and follows a lattice path from `start` to `goal`, sensing at
-    /// every state and replanning after each discovery. Returns the goal
-    /// state reached.
-    fn lattice_motion(
-        &mut self,
-        phase: &'static str,
-        start: StateId,
-        goal: Goal,
-    ) -> Result<StateId, Stop> {
-        let mut planner = self.planner.take().expect("no motion runs inside another");
-        planner.retarget(goal.clone());
-        let result = self.follow_plans(phase, start, &goal, planner.as_mut());
-        self.planner = Some(planner);
-        result
-    }
-
     /// Plans, follows and replans towards `goal` until it is reached.
     fn follow_plans(
         &mut self,
         phase: &'static str,
         start: StateId,
         goal: &Goal,
-        planner: &mut dyn planning::Planner,
+        planner: &mut dyn Planner,
     ) -> Result<StateId, Stop> {
         let mut motion = MotionReport::new(phase);
         let mut current = start;
@@ -636,7 +574,7 @@ impl<'a> Executor<'a> {
 
     /// Senses at the arm's actual configuration; tells the planner what
     /// changed. Returns whether anything new was found.
-    fn sense(&mut self, planner: &mut dyn planning::Planner) -> bool {
+    fn sense(&mut self, planner: &mut dyn Planner) -> bool {
         let q = self.world.joints();
         let reading = self.sensor.sense(self.oracle.geometry(), q);
         self.rec.sensor(&reading.rays);
@@ -667,7 +605,7 @@ impl<'a> Executor<'a> {
     /// a touch removes the target state and returns true.
     fn touches_next(
         &mut self,
-        planner: &mut dyn planning::Planner,
+        planner: &mut dyn Planner,
         joints: &[Joints],
         i: usize,
         path: &[StateId],
@@ -875,54 +813,6 @@ impl<'a> Executor<'a> {
             recording: None,
         }
     }
-}
-
-/// A layout whose obstacles overlap the arm at home, the body at A or the
-/// place at B describes an impossible start or goal: bad input.
-fn check_obstacles_clear(
-    loaded: &LoadedScene,
-    geometry: &ArmGeometry,
-    home: Joints,
-    body_at: [f64; 2],
-    way: &Waypoints,
-    options: &RunOptions,
-) -> Result<(), Error> {
-    use crate::planning::{Part, PartKind, PartShape, Solid, SolidSet};
-    let scene = &loaded.scene;
-    let half = scene.body.size.map(|v| 0.5 * v as f32);
-    let body = |x: f64, y: f64| {
-        vec![Part {
-            kind: PartKind::Body,
-            shape: PartShape::Cuboid(parry3d::shape::Cuboid::new(parry3d::math::Vector::new(
-                half[0], half[1], half[2],
-            ))),
-            pose: crate::convert::yaw_pose(&Point3::new(x, y, half[2] as f64), 0.0),
-        }]
-    };
-    let mut home_parts = Vec::new();
-    geometry.parts(home, &mut home_parts);
-    let checks = [
-        ("the arm at its home pose", home_parts),
-        ("the body at A", body(body_at[0], body_at[1])),
-        ("the body placed at B", body(way.at_b.x, way.at_b.y)),
-    ];
-    for (i, o) in options.obstacles.iter().enumerate() {
-        let set = SolidSet::of(&[Solid::from_obstacle(o)]);
-        for (what, parts) in &checks {
-            if set.clearance(parts, 1.0, TableRule::Ignore) <= 0.0 {
-                let file = options.obstacles_file.as_deref().unwrap_or(&loaded.path);
-                return Err(SceneError::new(
-                    file,
-                    FieldError::new(
-                        format!("obstacles[{i}]"),
-                        format!("overlaps {what}; move or shrink it"),
-                    ),
-                )
-                .into());
-            }
-        }
-    }
-    Ok(())
 }
 
 /// The CLI spelling of a planner.

@@ -3,6 +3,7 @@
 //! the mission (plan -> move -> sense -> replan).
 
 pub mod executor;
+mod preflight;
 pub mod sensor;
 pub mod trajectory;
 pub mod world;
