@@ -341,7 +341,7 @@ fn target_table() {
     for (p, sum) in planners.iter().zip(&sums) {
         println!(
             "{:>10} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7.3} {:>8.3} {:>7.3}",
-            twin::planner_name(*p),
+            p.name(),
             sum.runs,
             sum.placed,
             sum.false_unreachable,
@@ -384,7 +384,7 @@ fn target_table() {
         }
         println!(
             "{:>10} {:>12} {:>10} {:>8.3} {:>7.4}",
-            twin::planner_name(p),
+            p.name(),
             format!("{unreachable}/{}", NO_PATH_SEEDS.len()),
             expansions,
             plan_s,
@@ -410,7 +410,7 @@ fn target_table() {
                 )
             })
             .collect();
-        println!("{:>10}  {}", twin::planner_name(p), per_move.join(", "));
+        println!("{:>10}  {}", p.name(), per_move.join(", "));
     }
     println!();
 }

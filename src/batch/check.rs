@@ -358,10 +358,7 @@ fn recording_paths(
                 format!("{name}-{n}")
             };
             if planner_suffix {
-                stem = format!(
-                    "{stem}-{}",
-                    crate::twin::planner_name(scene.planner.algorithm)
-                );
+                stem = format!("{stem}-{}", scene.planner.algorithm.name());
             }
             Some(match &dir {
                 Some(dir) => dir.join(format!("{stem}.rrd")),

@@ -16,7 +16,7 @@ use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
 use crate::error::Error;
 use crate::record::Recorder;
 use crate::scene::{self, LoadedScene, PlannerKind, SensorModel};
-use crate::twin::{self, RunOptions, planner_name, sensor_name};
+use crate::twin::{self, RunOptions};
 use crate::vision;
 use rayon::prelude::*;
 use std::fmt::{self, Write as _};
@@ -173,11 +173,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
         }
     }
     let recording_of = |dir: &Path, i: usize, planner: PlannerKind| {
-        dir.join(format!(
-            "{}-{i}-{}.rrd",
-            loaded.scene.name,
-            planner_name(planner)
-        ))
+        dir.join(format!("{}-{i}-{}.rrd", loaded.scene.name, planner.name()))
     };
 
     let work: Vec<_> = layouts
@@ -230,7 +226,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
             .filter(|r| r.error.is_none() && (!r.reached || r.collisions > 0))
             .filter_map(|r| {
                 let (_, seed, layout) = layouts.iter().find(|(i, ..)| *i == r.layout)?;
-                let planner = *planners.iter().find(|&&p| planner_name(p) == r.planner)?;
+                let planner = *planners.iter().find(|&&p| p.name() == r.planner)?;
                 Some((r, *seed, layout, planner))
             })
             .collect();
@@ -270,11 +266,8 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
         scene_fingerprint: fingerprint(&bytes),
         seed: args.seed,
         layouts: args.layouts,
-        planners: planners
-            .iter()
-            .map(|&p| planner_name(p).to_string())
-            .collect(),
-        sensor: sensor_name(sensor).to_string(),
+        planners: planners.iter().map(|&p| p.name().to_string()).collect(),
+        sensor: sensor.name().to_string(),
         obstacles: args.obstacles,
         size: args.shape.size,
         clearance: args.shape.clearance,
@@ -302,7 +295,7 @@ fn run_one(
     let mut row = RunRow {
         layout,
         layout_seed,
-        planner: planner_name(options.planner).to_string(),
+        planner: options.planner.name().to_string(),
         reached: false,
         outcome: "rejected".to_string(),
         steps: 0,

@@ -8,6 +8,7 @@ use super::nodes::Nodes;
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
 use super::{Goal, Outcome, Plan, Planner, timed};
+use crate::scene::PlannerKind;
 
 /// What a search looks for: the goal of a motion, or another target (the
 /// seed rule's climb). Generic, so the common case costs no indirection.
@@ -124,8 +125,8 @@ impl Astar {
 }
 
 impl Planner for Astar {
-    fn name(&self) -> &'static str {
-        "astar"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Astar
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

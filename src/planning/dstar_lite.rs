@@ -12,6 +12,7 @@ use super::lattice::{Lattice, Probe, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::{Key, Queue};
 use super::{Goal, Outcome, Plan, Planner, timed};
+use crate::scene::PlannerKind;
 
 /// D* Lite on the lattice.
 #[derive(Debug, Clone)]
@@ -327,8 +328,8 @@ fn lt(a: Key, b: Key) -> bool {
 }
 
 impl Planner for DstarLite {
-    fn name(&self) -> &'static str {
-        "dstar-lite"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::DstarLite
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

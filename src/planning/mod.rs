@@ -118,8 +118,12 @@ impl Plan {
 
 /// A planner over a lattice: A*, D* Lite or the seed rule.
 pub trait Planner {
-    /// Its name as the CLI spells it.
-    fn name(&self) -> &'static str;
+    /// Which planner it is.
+    fn kind(&self) -> PlannerKind;
+    /// Its name as scene files and the command line spell it.
+    fn name(&self) -> &'static str {
+        self.kind().name()
+    }
     /// Plans (or replans) from `start` to the goal given what `oracle`
     /// knows now.
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan;

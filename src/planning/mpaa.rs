@@ -27,6 +27,7 @@ use super::nodes::Nodes;
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
 use super::{Goal, Outcome, Plan, Planner, timed};
+use crate::scene::PlannerKind;
 use std::collections::VecDeque;
 
 /// Forward expansions in one search before the goal side starts to grow.
@@ -332,8 +333,8 @@ impl Mpaa {
 }
 
 impl Planner for Mpaa {
-    fn name(&self) -> &'static str {
-        "mpaa"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Mpaa
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

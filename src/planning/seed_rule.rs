@@ -21,6 +21,7 @@ use super::astar::{Astar, Target};
 use super::lattice::{Lattice, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::{Goal, Outcome, Plan, Planner, timed};
+use crate::scene::PlannerKind;
 
 /// Whether the next plan climbs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,8 +94,8 @@ impl SeedRule {
 }
 
 impl Planner for SeedRule {
-    fn name(&self) -> &'static str {
-        "seed"
+    fn kind(&self) -> PlannerKind {
+        PlannerKind::Seed
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

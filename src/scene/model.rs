@@ -271,6 +271,32 @@ pub enum SensorModel {
     Object,
 }
 
+impl SensorModel {
+    /// Every sensor model.
+    pub const ALL: [SensorModel; 3] = [
+        SensorModel::Contact,
+        SensorModel::Proximity,
+        SensorModel::Object,
+    ];
+
+    /// Its name in scene files, on the command line and in reports (the
+    /// serde and command-line spellings derive from the same variant
+    /// names; a test holds the three together).
+    pub const fn name(self) -> &'static str {
+        match self {
+            SensorModel::Contact => "contact",
+            SensorModel::Proximity => "proximity",
+            SensorModel::Object => "object",
+        }
+    }
+}
+
+impl std::fmt::Display for SensorModel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The sensor settings.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -319,6 +345,34 @@ pub enum PlannerKind {
     Astar,
     /// The source's "up and over" modification.
     Seed,
+}
+
+impl PlannerKind {
+    /// Every planner, in the order `--help` lists them.
+    pub const ALL: [PlannerKind; 4] = [
+        PlannerKind::Mpaa,
+        PlannerKind::DstarLite,
+        PlannerKind::Astar,
+        PlannerKind::Seed,
+    ];
+
+    /// Its name in scene files, on the command line and in reports (the
+    /// serde and command-line spellings derive from the same variant
+    /// names; a test holds the three together).
+    pub const fn name(self) -> &'static str {
+        match self {
+            PlannerKind::Mpaa => "mpaa",
+            PlannerKind::DstarLite => "dstar-lite",
+            PlannerKind::Astar => "astar",
+            PlannerKind::Seed => "seed",
+        }
+    }
+}
+
+impl std::fmt::Display for PlannerKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 /// The planner settings.
@@ -381,4 +435,31 @@ pub struct Expect {
     /// that demonstrate an error; the other bounds are then not checked.
     #[serde(default)]
     pub error: Option<String>,
+}
+
+#[cfg(test)]
+mod name_tests {
+    use super::*;
+    use clap::ValueEnum;
+
+    /// Scene files (serde), the command line (clap) and reports (`name`)
+    /// spell every planner and sensor the same way.
+    #[test]
+    fn one_spelling_per_name() {
+        for kind in PlannerKind::ALL {
+            let name = kind.name();
+            assert_eq!(serde_json::to_string(&kind).unwrap(), format!("\"{name}\""));
+            assert_eq!(PlannerKind::from_str(name, false), Ok(kind));
+        }
+        assert_eq!(PlannerKind::ALL.len(), PlannerKind::value_variants().len());
+        for model in SensorModel::ALL {
+            let name = model.name();
+            assert_eq!(
+                serde_json::to_string(&model).unwrap(),
+                format!("\"{name}\"")
+            );
+            assert_eq!(SensorModel::from_str(name, false), Ok(model));
+        }
+        assert_eq!(SensorModel::ALL.len(), SensorModel::value_variants().len());
+    }
 }

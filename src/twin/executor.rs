@@ -779,8 +779,8 @@ impl<'a> Executor<'a> {
         );
         RunReport {
             scene: scene.name.clone(),
-            planner: planner_name(self.options.planner).to_string(),
-            sensor: sensor_name(self.options.sensor).to_string(),
+            planner: self.options.planner.name().to_string(),
+            sensor: self.options.sensor.name().to_string(),
             reached,
             steps: self.steps,
             replans: sum(|m| m.replans),
@@ -812,24 +812,5 @@ impl<'a> Executor<'a> {
             motions: std::mem::take(&mut self.motions),
             recording: None,
         }
-    }
-}
-
-/// The CLI spelling of a planner.
-pub fn planner_name(kind: PlannerKind) -> &'static str {
-    match kind {
-        PlannerKind::DstarLite => "dstar-lite",
-        PlannerKind::Astar => "astar",
-        PlannerKind::Seed => "seed",
-        PlannerKind::Mpaa => "mpaa",
-    }
-}
-
-/// The CLI spelling of a sensor model.
-pub fn sensor_name(model: SensorModel) -> &'static str {
-    match model {
-        SensorModel::Contact => "contact",
-        SensorModel::Proximity => "proximity",
-        SensorModel::Object => "object",
     }
 }

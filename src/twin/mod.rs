@@ -8,6 +8,6 @@ pub mod sensor;
 pub mod trajectory;
 pub mod world;
 
-pub use executor::{Mission, RunOptions, planner_name, prepare, sensor_name};
+pub use executor::{Mission, RunOptions, prepare};
 pub use sensor::Sensor;
 pub use world::TwinWorld;
