@@ -230,7 +230,7 @@ impl Recorder {
         // recorder, and what is logged without a time becomes static.
         self.set_time(0, 0.0);
         let rec = &inner.rec;
-        blueprint::send(rec, scene.camera.model.is_some());
+        blueprint::send(rec, scene, obstacles);
         let _ = rec.log_static(paths::ROOT, &ViewCoordinates::RIGHT_HAND_Z_UP());
 
         let t = &scene.table;

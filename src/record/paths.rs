@@ -50,6 +50,14 @@ pub const WORLD_CONTENTS: [&str; 2] = ["world/**", "planner/**"];
 pub const STEP: &str = "step";
 /// Timeline: simulated seconds.
 pub const SIM_TIME: &str = "sim_time";
+/// The timeline of a blueprint store (Rerun's name: the builder logs at 0).
+pub const BLUEPRINT_TIME: &str = "blueprint";
+
+/// Where a view's property `archetype` lives in the blueprint store: under
+/// the view, named by the archetype's short name (the viewer's convention).
+pub fn view_property(view: &rerun::EntityPath, archetype: rerun::ArchetypeName) -> String {
+    format!("{view}/{}", archetype.short_name())
+}
 
 /// Hidden obstacle `i` of the run.
 pub fn hidden(i: usize) -> String {
