@@ -16,7 +16,7 @@ use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Planner, StateId,
 };
 use armtwin::record::Recorder;
-use armtwin::report::RunReport;
+use armtwin::report::{RunOutcome, RunReport};
 use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision::{self, Calibration};
@@ -317,7 +317,8 @@ fn target_table() {
             let Some(r) = r else { continue };
             sum.runs += 1;
             sum.placed += u64::from(r.reached);
-            sum.false_unreachable += u64::from(astar_placed && r.outcome == "unreachable");
+            sum.false_unreachable +=
+                u64::from(astar_placed && r.outcome == RunOutcome::Unreachable);
             sum.collisions += r.collisions;
             sum.expansions += r.expansions;
             sum.plan_s += r.plan_time_s;
@@ -375,7 +376,7 @@ fn target_table() {
             let obstacles = generate(&site, 2, &two, seed).expect("layout").obstacles;
             let r = run(&loaded, &calibration, p, SensorModel::Proximity, &obstacles)
                 .expect("a valid layout");
-            unreachable += u64::from(r.outcome == "unreachable");
+            unreachable += u64::from(r.outcome == RunOutcome::Unreachable);
             expansions += r.expansions;
             plan_s += r.plan_time_s;
         }

@@ -2,6 +2,8 @@
 //! human-readable forms.
 
 use crate::kinematics::{Arm, IkKind, IkSolutions};
+use crate::planning::Outcome;
+use crate::scene::{PlannerKind, SensorModel};
 use crate::vision::{Calibration, PixelSource};
 use nalgebra::Point3;
 use serde::Serialize;
@@ -174,8 +176,8 @@ impl fmt::Display for IkReport {
 /// Statistics of one (re)plan.
 #[derive(Debug, Clone, Serialize)]
 pub struct PlanReport {
-    /// `found`, `unreachable` or `gave_up`.
-    pub outcome: String,
+    /// How it ended.
+    pub outcome: Outcome,
     /// Lattice moves in the plan (0 unless found).
     pub moves: u64,
     /// Its cost (edge costs summed); null unless found.
@@ -233,16 +235,60 @@ impl MotionReport {
     }
 }
 
+/// How a run ended.
+///
+/// Declared in alphabetical order, so that counts keyed by it print in the
+/// order they always did.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, serde::Deserialize,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum RunOutcome {
+    /// A straight move off the lattice (onto it, off it, down or up) came
+    /// within the margin of a known obstacle.
+    Blocked,
+    /// A search hit `planner.max_expansions`.
+    GaveUp,
+    /// The suction cup found no body where the camera said it was.
+    GraspFailed,
+    /// The body was placed at B.
+    Placed,
+    /// A sweep's run that could not start (bad input for that layout).
+    Rejected,
+    /// No path exists through what the planner knows.
+    Unreachable,
+}
+
+impl RunOutcome {
+    /// Its name in reports.
+    pub const fn name(self) -> &'static str {
+        match self {
+            RunOutcome::Blocked => "blocked",
+            RunOutcome::GaveUp => "gave_up",
+            RunOutcome::GraspFailed => "grasp_failed",
+            RunOutcome::Placed => "placed",
+            RunOutcome::Rejected => "rejected",
+            RunOutcome::Unreachable => "unreachable",
+        }
+    }
+}
+
+impl fmt::Display for RunOutcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// `run --json`: what a run did (SI units; the README's `run` section lists
 /// the fields, the first ones first).
 #[derive(Debug, Clone, Serialize)]
 pub struct RunReport {
     /// The scene's name.
     pub scene: String,
-    /// `mpaa`, `dstar-lite`, `astar` or `seed`.
-    pub planner: String,
-    /// `proximity`, `contact` or `object`.
-    pub sensor: String,
+    /// The planner.
+    pub planner: PlannerKind,
+    /// The sensor model.
+    pub sensor: SensorModel,
     /// Whether the body was placed at B.
     pub reached: bool,
     /// Lattice moves executed.
@@ -275,8 +321,8 @@ pub struct RunReport {
     pub sim_time_s: f64,
     /// Wall time of the run.
     pub wall_time_s: f64,
-    /// `placed`, `unreachable`, `gave_up`, `blocked` or `grasp_failed`.
-    pub outcome: String,
+    /// How it ended.
+    pub outcome: RunOutcome,
     /// The phase that failed, if any.
     pub failed_phase: Option<String>,
     /// Why it failed, in words (what blocks the start or the goal, or that

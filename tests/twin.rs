@@ -3,7 +3,7 @@
 //! deterministic, and the planner learns of obstacles only from the sensor.
 
 use armtwin::record::Recorder;
-use armtwin::report::RunReport;
+use armtwin::report::{RunOutcome, RunReport};
 use armtwin::rng::Rng;
 use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
 use armtwin::twin::{self, RunOptions};
@@ -219,7 +219,8 @@ fn twenty_random_layouts_without_a_collision() {
             assert!(err <= 0.005, "layout {ran}: placement error {err}");
         } else {
             assert_eq!(
-                report.outcome, "unreachable",
+                report.outcome,
+                RunOutcome::Unreachable,
                 "layout {ran}: {:?}",
                 options.obstacles
             );

@@ -5,6 +5,7 @@
 //! and every planner.
 
 use armtwin::batch::generate::{self, ShapeArgs, Site, SizeRange};
+use armtwin::planning::Outcome;
 use armtwin::record::Recorder;
 use armtwin::scene::{self, PlannerKind, SensorModel};
 use armtwin::twin::{self, RunOptions};
@@ -47,12 +48,12 @@ fn check_verdicts(count: usize, shape: ShapeArgs, seed: u64, layouts: u64) -> us
                 };
                 let report = mission.run(Recorder::disabled());
                 for m in &report.motions {
-                    for p in m.plans.iter().filter(|p| p.outcome != "found") {
+                    for p in m.plans.iter().filter(|p| p.outcome != Outcome::Found) {
                         assert_eq!(
                             p.confirmed,
                             Some(true),
                             "layout seed {} ({count} boxes, {shape}), {planner:?} with {sensor:?}: \
-                             {} says {} but a path exists",
+                             {} says {:?} but a path exists",
                             seed + i,
                             m.phase,
                             p.outcome

@@ -319,7 +319,7 @@ fn record_again(file: &Path, first: SceneOutcome, path: PathBuf) -> SceneOutcome
         return first;
     };
     let mut again = check_one(file, Ok(loaded), Some(path));
-    let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome.clone(), r.steps));
+    let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
     if again.verdict != first.verdict || steps(&again) != steps(&first) {
         again.verdict = Verdict::Fail;
         again.reasons.push(format!(

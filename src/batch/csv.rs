@@ -37,9 +37,9 @@ pub fn rows(rows: &[RunRow]) -> String {
         let cells = [
             r.layout.to_string(),
             r.layout_seed.to_string(),
-            field(&r.planner),
+            field(r.planner.name()),
             r.reached.to_string(),
-            field(&r.outcome),
+            field(r.outcome.name()),
             r.steps.to_string(),
             r.replans.to_string(),
             r.expansions.to_string(),

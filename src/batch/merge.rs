@@ -122,7 +122,7 @@ pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
     let rows: Vec<_> = parts.into_iter().flat_map(|(_, p)| p.rows).collect();
     let mut runs = BTreeSet::new();
     for r in &rows {
-        if !runs.insert((r.layout, r.planner.clone())) {
+        if !runs.insert((r.layout, r.planner)) {
             return Err(super::flag_error(
                 "merge",
                 format!("layout {} with {} appears twice", r.layout, r.planner),

@@ -79,7 +79,7 @@ fn draw(result: &SweepResult, buf: &mut [u8]) -> Result<(), Box<dyn std::error::
         rates.join(", ")
     );
     let root = root.titled(&title, (FAMILY, 22))?;
-    let names: Vec<&str> = s.planners.iter().map(String::as_str).collect();
+    let names: Vec<&str> = s.planners.iter().map(|p| p.name()).collect();
     for (area, (name, unit, value)) in root.split_evenly((2, 2)).iter().zip(PANELS) {
         let per_planner: Vec<(&str, Vec<f64>)> = names
             .iter()
@@ -87,7 +87,7 @@ fn draw(result: &SweepResult, buf: &mut [u8]) -> Result<(), Box<dyn std::error::
                 let v = result
                     .rows
                     .iter()
-                    .filter(|r| r.planner == p)
+                    .filter(|r| r.planner.name() == p)
                     .map(value)
                     .collect();
                 (p, v)

@@ -6,6 +6,7 @@
 use super::generate;
 use super::shard::Shard;
 use super::stats::{self, PlannerStats, RunRow};
+use crate::scene::{PlannerKind, SensorModel};
 use serde::{Deserialize, Serialize};
 
 /// What identifies a sweep: shards with equal specs are parts of one
@@ -22,9 +23,9 @@ pub struct SweepSpec {
     /// Layouts in the whole sweep (not just this shard).
     pub layouts: usize,
     /// The planners, in the order given.
-    pub planners: Vec<String>,
+    pub planners: Vec<PlannerKind>,
     /// The sensor model.
-    pub sensor: String,
+    pub sensor: SensorModel,
     /// Boxes per layout.
     pub obstacles: usize,
     /// Range of box extents.
@@ -63,8 +64,8 @@ impl SweepResult {
         scene_file: String,
         mut rows: Vec<RunRow>,
     ) -> Self {
-        let order = |p: &str| sweep.planners.iter().position(|q| q == p);
-        rows.sort_by_key(|r| (r.layout, order(&r.planner)));
+        let order = |p: PlannerKind| sweep.planners.iter().position(|&q| q == p);
+        rows.sort_by_key(|r| (r.layout, order(r.planner)));
         let stats = stats::planner_stats(&rows, &sweep.planners);
         Self {
             sweep,

@@ -8,6 +8,8 @@
 //! are taken over all runs of a planner, reached or not, so that every
 //! planner is measured on exactly the same layouts.
 
+use crate::report::RunOutcome;
+use crate::scene::PlannerKind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -30,13 +32,13 @@ pub struct RunRow {
     /// The layout's seed (the sweep's seed + `layout`): `armtwin gen
     /// --seed` with it gives the layout back.
     pub layout_seed: u64,
-    /// `mpaa`, `dstar-lite`, `astar` or `seed`.
-    pub planner: String,
+    /// The planner.
+    pub planner: PlannerKind,
     /// Whether the body was placed at B.
     pub reached: bool,
-    /// `placed`, `unreachable`, `gave_up`, `blocked`, `grasp_failed`, or
-    /// `rejected` when the run could not start (see `error`).
-    pub outcome: String,
+    /// How it ended (`rejected` when the run could not start: see
+    /// `error`).
+    pub outcome: RunOutcome,
     /// Lattice moves executed.
     pub steps: u64,
     /// Replans.
@@ -86,7 +88,7 @@ pub struct Distribution<T> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannerStats {
     /// The planner.
-    pub planner: String,
+    pub planner: PlannerKind,
     /// Runs (one per layout).
     pub runs: usize,
     /// Runs that placed the body.
@@ -96,7 +98,7 @@ pub struct PlannerStats {
     /// Runs that found the goal unreachable (or gave up searching).
     pub unreachable: usize,
     /// Runs per outcome.
-    pub outcomes: BTreeMap<String, usize>,
+    pub outcomes: BTreeMap<RunOutcome, usize>,
     /// Physics contacts over all runs (must be 0).
     pub collisions: u64,
     /// Runs with any contact.
@@ -149,21 +151,21 @@ fn distribution_f64(mut v: Vec<f64>) -> Option<Distribution<f64>> {
 }
 
 /// Statistics per planner, in the order of `planners`.
-pub fn planner_stats(rows: &[RunRow], planners: &[String]) -> Vec<PlannerStats> {
+pub fn planner_stats(rows: &[RunRow], planners: &[PlannerKind]) -> Vec<PlannerStats> {
     planners
         .iter()
         .map(|planner| {
-            let mut runs: Vec<&RunRow> = rows.iter().filter(|r| &r.planner == planner).collect();
+            let mut runs: Vec<&RunRow> = rows.iter().filter(|r| r.planner == *planner).collect();
             runs.sort_by_key(|r| r.layout);
             let n = runs.len();
             let reached = runs.iter().filter(|r| r.reached).count();
             let mut outcomes = BTreeMap::new();
             for r in &runs {
-                *outcomes.entry(r.outcome.clone()).or_insert(0) += 1;
+                *outcomes.entry(r.outcome).or_insert(0) += 1;
             }
             let of = |f: fn(&RunRow) -> u64| distribution_u64(runs.iter().map(|r| f(r)).collect());
             PlannerStats {
-                planner: planner.clone(),
+                planner: *planner,
                 runs: n,
                 reached,
                 success_rate: if n == 0 {
@@ -173,7 +175,7 @@ pub fn planner_stats(rows: &[RunRow], planners: &[String]) -> Vec<PlannerStats> 
                 },
                 unreachable: runs
                     .iter()
-                    .filter(|r| r.outcome == "unreachable" || r.outcome == "gave_up")
+                    .filter(|r| matches!(r.outcome, RunOutcome::Unreachable | RunOutcome::GaveUp))
                     .count(),
                 outcomes,
                 collisions: runs.iter().map(|r| r.collisions).sum(),

@@ -15,6 +15,7 @@ use super::stats::{self, RunRow, quantize};
 use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
 use crate::error::Error;
 use crate::record::Recorder;
+use crate::report::RunOutcome;
 use crate::scene::{self, LoadedScene, PlannerKind, SensorModel};
 use crate::twin::{self, RunOptions};
 use crate::vision;
@@ -197,7 +198,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
                     .as_ref()
                     .map(|dir| recording_of(dir, i, planner));
                 let row = run_one(&loaded, &calibration, &options, i, seed, recording.as_deref());
-                let mut verdict = row.outcome.clone();
+                let mut verdict = row.outcome.to_string();
                 if row.collisions > 0 {
                     let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
                     progress.println(&format!(
@@ -226,7 +227,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
             .filter(|r| r.error.is_none() && (!r.reached || r.collisions > 0))
             .filter_map(|r| {
                 let (_, seed, layout) = layouts.iter().find(|(i, ..)| *i == r.layout)?;
-                let planner = *planners.iter().find(|&&p| p.name() == r.planner)?;
+                let planner = r.planner;
                 Some((r, *seed, layout, planner))
             })
             .collect();
@@ -266,8 +267,8 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
         scene_fingerprint: fingerprint(&bytes),
         seed: args.seed,
         layouts: args.layouts,
-        planners: planners.iter().map(|&p| p.name().to_string()).collect(),
-        sensor: sensor.name().to_string(),
+        planners: planners.clone(),
+        sensor,
         obstacles: args.obstacles,
         size: args.shape.size,
         clearance: args.shape.clearance,
@@ -295,9 +296,9 @@ fn run_one(
     let mut row = RunRow {
         layout,
         layout_seed,
-        planner: options.planner.name().to_string(),
+        planner: options.planner,
         reached: false,
-        outcome: "rejected".to_string(),
+        outcome: RunOutcome::Rejected,
         steps: 0,
         replans: 0,
         expansions: 0,
@@ -409,7 +410,7 @@ impl fmt::Display for SweepResult {
             .iter()
             .map(|p| {
                 [
-                    p.planner.clone(),
+                    p.planner.to_string(),
                     p.runs.to_string(),
                     format!("{:.1}%", 100.0 * p.success_rate),
                     p.unreachable.to_string(),
@@ -449,7 +450,7 @@ impl fmt::Display for SweepResult {
             let others: Vec<String> = p
                 .outcomes
                 .iter()
-                .filter(|(o, _)| o.as_str() != "placed")
+                .filter(|(o, _)| **o != RunOutcome::Placed)
                 .map(|(o, n)| format!("{o} {n}"))
                 .collect();
             if !others.is_empty() {

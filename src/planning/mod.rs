@@ -76,8 +76,9 @@ impl Goal {
     }
 }
 
-/// How a plan ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// How a plan ended (in reports: `found`, `unreachable`, `gave_up`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Outcome {
     /// A path was found.
     Found,

@@ -260,7 +260,19 @@ pub struct Obstacle {
 }
 
 /// What the proximity sensor reports to the planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Deserialize,
+    Serialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum SensorModel {
     /// The source's: whether the next state would touch an obstacle.
@@ -333,7 +345,19 @@ impl Default for Sensor {
 }
 
 /// The planning algorithm.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize, clap::ValueEnum)]
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Deserialize,
+    Serialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlannerKind {
     /// Multipath Adaptive A*: forward A* that keeps what earlier searches

@@ -20,7 +20,7 @@ use crate::planning::{
     StateId, StateSet, TableRule,
 };
 use crate::record::Recorder;
-use crate::report::{MotionReport, PlanReport, RunReport};
+use crate::report::{MotionReport, PlanReport, RunOutcome, RunReport};
 use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::{Point3, Vector3};
@@ -428,12 +428,7 @@ impl<'a> Executor<'a> {
                 }
             }
             motion.plans.push(PlanReport {
-                outcome: match plan.outcome {
-                    Outcome::Found => "found",
-                    Outcome::Unreachable => "unreachable",
-                    Outcome::GaveUp => "gave_up",
-                }
-                .to_string(),
+                outcome: plan.outcome,
                 moves: plan.path.len().saturating_sub(1) as u64,
                 cost: plan.cost.is_finite().then_some(plan.cost),
                 expansions: plan.expansions,
@@ -732,20 +727,24 @@ impl<'a> Executor<'a> {
     fn report(&mut self, outcome: Result<(), Stop>, wall_time_s: f64) -> RunReport {
         let scene = &self.loaded.scene;
         let (reached, outcome_name, failed_phase, reason) = match &outcome {
-            Ok(()) => (true, "placed".to_string(), None, None),
+            Ok(()) => (true, RunOutcome::Placed, None, None),
             Err(Stop::Unreachable {
                 phase,
                 gave_up,
                 reason,
             }) => (
                 false,
-                if *gave_up { "gave_up" } else { "unreachable" }.to_string(),
+                if *gave_up {
+                    RunOutcome::GaveUp
+                } else {
+                    RunOutcome::Unreachable
+                },
                 Some(phase.to_string()),
                 Some(reason.clone()),
             ),
             Err(Stop::Blocked { phase }) => (
                 false,
-                "blocked".to_string(),
+                RunOutcome::Blocked,
                 Some(phase.to_string()),
                 Some(
                     "a straight move off the lattice (onto it, off it, down or up) comes within the margin of a known obstacle"
@@ -754,7 +753,7 @@ impl<'a> Executor<'a> {
             ),
             Err(Stop::GraspFailed { distance_m }) => (
                 false,
-                "grasp_failed".to_string(),
+                RunOutcome::GraspFailed,
                 Some("grasp".into()),
                 Some(format!(
                     "the body is {:.1} mm from the suction cup",
@@ -779,8 +778,8 @@ impl<'a> Executor<'a> {
         );
         RunReport {
             scene: scene.name.clone(),
-            planner: self.options.planner.name().to_string(),
-            sensor: self.options.sensor.name().to_string(),
+            planner: self.options.planner,
+            sensor: self.options.sensor,
             reached,
             steps: self.steps,
             replans: sum(|m| m.replans),
