@@ -16,7 +16,7 @@ use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool, write_file};
 use crate::error::Error;
-use crate::record::{RecordArgs, Recorder};
+use crate::record::Recorder;
 use crate::report::RunReport;
 use crate::scene::{self, LoadedScene, SceneError};
 use crate::twin::{self, RunOptions};
@@ -362,7 +362,7 @@ fn recording_paths(
             }
             Some(match &dir {
                 Some(dir) => dir.join(format!("{stem}.rrd")),
-                None => RecordArgs::default_path(&stem),
+                None => crate::record::default_path(&stem),
             })
         })
         .collect()

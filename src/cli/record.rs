@@ -11,8 +11,7 @@ use std::time::Duration;
 
 /// Default URL of `--connect` (Rerun's own default).
 pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
-/// Folder of the default recordings (`runs/<scene name>.rrd`).
-pub const RUNS_DIR: &str = "runs";
+pub use crate::record::RUNS_DIR;
 /// How long a run waits at its end for a live viewer to take the data: a
 /// viewer that stops reading must not keep the process alive.
 const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
@@ -106,12 +105,7 @@ impl From<RecordError> for SinkError {
 impl RecordArgs {
     /// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
     pub fn default_path(scene_name: &str) -> PathBuf {
-        let name = if scene_name.trim().is_empty() {
-            "recording"
-        } else {
-            scene_name
-        };
-        Path::new(RUNS_DIR).join(format!("{name}.rrd"))
+        record::default_path(scene_name)
     }
 
     /// Opens the sink for scene `scene_name` and hands it to

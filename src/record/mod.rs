@@ -43,10 +43,19 @@ pub const TRAIL_PIECE: usize = 256;
 /// Trail points closer than this to the previous one are not added (m).
 const TRAIL_MIN_STEP: f32 = 5e-4;
 
-/// The command line's sink flags. Kept at this path only while
-/// `batch::check` still takes its default recording path from here; new
-/// code takes it from [`crate::cli::record`].
-pub use crate::cli::record::RecordArgs;
+/// Folder of the default recordings (`runs/<scene name>.rrd`), for `run`
+/// and `check` alike.
+pub const RUNS_DIR: &str = "runs";
+
+/// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
+pub fn default_path(scene_name: &str) -> std::path::PathBuf {
+    let name = if scene_name.trim().is_empty() {
+        "recording"
+    } else {
+        scene_name
+    };
+    std::path::Path::new(RUNS_DIR).join(format!("{name}.rrd"))
+}
 
 /// Why a recording file could not be opened. The message names the path,
 /// so that it can be shown to the user as it is.
