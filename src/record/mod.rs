@@ -8,6 +8,7 @@
 //! Logging errors are ignored: a viewer that goes away must not end a run.
 
 mod blueprint;
+mod columns;
 mod paths;
 mod style;
 
@@ -17,11 +18,12 @@ use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
 use crate::scene::{Obstacle, Scene};
 use crate::vision::{Calibration, POINT_A_COLOR, POINT_B_COLOR};
+use columns::{Capsule, Columns, Cuboid};
 use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
 use rerun::{
-    Boxes3D, Capsules3D, Clear, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole, Points2D,
-    Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
+    Boxes3D, Clear, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole, Points2D, Points3D,
+    Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
     SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
 use std::fmt;
@@ -38,7 +40,7 @@ pub const MAX_EXPANDED_POINTS: usize = 50_000;
 /// The trail is logged in pieces of at most this many points, each piece a
 /// line strip at `world/trail/K` that starts where the previous one ended, so
 /// that logging a step costs O(piece) rather than O(whole trail).
-pub const TRAIL_PIECE: usize = 256;
+pub const TRAIL_PIECE: usize = 64;
 
 /// Trail points closer than this to the previous one are not added (m).
 const TRAIL_MIN_STEP: f32 = 5e-4;
@@ -139,9 +141,37 @@ struct Inner {
     /// How long `finish` waits for the sink; `None`: until it is done.
     flush_timeout: Option<Duration>,
     trail: Mutex<Trail>,
+    /// The per-frame rows not sent yet (see `columns.rs`).
+    columns: Mutex<Columns>,
     /// Whether `world/sensor` currently shows something (so that an empty
     /// step clears it once, not every step).
     sensor_shown: AtomicBool,
+}
+
+impl Inner {
+    /// Adds per-frame rows; sends them once enough have gathered.
+    fn push(&self, add: impl FnOnce(&mut Columns)) {
+        let Ok(mut columns) = self.columns.lock() else {
+            return;
+        };
+        add(&mut columns);
+        if columns.full() {
+            let full = columns.take();
+            // Never log while holding the lock (the SDK's rayon pool can
+            // deadlock on it).
+            drop(columns);
+            full.send(&self.rec);
+        }
+    }
+
+    /// Sends the rows gathered so far (all of them: the run is over).
+    fn send_columns(&self) {
+        let pending = match self.columns.lock() {
+            Ok(mut columns) => columns.take(),
+            Err(_) => return,
+        };
+        pending.send(&self.rec);
+    }
 }
 
 /// The executed trail: the piece being extended and its index.
@@ -174,6 +204,7 @@ impl Recorder {
                 rec: stream,
                 flush_timeout: None,
                 trail: Mutex::new(Trail::default()),
+                columns: Mutex::new(Columns::default()),
                 sensor_shown: AtomicBool::new(false),
             }),
         };
@@ -209,6 +240,7 @@ impl Recorder {
     /// last handle of it is dropped, at the latest when the process exits).
     pub fn finish(self) {
         if let Some(inner) = self.inner {
+            inner.send_columns();
             let _ = match inner.flush_timeout {
                 None => inner.rec.flush_blocking(),
                 Some(timeout) => inner.rec.flush_with_timeout(timeout),
@@ -222,11 +254,13 @@ impl Recorder {
     /// so far) and `sim_time` (seconds).
     pub fn set_time(&self, step: u64, sim_time_s: f64) {
         let Some(inner) = &self.inner else { return };
-        inner
-            .rec
-            .set_time_sequence(paths::STEP, i64::try_from(step).unwrap_or(i64::MAX));
+        let step = i64::try_from(step).unwrap_or(i64::MAX);
+        inner.rec.set_time_sequence(paths::STEP, step);
         if sim_time_s.is_finite() {
             inner.rec.set_duration_secs(paths::SIM_TIME, sim_time_s);
+            if let Ok(mut columns) = inner.columns.lock() {
+                columns.set_time(step, sim_time_s);
+            }
         }
     }
 
@@ -453,26 +487,31 @@ impl Recorder {
                     } else {
                         Rot3::IDENTITY
                     };
-                    let _ = inner.rec.log(
-                        entity,
-                        &Capsules3D::from_lengths_and_radii([length], [c.radius])
-                            .with_translations([a.to_array()])
-                            .with_quaternions([Quaternion::from_xyzw(rot.to_array())])
-                            .with_colors([color])
-                            .with_fill_mode(FillMode::Solid),
-                    );
+                    inner.push(|cols| {
+                        cols.capsule(
+                            entity,
+                            Capsule {
+                                length,
+                                radius: c.radius,
+                                translation: a.to_array(),
+                                quaternion: Quaternion::from_xyzw(rot.to_array()),
+                                color,
+                            },
+                        )
+                    });
                 }
                 PartShape::Cuboid(c) => {
-                    let _ = inner.rec.log(
-                        entity,
-                        &Boxes3D::from_centers_and_half_sizes(
-                            [part.pose.translation.to_array()],
-                            [c.half_extents.to_array()],
+                    inner.push(|cols| {
+                        cols.cuboid(
+                            entity,
+                            Cuboid {
+                                center: part.pose.translation.to_array(),
+                                half_size: c.half_extents.to_array(),
+                                quaternion: Quaternion::from_xyzw(part.pose.rotation.to_array()),
+                                color,
+                            },
                         )
-                        .with_quaternions([Quaternion::from_xyzw(part.pose.rotation.to_array())])
-                        .with_colors([color])
-                        .with_fill_mode(FillMode::Solid),
-                    );
+                    });
                 }
             }
         }
@@ -481,36 +520,32 @@ impl Recorder {
     /// The carried body: a box at `world/body`.
     pub fn body(&self, center: Point3<f64>, yaw: f64, half_extents: [f64; 3]) {
         let Some(inner) = &self.inner else { return };
-        let _ = inner.rec.log(
-            paths::BODY,
-            &Boxes3D::from_centers_and_half_sizes([p3(&center)], [f3(half_extents)])
-                .with_quaternions([yaw_quaternion(yaw)])
-                .with_colors([style::BODY])
-                .with_fill_mode(FillMode::Solid),
-        );
+        inner.push(|cols| {
+            cols.cuboid(
+                paths::BODY.to_string(),
+                Cuboid {
+                    center: p3(&center),
+                    half_size: f3(half_extents),
+                    quaternion: yaw_quaternion(yaw),
+                    color: style::BODY,
+                },
+            )
+        });
     }
 
     /// Joint targets and actual angles (degrees) at
     /// `plots/joints/<joint>/{target,actual}`, and the tracking error (mm).
     pub fn joints(&self, target: Joints, actual: Joints, tracking_error_m: f64) {
         let Some(inner) = &self.inner else { return };
-        let rec = &inner.rec;
         let t = [target.yaw, target.shoulder, target.elbow];
         let a = [actual.yaw, actual.shoulder, actual.elbow];
-        for (j, name) in JOINT_NAMES.iter().enumerate() {
-            let _ = rec.log(
-                paths::joint(name, "target"),
-                &Scalars::new([t[j].to_degrees()]),
-            );
-            let _ = rec.log(
-                paths::joint(name, "actual"),
-                &Scalars::new([a[j].to_degrees()]),
-            );
-        }
-        let _ = rec.log(
-            paths::TRACKING_ERROR,
-            &Scalars::new([tracking_error_m * 1e3]),
-        );
+        inner.push(|cols| {
+            for (j, name) in JOINT_NAMES.iter().enumerate() {
+                cols.scalar(paths::joint(name, "target"), t[j].to_degrees());
+                cols.scalar(paths::joint(name, "actual"), a[j].to_degrees());
+            }
+            cols.scalar(paths::TRACKING_ERROR.to_string(), tracking_error_m * 1e3);
+        });
     }
 
     /// The current plan as a line strip of gripper points at `world/plan`
@@ -552,12 +587,9 @@ impl Recorder {
         }
         trail.points.push(p);
         let entity = paths::trail(trail.piece);
-        let _ = inner.rec.log(
-            entity,
-            &LineStrips3D::new([trail.points.clone()])
-                .with_radii([style::TRAIL_RADIUS])
-                .with_colors([style::TRAIL]),
-        );
+        let strip = trail.points.clone();
+        drop(trail);
+        inner.push(|cols| cols.strip(entity, strip, style::TRAIL_RADIUS, style::TRAIL));
     }
 
     /// The states the last search expanded, as gripper points at

@@ -1,0 +1,221 @@
+//! The data a run records at every frame (the arm's parts, the body, the
+//! joint plots, the trail), buffered and sent as columns.
+//!
+//! Logged row by row, these were a dozen `log` calls per frame, and each
+//! row went through the SDK's batcher on its own: the recording took as
+//! long as the run. Rerun's advice for such time series is `send_columns`
+//! with the time columns: here every entity's rows are kept with their
+//! `step` and `sim_time` and sent as one chunk per entity once enough have
+//! gathered (so that a live viewer still follows the run), and at the end.
+
+use super::paths;
+use rerun::{
+    Boxes3D, Capsules3D, Color, FillMode, LineStrips3D, Quaternion, RecordingStream, Scalars,
+    TimeColumn,
+};
+use std::collections::BTreeMap;
+
+/// Rows gathered before they are sent (about a second of simulated time).
+const FLUSH_ROWS: usize = 1024;
+
+/// The times of an entity's rows.
+#[derive(Debug, Default)]
+struct Times {
+    steps: Vec<i64>,
+    secs: Vec<f64>,
+}
+
+impl Times {
+    fn push(&mut self, now: (i64, f64)) {
+        self.steps.push(now.0);
+        self.secs.push(now.1);
+    }
+
+    fn columns(&self) -> [TimeColumn; 2] {
+        [
+            TimeColumn::new_sequence(paths::STEP, self.steps.iter().copied()),
+            TimeColumn::new_duration_secs(paths::SIM_TIME, self.secs.iter().copied()),
+        ]
+    }
+}
+
+/// One capsule per row.
+#[derive(Debug, Default)]
+struct CapsuleRows {
+    times: Times,
+    lengths: Vec<f32>,
+    radii: Vec<f32>,
+    translations: Vec<[f32; 3]>,
+    quaternions: Vec<Quaternion>,
+    colors: Vec<Color>,
+}
+
+/// One box per row.
+#[derive(Debug, Default)]
+struct BoxRows {
+    times: Times,
+    centers: Vec<[f32; 3]>,
+    half_sizes: Vec<[f32; 3]>,
+    quaternions: Vec<Quaternion>,
+    colors: Vec<Color>,
+}
+
+/// One scalar per row.
+#[derive(Debug, Default)]
+struct ScalarRows {
+    times: Times,
+    values: Vec<f64>,
+}
+
+/// One line strip per row.
+#[derive(Debug, Default)]
+struct StripRows {
+    times: Times,
+    strips: Vec<Vec<[f32; 3]>>,
+    radius: f32,
+    color: Option<Color>,
+}
+
+/// Rows waiting to be sent, per entity (in path order, so that runs send
+/// the same chunks in the same order).
+#[derive(Debug, Default)]
+pub(super) struct Columns {
+    /// The time of the rows pushed now: `step` and `sim_time` seconds.
+    now: (i64, f64),
+    rows: usize,
+    capsules: BTreeMap<String, CapsuleRows>,
+    boxes: BTreeMap<String, BoxRows>,
+    scalars: BTreeMap<String, ScalarRows>,
+    strips: BTreeMap<String, StripRows>,
+}
+
+/// A capsule: from `translation` along the rotated z axis for `length`.
+pub(super) struct Capsule {
+    pub length: f32,
+    pub radius: f32,
+    pub translation: [f32; 3],
+    pub quaternion: Quaternion,
+    pub color: Color,
+}
+
+/// A box.
+pub(super) struct Cuboid {
+    pub center: [f32; 3],
+    pub half_size: [f32; 3],
+    pub quaternion: Quaternion,
+    pub color: Color,
+}
+
+impl Columns {
+    /// Sets the time of the rows pushed from now on.
+    pub fn set_time(&mut self, step: i64, sim_time_s: f64) {
+        self.now = (step, sim_time_s);
+    }
+
+    /// Whether enough rows have gathered to send them.
+    pub fn full(&self) -> bool {
+        self.rows >= FLUSH_ROWS
+    }
+
+    /// A capsule at `entity` now.
+    pub fn capsule(&mut self, entity: String, c: Capsule) {
+        let r = self.capsules.entry(entity).or_default();
+        r.times.push(self.now);
+        r.lengths.push(c.length);
+        r.radii.push(c.radius);
+        r.translations.push(c.translation);
+        r.quaternions.push(c.quaternion);
+        r.colors.push(c.color);
+        self.rows += 1;
+    }
+
+    /// A box at `entity` now.
+    pub fn cuboid(&mut self, entity: String, b: Cuboid) {
+        let r = self.boxes.entry(entity).or_default();
+        r.times.push(self.now);
+        r.centers.push(b.center);
+        r.half_sizes.push(b.half_size);
+        r.quaternions.push(b.quaternion);
+        r.colors.push(b.color);
+        self.rows += 1;
+    }
+
+    /// A scalar at `entity` now.
+    pub fn scalar(&mut self, entity: String, value: f64) {
+        let r = self.scalars.entry(entity).or_default();
+        r.times.push(self.now);
+        r.values.push(value);
+        self.rows += 1;
+    }
+
+    /// A line strip at `entity` now (replacing the entity's last one).
+    pub fn strip(&mut self, entity: String, strip: Vec<[f32; 3]>, radius: f32, color: Color) {
+        let r = self.strips.entry(entity).or_default();
+        r.times.push(self.now);
+        r.strips.push(strip);
+        r.radius = radius;
+        r.color = Some(color);
+        self.rows += 1;
+    }
+
+    /// Takes the rows gathered so far, leaving the time as it is.
+    pub fn take(&mut self) -> Columns {
+        let now = self.now;
+        let mut taken = std::mem::take(self);
+        self.now = now;
+        taken.now = now;
+        taken
+    }
+
+    /// Sends every entity's rows as one chunk (errors are ignored, as for
+    /// every log call: a viewer that goes away must not end a run).
+    pub fn send(self, rec: &RecordingStream) {
+        for (entity, r) in self.capsules {
+            let n = r.lengths.len();
+            if let Ok(columns) = Capsules3D::update_fields()
+                .with_lengths(r.lengths)
+                .with_radii(r.radii)
+                .with_translations(r.translations)
+                .with_quaternions(r.quaternions)
+                .with_colors(r.colors)
+                .with_many_fill_mode(vec![FillMode::Solid; n])
+                .columns_of_unit_batches()
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+        for (entity, r) in self.boxes {
+            let n = r.centers.len();
+            if let Ok(columns) = Boxes3D::update_fields()
+                .with_centers(r.centers)
+                .with_half_sizes(r.half_sizes)
+                .with_quaternions(r.quaternions)
+                .with_colors(r.colors)
+                .with_many_fill_mode(vec![FillMode::Solid; n])
+                .columns_of_unit_batches()
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+        for (entity, r) in self.scalars {
+            if let Ok(columns) = Scalars::update_fields()
+                .with_scalars(r.values)
+                .columns_of_unit_batches()
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+        for (entity, r) in self.strips {
+            let n = r.strips.len();
+            let lengths = vec![1; n];
+            if let Ok(columns) = LineStrips3D::update_fields()
+                .with_strips(r.strips)
+                .with_radii(vec![r.radius; n])
+                .with_colors(vec![r.color.unwrap_or(Color::WHITE); n])
+                .columns(lengths)
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+    }
+}
