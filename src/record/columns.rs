@@ -76,6 +76,22 @@ struct StripRows {
     color: Option<Color>,
 }
 
+/// A batch of points per row (its style is static).
+#[derive(Debug, Default)]
+struct PointRows {
+    times: Times,
+    lengths: Vec<usize>,
+    positions: Vec<[f32; 3]>,
+}
+
+/// A batch of line strips per row, possibly empty (its style is static).
+#[derive(Debug, Default)]
+struct StripBatchRows {
+    times: Times,
+    lengths: Vec<usize>,
+    strips: Vec<Vec<[f32; 3]>>,
+}
+
 /// Rows waiting to be sent, per entity (in path order, so that runs send
 /// the same chunks in the same order).
 #[derive(Debug, Default)]
@@ -87,6 +103,8 @@ pub(super) struct Columns {
     boxes: BTreeMap<String, BoxRows>,
     scalars: BTreeMap<String, ScalarRows>,
     strips: BTreeMap<String, StripRows>,
+    points: BTreeMap<String, PointRows>,
+    strip_batches: BTreeMap<String, StripBatchRows>,
 }
 
 /// A capsule: from `translation` along the rotated z axis for `length`.
@@ -158,6 +176,25 @@ impl Columns {
         self.rows += 1;
     }
 
+    /// A batch of points at `entity` now (replacing its last batch).
+    pub fn points(&mut self, entity: String, positions: Vec<[f32; 3]>) {
+        let r = self.points.entry(entity).or_default();
+        r.times.push(self.now);
+        r.lengths.push(positions.len());
+        self.rows += 1 + positions.len() / 64;
+        r.positions.extend(positions);
+    }
+
+    /// A batch of line strips at `entity` now (replacing its last batch;
+    /// an empty one shows nothing).
+    pub fn strip_batch(&mut self, entity: String, strips: Vec<Vec<[f32; 3]>>) {
+        let r = self.strip_batches.entry(entity).or_default();
+        r.times.push(self.now);
+        r.lengths.push(strips.len());
+        self.rows += 1 + strips.len() / 64;
+        r.strips.extend(strips);
+    }
+
     /// Takes the rows gathered so far, leaving the time as it is.
     pub fn take(&mut self) -> Columns {
         let now = self.now;
@@ -201,6 +238,22 @@ impl Columns {
             if let Ok(columns) = Scalars::update_fields()
                 .with_scalars(r.values)
                 .columns_of_unit_batches()
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+        for (entity, r) in self.points {
+            if let Ok(columns) = rerun::Points3D::update_fields()
+                .with_positions(r.positions)
+                .columns(r.lengths)
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+        for (entity, r) in self.strip_batches {
+            if let Ok(columns) = LineStrips3D::update_fields()
+                .with_strips(r.strips)
+                .columns(r.lengths)
             {
                 let _ = rec.send_columns(entity, r.times.columns(), columns);
             }

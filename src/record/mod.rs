@@ -23,8 +23,8 @@ use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
 use rerun::{
     Boxes3D, Clear, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole, Points2D, Points3D,
-    Quaternion, Radius, RecordingStream, RecordingStreamBuilder, Scalars, SeriesLines,
-    SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
+    Quaternion, Radius, RecordingStream, RecordingStreamBuilder, SeriesLines, SeriesPoints,
+    TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -351,6 +351,20 @@ impl Recorder {
     fn series_styles(&self) {
         let Some(inner) = &self.inner else { return };
         let rec = &inner.rec;
+        // The expanded states and the sensor rays change at every plan and
+        // step and go out in columns (see `columns.rs`); their looks do not.
+        let _ = rec.log_static(
+            paths::EXPANDED,
+            &Points3D::update_fields()
+                .with_radii([style::EXPANDED_RADIUS])
+                .with_colors([style::EXPANDED]),
+        );
+        let _ = rec.log_static(
+            paths::SENSOR,
+            &LineStrips3D::update_fields()
+                .with_radii([style::SENSOR_RADIUS])
+                .with_colors([style::SENSOR]),
+        );
         for (j, name) in JOINT_NAMES.iter().enumerate() {
             let _ = rec.log_static(
                 paths::joint(name, "actual"),
@@ -600,13 +614,10 @@ impl Recorder {
         let n = gripper_points.len();
         let stride = n.div_ceil(MAX_EXPANDED_POINTS).max(1);
         let points: Vec<[f32; 3]> = gripper_points.iter().step_by(stride).map(p3).collect();
-        let _ = inner.rec.log(
-            paths::EXPANDED,
-            &Points3D::new(points)
-                .with_radii([style::EXPANDED_RADIUS])
-                .with_colors([style::EXPANDED]),
-        );
-        let _ = inner.rec.log(paths::EXPANSIONS, &Scalars::new([n as f64]));
+        inner.push(|cols| {
+            cols.points(paths::EXPANDED.to_string(), points);
+            cols.scalar(paths::EXPANSIONS.to_string(), n as f64);
+        });
     }
 
     /// Newly known obstacles `solids`, the first of which has index
@@ -637,18 +648,14 @@ impl Recorder {
         let Some(inner) = &self.inner else { return };
         if segments.is_empty() {
             if inner.sensor_shown.swap(false, Ordering::Relaxed) {
-                let _ = inner.rec.log(paths::SENSOR, &Clear::flat());
+                // An empty batch shows nothing from now on.
+                inner.push(|cols| cols.strip_batch(paths::SENSOR.to_string(), Vec::new()));
             }
             return;
         }
         inner.sensor_shown.store(true, Ordering::Relaxed);
-        let strips = segments.iter().map(|(a, b)| vec![p3(a), p3(b)]);
-        let _ = inner.rec.log(
-            paths::SENSOR,
-            &LineStrips3D::new(strips)
-                .with_radii([style::SENSOR_RADIUS])
-                .with_colors([style::SENSOR]),
-        );
+        let strips = segments.iter().map(|(a, b)| vec![p3(a), p3(b)]).collect();
+        inner.push(|cols| cols.strip_batch(paths::SENSOR.to_string(), strips));
     }
 
     /// A text log entry at `events`; `level` is "INFO", "WARN" or "ERROR".
