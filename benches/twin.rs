@@ -79,7 +79,7 @@ fn planner_real_time_factors() {
     for (planner, f) in planners.iter().zip(factors.iter_mut()) {
         f.sort_by(f64::total_cmp);
         println!(
-            "real-time factor       seed: headless {:6.1}x with {planner:?}  (median of 5)",
+            "real-time factor       seed: headless {:6.1}x with {planner}  (median of 5)",
             f[2]
         );
     }
