@@ -278,14 +278,14 @@ pub fn check(
             .map(|((file, loaded), recording)| {
                 let outcome = match (record, recording) {
                     (Record::Failures(_), Some(path)) => {
-                        let first = check_one(file, loaded, None);
+                        let first = check_one(file, &loaded, None);
                         if failed(&first) {
-                            record_again(file, first, path)
+                            record_again(file, &loaded, first, path)
                         } else {
                             first
                         }
                     }
-                    (_, recording) => check_one(file, loaded, recording),
+                    (_, recording) => check_one(file, &loaded, recording),
                 };
                 let mut verdict = outcome.verdict.word().to_string();
                 if let Some(first) = outcome.reasons.first() {
@@ -314,11 +314,13 @@ fn failed(outcome: &SceneOutcome) -> bool {
 /// Runs the scene of `first` again, recording into `path`. Runs are
 /// deterministic, so this is the same run; a difference is reported as
 /// the bug it is.
-fn record_again(file: &Path, first: SceneOutcome, path: PathBuf) -> SceneOutcome {
-    let Ok(loaded) = scene::load(file) else {
-        return first;
-    };
-    let mut again = check_one(file, Ok(loaded), Some(path));
+fn record_again(
+    file: &Path,
+    loaded: &Result<LoadedScene, SceneError>,
+    first: SceneOutcome,
+    path: PathBuf,
+) -> SceneOutcome {
+    let mut again = check_one(file, loaded, Some(path));
     let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
     if again.verdict != first.verdict || steps(&again) != steps(&first) {
         again.verdict = Verdict::Fail;
@@ -370,7 +372,7 @@ fn recording_paths(
 
 fn check_one(
     file: &Path,
-    loaded: Result<LoadedScene, SceneError>,
+    loaded: &Result<LoadedScene, SceneError>,
     recording: Option<PathBuf>,
 ) -> SceneOutcome {
     let started = Instant::now();
@@ -395,7 +397,7 @@ fn check_one(
         }
         Ok(loaded) => {
             outcome.name = loaded.scene.name.clone();
-            judge(&loaded, recording, &mut outcome);
+            judge(loaded, recording, &mut outcome);
         }
     }
     outcome.wall_time_s = started.elapsed().as_secs_f64();
