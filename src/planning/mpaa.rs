@@ -26,9 +26,9 @@ use super::lattice::{Lattice, StateId};
 use super::nodes::Nodes;
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
+use super::verify::Reach;
 use super::{Goal, Outcome, Plan, Planner, timed};
 use crate::scene::PlannerKind;
-use std::collections::VecDeque;
 
 /// Forward expansions in one search before the goal side starts to grow.
 const BACK_AFTER: u64 = 2048;
@@ -43,34 +43,29 @@ const TIE: f64 = 1e-9;
 /// still reach the goal (and maybe some that no longer can).
 #[derive(Debug, Clone)]
 struct GoalSide {
-    seen: StateSet,
-    queue: VecDeque<StateId>,
+    reach: Reach,
     started: bool,
     exhausted: bool,
-    neighbors: Vec<StateId>,
 }
 
 impl GoalSide {
     fn new(n: usize) -> Self {
         Self {
-            seen: StateSet::new(n),
-            queue: VecDeque::new(),
+            reach: Reach::new(n),
             started: false,
             exhausted: false,
-            neighbors: Vec::with_capacity(26),
         }
     }
 
     fn reset(&mut self) {
-        self.seen.clear();
-        self.queue.clear();
+        self.reach.clear();
         self.started = false;
         self.exhausted = false;
     }
 
     /// Whether `s` may still reach the goal.
     fn admits(&self, s: StateId) -> bool {
-        !self.exhausted || self.seen.contains(s)
+        !self.exhausted || self.reach.contains(s)
     }
 
     /// Expands one state; returns the expanded state, if any.
@@ -78,27 +73,16 @@ impl GoalSide {
         if !self.started {
             self.started = true;
             for &g in goal.states() {
-                if oracle.state_free(g) && self.seen.insert(g) {
-                    self.queue.push_back(g);
+                if oracle.state_free(g) {
+                    self.reach.add(g);
                 }
             }
         }
-        let Some(s) = self.queue.pop_front() else {
-            self.exhausted = true;
-            return None;
-        };
-        oracle.lattice().neighbors(s, &mut self.neighbors);
-        for k in 0..self.neighbors.len() {
-            let m = self.neighbors[k];
-            if !self.seen.contains(m) && oracle.edge_free(s, m) {
-                self.seen.insert(m);
-                self.queue.push_back(m);
-            }
-        }
-        if self.queue.is_empty() {
+        let expanded = self.reach.step(oracle, |_| {});
+        if self.reach.is_done() {
             self.exhausted = true;
         }
-        Some(s)
+        expanded
     }
 }
 

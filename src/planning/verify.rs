@@ -34,24 +34,73 @@ impl Connectivity {
     }
 }
 
-/// One side of the search: the states reached and those to expand.
-struct Side {
+/// States reached from some roots through free edges, grown breadth
+/// first one state at a time: each side of [`connectivity`], and MPAA*'s
+/// goal side.
+#[derive(Debug, Clone)]
+pub(super) struct Reach {
     seen: StateSet,
-    frontier: VecDeque<StateId>,
+    queue: VecDeque<StateId>,
+    neighbors: Vec<StateId>,
 }
 
-impl Side {
-    fn new(n: usize, roots: impl IntoIterator<Item = StateId>) -> Self {
-        let mut side = Side {
+impl Reach {
+    /// Nothing reached yet, over `n` states.
+    pub fn new(n: usize) -> Self {
+        Self {
             seen: StateSet::new(n),
-            frontier: VecDeque::new(),
-        };
-        for s in roots {
-            if side.seen.insert(s) {
-                side.frontier.push_back(s);
+            queue: VecDeque::new(),
+            neighbors: Vec::with_capacity(26),
+        }
+    }
+
+    /// Forgets everything reached.
+    pub fn clear(&mut self) {
+        self.seen.clear();
+        self.queue.clear();
+    }
+
+    /// Adds a root.
+    pub fn add(&mut self, s: StateId) {
+        if self.seen.insert(s) {
+            self.queue.push_back(s);
+        }
+    }
+
+    /// Whether `s` has been reached.
+    pub fn contains(&self, s: StateId) -> bool {
+        self.seen.contains(s)
+    }
+
+    /// How many states have been reached.
+    pub fn len(&self) -> usize {
+        self.seen.len()
+    }
+
+    /// Whether every state reached has been expanded.
+    pub fn is_done(&self) -> bool {
+        self.queue.is_empty()
+    }
+
+    /// Expands the next state: each neighbour not reached yet joins if the
+    /// edge to it is free, and `reached` is told of it. Returns the state
+    /// expanded, or `None` when none is left.
+    pub fn step(
+        &mut self,
+        oracle: &mut CollisionOracle,
+        mut reached: impl FnMut(StateId),
+    ) -> Option<StateId> {
+        let s = self.queue.pop_front()?;
+        oracle.lattice().neighbors(s, &mut self.neighbors);
+        for k in 0..self.neighbors.len() {
+            let m = self.neighbors[k];
+            if !self.seen.contains(m) && oracle.edge_free(s, m) {
+                self.seen.insert(m);
+                self.queue.push_back(m);
+                reached(m);
             }
         }
-        side
+        Some(s)
     }
 }
 
@@ -75,30 +124,31 @@ pub fn connectivity(oracle: &mut CollisionOracle, start: StateId, goal: &Goal) -
     if goal.contains(start) {
         return Connectivity::Connected;
     }
-    let mut sides = [Side::new(n, [start]), Side::new(n, free_goals)];
-    let mut neighbors = Vec::with_capacity(26);
-    let lattice = oracle.lattice().clone();
+    let mut sides = [Reach::new(n), Reach::new(n)];
+    sides[0].add(start);
+    for g in free_goals {
+        sides[1].add(g);
+    }
     let mut turn = 0;
     loop {
-        let other = 1 - turn;
-        let Some(s) = sides[turn].frontier.pop_front() else {
+        if sides[turn].is_done() {
             return Connectivity::Disconnected {
-                component: sides[turn].seen.len(),
+                component: sides[turn].len(),
                 goal_side: turn == 1,
             };
+        }
+        let (first, second) = sides.split_at_mut(1);
+        let (this, other) = if turn == 0 {
+            (&mut first[0], &second[0])
+        } else {
+            (&mut second[0], &first[0])
         };
-        lattice.neighbors(s, &mut neighbors);
-        for &m in &neighbors {
-            if sides[turn].seen.contains(m) || !oracle.edge_free(s, m) {
-                continue;
-            }
-            if sides[other].seen.contains(m) {
-                return Connectivity::Connected;
-            }
-            sides[turn].seen.insert(m);
-            sides[turn].frontier.push_back(m);
+        let mut met = false;
+        this.step(oracle, |m| met |= other.contains(m));
+        if met {
+            return Connectivity::Connected;
         }
         // A side that has run dry ends the search on its next turn.
-        turn = other;
+        turn = 1 - turn;
     }
 }
