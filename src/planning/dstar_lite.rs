@@ -11,7 +11,7 @@ use super::dense::Costs;
 use super::lattice::{Lattice, Probe, StateId};
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::{Key, Queue};
-use super::{Goal, Outcome, Plan, Planner, timed};
+use super::{COST_TIE, Goal, Outcome, Plan, Planner, timed};
 use crate::scene::PlannerKind;
 
 /// D* Lite on the lattice.
@@ -46,11 +46,6 @@ pub struct DstarLite {
 /// took is dropped for a fresh search: one big discovery (a whole box)
 /// can cost a repair more than starting over.
 const RESTART_SHARE: f64 = 0.5;
-
-/// Keys closer than this (metres) are ties: far below any real cost
-/// difference (an edge costs at least `JOINT_COST_WEIGHT` times the
-/// smallest joint step), far above rounding.
-const KEY_TIE: f64 = 1e-9;
 
 impl DstarLite {
     /// A planner towards `goal` on `lattice`.
@@ -166,7 +161,7 @@ impl DstarLite {
             // state of the path ties the start exactly, and rounding can
             // put its key an ulp above. Left inconsistent, its stale g
             // sends the path round in a cycle (a false "unreachable").
-            if !(top.0 <= start_key.0 + KEY_TIE || self.rhs.get(si) > self.g.get(si)) {
+            if !(top.0 <= start_key.0 + COST_TIE || self.rhs.get(si) > self.g.get(si)) {
                 return Outcome::Found;
             }
             let Some((u, k_old)) = self.open.pop() else {

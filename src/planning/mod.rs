@@ -162,6 +162,12 @@ pub fn planner(
     }
 }
 
+/// Costs (and keys, and heuristic values) closer than this, in metres, are
+/// equal: far below any real cost difference (an edge costs at least
+/// `JOINT_COST_WEIGHT` times the smallest joint step), far above rounding.
+/// Exact comparisons broke D* Lite's ties with the start the wrong way.
+const COST_TIE: f64 = 1e-9;
+
 /// Times `f` and fills in the plan's `time_s`.
 fn timed(f: impl FnOnce() -> Plan) -> Plan {
     let t = Instant::now();

@@ -27,16 +27,13 @@ use super::nodes::Nodes;
 use super::oracle::{CollisionOracle, EdgeChange};
 use super::queue::Heap;
 use super::verify::Reach;
-use super::{Goal, Outcome, Plan, Planner, timed};
+use super::{COST_TIE, Goal, Outcome, Plan, Planner, timed};
 use crate::scene::PlannerKind;
 
 /// Forward expansions in one search before the goal side starts to grow.
 const BACK_AFTER: u64 = 2048;
 /// Past that, one goal-side expansion per this many forward ones.
 const BACK_EVERY: u64 = 4;
-/// Heuristic values closer than this (metres) are equal: far below any
-/// edge cost, far above rounding.
-const TIE: f64 = 1e-9;
 
 /// The goal's component, grown breadth first across the plans of a motion.
 /// Costs only rise, so once it is exhausted it holds every state that can
@@ -164,7 +161,7 @@ impl Mpaa {
         while !self.goal.contains(t) {
             let n = self.next_of(t)?;
             let exact = self.h(n) + self.lattice.edge_cost(t, n);
-            if (self.h(t) - exact).abs() > TIE || chain.len() >= self.lattice.len() {
+            if (self.h(t) - exact).abs() > COST_TIE || chain.len() >= self.lattice.len() {
                 return None;
             }
             chain.push(n);
