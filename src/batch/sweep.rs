@@ -16,7 +16,7 @@ use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
 use crate::error::Error;
 use crate::record::Recorder;
 use crate::report::RunOutcome;
-use crate::scene::{self, LoadedScene, PlannerKind, SensorModel};
+use crate::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
 use crate::twin::{self, RunOptions};
 use crate::vision;
 use rayon::prelude::*;
@@ -140,16 +140,18 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
         dedup(&args.planners)
     };
     let sensor = args.sensor.unwrap_or(loaded.scene.sensor.model);
+    // A run of the sweep: the scene's settings, this planner and sensor,
+    // these boxes.
+    let options_for = |planner: PlannerKind, obstacles: &[Obstacle]| RunOptions {
+        planner,
+        sensor,
+        obstacles: obstacles.to_vec(),
+        ..RunOptions::from_scene(&loaded)
+    };
     // What does not depend on the layout is checked once, so that a scene
     // out of reach is one error (exit 2), not N rejected runs.
     for &planner in &planners {
-        let options = RunOptions {
-            planner,
-            sensor,
-            obstacles: Vec::new(),
-            ..RunOptions::from_scene(&loaded)
-        };
-        twin::prepare(&loaded, &calibration, &options)?;
+        twin::prepare(&loaded, &calibration, &options_for(planner, &[]))?;
     }
     let site = Site::of_scene(&loaded)?;
     let owned: Vec<usize> = (0..args.layouts).filter(|&i| shard.owns(i)).collect();
@@ -187,12 +189,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
     let rows: Vec<RunRow> = pool.install(|| {
         work.into_par_iter()
             .map(|(i, seed, layout, planner)| {
-                let options = RunOptions {
-                    planner,
-                    sensor,
-                    obstacles: layout.obstacles.clone(),
-                    ..RunOptions::from_scene(&loaded)
-                };
+                let options = options_for(planner, &layout.obstacles);
                 let recording = args
                     .record_dir
                     .as_ref()
@@ -233,12 +230,7 @@ pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
             .collect();
         pool.install(|| {
             failed.into_par_iter().for_each(|(row, seed, layout, planner)| {
-                let options = RunOptions {
-                    planner,
-                    sensor,
-                    obstacles: layout.obstacles.clone(),
-                    ..RunOptions::from_scene(&loaded)
-                };
+                let options = options_for(planner, &layout.obstacles);
                 let path = recording_of(dir, row.layout, planner);
                 let again = run_one(&loaded, &calibration, &options, row.layout, seed, Some(&path));
                 if let Some(e) = &again.error {
