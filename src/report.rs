@@ -463,3 +463,34 @@ impl fmt::Display for RunReport {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Run reports, sweep rows and the text tables spell every outcome the
+    /// same way (serde's derived spelling and `name`), and the declared
+    /// order is the alphabetical one that outcome counts print in.
+    #[test]
+    fn outcomes_have_one_spelling_in_alphabetical_order() {
+        let all = [
+            RunOutcome::Blocked,
+            RunOutcome::GaveUp,
+            RunOutcome::GraspFailed,
+            RunOutcome::Placed,
+            RunOutcome::Rejected,
+            RunOutcome::Unreachable,
+        ];
+        for o in all {
+            assert_eq!(
+                serde_json::to_string(&o).unwrap(),
+                format!("\"{}\"", o.name())
+            );
+            let back: RunOutcome = serde_json::from_str(&format!("\"{o}\"")).unwrap();
+            assert_eq!(back, o);
+        }
+        for w in all.windows(2) {
+            assert!(w[0] < w[1] && w[0].name() < w[1].name());
+        }
+    }
+}
