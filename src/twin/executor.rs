@@ -433,6 +433,9 @@ impl<'a> Executor<'a> {
                 cost: plan.cost.is_finite().then_some(plan.cost),
                 expansions: plan.expansions,
                 time_s: plan.time_s,
+                // On a copy of the oracle: the check decides edges the
+                // planner never asked about, and the run's oracle counts
+                // are the planner's work.
                 confirmed: (plan.outcome != Outcome::Found && self.options.verify_verdicts).then(
                     || !planning::connectivity(&mut self.oracle.clone(), current, goal).connected(),
                 ),
