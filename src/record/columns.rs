@@ -6,7 +6,7 @@
 //! long as the run. Rerun's advice for such time series is `send_columns`
 //! with the time columns: here every entity's rows are kept with their
 //! `step` and `sim_time` and sent as one chunk per entity once enough have
-//! gathered (so that a live viewer still follows the run), and at the end.
+//! gathered (so that a live viewer still follows a long run), and at the end.
 
 use super::paths;
 use rerun::{
@@ -15,8 +15,13 @@ use rerun::{
 };
 use std::collections::BTreeMap;
 
-/// Rows gathered before they are sent (about a second of simulated time).
-const FLUSH_ROWS: usize = 1024;
+/// Rows gathered before they are sent: about a thousand frames. Every
+/// send makes a chunk per entity, and the sink's cost (encoding, the
+/// file's manifest) grows with the number of chunks, not with their size:
+/// at 1024 rows a seed run made 167 chunks and recording doubled the run's
+/// CPU time; at this size it makes 82. A live viewer still gets news of a
+/// long run several times a second.
+const FLUSH_ROWS: usize = 16384;
 
 /// The times of an entity's rows.
 #[derive(Debug, Default)]

@@ -245,6 +245,7 @@ impl Recorder {
                 None => inner.rec.flush_blocking(),
                 Some(timeout) => inner.rec.flush_with_timeout(timeout),
             };
+
             // Dropping the last handle closes the file (and writes its footer).
         }
     }
@@ -475,6 +476,10 @@ impl Recorder {
             text.push_str(&format!("; A/B error {:.3} mm", e * 1e3));
         }
         self.event("INFO", &text);
+        // The static part of the recording is complete (the run logs it
+        // first): hand it to the sink now, so that it is encoded while the
+        // run goes on, not in the wait at the end.
+        rec.flush_async();
     }
 
     /// The arm's solid parts now, as capsules at `world/arm/<kind>`; the
