@@ -9,7 +9,8 @@
 //! searches a joint lattice under the free-space assumption, knowing only
 //! what the [`twin`]'s sensor has reported of the hidden obstacles, while the
 //! twin moves the arm in a Rapier world; [`record`] streams every step to
-//! Rerun and [`report`] says what happened. [`batch`] runs many scenes or
+//! Rerun and [`report`] says what happened; [`export`] writes the scene's
+//! arm in other tools' formats (URDF). [`batch`] runs many scenes or
 //! layouts at once; [`cli`] is what the command line's flags mean.
 
 #![warn(missing_docs)]
@@ -18,6 +19,7 @@ pub mod batch;
 pub mod cli;
 pub mod convert;
 pub mod error;
+pub mod export;
 pub mod kinematics;
 pub mod planning;
 pub mod record;

@@ -10,7 +10,7 @@
 mod blueprint;
 mod columns;
 mod paths;
-mod style;
+pub(crate) mod style;
 
 use crate::kinematics::Joints;
 use crate::planning::arm_shape::PartShape;

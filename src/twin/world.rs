@@ -24,7 +24,7 @@ pub const RATE_HZ: f32 = 240.0;
 /// lag under 2 mm on every shipped scene and is still stable at 240 Hz.
 const MOTOR_STIFFNESS: f32 = 4.0e5;
 /// Link density, kg/m^3 (hollow aluminium tubes, roughly).
-const LINK_DENSITY: f32 = 1500.0;
+pub const LINK_DENSITY: f32 = 1500.0;
 
 const TABLE: Group = Group::GROUP_1;
 const LINK: Group = Group::GROUP_2;
