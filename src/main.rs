@@ -81,6 +81,8 @@ enum Command {
     Sweep(batch::sweep::SweepArgs),
     /// Combine the results of sweep shards into the whole sweep.
     Merge(batch::merge::MergeArgs),
+    /// Write the scene's arm as a URDF robot description.
+    Urdf(armtwin::cli::urdf::UrdfArgs),
 }
 
 fn main() -> ExitCode {
@@ -193,6 +195,7 @@ fn run(command: Command) -> Result<ExitCode, Error> {
         Command::Gen(args) => batch::generate::main(&args).map(ExitCode::from),
         Command::Sweep(args) => batch::sweep::main(&args).map(ExitCode::from),
         Command::Merge(args) => batch::merge::main(&args).map(ExitCode::from),
+        Command::Urdf(args) => armtwin::cli::urdf::main(&args).map(ExitCode::from),
     }
 }
 

@@ -4,3 +4,4 @@
 //! [`rerun::RecordingStream`] and hands it to [`crate::record::Recorder::new`].
 
 pub mod record;
+pub mod urdf;

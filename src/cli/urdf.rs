@@ -1,0 +1,43 @@
+//! `armtwin urdf SCENE [--out FILE] [--with-scene]`: the scene's arm as a
+//! URDF robot description ([`crate::export::urdf`]).
+
+use crate::error::Error;
+use crate::export::{self, urdf};
+use crate::scene;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// The flags of `armtwin urdf`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct UrdfArgs {
+    /// The scene file (its arm is described).
+    pub scene: PathBuf,
+    /// Write the URDF here instead of to stdout.
+    #[arg(long, value_name = "FILE.urdf")]
+    pub out: Option<PathBuf>,
+    /// Add the table and the scene's hidden obstacles as fixed links.
+    #[arg(long)]
+    pub with_scene: bool,
+}
+
+/// `armtwin urdf`: writes the description; returns the exit code.
+pub fn main(args: &UrdfArgs) -> Result<u8, Error> {
+    let loaded = scene::load(&args.scene)?;
+    let options = urdf::UrdfOptions {
+        with_scene: args.with_scene,
+    };
+    let robot = urdf::robot(&loaded.scene, options);
+    let text = urdf::to_string(&robot)
+        .map_err(|e| Error::Failed(format!("cannot write the URDF: {e}")))?;
+    match &args.out {
+        Some(path) => {
+            export::write_atomically(path, &text)?;
+            eprintln!("urdf: {}", path.display());
+        }
+        // A closed pipe (`armtwin urdf ... | head`) is the reader's choice.
+        None => {
+            let _ = std::io::stdout().lock().write_all(text.as_bytes());
+        }
+    }
+    Ok(0)
+}
