@@ -4,20 +4,23 @@
 //! The tree, in the table frame (SI units, z up, angles in radians):
 //!
 //! ```text
-//! table                      the table frame; the table box with `with_scene`
-//! ├─ base_mount (fixed)      at the column's foot, turned by the base yaw
-//! │  └─ base
-//! │     └─ yaw (revolute, z)
-//! │        └─ column         capsule from the foot to the shoulder axis
-//! │           └─ shoulder (revolute, -y)
-//! │              └─ upper_arm
-//! │                 └─ elbow (revolute, -y)
-//! │                    └─ forearm
-//! │                       └─ tool_pitch (revolute, -y)
-//! │                          └─ tool   its origin is the gripper point
+//! table                    the table frame; the table box with `with_scene`
+//! ├─ yaw (revolute, z)     at the column's foot, turned by the base yaw
+//! │  └─ column             capsule from the foot to the shoulder axis
+//! │     └─ shoulder (revolute, -y)
+//! │        └─ upper_arm
+//! │           └─ elbow (revolute, -y)
+//! │              └─ forearm
+//! │                 └─ tool_pitch (revolute, -y)
+//! │                    └─ tool   its origin is the gripper point
 //! └─ obstacle_<i>_mount (fixed, `with_scene`)
 //!    └─ obstacle_<i>
 //! ```
+//!
+//! The yaw joint hangs straight off the root rather than off a fixed,
+//! shapeless `base` link: rapier3d-urdf 0.36.1 drops such a link together
+//! with the placement of its fixed joint (it puts the arm at the table's
+//! origin), and the twin's base has no shape of its own anyway.
 //!
 //! The joint values are [`kinematics`](crate::kinematics)' own: all zero
 //! is the arm stretched out horizontally along the base yaw, a positive
@@ -46,16 +49,14 @@ use urdf_rs::{
 
 /// The root link: the scene's table frame.
 pub const ROOT: &str = "table";
-/// The arm's links from the base out; the last one's origin is the gripper
-/// point, [`Arm::forward`].
-pub const LINKS: [&str; 5] = ["base", "column", "upper_arm", "forearm", "tool"];
+/// The arm's moving links from the base out; the last one's origin is the
+/// gripper point, [`Arm::forward`].
+pub const LINKS: [&str; 4] = ["column", "upper_arm", "forearm", "tool"];
 /// The scene's three joints, in [`Joints`] order (`yaw`, `shoulder`,
 /// `elbow`: the names of the scene's `*_limits_deg` fields).
 pub const JOINTS: [&str; 3] = ["yaw", "shoulder", "elbow"];
 /// The joint that keeps the tool vertical.
 pub const TOOL_JOINT: &str = "tool_pitch";
-/// The fixed joint that places the arm's base on the table.
-pub const BASE_JOINT: &str = "base_mount";
 
 /// What to put in the description besides the arm.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -84,13 +85,6 @@ pub fn robot(scene: &Scene, options: UrdfOptions) -> Robot {
     let (a, b, c) = (arm.column, arm.upper_arm, arm.forearm);
     let r = arm.link_radius;
     let t = geometry.tool_length;
-    links.push(link("base", Vec::new(), None));
-    joints.push(fixed(
-        BASE_JOINT,
-        ROOT,
-        "base",
-        pose(arm.base.into(), [0.0, 0.0, arm.base_yaw]),
-    ));
 
     let column = Capsule::new([0.0, 0.0, 0.0], [0.0, 0.0, a], r);
     let upper = Capsule::new([0.0, 0.0, 0.0], [b, 0.0, 0.0], r);
@@ -142,14 +136,17 @@ pub fn robot(scene: &Scene, options: UrdfOptions) -> Robot {
         }
     };
     let range = |i: usize| [lim.min[i], lim.max[i]];
-    joints.push(revolute(
+    let mut yaw = revolute(
         JOINTS[0],
-        "base",
+        ROOT,
         "column",
-        [0.0; 3],
+        arm.base.into(),
         [0.0, 0.0, 1.0],
         range(0),
-    ));
+    );
+    // Yaw 0 points along the scene's base yaw.
+    yaw.origin.rpy = Vec3([0.0, 0.0, arm.base_yaw]);
+    joints.push(yaw);
     joints.push(revolute(
         JOINTS[1],
         "column",
