@@ -592,6 +592,34 @@ fn rerun_loads_the_urdf_with_every_link_and_the_same_kinematics() {
     }
 }
 
+/// ROS's reference parser (urdfdom's `check_urdf`, Debian package
+/// liburdfdom-tools) reads the file and finds the whole tree. Optional:
+/// CI does not install it, so this skips without it.
+#[test]
+fn urdfdom_parses_the_urdf_when_check_urdf_is_installed() {
+    let Some(check) = std::env::var_os("PATH").and_then(|p| {
+        std::env::split_paths(&p)
+            .map(|d| d.join("check_urdf"))
+            .find(|p| p.is_file())
+    }) else {
+        eprintln!("note: skipping: no check_urdf (apt-get install liburdfdom-tools)");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = export_file(Path::new("scenes/seed.toml"), dir.path(), true);
+    let out = Command::new(check).arg(&urdf).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(text.contains("root Link: table"), "{text}");
+    for link in LINKS.iter().chain(&["obstacle_0"]) {
+        assert!(text.contains(&format!("):  {link}")), "{link}: {text}");
+    }
+}
+
 // ---- Bad input --------------------------------------------------------
 
 /// Exit 2, one line naming `file` and containing `what`, nothing on stdout.
