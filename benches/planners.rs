@@ -10,7 +10,7 @@
 //! Expansion counts are deterministic, so they are counted once and printed
 //! as a table; criterion times what varies.
 
-use armtwin::batch::generate::{ShapeArgs, Site, SizeRange, generate};
+use armtwin::batch::generate::{Shape, Site, SizeRange, generate};
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Planner, StateId,
@@ -36,7 +36,7 @@ fn load(name: &str) -> (LoadedScene, Calibration) {
 /// the way, so that there is something to discover and replan around.
 fn layouts(loaded: &LoadedScene) -> Vec<Vec<Obstacle>> {
     let site = Site::of_scene(loaded).expect("the seed scene is a site");
-    let shape = ShapeArgs {
+    let shape = Shape {
         // Tall enough to stand in the way of the carried body.
         size: SizeRange {
             min: 0.06,
@@ -288,13 +288,13 @@ fn target_table() {
     ];
     let (loaded, calibration) = load("seed");
     let site = Site::of_scene(&loaded).expect("the seed scene is a site");
-    let one = ShapeArgs {
+    let one = Shape {
         size: SizeRange {
             min: 0.06,
             max: 0.16,
         },
         near_path: Some(0.05),
-        ..ShapeArgs::default()
+        ..Shape::default()
     };
     #[derive(Default, Clone)]
     struct Sum {
@@ -354,7 +354,7 @@ fn target_table() {
         );
     }
 
-    let two = ShapeArgs {
+    let two = Shape {
         size: SizeRange {
             min: 0.04,
             max: 0.12,

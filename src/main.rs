@@ -1,7 +1,6 @@
 //! The `armtwin` command line: parse, call the library, print.
 
-use armtwin::batch;
-use armtwin::cli::record::RecordArgs;
+use armtwin::cli::{self, record::RecordArgs};
 use armtwin::error::Error;
 use armtwin::kinematics::Arm;
 use armtwin::report::{CalibrationReport, IkReport};
@@ -74,13 +73,13 @@ enum Command {
         out: PathBuf,
     },
     /// Run every scene against its [expect] table (CI regression suite).
-    Check(batch::check::CheckArgs),
+    Check(cli::check::CheckArgs),
     /// Write a random obstacle layout, reproducible from its seed.
-    Gen(batch::generate::GenArgs),
+    Gen(cli::generate::GenArgs),
     /// Run a scene against many generated layouts, per planner.
-    Sweep(batch::sweep::SweepArgs),
+    Sweep(cli::sweep::SweepArgs),
     /// Combine the results of sweep shards into the whole sweep.
-    Merge(batch::merge::MergeArgs),
+    Merge(cli::merge::MergeArgs),
 }
 
 fn main() -> ExitCode {
@@ -189,10 +188,10 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             println!("{}", out.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Check(args) => batch::check::main(&args).map(ExitCode::from),
-        Command::Gen(args) => batch::generate::main(&args).map(ExitCode::from),
-        Command::Sweep(args) => batch::sweep::main(&args).map(ExitCode::from),
-        Command::Merge(args) => batch::merge::main(&args).map(ExitCode::from),
+        Command::Check(args) => cli::check::main(&args).map(ExitCode::from),
+        Command::Gen(args) => cli::generate::main(&args).map(ExitCode::from),
+        Command::Sweep(args) => cli::sweep::main(&args).map(ExitCode::from),
+        Command::Merge(args) => cli::merge::main(&args).map(ExitCode::from),
     }
 }
 

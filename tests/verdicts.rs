@@ -4,7 +4,7 @@
 //! over random layouts from the generator users sweep with, every sensor
 //! and every planner.
 
-use armtwin::batch::generate::{self, ShapeArgs, Site, SizeRange};
+use armtwin::batch::generate::{self, Shape, Site, SizeRange};
 use armtwin::planning::Outcome;
 use armtwin::record::Recorder;
 use armtwin::scene::{self, PlannerKind, SensorModel};
@@ -27,7 +27,7 @@ const SENSORS: [SensorModel; 3] = [
 /// Runs `layouts` layouts of `count` boxes of `shape` from `seed` with
 /// every planner and sensor, checking every verdict; returns how many
 /// plans ended without a path (all confirmed).
-fn check_verdicts(count: usize, shape: ShapeArgs, seed: u64, layouts: u64) -> usize {
+fn check_verdicts(count: usize, shape: Shape, seed: u64, layouts: u64) -> usize {
     let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
     let calibration = vision::calibrate(&loaded).unwrap();
     let site = Site::of_scene(&loaded).unwrap();
@@ -72,13 +72,13 @@ fn check_verdicts(count: usize, shape: ShapeArgs, seed: u64, layouts: u64) -> us
 /// (157: its key tie with the start was broken by rounding).
 #[test]
 fn one_box_verdicts_are_confirmed() {
-    let shape = ShapeArgs {
+    let shape = Shape {
         size: SizeRange {
             min: 0.06,
             max: 0.16,
         },
         near_path: Some(0.05),
-        ..ShapeArgs::default()
+        ..Shape::default()
     };
     check_verdicts(1, shape, 150, 12);
 }
@@ -88,7 +88,7 @@ fn one_box_verdicts_are_confirmed() {
 /// path at all, and those verdicts are checked too.
 #[test]
 fn two_box_verdicts_are_confirmed() {
-    let shape = ShapeArgs {
+    let shape = Shape {
         size: SizeRange {
             min: 0.04,
             max: 0.12,

@@ -14,7 +14,7 @@
 
 use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
-use super::{human_duration, thread_pool, write_file};
+use super::{human_duration, thread_pool};
 use crate::error::Error;
 use crate::record::Recorder;
 use crate::report::RunReport;
@@ -30,37 +30,6 @@ use std::time::Instant;
 
 /// Where `check` looks when given no paths.
 pub const DEFAULT_SCENES_DIR: &str = "scenes";
-
-/// The flags of `armtwin check`.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct CheckArgs {
-    /// Scene files, or folders whose *.toml files are scenes (not
-    /// recursive). Default: scenes/.
-    #[arg(value_name = "SCENE|DIR")]
-    pub paths: Vec<PathBuf>,
-    /// Scenes run in parallel (default: one per core).
-    #[arg(long, value_name = "N", value_parser = super::parse_count)]
-    pub jobs: Option<usize>,
-    /// Also write a JUnit XML report (one test case per scene) to FILE.
-    #[arg(long, value_name = "FILE")]
-    pub junit: Option<PathBuf>,
-    /// Folder of the recordings, one per scene: DIR/<scene name>.rrd
-    /// (default: runs/, as for `run`).
-    #[arg(long, value_name = "DIR")]
-    pub record_dir: Option<PathBuf>,
-    /// Record nothing.
-    #[arg(long, conflicts_with = "record_dir")]
-    pub no_record: bool,
-    /// Record only the scenes that did not place the body, collided or
-    /// broke an expectation, into DIR/<scene>-<planner>.rrd (each runs
-    /// again with a recorder: runs are deterministic, so it is the same
-    /// run).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["record_dir", "no_record"])]
-    pub record_failures: Option<PathBuf>,
-    /// Print the results as JSON instead of the table.
-    #[arg(long)]
-    pub json: bool,
-}
 
 /// How a scene did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -143,59 +112,6 @@ impl CheckSummary {
             0
         }
     }
-}
-
-/// `armtwin check`: runs, prints, writes the JUnit file; returns the exit
-/// code.
-pub fn main(args: &CheckArgs) -> Result<u8, Error> {
-    let paths = if args.paths.is_empty() {
-        vec![PathBuf::from(DEFAULT_SCENES_DIR)]
-    } else {
-        args.paths.clone()
-    };
-    let files = collect_scenes(&paths)?;
-    let record = if let Some(dir) = &args.record_failures {
-        Record::Failures(dir.clone())
-    } else if args.no_record {
-        Record::Off
-    } else {
-        Record::Into(args.record_dir.clone())
-    };
-    let summary = check(&files, args.jobs, &record)?;
-
-    if let Some(path) = &args.junit {
-        write_file(path, &junit(&summary).to_xml())?;
-    }
-    for s in &summary.scenes {
-        if let Some(rec) = &s.recording {
-            eprintln!("recording: {}", rec.display());
-        }
-        for r in &s.reasons {
-            match s.verdict {
-                // Input errors already name the file and the field.
-                Verdict::BadInput => eprintln!("armtwin: {r}"),
-                _ => eprintln!("armtwin: {}: expectation failed: {r}", s.file.display()),
-            }
-        }
-    }
-    if args.json {
-        // Serialising our own plain structs cannot fail.
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).expect("summary serialises")
-        );
-    } else {
-        print!("{}", table(&summary));
-        for s in summary.scenes.iter().filter(|s| s.verdict != Verdict::Pass) {
-            if let Some(rec) = &s.recording {
-                println!("replay {}: rerun {}", s.name, rec.display());
-            }
-        }
-    }
-    if let Some(path) = &args.junit {
-        eprintln!("junit: {}", path.display());
-    }
-    Ok(summary.exit_code())
 }
 
 /// Whether and where `check` records.

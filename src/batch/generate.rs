@@ -21,7 +21,7 @@ use crate::planning::Footprint;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
 use crate::vision;
-use std::fmt::{self, Write as _};
+use std::fmt;
 use std::path::PathBuf;
 
 /// The site used when no `--scene` is given: the shipped seed scene,
@@ -31,30 +31,20 @@ const DEFAULT_SCENE: &str = include_str!("../../scenes/seed.toml");
 const TRIES_PER_OBSTACLE: usize = 10_000;
 
 /// Size and spacing of generated boxes (shared by `gen` and `sweep`).
-#[derive(clap::Args, Debug, Clone, PartialEq)]
-pub struct ShapeArgs {
-    /// Each box's extents along x, y and z are drawn from MIN..MAX metres
-    /// (a single value: all the same).
-    #[arg(long, value_name = "MIN..MAX", default_value = "0.03..0.12", value_parser = parse_size)]
+#[derive(Debug, Clone, PartialEq)]
+pub struct Shape {
+    /// Each box's extents along x, y and z are drawn from this range.
     pub size: SizeRange,
     /// Gap in metres that every box keeps, seen from above, from the base
     /// column, from the body at A and at B, and from every other box.
-    #[arg(
-        long,
-        value_name = "METRES",
-        default_value_t = 0.03,
-        value_parser = parse_clearance,
-        allow_hyphen_values = true
-    )]
     pub clearance: f64,
     /// Put each box's centre within this distance (seen from above) of the
     /// straight line from A to B, where it is in the way, instead of
     /// anywhere on the table.
-    #[arg(long, value_name = "METRES", value_parser = parse_clearance)]
     pub near_path: Option<f64>,
 }
 
-impl Default for ShapeArgs {
+impl Default for Shape {
     fn default() -> Self {
         Self {
             size: SizeRange {
@@ -67,7 +57,7 @@ impl Default for ShapeArgs {
     }
 }
 
-impl fmt::Display for ShapeArgs {
+impl fmt::Display for Shape {
     /// The flags that reproduce these boxes.
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "--size {} --clearance {}", self.size, self.clearance)?;
@@ -120,57 +110,6 @@ pub fn parse_clearance(s: &str) -> Result<f64, String> {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
         _ => Err(format!("expected a distance >= 0 in metres, got {s:?}")),
     }
-}
-
-/// The flags of `armtwin gen`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct GenArgs {
-    /// How many boxes.
-    #[arg(long, value_name = "N")]
-    pub obstacles: usize,
-    /// Seed of the layout: the same seed gives the same file.
-    #[arg(long, value_name = "S", default_value_t = 0)]
-    pub seed: u64,
-    /// Sizes and clearance.
-    #[command(flatten)]
-    pub shape: ShapeArgs,
-    /// The scene whose table, base, A and B the layout is for (default:
-    /// the shipped scenes/seed.toml, built in).
-    #[arg(long, value_name = "SCENE")]
-    pub scene: Option<PathBuf>,
-    /// Write the layout here instead of to stdout.
-    #[arg(long, value_name = "FILE")]
-    pub out: Option<PathBuf>,
-}
-
-/// `armtwin gen`: writes the layout; returns the exit code.
-pub fn main(args: &GenArgs) -> Result<u8, Error> {
-    let loaded = match &args.scene {
-        Some(path) => scene::load(path)?,
-        None => default_scene(),
-    };
-    let site = Site::of_scene(&loaded)?;
-    let layout = generate(&site, args.obstacles, &args.shape, args.seed)?;
-    let mut text = String::new();
-    let _ = writeln!(
-        text,
-        "# armtwin gen --obstacles {} --seed {} {}{}",
-        args.obstacles,
-        args.seed,
-        args.shape,
-        args.scene
-            .as_ref()
-            .map_or(String::new(), |p| format!(" --scene {}", p.display()))
-    );
-    text.push_str(&to_toml(&layout));
-    match &args.out {
-        Some(path) => {
-            super::write_file(path, &text)?;
-            eprintln!("layout: {}", path.display());
-        }
-        None => print!("{text}"),
-    }
-    Ok(0)
 }
 
 /// The built-in site: the shipped seed scene as compiled in.
@@ -249,7 +188,7 @@ impl Site {
 /// `count` boxes for `site`, the whole layout fixed by `seed`. Fails (bad
 /// input naming `--obstacles`) when a box cannot be placed: the table is
 /// too full for that many boxes of that size at that clearance.
-pub fn generate(site: &Site, count: usize, shape: &ShapeArgs, seed: u64) -> Result<Layout, Error> {
+pub fn generate(site: &Site, count: usize, shape: &Shape, seed: u64) -> Result<Layout, Error> {
     let mut rng = Rng::new(seed);
     let mut placed: Vec<Footprint> = Vec::with_capacity(count);
     let mut obstacles = Vec::with_capacity(count);
@@ -277,7 +216,7 @@ pub fn generate(site: &Site, count: usize, shape: &ShapeArgs, seed: u64) -> Resu
 
 /// One random box standing on the table, rounded to 1 mm and 1 degree:
 /// anywhere on the table, or near the line from A to B.
-fn candidate(rng: &mut Rng, site: &Site, shape: &ShapeArgs) -> Obstacle {
+fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
     let mm = |v: f64| (v * 1000.0).round() / 1000.0;
     let size = shape.size;
     let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
@@ -330,7 +269,7 @@ mod tests {
     #[test]
     fn layouts_are_seeded_and_keep_clear() {
         let site = Site::of_scene(&default_scene()).unwrap();
-        let shape = ShapeArgs::default();
+        let shape = Shape::default();
         let a = generate(&site, 4, &shape, 11).unwrap();
         assert_eq!(a, generate(&site, 4, &shape, 11).unwrap());
         assert_ne!(a, generate(&site, 4, &shape, 12).unwrap());
@@ -343,9 +282,9 @@ mod tests {
     #[test]
     fn near_path_boxes_stand_near_the_line_from_a_to_b() {
         let site = Site::of_scene(&default_scene()).unwrap();
-        let shape = ShapeArgs {
+        let shape = Shape {
             near_path: Some(0.03),
-            ..ShapeArgs::default()
+            ..Shape::default()
         };
         let (a, b) = (site.task[0].center, site.task[1].center);
         for seed in 0..10 {
@@ -361,7 +300,7 @@ mod tests {
     #[test]
     fn too_many_boxes_is_bad_input() {
         let site = Site::of_scene(&default_scene()).unwrap();
-        let shape = ShapeArgs {
+        let shape = Shape {
             size: SizeRange { min: 0.2, max: 0.2 },
             clearance: 0.05,
             near_path: None,

@@ -11,36 +11,10 @@
 //! none missing, and every (layout, planner) run exactly once.
 
 use super::result::{SweepResult, SweepSpec};
-use super::sweep::{self, OutputArgs};
 use crate::error::Error;
 use crate::scene::{FieldError, SceneError};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-
-/// The flags of `armtwin merge`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct MergeArgs {
-    /// Shard results (`armtwin sweep --shard K/N --out FILE.json`, or its
-    /// `--json` output).
-    #[arg(value_name = "SHARD.json", required = true)]
-    pub shards: Vec<PathBuf>,
-    /// Where the merged result goes.
-    #[command(flatten)]
-    pub output: OutputArgs,
-}
-
-/// `armtwin merge`: reads, checks and merges the shards, writes the
-/// outputs; returns the exit code (as `sweep`'s).
-pub fn main(args: &MergeArgs) -> Result<u8, Error> {
-    let parts = args
-        .shards
-        .iter()
-        .map(|p| read(p).map(|r| (p.clone(), r)))
-        .collect::<Result<Vec<_>, Error>>()?;
-    let merged = merge(parts)?;
-    sweep::emit(&merged, &args.output)?;
-    Ok(merged.exit_code())
-}
 
 /// Reads one shard result.
 pub fn read(path: &Path) -> Result<SweepResult, Error> {

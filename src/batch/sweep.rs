@@ -7,12 +7,12 @@
 //! other. The exit code is 1 when any run touched an obstacle (collisions
 //! must be 0), else 0: unreachable layouts are data, not failures.
 
-use super::generate::{self, ShapeArgs, Site};
+use super::generate::{self, Shape, Site};
 use super::progress::Progress;
 pub use super::result::{SweepResult, SweepSpec};
-use super::shard::{self, Shard};
+use super::shard::Shard;
 use super::stats::{self, RunRow, quantize};
-use super::{csv, flag_error, human_duration, plot, thread_pool, write_file};
+use super::{flag_error, human_duration, thread_pool};
 use crate::error::Error;
 use crate::record::Recorder;
 use crate::report::RunOutcome;
@@ -24,110 +24,34 @@ use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Where the results of a sweep (or a merge) go.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct OutputArgs {
-    /// Print the result (statistics and per-run rows) as JSON instead of
-    /// the table.
-    #[arg(long)]
-    pub json: bool,
-    /// Also write the JSON result to FILE (what `merge` reads).
-    #[arg(long, value_name = "FILE.json")]
-    pub out: Option<PathBuf>,
-    /// Also write one CSV row per (layout, planner) to FILE.
-    #[arg(long, value_name = "FILE.csv")]
-    pub csv: Option<PathBuf>,
-    /// Also draw the distributions per planner into a PNG.
-    #[arg(long, value_name = "FILE.png")]
-    pub plot: Option<PathBuf>,
-}
-
-/// The flags of `armtwin sweep`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct SweepArgs {
+/// What a sweep runs: the plain form of `armtwin sweep`'s flags.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
     /// The scene (its obstacles are replaced by each generated layout).
     pub scene: PathBuf,
     /// How many layouts.
-    #[arg(long, value_name = "N")]
     pub layouts: usize,
-    /// Layout i uses seed S + i.
-    #[arg(long, value_name = "S", default_value_t = 0)]
+    /// Layout i uses seed `seed + i`.
     pub seed: u64,
-    /// Planners to compare, repeated or comma-separated (default: the
-    /// scene's).
-    #[arg(long = "planner", value_name = "P", value_enum, value_delimiter = ',')]
+    /// Planners to compare, in this order (empty: the scene's).
     pub planners: Vec<PlannerKind>,
-    /// The sensor model (default: the scene's).
-    #[arg(long, value_enum)]
+    /// The sensor model (`None`: the scene's).
     pub sensor: Option<SensorModel>,
     /// Boxes per layout.
-    #[arg(long, value_name = "N", default_value_t = 3)]
     pub obstacles: usize,
     /// Sizes and clearance of the boxes.
-    #[command(flatten)]
-    pub shape: ShapeArgs,
-    /// Runs in parallel (default: one per core).
-    #[arg(long, value_name = "N", value_parser = super::parse_count)]
+    pub shape: Shape,
+    /// Runs in parallel (`None`: one per core).
     pub jobs: Option<usize>,
-    /// Run only shard K of N (K from 1); default from JOB_COMPLETION_INDEX
-    /// or SLURM_ARRAY_TASK_ID, else the whole sweep.
-    #[arg(long, value_name = "K/N", value_parser = shard::parse_shard)]
-    pub shard: Option<Shard>,
-    /// The shard count when the index comes from the environment.
-    #[arg(long, value_name = "N", value_parser = super::parse_count)]
-    pub shards: Option<usize>,
-    /// Record every run into DIR/<scene>-<layout>-<planner>.rrd (default:
-    /// record nothing).
-    #[arg(long, value_name = "DIR")]
+    /// Record every run into this folder.
     pub record_dir: Option<PathBuf>,
     /// Record only the runs that did not place the body or collided, into
-    /// DIR/<scene>-<layout>-<planner>.rrd (each is run again with a
-    /// recorder: runs are deterministic, so it is the same run).
-    #[arg(long, value_name = "DIR", conflicts_with = "record_dir")]
+    /// this folder (each runs again with a recorder).
     pub record_failures: Option<PathBuf>,
-    /// Where the results go.
-    #[command(flatten)]
-    pub output: OutputArgs,
-}
-
-/// `armtwin sweep`: runs the shard, writes the outputs; returns the exit
-/// code.
-pub fn main(args: &SweepArgs) -> Result<u8, Error> {
-    let (shard, source) = shard::resolve(args.shard, args.shards, |v| std::env::var(v).ok())?;
-    if !shard.is_whole() {
-        eprintln!("sweep: shard {shard} (from {source})");
-    }
-    let result = sweep(args, shard)?;
-    emit(&result, &args.output)?;
-    Ok(result.exit_code())
-}
-
-/// Writes `result` where `output` says, and the table or JSON to stdout.
-pub fn emit(result: &SweepResult, output: &OutputArgs) -> Result<(), Error> {
-    // Serialising our own plain structs cannot fail.
-    let json = serde_json::to_string_pretty(result).expect("result serialises");
-    if let Some(path) = &output.out {
-        write_file(path, &format!("{json}\n"))?;
-        eprintln!("result: {}", path.display());
-    }
-    if let Some(path) = &output.csv {
-        write_file(path, &csv::rows(&result.rows))?;
-        eprintln!("csv: {}", path.display());
-    }
-    if let Some(path) = &output.plot {
-        plot::distributions(result, path)?;
-        eprintln!("plot: {}", path.display());
-    }
-    if output.json {
-        println!("{json}");
-    } else {
-        print!("{result}");
-    }
-    Ok(())
 }
 
 /// Runs shard `shard` of the sweep `args` describes.
-pub fn sweep(args: &SweepArgs, shard: Shard) -> Result<SweepResult, Error> {
+pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
     if args.layouts == 0 {
         return Err(flag_error("--layouts", "must be at least 1"));
     }

@@ -260,19 +260,7 @@ pub struct Obstacle {
 }
 
 /// What the proximity sensor reports to the planner.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    Deserialize,
-    Serialize,
-    clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SensorModel {
     /// The source's: whether the next state would touch an obstacle.
@@ -291,9 +279,10 @@ impl SensorModel {
         SensorModel::Object,
     ];
 
-    /// Its name in scene files, on the command line and in reports (the
-    /// serde and command-line spellings derive from the same variant
-    /// names; a test holds the three together).
+    /// Its name in scene files, on the command line and in reports (serde
+    /// derives the same spelling from the variant names, the command line
+    /// takes it from here; a test in `cli::values` holds the three
+    /// together).
     pub const fn name(self) -> &'static str {
         match self {
             SensorModel::Contact => "contact",
@@ -345,19 +334,7 @@ impl Default for Sensor {
 }
 
 /// The planning algorithm.
-#[derive(
-    Debug,
-    Clone,
-    Copy,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Hash,
-    Deserialize,
-    Serialize,
-    clap::ValueEnum,
-)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum PlannerKind {
     /// Multipath Adaptive A*: forward A* that keeps what earlier searches
@@ -380,9 +357,10 @@ impl PlannerKind {
         PlannerKind::Seed,
     ];
 
-    /// Its name in scene files, on the command line and in reports (the
-    /// serde and command-line spellings derive from the same variant
-    /// names; a test holds the three together).
+    /// Its name in scene files, on the command line and in reports (serde
+    /// derives the same spelling from the variant names, the command line
+    /// takes it from here; a test in `cli::values` holds the three
+    /// together).
     pub const fn name(self) -> &'static str {
         match self {
             PlannerKind::Mpaa => "mpaa",
@@ -459,31 +437,4 @@ pub struct Expect {
     /// that demonstrate an error; the other bounds are then not checked.
     #[serde(default)]
     pub error: Option<String>,
-}
-
-#[cfg(test)]
-mod name_tests {
-    use super::*;
-    use clap::ValueEnum;
-
-    /// Scene files (serde), the command line (clap) and reports (`name`)
-    /// spell every planner and sensor the same way.
-    #[test]
-    fn one_spelling_per_name() {
-        for kind in PlannerKind::ALL {
-            let name = kind.name();
-            assert_eq!(serde_json::to_string(&kind).unwrap(), format!("\"{name}\""));
-            assert_eq!(PlannerKind::from_str(name, false), Ok(kind));
-        }
-        assert_eq!(PlannerKind::ALL.len(), PlannerKind::value_variants().len());
-        for model in SensorModel::ALL {
-            let name = model.name();
-            assert_eq!(
-                serde_json::to_string(&model).unwrap(),
-                format!("\"{name}\"")
-            );
-            assert_eq!(SensorModel::from_str(name, false), Ok(model));
-        }
-        assert_eq!(SensorModel::ALL.len(), SensorModel::value_variants().len());
-    }
 }

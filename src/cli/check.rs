@@ -1,0 +1,97 @@
+//! The flags of `armtwin check` and what it prints; the checking itself
+//! is [`crate::batch::check`]'s.
+
+use crate::batch::check::{self, DEFAULT_SCENES_DIR, Record, Verdict};
+use crate::batch::{parse_count, write_file};
+use crate::error::Error;
+use std::path::PathBuf;
+
+/// The flags of `armtwin check`.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct CheckArgs {
+    /// Scene files, or folders whose *.toml files are scenes (not
+    /// recursive). Default: scenes/.
+    #[arg(value_name = "SCENE|DIR")]
+    pub paths: Vec<PathBuf>,
+    /// Scenes run in parallel (default: one per core).
+    #[arg(long, value_name = "N", value_parser = parse_count)]
+    pub jobs: Option<usize>,
+    /// Also write a JUnit XML report (one test case per scene) to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub junit: Option<PathBuf>,
+    /// Folder of the recordings, one per scene: DIR/<scene name>.rrd
+    /// (default: runs/, as for `run`).
+    #[arg(long, value_name = "DIR")]
+    pub record_dir: Option<PathBuf>,
+    /// Record nothing.
+    #[arg(long, conflicts_with = "record_dir")]
+    pub no_record: bool,
+    /// Record only the scenes that did not place the body, collided or
+    /// broke an expectation, into DIR/<scene>-<planner>.rrd (each runs
+    /// again with a recorder: runs are deterministic, so it is the same
+    /// run).
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["record_dir", "no_record"])]
+    pub record_failures: Option<PathBuf>,
+    /// Print the results as JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+impl CheckArgs {
+    /// Whether and where these flags record.
+    pub fn record(&self) -> Record {
+        if let Some(dir) = &self.record_failures {
+            Record::Failures(dir.clone())
+        } else if self.no_record {
+            Record::Off
+        } else {
+            Record::Into(self.record_dir.clone())
+        }
+    }
+}
+
+/// `armtwin check`: runs, prints, writes the JUnit file; returns the exit
+/// code.
+pub fn main(args: &CheckArgs) -> Result<u8, Error> {
+    let paths = if args.paths.is_empty() {
+        vec![PathBuf::from(DEFAULT_SCENES_DIR)]
+    } else {
+        args.paths.clone()
+    };
+    let files = check::collect_scenes(&paths)?;
+    let summary = check::check(&files, args.jobs, &args.record())?;
+
+    if let Some(path) = &args.junit {
+        write_file(path, &check::junit(&summary).to_xml())?;
+    }
+    for s in &summary.scenes {
+        if let Some(rec) = &s.recording {
+            eprintln!("recording: {}", rec.display());
+        }
+        for r in &s.reasons {
+            match s.verdict {
+                // Input errors already name the file and the field.
+                Verdict::BadInput => eprintln!("armtwin: {r}"),
+                _ => eprintln!("armtwin: {}: expectation failed: {r}", s.file.display()),
+            }
+        }
+    }
+    if args.json {
+        // Serialising our own plain structs cannot fail.
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).expect("summary serialises")
+        );
+    } else {
+        print!("{}", check::table(&summary));
+        for s in summary.scenes.iter().filter(|s| s.verdict != Verdict::Pass) {
+            if let Some(rec) = &s.recording {
+                println!("replay {}: rerun {}", s.name, rec.display());
+            }
+        }
+    }
+    if let Some(path) = &args.junit {
+        eprintln!("junit: {}", path.display());
+    }
+    Ok(summary.exit_code())
+}

@@ -1,0 +1,32 @@
+//! The flags of `armtwin merge`; the merge itself is
+//! [`crate::batch::merge`]'s.
+
+use super::sweep::{OutputArgs, emit};
+use crate::batch::merge;
+use crate::error::Error;
+use std::path::PathBuf;
+
+/// The flags of `armtwin merge`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// Shard results (`armtwin sweep --shard K/N --out FILE.json`, or its
+    /// `--json` output).
+    #[arg(value_name = "SHARD.json", required = true)]
+    pub shards: Vec<PathBuf>,
+    /// Where the merged result goes.
+    #[command(flatten)]
+    pub output: OutputArgs,
+}
+
+/// `armtwin merge`: reads, checks and merges the shards, writes the
+/// outputs; returns the exit code (as `sweep`'s).
+pub fn main(args: &MergeArgs) -> Result<u8, Error> {
+    let parts = args
+        .shards
+        .iter()
+        .map(|p| merge::read(p).map(|r| (p.clone(), r)))
+        .collect::<Result<Vec<_>, Error>>()?;
+    let merged = merge::merge(parts)?;
+    emit(&merged, &args.output)?;
+    Ok(merged.exit_code())
+}
