@@ -1,45 +1,84 @@
-//! The two ways a command fails, and the exit codes they map to.
+//! Why a library call could not do its job. Which of these the command
+//! line reports with exit code 2 and which with 1 is the command layer's
+//! business ([`crate::cli::CommandError::exit_code`]); the library only
+//! says which are the input's fault ([`Error::is_bad_input`]).
 
+use crate::record::RecordError;
 use crate::scene::SceneError;
-use std::fmt;
+use std::path::PathBuf;
 
 /// Why a command could not do its job.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// The input is unusable (unreadable or invalid file, bad flag, target
-    /// outside the workspace): exit code 2.
-    Input(SceneError),
-    /// Flags that cannot be used together or as given: exit code 2.
-    Usage(String),
-    /// The input is fine but the job failed unexpectedly (e.g. the output
-    /// file could not be written): exit code 1.
-    Failed(String),
+    /// An input file is unusable (unreadable or invalid, a point out of
+    /// reach): bad input.
+    #[error(transparent)]
+    Input(#[from] SceneError),
+    /// A flag's value, or the environment variable that stands in for a
+    /// flag (`JOB_COMPLETION_INDEX`, ...), is unusable: bad input. Shown as
+    /// `FLAG: message`, so that the one line names what to fix, as a scene
+    /// error names its field.
+    #[error("{flag}: {message}")]
+    Flag {
+        /// The flag (`--layouts`) or variable, as the user spells it.
+        flag: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// Shard results that are each readable but together are not one
+    /// whole sweep (one missing, a run twice): bad input.
+    #[error("merge: {0}")]
+    Merge(String),
+    /// A folder for an output could not be made.
+    #[error("{}: cannot create the folder: {source}", path.display())]
+    CreateFolder {
+        /// The folder.
+        path: PathBuf,
+        /// What the OS said.
+        source: std::io::Error,
+    },
+    /// An output file could not be written.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// The sweep's plot could not be drawn.
+    #[error("{}: cannot draw the plot: {message}", path.display())]
+    Plot {
+        /// The PNG file.
+        path: PathBuf,
+        /// What the plotting library said.
+        message: String,
+    },
+    /// The worker threads of a batch could not be started.
+    #[error("cannot start {jobs} worker threads: {source}")]
+    Workers {
+        /// How many were asked for.
+        jobs: usize,
+        /// What rayon said.
+        source: rayon::ThreadPoolBuildError,
+    },
+    /// A recording could not be opened.
+    #[error("recording: {0}")]
+    Recording(#[source] RecordError),
 }
 
 impl Error {
-    /// The process exit code for this error.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            Error::Input(_) | Error::Usage(_) => 2,
-            Error::Failed(_) => 1,
+    /// A bad value of `flag` (or of the environment variable `flag`).
+    pub fn flag(flag: impl Into<String>, message: impl Into<String>) -> Self {
+        Error::Flag {
+            flag: flag.into(),
+            message: message.into(),
         }
     }
-}
 
-impl fmt::Display for Error {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Error::Input(e) => write!(f, "{e}"),
-            Error::Usage(m) => write!(f, "{m}"),
-            Error::Failed(m) => write!(f, "{m}"),
-        }
-    }
-}
-
-impl std::error::Error for Error {}
-
-impl From<SceneError> for Error {
-    fn from(e: SceneError) -> Self {
-        Error::Input(e)
+    /// Whether the input is at fault (a file, a flag, a set of shards),
+    /// as opposed to the job failing on good input (an output that
+    /// cannot be written).
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, Error::Input(_) | Error::Flag { .. } | Error::Merge(_))
     }
 }

@@ -1,6 +1,6 @@
 //! The `armtwin` command line: parse, call the library, print.
 
-use armtwin::cli::{self, record::RecordArgs};
+use armtwin::cli::{self, CommandError, record::RecordArgs};
 use armtwin::error::Error;
 use armtwin::kinematics::Arm;
 use armtwin::report::{CalibrationReport, IkReport};
@@ -108,7 +108,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> Result<ExitCode, Error> {
+fn run(command: Command) -> Result<ExitCode, CommandError> {
     match command {
         Command::Run {
             scene,
@@ -130,9 +130,7 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             }
             let calibration = vision::calibrate(&loaded)?;
             let mission = twin::prepare(&loaded, &calibration, &options)?;
-            let (recorder, path) = record
-                .open(&loaded.scene.name)
-                .map_err(|e| Error::Usage(e.to_string()))?;
+            let (recorder, path) = record.open(&loaded.scene.name)?;
             let mut report = mission.run(recorder);
             report.recording = path.map(|p| p.display().to_string());
             print(&report, json);
@@ -182,16 +180,17 @@ fn run(command: Command) -> Result<ExitCode, Error> {
         Command::Render { scene, out } => {
             let loaded = scene::load(&scene)?;
             let image = vision::render_scene(&loaded)?;
-            image
-                .save(&out)
-                .map_err(|e| Error::Failed(format!("{}: cannot write: {e}", out.display())))?;
+            image.save(&out).map_err(|e| Error::Write {
+                path: out.clone(),
+                source: e.into(),
+            })?;
             println!("{}", out.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Check(args) => cli::check::main(&args).map(ExitCode::from),
-        Command::Gen(args) => cli::generate::main(&args).map(ExitCode::from),
-        Command::Sweep(args) => cli::sweep::main(&args).map(ExitCode::from),
-        Command::Merge(args) => cli::merge::main(&args).map(ExitCode::from),
+        Command::Check(args) => Ok(cli::check::main(&args)?.into()),
+        Command::Gen(args) => Ok(cli::generate::main(&args)?.into()),
+        Command::Sweep(args) => Ok(cli::sweep::main(&args)?.into()),
+        Command::Merge(args) => Ok(cli::merge::main(&args)?.into()),
     }
 }
 

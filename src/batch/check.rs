@@ -179,7 +179,7 @@ pub fn check(
         // A folder that cannot be made is one clear error, not a failure
         // of every scene.
         std::fs::create_dir_all(dir).map_err(|e| {
-            super::flag_error(
+            Error::flag(
                 flag,
                 format!("{}: cannot create the folder: {e}", dir.display()),
             )
@@ -324,30 +324,30 @@ fn check_one(
 fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOutcome) {
     let expect = &loaded.scene.expect;
     let options = RunOptions::from_scene(loaded);
-    let prepared = vision::calibrate(loaded)
-        .map_err(Error::from)
-        .and_then(|calibration| {
-            // The mission borrows the calibration: run it right here.
-            let mission = twin::prepare(loaded, &calibration, &options)?;
-            if let Some(field) = &expect.error {
-                return Err(Error::Failed(format!(
-                    "error: expected the run to be rejected at {field}, but it was accepted"
-                )));
+    // The mission borrows the calibration, so it runs inside this match.
+    let attempt = match vision::calibrate(loaded) {
+        Err(e) => Attempt::Refused(e.into()),
+        Ok(calibration) => match twin::prepare(loaded, &calibration, &options) {
+            Err(e) => Attempt::Refused(e),
+            Ok(_) if expect.error.is_some() => Attempt::Accepted,
+            Ok(mission) => {
+                let recorder = match &recording {
+                    Some(path) => Recorder::to_file(path).map_err(Error::Recording),
+                    None => Ok(Recorder::disabled()),
+                };
+                match recorder {
+                    Err(e) => Attempt::Refused(e),
+                    Ok(recorder) => {
+                        let mut report = mission.run(recorder);
+                        report.recording = recording.as_ref().map(|p| p.display().to_string());
+                        Attempt::Ran(Box::new(report), recording)
+                    }
+                }
             }
-            let (recorder, path) = match &recording {
-                Some(path) => (
-                    Recorder::to_file(path)
-                        .map_err(|e| Error::Failed(format!("recording: {e}")))?,
-                    Some(path.clone()),
-                ),
-                None => (Recorder::disabled(), None),
-            };
-            let mut report = mission.run(recorder);
-            report.recording = path.as_ref().map(|p| p.display().to_string());
-            Ok((report, path))
-        });
-    match prepared {
-        Ok((report, path)) => {
+        },
+    };
+    match attempt {
+        Attempt::Ran(report, path) => {
             let mut reasons = report.failed_expectations(expect);
             if !report.reached && expect.reached.is_none() {
                 // A run that does not place the body fails, as for `run`,
@@ -360,10 +360,17 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
                 Verdict::Fail
             };
             outcome.reasons = reasons;
-            outcome.report = Some(report);
+            outcome.report = Some(*report);
             outcome.recording = path;
         }
-        Err(Error::Input(e)) => match &expect.error {
+        Attempt::Accepted => {
+            let field = expect.error.as_deref().unwrap_or_default();
+            outcome.verdict = Verdict::Fail;
+            outcome.reasons.push(format!(
+                "error: expected the run to be rejected at {field}, but it was accepted"
+            ));
+        }
+        Attempt::Refused(Error::Input(e)) => match &expect.error {
             Some(want) if names_field(&e.error.field, want) => {
                 outcome.verdict = Verdict::Pass;
                 outcome.note = Some(format!("rejected as expected: {e}"));
@@ -379,15 +386,26 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
                 outcome.reasons.push(e.to_string());
             }
         },
-        Err(Error::Failed(message)) => {
-            outcome.verdict = Verdict::Fail;
-            outcome.reasons.push(message);
-        }
-        Err(Error::Usage(message)) => {
-            outcome.verdict = Verdict::BadInput;
-            outcome.reasons.push(message);
+        Attempt::Refused(e) => {
+            outcome.verdict = if e.is_bad_input() {
+                Verdict::BadInput
+            } else {
+                Verdict::Fail
+            };
+            outcome.reasons.push(e.to_string());
         }
     }
+}
+
+/// How far a scene got.
+enum Attempt {
+    /// It ran: the report and the recording written, if any.
+    Ran(Box<RunReport>, Option<PathBuf>),
+    /// It was accepted, but `expect.error` says it should have been
+    /// rejected.
+    Accepted,
+    /// It could not run.
+    Refused(Error),
 }
 
 /// Whether an error about `field` is one about `want`: the field itself or

@@ -15,7 +15,6 @@
 //! circle getting in the way. Numbers are rounded (1 mm, 1 degree) before
 //! they are checked, so what the file says is what was checked.
 
-use super::flag_error;
 use crate::error::Error;
 use crate::planning::Footprint;
 use crate::rng::Rng;
@@ -199,7 +198,7 @@ pub fn generate(site: &Site, count: usize, shape: &Shape, seed: u64) -> Result<L
             site.admits(&f, &placed, shape.clearance).then_some((o, f))
         });
         let Some((o, f)) = found else {
-            return Err(flag_error(
+            return Err(Error::flag(
                 "--obstacles",
                 format!(
                     "could place only {i} of {count} boxes of {} m at clearance {} m on this table (seed {seed}); \
@@ -306,7 +305,7 @@ mod tests {
             near_path: None,
         };
         let e = generate(&site, 20, &shape, 1).unwrap_err();
-        assert_eq!(e.exit_code(), 2);
+        assert!(e.is_bad_input());
         assert!(e.to_string().starts_with("--obstacles: "), "{e}");
     }
 }

@@ -36,7 +36,7 @@ fn input(path: &Path, field: &str, message: String) -> Error {
 /// Merges shard results (each with the file it came from, for errors).
 pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
     let Some((first_path, first)) = parts.first() else {
-        return Err(super::flag_error("merge", "no shard results given"));
+        return Err(Error::Merge("no shard results given".into()));
     };
     let spec = first.sweep.clone();
     let count = first.shard.map_or(1, |s| s.count);
@@ -84,36 +84,30 @@ pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
         .map(|k| format!("{k}/{count}"))
         .collect();
     if !missing.is_empty() {
-        return Err(super::flag_error(
-            "merge",
-            format!(
-                "missing shard {}: a merge needs every shard",
-                missing.join(", ")
-            ),
-        ));
+        return Err(Error::Merge(format!(
+            "missing shard {}: a merge needs every shard",
+            missing.join(", ")
+        )));
     }
     let scene_file = first.scene_file.clone();
     let rows: Vec<_> = parts.into_iter().flat_map(|(_, p)| p.rows).collect();
     let mut runs = BTreeSet::new();
     for r in &rows {
         if !runs.insert((r.layout, r.planner)) {
-            return Err(super::flag_error(
-                "merge",
-                format!("layout {} with {} appears twice", r.layout, r.planner),
-            ));
+            return Err(Error::Merge(format!(
+                "layout {} with {} appears twice",
+                r.layout, r.planner
+            )));
         }
     }
     let expected = spec.layouts * spec.planners.len();
     if rows.len() != expected {
-        return Err(super::flag_error(
-            "merge",
-            format!(
-                "the shards hold {} runs, but the sweep has {expected} ({} layouts x {} planners)",
-                rows.len(),
-                spec.layouts,
-                spec.planners.len()
-            ),
-        ));
+        return Err(Error::Merge(format!(
+            "the shards hold {} runs, but the sweep has {expected} ({} layouts x {} planners)",
+            rows.len(),
+            spec.layouts,
+            spec.planners.len()
+        )));
     }
     Ok(SweepResult::new(spec, None, scene_file, rows))
 }

@@ -31,17 +31,7 @@ pub mod stats;
 pub mod sweep;
 
 use crate::error::Error;
-use crate::scene::{FieldError, SceneError};
 use std::path::Path;
-
-/// A bad flag (exit code 2), reported as `FLAG: message` so that the one
-/// line on stderr names what to fix, like a scene error names its field.
-pub fn flag_error(flag: &str, message: impl Into<String>) -> Error {
-    Error::Input(SceneError::new(
-        Path::new(flag),
-        FieldError::new("", message),
-    ))
-}
 
 /// A local rayon pool of `jobs` threads (default: one per core). Local, not
 /// the global pool, so a library user's own rayon configuration is left
@@ -52,7 +42,7 @@ pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, Error> {
         .num_threads(jobs)
         .thread_name(|i| format!("armtwin-batch-{i}"))
         .build()
-        .map_err(|e| Error::Failed(format!("cannot start {jobs} worker threads: {e}")))
+        .map_err(|source| Error::Workers { jobs, source })
 }
 
 /// One job per core, as the OS reports them (1 if it cannot say).
@@ -73,12 +63,15 @@ pub fn parse_count(s: &str) -> Result<usize, String> {
 /// Writes `text` to `path`, creating its folder; the error names the file.
 pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            Error::Failed(format!("{}: cannot create the folder: {e}", dir.display()))
+        std::fs::create_dir_all(dir).map_err(|source| Error::CreateFolder {
+            path: dir.to_path_buf(),
+            source,
         })?;
     }
-    std::fs::write(path, text)
-        .map_err(|e| Error::Failed(format!("{}: cannot write: {e}", path.display())))
+    std::fs::write(path, text).map_err(|e| Error::Write {
+        path: path.to_path_buf(),
+        source: e.into(),
+    })
 }
 
 /// Seconds to a short human string (`0.84 s`, `2 m 05 s`).

@@ -34,8 +34,9 @@ const PANELS: [Panel; 4] = [
 
 /// Draws `result`'s distributions into the PNG `path`.
 pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), Error> {
-    let fail = |e: &dyn std::fmt::Display| {
-        Error::Failed(format!("{}: cannot draw the plot: {e}", path.display()))
+    let fail = |e: &dyn std::fmt::Display| Error::Plot {
+        path: path.to_path_buf(),
+        message: e.to_string(),
     };
     font().map_err(|e| fail(&e))?;
     let (w, h) = SIZE;

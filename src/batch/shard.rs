@@ -17,7 +17,6 @@
 //! 4. otherwise the whole sweep (`1/1`). `--shard 1/1` ignores the
 //!    environment, for a full sweep inside a batch job.
 
-use super::flag_error;
 use crate::error::Error;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -90,7 +89,7 @@ pub fn resolve(
 ) -> Result<(Shard, &'static str), Error> {
     if let Some(shard) = flag {
         if shards.is_some() {
-            return Err(flag_error(
+            return Err(Error::flag(
                 "--shards",
                 "conflicts with --shard K/N, which already gives the count",
             ));
@@ -101,7 +100,7 @@ pub fn resolve(
         match env(var) {
             None => Ok(None),
             Some(v) => v.trim().parse::<u64>().map(Some).map_err(|_| {
-                flag_error(var, format!("expected a non-negative integer, got {v:?}"))
+                Error::flag(var, format!("expected a non-negative integer, got {v:?}"))
             }),
         }
     };
@@ -110,7 +109,7 @@ pub fn resolve(
             return Ok(n as u64);
         }
         number(fallback)?.ok_or_else(|| {
-            flag_error(
+            Error::flag(
                 index_var,
                 format!(
                     "is set, but the shard count is unknown: give --shards N or set {fallback}"
@@ -121,24 +120,24 @@ pub fn resolve(
     if let Some(index) = number("JOB_COMPLETION_INDEX")? {
         let n = count("ARMTWIN_SHARDS", "JOB_COMPLETION_INDEX")?;
         let shard = Shard::new(index, n, "JOB_COMPLETION_INDEX")
-            .map_err(|e| flag_error("JOB_COMPLETION_INDEX", e))?;
+            .map_err(|e| Error::flag("JOB_COMPLETION_INDEX", e))?;
         return Ok((shard, "JOB_COMPLETION_INDEX"));
     }
     if let Some(id) = number("SLURM_ARRAY_TASK_ID")? {
         let min = number("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
         let n = count("SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_ID")?;
         let index = id.checked_sub(min).ok_or_else(|| {
-            flag_error(
+            Error::flag(
                 "SLURM_ARRAY_TASK_ID",
                 format!("{id} is below SLURM_ARRAY_TASK_MIN {min}"),
             )
         })?;
         let shard = Shard::new(index, n, "SLURM_ARRAY_TASK_ID")
-            .map_err(|e| flag_error("SLURM_ARRAY_TASK_ID", e))?;
+            .map_err(|e| Error::flag("SLURM_ARRAY_TASK_ID", e))?;
         return Ok((shard, "SLURM_ARRAY_TASK_ID"));
     }
     if shards.is_some() {
-        return Err(flag_error(
+        return Err(Error::flag(
             "--shards",
             "needs the shard index from JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID; use --shard K/N to give both",
         ));

@@ -12,7 +12,7 @@ use super::progress::Progress;
 pub use super::result::{SweepResult, SweepSpec};
 use super::shard::Shard;
 use super::stats::{self, RunRow, quantize};
-use super::{flag_error, human_duration, thread_pool};
+use super::{human_duration, thread_pool};
 use crate::error::Error;
 use crate::record::Recorder;
 use crate::report::RunOutcome;
@@ -53,7 +53,7 @@ pub struct SweepOptions {
 /// Runs shard `shard` of the sweep `args` describes.
 pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
     if args.layouts == 0 {
-        return Err(flag_error("--layouts", "must be at least 1"));
+        return Err(Error::flag("--layouts", "must be at least 1"));
     }
     let bytes = std::fs::read(&args.scene).unwrap_or_default();
     let loaded = scene::load(&args.scene)?;
@@ -92,7 +92,7 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
     ] {
         if let Some(dir) = dir {
             std::fs::create_dir_all(dir).map_err(|e| {
-                flag_error(
+                Error::flag(
                     flag,
                     format!("{}: cannot create the folder: {e}", dir.display()),
                 )

@@ -10,3 +10,37 @@ pub mod merge;
 pub mod record;
 pub mod sweep;
 pub mod values;
+
+use crate::error::Error;
+use crate::scene::SceneError;
+use record::SinkError;
+
+/// Why a command failed: the library could not do the job, or the
+/// recording flags name no usable sink.
+#[derive(Debug, thiserror::Error)]
+pub enum CommandError {
+    /// What the library said.
+    #[error(transparent)]
+    Library(#[from] Error),
+    /// What the recording flags got wrong.
+    #[error(transparent)]
+    Sink(#[from] SinkError),
+}
+
+impl From<SceneError> for CommandError {
+    fn from(e: SceneError) -> Self {
+        CommandError::Library(e.into())
+    }
+}
+
+impl CommandError {
+    /// The process exit code (README, "Exit codes"): 2 when the input is
+    /// at fault (a file, a flag, the recording flags), 1 when good input
+    /// could not be finished (an output that cannot be written).
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CommandError::Library(e) if !e.is_bad_input() => 1,
+            CommandError::Library(_) | CommandError::Sink(_) => 2,
+        }
+    }
+}

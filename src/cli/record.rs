@@ -5,7 +5,6 @@
 
 use crate::record::{self, RecordError, Recorder};
 use rerun::RecordingStream;
-use std::fmt;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -35,19 +34,22 @@ pub struct RecordArgs {
 
 /// Why the flags give no recording. Every variant is bad input (exit code
 /// 2), and its message is one line naming the flag or the file.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum SinkError {
     /// `--no-record` together with a sink flag.
+    #[error("--no-record conflicts with {flag}: give one of them")]
     NoRecordConflict {
         /// The sink flag given with it.
         flag: &'static str,
     },
     /// More than one sink flag.
+    #[error("{} conflict: a recording goes to one place, give only one of them", flags.join(" and "))]
     Conflict {
         /// The sink flags given, in the order of `--help`.
         flags: Vec<&'static str>,
     },
     /// `--connect` could not reach a viewer at this URL.
+    #[error("--connect {url}: {source}")]
     Connect {
         /// The URL as used.
         url: String,
@@ -55,51 +57,18 @@ pub enum SinkError {
         source: rerun::RecordingStreamError,
     },
     /// `--spawn` could not start a viewer.
+    #[error(
+        "--spawn: cannot start the Rerun viewer ({source}); it is the `rerun` program \
+         from `pip install rerun-sdk=={}`",
+        rerun::build_info().version
+    )]
     Spawn {
         /// What Rerun said.
         source: rerun::RecordingStreamError,
     },
     /// The recording file could not be opened.
-    File(RecordError),
-}
-
-impl fmt::Display for SinkError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::NoRecordConflict { flag } => {
-                write!(f, "--no-record conflicts with {flag}: give one of them")
-            }
-            Self::Conflict { flags } => write!(
-                f,
-                "{} conflict: a recording goes to one place, give only one of them",
-                flags.join(" and ")
-            ),
-            Self::Connect { url, source } => write!(f, "--connect {url}: {source}"),
-            Self::Spawn { source } => write!(
-                f,
-                "--spawn: cannot start the Rerun viewer ({source}); it is the `rerun` program \
-                 from `pip install rerun-sdk=={}`",
-                rerun::build_info().version
-            ),
-            Self::File(e) => write!(f, "{e}"),
-        }
-    }
-}
-
-impl std::error::Error for SinkError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::NoRecordConflict { .. } | Self::Conflict { .. } => None,
-            Self::Connect { source, .. } | Self::Spawn { source } => Some(source),
-            Self::File(e) => Some(e),
-        }
-    }
-}
-
-impl From<RecordError> for SinkError {
-    fn from(e: RecordError) -> Self {
-        Self::File(e)
-    }
+    #[error(transparent)]
+    File(#[from] RecordError),
 }
 
 impl RecordArgs {

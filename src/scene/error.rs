@@ -34,7 +34,8 @@ impl fmt::Display for FieldError {
 
 /// An input file that cannot be used, with the reason on one line:
 /// `scenes/x.toml: arm.upper_arm: must be > 0, got -0.3`.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{}: {error}", file.display())]
 pub struct SceneError {
     /// The file as the user named it.
     pub file: PathBuf,
@@ -51,11 +52,3 @@ impl SceneError {
         }
     }
 }
-
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.file.display(), self.error)
-    }
-}
-
-impl std::error::Error for SceneError {}
