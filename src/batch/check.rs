@@ -457,36 +457,8 @@ pub fn table(summary: &CheckSummary) -> String {
             ]
         })
         .collect();
-    let mut width = header.map(str::len);
-    for row in &rows {
-        for (w, cell) in width.iter_mut().zip(row) {
-            *w = (*w).max(cell.chars().count());
-        }
-    }
-    let mut out = String::new();
-    let mut line = |cells: &[String]| {
-        let mut l = String::new();
-        for (i, cell) in cells.iter().enumerate() {
-            let w = width[i];
-            match i {
-                // Names and words left, numbers right, the reason last and
-                // unpadded so long messages do not push trailing blanks.
-                0 | 1 => {
-                    let _ = write!(l, "{cell:<w$}  ");
-                }
-                8 => l.push_str(cell),
-                _ => {
-                    let _ = write!(l, "{cell:>w$}  ");
-                }
-            }
-        }
-        out.push_str(l.trim_end());
-        out.push('\n');
-    };
-    line(&header.map(String::from));
-    for row in &rows {
-        line(row);
-    }
+    // Names and words left, numbers right, the reason last and left.
+    let mut out = super::text_table(&header, &rows, 2..8);
     let _ = writeln!(
         out,
         "{} scenes: {} passed, {} failed, {} bad input ({} wall)",

@@ -1,7 +1,11 @@
-//! One CSV row per run, for spreadsheets and pandas.
+//! One CSV row per run, for spreadsheets and pandas, written by the `csv`
+//! crate (RFC 4180 quoting) from [`CsvRow`], whose fields are the columns
+//! in order.
 
 use super::stats::RunRow;
-use std::fmt::Write as _;
+use crate::report::RunOutcome;
+use crate::scene::PlannerKind;
+use serde::{Serialize, Serializer};
 
 /// The column names, in order.
 /// New columns go last, so that readers by position keep working.
@@ -27,55 +31,135 @@ pub const COLUMNS: [&str; 19] = [
     "expanded_states",
 ];
 
-/// The CSV text (RFC 4180: a header line, then one line per row; empty
-/// cells for missing values).
-pub fn rows(rows: &[RunRow]) -> String {
-    let mut out = COLUMNS.join(",");
-    out.push('\n');
-    for r in rows {
-        let opt = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
-        let cells = [
-            r.layout.to_string(),
-            r.layout_seed.to_string(),
-            field(r.planner.name()),
-            r.reached.to_string(),
-            field(r.outcome.name()),
-            r.steps.to_string(),
-            r.replans.to_string(),
-            r.expansions.to_string(),
-            r.replan_expansions.to_string(),
-            r.collisions.to_string(),
-            r.discovered_obstacles.to_string(),
-            r.obstacles.to_string(),
-            r.path_length_m.to_string(),
-            opt(r.placement_error_m),
-            r.sim_time_s.to_string(),
-            r.plan_time_s.to_string(),
-            r.wall_time_s.to_string(),
-            field(r.error.as_deref().unwrap_or("")),
-            r.expanded_states.to_string(),
-        ];
-        let _ = writeln!(out, "{}", cells.join(","));
-    }
-    out
+/// One run as a CSV line: [`RunRow`]'s fields in [`COLUMNS`]' order (a
+/// test holds the two together). Its own type because the JSON rows keep
+/// `expanded_states` next to the other expansion counts, where the CSV,
+/// which gained it later, has it last.
+#[derive(Debug, Serialize)]
+pub struct CsvRow<'a> {
+    layout: usize,
+    layout_seed: u64,
+    planner: PlannerKind,
+    reached: bool,
+    outcome: RunOutcome,
+    steps: u64,
+    replans: u64,
+    expansions: u64,
+    replan_expansions: u64,
+    collisions: u64,
+    discovered_obstacles: u64,
+    obstacles: u64,
+    path_length_m: Decimal,
+    placement_error_m: Option<Decimal>,
+    sim_time_s: Decimal,
+    plan_time_s: Decimal,
+    wall_time_s: Decimal,
+    error: &'a str,
+    expanded_states: u64,
 }
 
-/// A text cell, quoted when it holds a comma, quote or line break.
-fn field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
+impl<'a> From<&'a RunRow> for CsvRow<'a> {
+    fn from(r: &'a RunRow) -> Self {
+        Self {
+            layout: r.layout,
+            layout_seed: r.layout_seed,
+            planner: r.planner,
+            reached: r.reached,
+            outcome: r.outcome,
+            steps: r.steps,
+            replans: r.replans,
+            expansions: r.expansions,
+            replan_expansions: r.replan_expansions,
+            collisions: r.collisions,
+            discovered_obstacles: r.discovered_obstacles,
+            obstacles: r.obstacles,
+            path_length_m: Decimal(r.path_length_m),
+            placement_error_m: r.placement_error_m.map(Decimal),
+            sim_time_s: Decimal(r.sim_time_s),
+            plan_time_s: Decimal(r.plan_time_s),
+            wall_time_s: Decimal(r.wall_time_s),
+            error: r.error.as_deref().unwrap_or(""),
+            expanded_states: r.expanded_states,
+        }
     }
+}
+
+/// A number written as Rust's `Display` writes it (`8`, `0.0000001`):
+/// the csv crate's own float format (`8.0`, `1e-7`) would change the cells
+/// that files written before it have.
+#[derive(Debug, Clone, Copy)]
+struct Decimal(f64);
+
+impl Serialize for Decimal {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_str(&self.0)
+    }
+}
+
+/// The CSV text: a header line, then one line per row; empty cells for
+/// missing values, text quoted only where it holds a comma, quote or line
+/// break.
+pub fn rows(rows: &[RunRow]) -> String {
+    let mut out = csv::WriterBuilder::new()
+        .has_headers(false)
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    // Written explicitly: serde's header would be missing with no rows.
+    // Writing into memory cannot fail, nor can these plain fields.
+    out.write_record(COLUMNS).expect("CSV into memory");
+    for r in rows {
+        out.serialize(CsvRow::from(r)).expect("CSV into memory");
+    }
+    let bytes = out.into_inner().expect("CSV into memory");
+    String::from_utf8(bytes).expect("CSV of UTF-8 text is UTF-8")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
 
+    fn row(error: Option<&str>) -> RunRow {
+        RunRow {
+            layout: 3,
+            layout_seed: 7,
+            planner: PlannerKind::DstarLite,
+            reached: false,
+            outcome: RunOutcome::Rejected,
+            steps: 0,
+            replans: 0,
+            expansions: 0,
+            replan_expansions: 0,
+            expanded_states: 0,
+            collisions: 0,
+            discovered_obstacles: 0,
+            obstacles: 2,
+            path_length_m: 8.0,
+            placement_error_m: None,
+            sim_time_s: 1e-7,
+            plan_time_s: 0.5,
+            wall_time_s: 0.0,
+            error: error.map(str::to_string),
+        }
+    }
+
     #[test]
-    fn quotes_only_what_needs_it() {
-        assert_eq!(field("astar"), "astar");
-        assert_eq!(field("a, \"b\""), "\"a, \"\"b\"\"\"");
+    fn header_is_the_columns_and_numbers_keep_their_spelling() {
+        let text = rows(&[row(None), row(Some("a, \"b\""))]);
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines[0], COLUMNS.join(","));
+        assert_eq!(
+            lines[1],
+            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0"
+        );
+        assert!(lines[2].ends_with(",\"a, \"\"b\"\"\",0"), "{}", lines[2]);
+        assert!(text.ends_with('\n') && !text.contains('\r'));
+    }
+
+    #[test]
+    fn the_row_type_has_the_columns_in_order() {
+        let mut out = csv::Writer::from_writer(Vec::new());
+        out.serialize(CsvRow::from(&row(None))).unwrap();
+        let text = String::from_utf8(out.into_inner().unwrap()).unwrap();
+        assert_eq!(text.lines().next(), Some(COLUMNS.join(",").as_str()));
     }
 }

@@ -1,10 +1,13 @@
 //! JUnit XML: the report format that CI systems (GitLab, Jenkins, GitHub
 //! test reporters) display as a list of test cases with their failures.
 //!
-//! Written by hand: the format is small, and the only subtle part is
-//! escaping, which is done here for every piece of text and attribute.
+//! The document is [`quick_junit`]'s, which escapes every text and
+//! attribute and drops the characters XML cannot carry (an error message
+//! quoting a binary file must not make the whole report unreadable); this
+//! module is only armtwin's own shape of a report and its conversion.
 
-use std::fmt::Write;
+use quick_junit::{NonSuccessKind, Report, TestCaseStatus};
+use std::time::Duration;
 
 /// How one test case ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -55,103 +58,48 @@ pub struct TestSuite {
 }
 
 impl TestSuite {
-    /// The JUnit XML document.
+    /// The JUnit XML document: one `<testsuites>` holding this one suite.
     pub fn to_xml(&self) -> String {
-        let failures = self
-            .cases
-            .iter()
-            .filter(|c| matches!(c.result, CaseResult::Failure { .. }))
-            .count();
-        let errors = self
-            .cases
-            .iter()
-            .filter(|c| matches!(c.result, CaseResult::Error { .. }))
-            .count();
-        let time: f64 = self.cases.iter().map(|c| c.time_s).sum();
-        let counts = format!(
-            "tests=\"{}\" failures=\"{failures}\" errors=\"{errors}\" skipped=\"0\" time=\"{time:.3}\"",
-            self.cases.len()
-        );
-        let name = escape(&self.name);
-        let mut xml = String::from("<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n");
-        // Writing to a String cannot fail.
-        let _ = writeln!(xml, "<testsuites name=\"{name}\" {counts}>");
-        let _ = writeln!(xml, "  <testsuite name=\"{name}\" {counts}>");
+        let seconds = |s: f64| Duration::try_from_secs_f64(s).unwrap_or_default();
+        let mut suite = quick_junit::TestSuite::new(self.name.as_str());
+        let mut total = 0.0;
         for case in &self.cases {
-            let _ = write!(
-                xml,
-                "    <testcase name=\"{}\" classname=\"{}\" file=\"{}\" time=\"{:.3}\"",
-                escape(&case.name),
-                escape(&case.classname),
-                escape(&case.file),
-                case.time_s
-            );
-            if case.result == CaseResult::Passed && case.system_out.is_empty() {
-                xml.push_str("/>\n");
-                continue;
-            }
-            xml.push_str(">\n");
-            match &case.result {
-                CaseResult::Passed => {}
+            let status = match &case.result {
+                CaseResult::Passed => TestCaseStatus::success(),
                 CaseResult::Failure { message, text } => {
-                    let _ = writeln!(
-                        xml,
-                        "      <failure message=\"{}\" type=\"expectation\">{}</failure>",
-                        escape(message),
-                        escape(text)
-                    );
+                    non_success(NonSuccessKind::Failure, "expectation", message, text)
                 }
                 CaseResult::Error { message, text } => {
-                    let _ = writeln!(
-                        xml,
-                        "      <error message=\"{}\" type=\"bad_input\">{}</error>",
-                        escape(message),
-                        escape(text)
-                    );
+                    non_success(NonSuccessKind::Error, "bad_input", message, text)
                 }
-            }
+            };
+            let mut out = quick_junit::TestCase::new(case.name.as_str(), status);
+            out.set_classname(case.classname.as_str())
+                .set_time(seconds(case.time_s));
+            out.extra.insert("file".into(), case.file.as_str().into());
             if !case.system_out.is_empty() {
-                let _ = writeln!(
-                    xml,
-                    "      <system-out>{}</system-out>",
-                    escape(&case.system_out)
-                );
+                out.set_system_out(case.system_out.as_str());
             }
-            xml.push_str("    </testcase>\n");
+            suite.add_test_case(out);
+            total += case.time_s;
         }
-        xml.push_str("  </testsuite>\n</testsuites>\n");
-        xml
+        suite.set_time(seconds(total));
+        let mut report = Report::new(self.name.as_str());
+        report.set_time(seconds(total)).add_test_suite(suite);
+        // Writing XML into memory fails only on a bug in the writer.
+        report.to_string().expect("the JUnit report serialises")
     }
 }
 
-/// Escapes text for both element content and double- or single-quoted
-/// attributes. Characters XML 1.0 cannot carry at all (most control
-/// characters) become `?`, because an error message quoting a binary file
-/// must not make the whole report unreadable.
-pub fn escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for c in s.chars() {
-        match c {
-            '&' => out.push_str("&amp;"),
-            '<' => out.push_str("&lt;"),
-            '>' => out.push_str("&gt;"),
-            '"' => out.push_str("&quot;"),
-            '\'' => out.push_str("&apos;"),
-            // Kept literally in content, but an attribute would normalise
-            // them to spaces: a character reference survives both.
-            '\n' => out.push_str("&#10;"),
-            '\r' => out.push_str("&#13;"),
-            '\t' => out.push_str("&#9;"),
-            c if allowed_in_xml(c) => out.push(c),
-            _ => out.push('?'),
-        }
-    }
-    out
-}
-
-/// XML 1.0's `Char` production.
-fn allowed_in_xml(c: char) -> bool {
-    matches!(c, '\u{20}'..='\u{D7FF}' | '\u{E000}'..='\u{FFFD}' | '\u{10000}'..='\u{10FFFF}')
+/// A `<failure>` or `<error>` with CI's one-line `message` and the full
+/// `text`.
+fn non_success(kind: NonSuccessKind, ty: &str, message: &str, text: &str) -> TestCaseStatus {
+    let mut status = TestCaseStatus::non_success(kind);
+    status
+        .set_message(message)
+        .set_type(ty)
+        .set_description(text);
+    status
 }
 
 #[cfg(test)]
@@ -159,15 +107,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn escapes_markup_quotes_and_control_characters() {
-        assert_eq!(
-            escape("a<b & \"c\" 'd'>\u{1}\n"),
-            "a&lt;b &amp; &quot;c&quot; &apos;d&apos;&gt;?&#10;"
-        );
-    }
-
-    #[test]
-    fn counts_failures_and_errors() {
+    fn counts_failures_and_errors_and_escapes() {
         let case = |name: &str, result| TestCase {
             name: name.into(),
             classname: "check".into(),
@@ -190,15 +130,21 @@ mod tests {
                 case(
                     "err",
                     CaseResult::Error {
-                        message: "x".into(),
+                        message: "a<b & \"c\" \u{1}".into(),
                         text: "x".into(),
                     },
                 ),
             ],
         };
         let xml = suite.to_xml();
-        assert!(xml.contains("tests=\"3\" failures=\"1\" errors=\"1\""));
-        assert!(xml.contains("<failure message=\"steps: 2 &gt; 1\""));
+        assert!(xml.contains("tests=\"3\""), "{xml}");
+        assert!(xml.contains("failures=\"1\""), "{xml}");
+        assert!(xml.contains("errors=\"1\""), "{xml}");
+        assert!(xml.contains("message=\"steps: 2 &gt; 1\""), "{xml}");
+        assert!(
+            xml.contains("message=\"a&lt;b &amp; &quot;c&quot; \""),
+            "{xml}"
+        );
         assert_eq!(xml.matches("<testcase ").count(), 3);
     }
 }

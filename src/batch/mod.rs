@@ -3,7 +3,9 @@
 //!
 //! Every command here is a thin layer over the single-run library
 //! ([`crate::twin`]): a run is deterministic, so a batch is just many runs
-//! in parallel plus bookkeeping. The pieces:
+//! in parallel plus bookkeeping. Each command's flags and what it prints
+//! are the command layer's ([`crate::cli`]); `docs/design.md` shows where
+//! this fits. The pieces:
 //!
 //! | module | what |
 //! |---|---|
@@ -72,6 +74,32 @@ pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
         path: path.to_path_buf(),
         source: e.into(),
     })
+}
+
+/// A plain text table for a terminal: no borders, two spaces between
+/// columns, the columns in `right` aligned right and the others left, and
+/// no trailing blanks (so a long last cell pushes nothing after it).
+pub fn text_table<R: AsRef<[String]>>(
+    header: &[&str],
+    rows: &[R],
+    right: std::ops::Range<usize>,
+) -> String {
+    use comfy_table::{CellAlignment, Table, presets::NOTHING};
+    let mut table = Table::new();
+    table.load_preset(NOTHING).force_no_tty().set_header(header);
+    for row in rows {
+        table.add_row(row.as_ref());
+    }
+    let last = header.len().saturating_sub(1);
+    for (i, column) in table.column_iter_mut().enumerate() {
+        column.set_padding((0, if i == last { 0 } else { 2 }));
+        if right.contains(&i) {
+            column.set_cell_alignment(CellAlignment::Right);
+        }
+    }
+    let mut text = table.trim_fmt();
+    text.push('\n');
+    text
 }
 
 /// Seconds to a short human string (`0.84 s`, `2 m 05 s`).

@@ -340,28 +340,7 @@ impl fmt::Display for SweepResult {
                 ]
             })
             .collect();
-        let mut width = header.map(str::len);
-        for row in &rows {
-            for (w, cell) in width.iter_mut().zip(row) {
-                *w = (*w).max(cell.len());
-            }
-        }
-        let line = |cells: &[String]| {
-            let mut l = String::new();
-            for (i, cell) in cells.iter().enumerate() {
-                let w = width[i];
-                if i == 0 {
-                    let _ = write!(l, "{cell:<w$}  ");
-                } else {
-                    let _ = write!(l, "{cell:>w$}  ");
-                }
-            }
-            l.trim_end().to_string()
-        };
-        writeln!(f, "{}", line(&header.map(String::from)))?;
-        for row in &rows {
-            writeln!(f, "{}", line(row))?;
-        }
+        f.write_str(&super::text_table(&header, &rows, 1..header.len()))?;
         for p in &self.stats {
             let others: Vec<String> = p
                 .outcomes
