@@ -5,7 +5,9 @@
 //! same bytes on every machine and every version of our dependencies.
 
 /// SplitMix64: tiny, fast, and fully specified, so results never change with
-/// a dependency upgrade.
+/// a dependency upgrade. Hand-written rather than taken from `rand`, whose
+/// generators and distributions may change their output between versions,
+/// which would change every seeded layout and image.
 #[derive(Debug, Clone)]
 pub struct Rng {
     state: u64,

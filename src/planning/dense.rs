@@ -9,6 +9,9 @@
 //! own memory and clears all of it, which made every run after the first
 //! in a process (a batch, a benchmark) pay for whole arrays.)
 //!
+//! Hand-written (an anonymous map, not a `Vec` or a crate) for exactly that
+//! reason: what a run after the first in the same process pays.
+//!
 //! [`Costs`] and [`Lazy32`] store values whose default is not zero so that
 //! the default *is* all-zero bits.
 

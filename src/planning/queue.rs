@@ -43,7 +43,10 @@ impl Ord for Entry {
 }
 
 /// The open list. Per-state bookkeeping is dense and allocated once; it is
-/// cleared by bumping versions, not by touching every state.
+/// cleared by bumping versions, not by touching every state. Hand-written
+/// rather than a keyed-heap crate, which keeps a hash map of its entries:
+/// here a state's entry is an index into the dense arrays, and a new search
+/// starts without clearing them.
 #[derive(Debug, Clone)]
 pub struct Queue {
     heap: BinaryHeap<Entry>,

@@ -233,7 +233,9 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
 /// (seen from above) times a height interval, so the distance is exactly
 /// `hypot(d_xy, d_z)`: the distance between the rectangles and the gap
 /// between the intervals. Much cheaper than a general 3D query, and the
-/// body is in every clearance query of a transfer.
+/// body is in every clearance query of a transfer. Hand-written, not
+/// parry's: its cuboid-cuboid distance can overstate the gap (see the
+/// private `distance` above), and this one is exact.
 pub fn prism_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> Option<f32> {
     let footprint = |h: Vector, p: &Pose| {
         let q = p.rotation;
