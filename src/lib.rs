@@ -11,6 +11,9 @@
 //! twin moves the arm in a Rapier world; [`record`] streams every step to
 //! Rerun and [`report`] says what happened. [`batch`] runs many scenes or
 //! layouts at once; [`cli`] is what the command line's flags mean.
+//!
+//! `docs/design.md` describes the architecture: the data flow, which file
+//! answers which question, and the contracts the README documents.
 
 #![warn(missing_docs)]
 
