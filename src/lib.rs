@@ -12,6 +12,9 @@
 //! Rerun and [`report`] says what happened; [`export`] writes the scene's
 //! arm in other tools' formats (URDF). [`batch`] runs many scenes or
 //! layouts at once; [`cli`] is what the command line's flags mean.
+//!
+//! `docs/design.md` describes the architecture: the data flow, which file
+//! answers which question, and the contracts the README documents.
 
 #![warn(missing_docs)]
 

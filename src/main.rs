@@ -1,7 +1,6 @@
 //! The `armtwin` command line: parse, call the library, print.
 
-use armtwin::batch;
-use armtwin::cli::record::RecordArgs;
+use armtwin::cli::{self, CommandError, record::RecordArgs};
 use armtwin::error::Error;
 use armtwin::kinematics::Arm;
 use armtwin::report::{CalibrationReport, IkReport};
@@ -74,15 +73,15 @@ enum Command {
         out: PathBuf,
     },
     /// Run every scene against its [expect] table (CI regression suite).
-    Check(batch::check::CheckArgs),
+    Check(cli::check::CheckArgs),
     /// Write a random obstacle layout, reproducible from its seed.
-    Gen(batch::generate::GenArgs),
+    Gen(cli::generate::GenArgs),
     /// Run a scene against many generated layouts, per planner.
-    Sweep(batch::sweep::SweepArgs),
+    Sweep(cli::sweep::SweepArgs),
     /// Combine the results of sweep shards into the whole sweep.
-    Merge(batch::merge::MergeArgs),
+    Merge(cli::merge::MergeArgs),
     /// Write the scene's arm as a URDF robot description.
-    Urdf(armtwin::cli::urdf::UrdfArgs),
+    Urdf(cli::urdf::UrdfArgs),
 }
 
 fn main() -> ExitCode {
@@ -111,7 +110,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(command: Command) -> Result<ExitCode, Error> {
+fn run(command: Command) -> Result<ExitCode, CommandError> {
     match command {
         Command::Run {
             scene,
@@ -133,9 +132,7 @@ fn run(command: Command) -> Result<ExitCode, Error> {
             }
             let calibration = vision::calibrate(&loaded)?;
             let mission = twin::prepare(&loaded, &calibration, &options)?;
-            let (recorder, path) = record
-                .open(&loaded.scene.name)
-                .map_err(|e| Error::Usage(e.to_string()))?;
+            let (recorder, path) = record.open(&loaded.scene.name)?;
             let mut report = mission.run(recorder);
             report.recording = path.map(|p| p.display().to_string());
             print(&report, json);
@@ -185,17 +182,18 @@ fn run(command: Command) -> Result<ExitCode, Error> {
         Command::Render { scene, out } => {
             let loaded = scene::load(&scene)?;
             let image = vision::render_scene(&loaded)?;
-            image
-                .save(&out)
-                .map_err(|e| Error::Failed(format!("{}: cannot write: {e}", out.display())))?;
+            image.save(&out).map_err(|e| Error::Write {
+                path: out.clone(),
+                source: e.into(),
+            })?;
             println!("{}", out.display());
             Ok(ExitCode::SUCCESS)
         }
-        Command::Check(args) => batch::check::main(&args).map(ExitCode::from),
-        Command::Gen(args) => batch::generate::main(&args).map(ExitCode::from),
-        Command::Sweep(args) => batch::sweep::main(&args).map(ExitCode::from),
-        Command::Merge(args) => batch::merge::main(&args).map(ExitCode::from),
-        Command::Urdf(args) => armtwin::cli::urdf::main(&args).map(ExitCode::from),
+        Command::Check(args) => Ok(cli::check::main(&args)?.into()),
+        Command::Gen(args) => Ok(cli::generate::main(&args)?.into()),
+        Command::Sweep(args) => Ok(cli::sweep::main(&args)?.into()),
+        Command::Merge(args) => Ok(cli::merge::main(&args)?.into()),
+        Command::Urdf(args) => Ok(cli::urdf::main(&args)?.into()),
     }
 }
 

@@ -14,7 +14,7 @@
 
 use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
-use super::{human_duration, thread_pool, write_file};
+use super::{human_duration, thread_pool};
 use crate::error::Error;
 use crate::record::Recorder;
 use crate::report::RunReport;
@@ -30,37 +30,6 @@ use std::time::Instant;
 
 /// Where `check` looks when given no paths.
 pub const DEFAULT_SCENES_DIR: &str = "scenes";
-
-/// The flags of `armtwin check`.
-#[derive(clap::Args, Debug, Clone, Default)]
-pub struct CheckArgs {
-    /// Scene files, or folders whose *.toml files are scenes (not
-    /// recursive). Default: scenes/.
-    #[arg(value_name = "SCENE|DIR")]
-    pub paths: Vec<PathBuf>,
-    /// Scenes run in parallel (default: one per core).
-    #[arg(long, value_name = "N", value_parser = super::parse_count)]
-    pub jobs: Option<usize>,
-    /// Also write a JUnit XML report (one test case per scene) to FILE.
-    #[arg(long, value_name = "FILE")]
-    pub junit: Option<PathBuf>,
-    /// Folder of the recordings, one per scene: DIR/<scene name>.rrd
-    /// (default: runs/, as for `run`).
-    #[arg(long, value_name = "DIR")]
-    pub record_dir: Option<PathBuf>,
-    /// Record nothing.
-    #[arg(long, conflicts_with = "record_dir")]
-    pub no_record: bool,
-    /// Record only the scenes that did not place the body, collided or
-    /// broke an expectation, into DIR/<scene>-<planner>.rrd (each runs
-    /// again with a recorder: runs are deterministic, so it is the same
-    /// run).
-    #[arg(long, value_name = "DIR", conflicts_with_all = ["record_dir", "no_record"])]
-    pub record_failures: Option<PathBuf>,
-    /// Print the results as JSON instead of the table.
-    #[arg(long)]
-    pub json: bool,
-}
 
 /// How a scene did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
@@ -145,59 +114,6 @@ impl CheckSummary {
     }
 }
 
-/// `armtwin check`: runs, prints, writes the JUnit file; returns the exit
-/// code.
-pub fn main(args: &CheckArgs) -> Result<u8, Error> {
-    let paths = if args.paths.is_empty() {
-        vec![PathBuf::from(DEFAULT_SCENES_DIR)]
-    } else {
-        args.paths.clone()
-    };
-    let files = collect_scenes(&paths)?;
-    let record = if let Some(dir) = &args.record_failures {
-        Record::Failures(dir.clone())
-    } else if args.no_record {
-        Record::Off
-    } else {
-        Record::Into(args.record_dir.clone())
-    };
-    let summary = check(&files, args.jobs, &record)?;
-
-    if let Some(path) = &args.junit {
-        write_file(path, &junit(&summary).to_xml())?;
-    }
-    for s in &summary.scenes {
-        if let Some(rec) = &s.recording {
-            eprintln!("recording: {}", rec.display());
-        }
-        for r in &s.reasons {
-            match s.verdict {
-                // Input errors already name the file and the field.
-                Verdict::BadInput => eprintln!("armtwin: {r}"),
-                _ => eprintln!("armtwin: {}: expectation failed: {r}", s.file.display()),
-            }
-        }
-    }
-    if args.json {
-        // Serialising our own plain structs cannot fail.
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).expect("summary serialises")
-        );
-    } else {
-        print!("{}", table(&summary));
-        for s in summary.scenes.iter().filter(|s| s.verdict != Verdict::Pass) {
-            if let Some(rec) = &s.recording {
-                println!("replay {}: rerun {}", s.name, rec.display());
-            }
-        }
-    }
-    if let Some(path) = &args.junit {
-        eprintln!("junit: {}", path.display());
-    }
-    Ok(summary.exit_code())
-}
-
 /// Whether and where `check` records.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Record {
@@ -263,7 +179,7 @@ pub fn check(
         // A folder that cannot be made is one clear error, not a failure
         // of every scene.
         std::fs::create_dir_all(dir).map_err(|e| {
-            super::flag_error(
+            Error::flag(
                 flag,
                 format!("{}: cannot create the folder: {e}", dir.display()),
             )
@@ -408,30 +324,30 @@ fn check_one(
 fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOutcome) {
     let expect = &loaded.scene.expect;
     let options = RunOptions::from_scene(loaded);
-    let prepared = vision::calibrate(loaded)
-        .map_err(Error::from)
-        .and_then(|calibration| {
-            // The mission borrows the calibration: run it right here.
-            let mission = twin::prepare(loaded, &calibration, &options)?;
-            if let Some(field) = &expect.error {
-                return Err(Error::Failed(format!(
-                    "error: expected the run to be rejected at {field}, but it was accepted"
-                )));
+    // The mission borrows the calibration, so it runs inside this match.
+    let attempt = match vision::calibrate(loaded) {
+        Err(e) => Attempt::Refused(e.into()),
+        Ok(calibration) => match twin::prepare(loaded, &calibration, &options) {
+            Err(e) => Attempt::Refused(e),
+            Ok(_) if expect.error.is_some() => Attempt::Accepted,
+            Ok(mission) => {
+                let recorder = match &recording {
+                    Some(path) => Recorder::to_file(path).map_err(Error::Recording),
+                    None => Ok(Recorder::disabled()),
+                };
+                match recorder {
+                    Err(e) => Attempt::Refused(e),
+                    Ok(recorder) => {
+                        let mut report = mission.run(recorder);
+                        report.recording = recording.as_ref().map(|p| p.display().to_string());
+                        Attempt::Ran(Box::new(report), recording)
+                    }
+                }
             }
-            let (recorder, path) = match &recording {
-                Some(path) => (
-                    Recorder::to_file(path)
-                        .map_err(|e| Error::Failed(format!("recording: {e}")))?,
-                    Some(path.clone()),
-                ),
-                None => (Recorder::disabled(), None),
-            };
-            let mut report = mission.run(recorder);
-            report.recording = path.as_ref().map(|p| p.display().to_string());
-            Ok((report, path))
-        });
-    match prepared {
-        Ok((report, path)) => {
+        },
+    };
+    match attempt {
+        Attempt::Ran(report, path) => {
             let mut reasons = report.failed_expectations(expect);
             if !report.reached && expect.reached.is_none() {
                 // A run that does not place the body fails, as for `run`,
@@ -444,10 +360,17 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
                 Verdict::Fail
             };
             outcome.reasons = reasons;
-            outcome.report = Some(report);
+            outcome.report = Some(*report);
             outcome.recording = path;
         }
-        Err(Error::Input(e)) => match &expect.error {
+        Attempt::Accepted => {
+            let field = expect.error.as_deref().unwrap_or_default();
+            outcome.verdict = Verdict::Fail;
+            outcome.reasons.push(format!(
+                "error: expected the run to be rejected at {field}, but it was accepted"
+            ));
+        }
+        Attempt::Refused(Error::Input(e)) => match &expect.error {
             Some(want) if names_field(&e.error.field, want) => {
                 outcome.verdict = Verdict::Pass;
                 outcome.note = Some(format!("rejected as expected: {e}"));
@@ -463,15 +386,26 @@ fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOu
                 outcome.reasons.push(e.to_string());
             }
         },
-        Err(Error::Failed(message)) => {
-            outcome.verdict = Verdict::Fail;
-            outcome.reasons.push(message);
-        }
-        Err(Error::Usage(message)) => {
-            outcome.verdict = Verdict::BadInput;
-            outcome.reasons.push(message);
+        Attempt::Refused(e) => {
+            outcome.verdict = if e.is_bad_input() {
+                Verdict::BadInput
+            } else {
+                Verdict::Fail
+            };
+            outcome.reasons.push(e.to_string());
         }
     }
+}
+
+/// How far a scene got.
+enum Attempt {
+    /// It ran: the report and the recording written, if any.
+    Ran(Box<RunReport>, Option<PathBuf>),
+    /// It was accepted, but `expect.error` says it should have been
+    /// rejected.
+    Accepted,
+    /// It could not run.
+    Refused(Error),
 }
 
 /// Whether an error about `field` is one about `want`: the field itself or
@@ -523,36 +457,8 @@ pub fn table(summary: &CheckSummary) -> String {
             ]
         })
         .collect();
-    let mut width = header.map(str::len);
-    for row in &rows {
-        for (w, cell) in width.iter_mut().zip(row) {
-            *w = (*w).max(cell.chars().count());
-        }
-    }
-    let mut out = String::new();
-    let mut line = |cells: &[String]| {
-        let mut l = String::new();
-        for (i, cell) in cells.iter().enumerate() {
-            let w = width[i];
-            match i {
-                // Names and words left, numbers right, the reason last and
-                // unpadded so long messages do not push trailing blanks.
-                0 | 1 => {
-                    let _ = write!(l, "{cell:<w$}  ");
-                }
-                8 => l.push_str(cell),
-                _ => {
-                    let _ = write!(l, "{cell:>w$}  ");
-                }
-            }
-        }
-        out.push_str(l.trim_end());
-        out.push('\n');
-    };
-    line(&header.map(String::from));
-    for row in &rows {
-        line(row);
-    }
+    // Names and words left, numbers right, the reason last and left.
+    let mut out = super::text_table(&header, &rows, 2..8);
     let _ = writeln!(
         out,
         "{} scenes: {} passed, {} failed, {} bad input ({} wall)",

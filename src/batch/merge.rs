@@ -11,36 +11,10 @@
 //! none missing, and every (layout, planner) run exactly once.
 
 use super::result::{SweepResult, SweepSpec};
-use super::sweep::{self, OutputArgs};
 use crate::error::Error;
 use crate::scene::{FieldError, SceneError};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
-
-/// The flags of `armtwin merge`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct MergeArgs {
-    /// Shard results (`armtwin sweep --shard K/N --out FILE.json`, or its
-    /// `--json` output).
-    #[arg(value_name = "SHARD.json", required = true)]
-    pub shards: Vec<PathBuf>,
-    /// Where the merged result goes.
-    #[command(flatten)]
-    pub output: OutputArgs,
-}
-
-/// `armtwin merge`: reads, checks and merges the shards, writes the
-/// outputs; returns the exit code (as `sweep`'s).
-pub fn main(args: &MergeArgs) -> Result<u8, Error> {
-    let parts = args
-        .shards
-        .iter()
-        .map(|p| read(p).map(|r| (p.clone(), r)))
-        .collect::<Result<Vec<_>, Error>>()?;
-    let merged = merge(parts)?;
-    sweep::emit(&merged, &args.output)?;
-    Ok(merged.exit_code())
-}
 
 /// Reads one shard result.
 pub fn read(path: &Path) -> Result<SweepResult, Error> {
@@ -62,7 +36,7 @@ fn input(path: &Path, field: &str, message: String) -> Error {
 /// Merges shard results (each with the file it came from, for errors).
 pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
     let Some((first_path, first)) = parts.first() else {
-        return Err(super::flag_error("merge", "no shard results given"));
+        return Err(Error::Merge("no shard results given".into()));
     };
     let spec = first.sweep.clone();
     let count = first.shard.map_or(1, |s| s.count);
@@ -110,36 +84,30 @@ pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
         .map(|k| format!("{k}/{count}"))
         .collect();
     if !missing.is_empty() {
-        return Err(super::flag_error(
-            "merge",
-            format!(
-                "missing shard {}: a merge needs every shard",
-                missing.join(", ")
-            ),
-        ));
+        return Err(Error::Merge(format!(
+            "missing shard {}: a merge needs every shard",
+            missing.join(", ")
+        )));
     }
     let scene_file = first.scene_file.clone();
     let rows: Vec<_> = parts.into_iter().flat_map(|(_, p)| p.rows).collect();
     let mut runs = BTreeSet::new();
     for r in &rows {
         if !runs.insert((r.layout, r.planner)) {
-            return Err(super::flag_error(
-                "merge",
-                format!("layout {} with {} appears twice", r.layout, r.planner),
-            ));
+            return Err(Error::Merge(format!(
+                "layout {} with {} appears twice",
+                r.layout, r.planner
+            )));
         }
     }
     let expected = spec.layouts * spec.planners.len();
     if rows.len() != expected {
-        return Err(super::flag_error(
-            "merge",
-            format!(
-                "the shards hold {} runs, but the sweep has {expected} ({} layouts x {} planners)",
-                rows.len(),
-                spec.layouts,
-                spec.planners.len()
-            ),
-        ));
+        return Err(Error::Merge(format!(
+            "the shards hold {} runs, but the sweep has {expected} ({} layouts x {} planners)",
+            rows.len(),
+            spec.layouts,
+            spec.planners.len()
+        )));
     }
     Ok(SweepResult::new(spec, None, scene_file, rows))
 }

@@ -27,8 +27,13 @@ pub fn main(args: &UrdfArgs) -> Result<u8, Error> {
         with_scene: args.with_scene,
     };
     let robot = urdf::robot(&loaded.scene, options);
-    let text = urdf::to_string(&robot)
-        .map_err(|e| Error::Failed(format!("cannot write the URDF: {e}")))?;
+    let text = urdf::to_string(&robot).map_err(|e| Error::Write {
+        path: args
+            .out
+            .clone()
+            .unwrap_or_else(|| PathBuf::from("<stdout>")),
+        source: Box::new(e),
+    })?;
     match &args.out {
         Some(path) => {
             export::write_atomically(path, &text)?;

@@ -10,7 +10,6 @@
 pub mod urdf;
 
 use crate::error::Error;
-use crate::scene::{FieldError, SceneError};
 use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -23,11 +22,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// A path that cannot be written is bad input (exit code 2): the user
 /// named it, and the one line says which file and why.
 pub fn write_atomically(path: &Path, text: &str) -> Result<(), Error> {
-    let bad = |what: &str, e: std::io::Error| {
-        Error::Input(SceneError::new(
-            path,
-            FieldError::new("", format!("{what}: {e}")),
-        ))
+    let bad = |what: &'static str, e: std::io::Error| Error::Output {
+        path: path.to_path_buf(),
+        what,
+        source: Box::new(e),
     };
     let Some(name) = path.file_name() else {
         return Err(bad("cannot write", std::io::ErrorKind::InvalidInput.into()));

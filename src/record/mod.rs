@@ -479,7 +479,7 @@ impl Recorder {
         // The static part of the recording is complete (the run logs it
         // first): hand it to the sink now, so that it is encoded while the
         // run goes on, not in the wait at the end.
-        rec.flush_async();
+        let _ = rec.flush_async();
     }
 
     /// The arm's solid parts now, as capsules at `world/arm/<kind>`; the
