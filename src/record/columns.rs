@@ -89,6 +89,17 @@ struct PointRows {
     positions: Vec<[f32; 3]>,
 }
 
+/// A batch of boxes per row, all of one colour, drawn solid.
+#[derive(Debug, Default)]
+struct BoxBatchRows {
+    times: Times,
+    lengths: Vec<usize>,
+    centers: Vec<[f32; 3]>,
+    half_sizes: Vec<[f32; 3]>,
+    quaternions: Vec<Quaternion>,
+    color: Option<Color>,
+}
+
 /// A batch of line strips per row, possibly empty (its style is static).
 #[derive(Debug, Default)]
 struct StripBatchRows {
@@ -110,6 +121,7 @@ pub(super) struct Columns {
     strips: BTreeMap<String, StripRows>,
     points: BTreeMap<String, PointRows>,
     strip_batches: BTreeMap<String, StripBatchRows>,
+    box_batches: BTreeMap<String, BoxBatchRows>,
 }
 
 /// A capsule: from `translation` along the rotated z axis for `length`.
@@ -122,6 +134,7 @@ pub(super) struct Capsule {
 }
 
 /// A box.
+#[derive(Debug, Clone)]
 pub(super) struct Cuboid {
     pub center: [f32; 3],
     pub half_size: [f32; 3],
@@ -200,6 +213,21 @@ impl Columns {
         r.strips.extend(strips);
     }
 
+    /// A batch of boxes of one colour at `entity` now (replacing its last
+    /// batch).
+    pub fn cuboid_batch(&mut self, entity: String, boxes: &[Cuboid]) {
+        let r = self.box_batches.entry(entity).or_default();
+        r.times.push(self.now);
+        r.lengths.push(boxes.len());
+        self.rows += 1 + boxes.len() / 64;
+        for b in boxes {
+            r.centers.push(b.center);
+            r.half_sizes.push(b.half_size);
+            r.quaternions.push(b.quaternion);
+            r.color = Some(b.color);
+        }
+    }
+
     /// Takes the rows gathered so far, leaving the time as it is.
     pub fn take(&mut self) -> Columns {
         let now = self.now;
@@ -237,6 +265,23 @@ impl Columns {
                 .columns_of_unit_batches()
             {
                 let _ = rec.send_columns(entity, r.times.columns(), columns);
+            }
+        }
+        for (entity, r) in self.box_batches {
+            let rows = r.lengths.len();
+            let n = r.centers.len();
+            let instances = Boxes3D::update_fields()
+                .with_centers(r.centers)
+                .with_half_sizes(r.half_sizes)
+                .with_quaternions(r.quaternions)
+                .with_colors(vec![r.color.unwrap_or(Color::WHITE); n])
+                .columns(r.lengths);
+            // The fill mode is one value per batch, not one per box.
+            let per_row = Boxes3D::update_fields()
+                .with_many_fill_mode(vec![FillMode::Solid; rows])
+                .columns_of_unit_batches();
+            if let (Ok(instances), Ok(per_row)) = (instances, per_row) {
+                let _ = rec.send_columns(entity, r.times.columns(), instances.chain(per_row));
             }
         }
         for (entity, r) in self.scalars {

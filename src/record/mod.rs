@@ -42,6 +42,10 @@ pub const MAX_EXPANDED_POINTS: usize = 50_000;
 /// that logging a step costs O(piece) rather than O(whole trail).
 pub const TRAIL_PIECE: usize = 64;
 
+/// Known solids are logged in pieces of at most this many boxes (unless
+/// one discovery brings more): see [`Recorder::known`].
+pub const KNOWN_PIECE: usize = 512;
+
 /// Trail points closer than this to the previous one are not added (m).
 const TRAIL_MIN_STEP: f32 = 5e-4;
 
@@ -141,6 +145,7 @@ struct Inner {
     /// How long `finish` waits for the sink; `None`: until it is done.
     flush_timeout: Option<Duration>,
     trail: Mutex<Trail>,
+    known: Mutex<KnownPiece>,
     /// The per-frame rows not sent yet (see `columns.rs`).
     columns: Mutex<Columns>,
     /// Whether `world/sensor` currently shows something (so that an empty
@@ -174,6 +179,14 @@ impl Inner {
     }
 }
 
+/// The known solids of the piece being extended, and the index of its
+/// first solid.
+#[derive(Debug, Default)]
+struct KnownPiece {
+    first: usize,
+    boxes: Vec<Cuboid>,
+}
+
 /// The executed trail: the piece being extended and its index.
 #[derive(Debug, Default)]
 struct Trail {
@@ -204,6 +217,7 @@ impl Recorder {
                 rec: stream,
                 flush_timeout: None,
                 trail: Mutex::new(Trail::default()),
+                known: Mutex::new(KnownPiece::default()),
                 columns: Mutex::new(Columns::default()),
                 sensor_shown: AtomicBool::new(false),
             }),
@@ -626,25 +640,37 @@ impl Recorder {
     }
 
     /// Newly known obstacles `solids`, the first of which has index
-    /// `first_index` in the full list: one orange batch at
-    /// `world/obstacles/known/<first_index>`.
+    /// `first_index` in the full list, in orange at
+    /// `world/obstacles/known/<K>`.
+    ///
+    /// The known solids are drawn in pieces of up to [`KNOWN_PIECE`]: each
+    /// discovery logs the whole piece it extends (entity `K`, the index of
+    /// the piece's first solid), so that a run's discoveries make a chunk
+    /// or a few rather than an entity each, and a row never repeats more
+    /// than a piece.
     pub fn known(&self, first_index: usize, solids: &[KnownSolid]) {
         let Some(inner) = &self.inner else { return };
         if solids.is_empty() {
             return;
         }
-        let centers = solids.iter().map(|s| s.pose.translation.to_array());
-        let halves = solids.iter().map(|s| s.cuboid.half_extents.to_array());
-        let quats = solids
-            .iter()
-            .map(|s| Quaternion::from_xyzw(s.pose.rotation.to_array()));
-        let _ = inner.rec.log(
-            paths::known(first_index),
-            &Boxes3D::from_centers_and_half_sizes(centers, halves)
-                .with_quaternions(quats)
-                .with_colors([style::KNOWN])
-                .with_fill_mode(FillMode::Solid),
-        );
+        let Ok(mut piece) = inner.known.lock() else {
+            return;
+        };
+        if piece.boxes.is_empty() || piece.boxes.len() + solids.len() > KNOWN_PIECE {
+            piece.first = first_index;
+            piece.boxes.clear();
+        }
+        piece.boxes.extend(solids.iter().map(|s| Cuboid {
+            center: s.pose.translation.to_array(),
+            half_size: s.cuboid.half_extents.to_array(),
+            quaternion: Quaternion::from_xyzw(s.pose.rotation.to_array()),
+            color: style::KNOWN,
+        }));
+        let entity = paths::known(piece.first);
+        let boxes = piece.boxes.clone();
+        // Never hold a lock of ours while the columns may be sent.
+        drop(piece);
+        inner.push(|cols| cols.cuboid_batch(entity, &boxes));
     }
 
     /// What the sensor did this step: segments (from, to) at `world/sensor`,

@@ -9,7 +9,7 @@
 //! | `world/table` | the table top (static), `world/table/markers` the calibration markers |
 //! | `world/task` | A and B where the scene says they are (static), `world/task/estimated` where the camera found them |
 //! | `world/obstacles/hidden/N` | hidden obstacle `N` of the run (the scene's, or the layout that replaced them), dim and transparent (static) |
-//! | `world/obstacles/known/N` | what the sensor revealed, one batch per discovery; `N` is the index of its first solid |
+//! | `world/obstacles/known/N` | what the sensor revealed, in pieces of up to `KNOWN_PIECE` boxes; `N` is the index of the piece's first solid |
 //! | `world/arm/base`, `world/arm/column`, `world/arm/upper_arm`, `world/arm/forearm`, `world/arm/tool` | the arm |
 //! | `world/body` | the carried body |
 //! | `world/plan` | the current plan (gripper path) |
@@ -64,7 +64,7 @@ pub fn hidden(i: usize) -> String {
     format!("world/obstacles/hidden/{i}")
 }
 
-/// The batch of known solids whose first solid has index `first`.
+/// The piece of known solids whose first solid has index `first`.
 pub fn known(first: usize) -> String {
     format!("world/obstacles/known/{first}")
 }
