@@ -17,6 +17,18 @@ impl Rng {
         Self { state: seed }
     }
 
+    /// A generator fixed by `seed` and a list of counters, each mixed in
+    /// in turn. A draw keyed by what it is about (a reading's index, a
+    /// sample's index) is the same whatever else was drawn before it or on
+    /// another thread, which a generator advanced in run order is not.
+    pub fn keyed(seed: u64, keys: &[u64]) -> Self {
+        let mut h = Rng::new(seed).next_u64();
+        for &k in keys {
+            h = Rng::new(h ^ k).next_u64();
+        }
+        Self::new(h)
+    }
+
     /// The next 64 uniformly distributed bits.
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
@@ -59,6 +71,22 @@ mod tests {
             assert!((0.0..1.0).contains(&x));
         }
         assert_ne!(Rng::new(1).next_u64(), Rng::new(2).next_u64());
+    }
+
+    #[test]
+    fn keyed_depends_on_every_key_and_their_order() {
+        let draw = |seed, keys: &[u64]| Rng::keyed(seed, keys).next_u64();
+        let base = draw(5, &[1, 2, 3]);
+        assert_eq!(base, draw(5, &[1, 2, 3]));
+        for other in [
+            draw(6, &[1, 2, 3]),
+            draw(5, &[1, 2, 4]),
+            draw(5, &[2, 1, 3]),
+        ] {
+            assert_ne!(base, other);
+        }
+        // Seed and first key do not trade places (seed 3 with 1 against seed 2 with 0).
+        assert_ne!(draw(3, &[1]), draw(2, &[0]));
     }
 
     #[test]
