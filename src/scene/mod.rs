@@ -17,7 +17,8 @@ pub use model::{
     Sensor, SensorModel, Table, Task, TaskPoint,
 };
 pub use validate::{
-    MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, layout_for, sensor_samples,
+    MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, imperfections_fit, layout_for,
+    sensor_samples,
 };
 
 use serde::Deserialize;

@@ -322,6 +322,46 @@ pub struct Sensor {
     /// Edge of the voxels that seen surface is reported in.
     #[serde(default = "default_voxel")]
     pub voxel: f64,
+    /// Standard deviation of the Gaussian displacement of each reported
+    /// surface sample, per axis, metres (`proximity` only; 0: exact).
+    #[serde(default)]
+    pub noise_std: f64,
+    /// Probability that a surface sample within range is not reported in
+    /// a reading (`proximity` only).
+    #[serde(default)]
+    pub dropout: f64,
+    /// Expected phantom returns per reading, somewhere within range of the
+    /// arm (`proximity` only; Poisson distributed).
+    #[serde(default)]
+    pub false_positive_rate: f64,
+    /// Lattice moves between a reading and the planner learning of it
+    /// (`proximity` only).
+    #[serde(default)]
+    pub latency_steps: u32,
+    /// Seed of every draw of the imperfections above.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+impl Sensor {
+    /// Whether any imperfection is set: otherwise the sensor reports
+    /// exactly what is within range, at once.
+    pub fn is_imperfect(&self) -> bool {
+        self.imperfections().iter().any(|&(_, set)| set)
+    }
+
+    /// Each imperfection's field path, and whether it is set.
+    pub fn imperfections(&self) -> [(&'static str, bool); 4] {
+        [
+            ("sensor.noise_std", self.noise_std != 0.0),
+            ("sensor.dropout", self.dropout != 0.0),
+            (
+                "sensor.false_positive_rate",
+                self.false_positive_rate != 0.0,
+            ),
+            ("sensor.latency_steps", self.latency_steps != 0),
+        ]
+    }
 }
 
 fn default_sensor_model() -> SensorModel {
@@ -340,6 +380,11 @@ impl Default for Sensor {
             model: default_sensor_model(),
             range: default_sensor_range(),
             voxel: default_voxel(),
+            noise_std: 0.0,
+            dropout: 0.0,
+            false_positive_rate: 0.0,
+            latency_steps: 0,
+            seed: 0,
         }
     }
 }

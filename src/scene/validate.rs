@@ -11,7 +11,7 @@
 
 use super::error::FieldError;
 use super::model::{
-    ArmSpec, Camera, CameraModel, Expect, Obstacle, Scene, Sensor, Table, TaskPoint,
+    ArmSpec, Camera, CameraModel, Expect, Obstacle, Scene, Sensor, SensorModel, Table, TaskPoint,
 };
 use super::palette::MARKER_PALETTE;
 
@@ -63,6 +63,17 @@ const APPROACH: (f64, f64) = (0.005, 1.0);
 const MARGIN: (f64, f64) = (0.001, 0.1);
 /// Sensor range, metres.
 const RANGE: (f64, f64) = (0.01, 1.0);
+/// Sensor noise (standard deviation per axis), metres: beyond a voxel or
+/// two the reported surface says little, and 10 cm is the longest range
+/// most scenes use.
+const SENSOR_NOISE: (f64, f64) = (0.0, 0.1);
+/// A probability.
+const PROBABILITY: (f64, f64) = (0.0, 1.0);
+/// Phantom returns per reading: each is a voxel the planner must avoid and
+/// a solid its oracle keeps for the rest of the run.
+const FALSE_POSITIVES: (f64, f64) = (0.0, 100.0);
+/// Sensor latency, lattice moves: a run has a few hundred at most.
+const MAX_LATENCY: u32 = 1000;
 /// Smallest voxel edge, metres.
 const MIN_VOXEL: f64 = 0.002;
 /// The voxel is at least the range over this: a reading then spans at most
@@ -201,7 +212,43 @@ fn sensor(s: &Sensor) -> Check {
             ),
         ));
     }
-    Ok(())
+    within("sensor.noise_std", s.noise_std, SENSOR_NOISE, "m")?;
+    within("sensor.dropout", s.dropout, PROBABILITY, "")?;
+    within(
+        "sensor.false_positive_rate",
+        s.false_positive_rate,
+        FALSE_POSITIVES,
+        "per reading",
+    )?;
+    if s.latency_steps > MAX_LATENCY {
+        return Err(FieldError::new(
+            "sensor.latency_steps",
+            format!(
+                "must be at most {MAX_LATENCY} lattice moves, got {}",
+                s.latency_steps
+            ),
+        ));
+    }
+    imperfections_fit(s, s.model)
+}
+
+/// The imperfections model a proximity sensor's returns; the `object` and
+/// `contact` sensors report whole boxes and touches, which have no samples
+/// to displace or drop, so a set imperfection there is a mistake to name.
+/// `model` is the one the run uses (the scene's, or `--sensor`'s).
+pub fn imperfections_fit(s: &Sensor, model: SensorModel) -> Check {
+    if model == SensorModel::Proximity {
+        return Ok(());
+    }
+    match s.imperfections().into_iter().find(|&(_, set)| set) {
+        Some((field, _)) => Err(FieldError::new(
+            field,
+            format!(
+                "applies only to the proximity sensor, and this run uses the {model} sensor; remove it or set it to 0"
+            ),
+        )),
+        None => Ok(()),
+    }
 }
 
 fn table(t: &Table) -> Check {
@@ -482,7 +529,10 @@ fn within(path: &str, v: f64, (lo, hi): (f64, f64), unit: &str) -> Check {
     } else {
         Err(FieldError::new(
             path,
-            format!("must be between {lo} and {hi} {unit}, got {v}"),
+            format!(
+                "must be between {lo} and {hi}{}{unit}, got {v}",
+                if unit.is_empty() { "" } else { " " }
+            ),
         ))
     }
 }

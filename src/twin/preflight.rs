@@ -78,6 +78,10 @@ pub(super) fn sensor_range(
     options: &RunOptions,
 ) -> Result<(), Error> {
     let scene = &loaded.scene;
+    // The scene's own model was checked with the scene; `--sensor` may
+    // have put one in its place that has no samples to make imperfect.
+    crate::scene::imperfections_fit(&scene.sensor, options.sensor)
+        .map_err(|e| SceneError::new(&loaded.path, e))?;
     let needed = oracle.safe_sensor_range(Some(carried_body(loaded, geometry)));
     if options.sensor != SensorModel::Contact && scene.sensor.range < needed {
         return Err(loaded
