@@ -647,6 +647,29 @@ impl Recorder {
         );
     }
 
+    /// An imperfect sensor's `reported` samples and `phantoms` behind the
+    /// known batch `first_index`, at `world/sensor/reported/<first_index>`
+    /// and `world/sensor/phantoms/<first_index>`: what the planner was told,
+    /// beside the true surface. One `log` per discovery, as for `known`
+    /// (tens a run, not one a frame).
+    pub fn reported(&self, first_index: usize, reported: &[Point3<f64>], phantoms: &[Point3<f64>]) {
+        let Some(inner) = &self.inner else { return };
+        for (entity, points, color) in [
+            (paths::reported(first_index), reported, style::REPORTED),
+            (paths::phantoms(first_index), phantoms, style::PHANTOM),
+        ] {
+            if points.is_empty() {
+                continue;
+            }
+            let _ = inner.rec.log(
+                entity,
+                &Points3D::new(points.iter().map(p3))
+                    .with_radii([style::REPORTED_RADIUS])
+                    .with_colors([color]),
+            );
+        }
+    }
+
     /// What the sensor did this step: segments (from, to) at `world/sensor`,
     /// cleared when empty.
     pub fn sensor(&self, segments: &[(Point3<f64>, Point3<f64>)]) {

@@ -15,6 +15,7 @@
 //! | `world/plan` | the current plan (gripper path) |
 //! | `world/trail/K` | the executed gripper path, in pieces of `TRAIL_PIECE` points that join up |
 //! | `world/sensor` | this step's sensor rays or contacts |
+//! | `world/sensor/reported/N`, `world/sensor/phantoms/N` | an imperfect sensor's samples (where noise put them) and phantom returns that made the known batch `N`, as the planner got them |
 //! | `world/camera` | pinhole and pose; `world/camera/image` its image, `.../markers` and `.../task` the detected pixels |
 //! | `camera/image` | the image and pixels when the scene has no camera model (2D only) |
 //! | `planner/expanded` | the states the last search expanded (gripper points) |
@@ -67,6 +68,16 @@ pub fn hidden(i: usize) -> String {
 /// The batch of known solids whose first solid has index `first`.
 pub fn known(first: usize) -> String {
     format!("world/obstacles/known/{first}")
+}
+
+/// An imperfect sensor's reported samples behind known batch `first`.
+pub fn reported(first: usize) -> String {
+    format!("world/sensor/reported/{first}")
+}
+
+/// An imperfect sensor's phantom returns behind known batch `first`.
+pub fn phantoms(first: usize) -> String {
+    format!("world/sensor/phantoms/{first}")
 }
 
 /// Arm part `name` (`column`, `upper_arm`, `forearm`, `tool`).

@@ -22,6 +22,12 @@ pub const TRAIL: Color = rgba(230, 80, 220, 255);
 pub const TRAIL_RADIUS: f32 = 0.004;
 pub const SENSOR: Color = rgba(255, 60, 60, 255);
 pub const SENSOR_RADIUS: f32 = 0.0015;
+/// An imperfect sensor's reported samples: apart from the hidden surface
+/// (grey wireframe) and the known voxels (orange) they were turned into.
+pub const REPORTED: Color = rgba(90, 240, 200, 255);
+/// Phantom returns: what the planner avoids although nothing is there.
+pub const PHANTOM: Color = rgba(190, 90, 255, 255);
+pub const REPORTED_RADIUS: f32 = 0.0025;
 pub const EXPANDED: Color = rgba(140, 210, 255, 150);
 pub const EXPANDED_RADIUS: f32 = 0.002;
 pub const TASK_RADIUS: f32 = 0.012;
