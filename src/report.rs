@@ -345,10 +345,34 @@ pub struct RunReport {
     pub known_solids: u64,
     /// Hidden obstacles in the scene.
     pub obstacles: u64,
+    /// What an imperfect sensor did; absent for a perfect one, so that a
+    /// scene without imperfections reports exactly what it always did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<SensingReport>,
     /// Per-motion statistics.
     pub motions: Vec<MotionReport>,
     /// The recording written, if any.
     pub recording: Option<String>,
+}
+
+/// `run --json`'s `sensing`: an imperfect proximity sensor's work.
+#[derive(Debug, Clone, Serialize, PartialEq, Eq)]
+pub struct SensingReport {
+    /// Readings taken (each lattice state reached, and each motion's start).
+    pub readings: u64,
+    /// New voxels from real surface samples (where noise put them).
+    pub reported_cells: u64,
+    /// New voxels from phantom returns (on no obstacle).
+    pub phantom_cells: u64,
+    /// Samples within range that would have made a new voxel, dropped.
+    pub dropped_samples: u64,
+    /// Displaced samples and phantoms discarded next to the arm.
+    pub dead_zone_discards: u64,
+    /// Lattice moves executed when the first reading with something new
+    /// reached the planner; null if none did.
+    pub first_news_step: Option<u64>,
+    /// Readings still on their way to the planner when the run ended.
+    pub undelivered_readings: u64,
 }
 
 impl RunReport {

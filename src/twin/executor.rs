@@ -10,7 +10,8 @@
 //! measured throughout.
 
 use super::preflight::{self, Waypoints};
-use super::sensor::Sensor;
+use super::sensor::{Reading, Sensor};
+use super::sensor_noise::{DelayLine, Imperfection};
 use super::trajectory::{self, Follower};
 use super::world::{RATE_HZ, TwinWorld};
 use crate::error::Error;
@@ -20,7 +21,7 @@ use crate::planning::{
     StateId, StateSet, TableRule,
 };
 use crate::record::Recorder;
-use crate::report::{MotionReport, PlanReport, RunOutcome, RunReport};
+use crate::report::{MotionReport, PlanReport, RunOutcome, RunReport, SensingReport};
 use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::{Point3, Vector3};
@@ -133,6 +134,11 @@ struct Executor<'a> {
     expanded_once: StateSet,
     world: TwinWorld,
     sensor: Sensor,
+    /// Readings on their way to the planner (`sensor.latency_steps` > 0).
+    delay: Option<DelayLine<Reading>>,
+    /// Lattice moves executed when the first reading with news reached
+    /// the planner.
+    first_news_step: Option<u64>,
     way: Waypoints,
     max_speed: f64,
     max_accel: f64,
@@ -183,7 +189,10 @@ impl<'a> Executor<'a> {
             margin,
             &options.obstacles,
             &scene.table,
+            Imperfection::of(&scene.sensor),
         );
+        let delay =
+            (scene.sensor.latency_steps > 0).then(|| DelayLine::new(scene.sensor.latency_steps));
         let gripper = arm.forward(home);
         Ok(Self {
             loaded,
@@ -196,6 +205,8 @@ impl<'a> Executor<'a> {
             oracle,
             world,
             sensor,
+            delay,
+            first_news_step: None,
             way,
             max_speed: scene.arm.max_speed_deg_s.to_radians(),
             max_accel: scene.arm.max_accel_deg_s2.to_radians(),
@@ -542,6 +553,9 @@ impl<'a> Executor<'a> {
                     "; the sensor reports whole voxels of sensor.voxel = {} m, which stand up to a voxel proud of the surface",
                     self.loaded.scene.sensor.voxel
                 );
+                if self.sensor.imperfection().is_some() {
+                    why += "; the sensor is imperfect: what blocks it may be displaced, a phantom or a late reading";
+                }
             }
             return why;
         }
@@ -576,15 +590,29 @@ impl<'a> Executor<'a> {
         let q = self.world.joints();
         let reading = self.sensor.sense(self.oracle.geometry(), q);
         self.rec.sensor(&reading.rays);
+        // The rays show when the sensor looked; the planner hears of it
+        // `latency_steps` lattice moves later.
+        let reading = match &mut self.delay {
+            Some(line) => {
+                line.push(self.steps, reading);
+                Reading::merged(line.due(self.steps))
+            }
+            None => reading,
+        };
         let Some(discovery) = reading.discovery else {
             return false;
         };
+        self.first_news_step.get_or_insert(self.steps);
         let before = self.oracle.world().solids().len();
         let t = Instant::now();
         let changed = self.oracle.discover(&discovery);
         self.discover_time += t.elapsed().as_secs_f64();
         let solids = &self.oracle.world().solids()[before..];
         self.rec.known(before, solids);
+        if self.sensor.imperfection().is_some() {
+            self.rec
+                .reported(before, &reading.reported, &reading.phantoms);
+        }
         self.event(
             "WARN",
             &format!(
@@ -811,6 +839,21 @@ impl<'a> Executor<'a> {
             known_solids: self.oracle.world().solids().len() as u64,
             obstacles: self.options.obstacles.len() as u64,
             discover_time_s: self.discover_time,
+            sensing: self.sensor.imperfection().map(|_| {
+                let stats = self.sensor.stats();
+                SensingReport {
+                    readings: stats.readings,
+                    reported_cells: stats.reported_cells,
+                    phantom_cells: stats.phantom_cells,
+                    dropped_samples: stats.dropped_samples,
+                    dead_zone_discards: stats.dead_zone_discards,
+                    first_news_step: self.first_news_step,
+                    undelivered_readings: self
+                        .delay
+                        .as_ref()
+                        .map_or(0, |line| line.in_flight() as u64),
+                }
+            }),
             motions: std::mem::take(&mut self.motions),
             recording: None,
         }

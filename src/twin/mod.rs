@@ -5,6 +5,7 @@
 pub mod executor;
 mod preflight;
 pub mod sensor;
+pub mod sensor_noise;
 pub mod trajectory;
 pub mod world;
 

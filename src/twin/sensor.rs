@@ -11,7 +11,13 @@
 //! - `contact` (the source's): whether the next lattice move would bring
 //!   the arm within the safety margin of an obstacle; the planner then
 //!   removes that state.
+//!
+//! A proximity sensor may be imperfect ([`Imperfection`], drawn in
+//! `sensor_noise.rs`): samples displaced or dropped, phantom returns. A
+//! perfect one takes the original path, untouched, so that a scene without
+//! imperfections gives exactly the numbers it always did.
 
+use super::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
 use crate::convert::to_point;
 use crate::kinematics::Joints;
 use crate::planning::sweep::Sweep;
@@ -29,6 +35,50 @@ pub struct Reading {
     pub discovery: Option<Discovery>,
     /// Rays from the arm to what was perceived (for the recording).
     pub rays: Vec<(Point3<f64>, Point3<f64>)>,
+    /// An imperfect sensor's reported surface samples that made new voxels,
+    /// where it reported them (displaced by noise); empty when perfect.
+    pub reported: Vec<Point3<f64>>,
+    /// An imperfect sensor's phantom returns that made new voxels.
+    pub phantoms: Vec<Point3<f64>>,
+}
+
+impl Reading {
+    /// Readings delivered together, as one: their voxels, samples and
+    /// phantoms in order (voxels are only ever `Discovery::Voxels` here:
+    /// only the proximity sensor is imperfect, and only it is delayed).
+    pub fn merged(readings: Vec<Reading>) -> Reading {
+        let mut out = Reading::default();
+        let mut cells = Vec::new();
+        let mut voxel = None;
+        for r in readings {
+            if let Some(Discovery::Voxels { voxel: v, cells: c }) = r.discovery {
+                voxel = Some(v);
+                cells.extend(c);
+            }
+            out.rays.extend(r.rays);
+            out.reported.extend(r.reported);
+            out.phantoms.extend(r.phantoms);
+        }
+        out.discovery = voxel.map(|voxel| Discovery::Voxels { voxel, cells });
+        out
+    }
+}
+
+/// What an imperfect sensor did over a run (the run report's `sensing`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct SensingStats {
+    /// Readings taken.
+    pub readings: u64,
+    /// New voxels reported from real surface samples.
+    pub reported_cells: u64,
+    /// New voxels reported from phantom returns.
+    pub phantom_cells: u64,
+    /// Samples within range that would have reported a new voxel but were
+    /// dropped.
+    pub dropped_samples: u64,
+    /// Displaced samples and phantoms discarded in the dead zone next to
+    /// the arm.
+    pub dead_zone_discards: u64,
 }
 
 /// The sensor, with its private truth about the hidden obstacles.
@@ -46,13 +96,17 @@ pub struct Sensor {
     revealed: Vec<bool>,
     seen: HashSet<[i32; 3]>,
     parts: Vec<Part>,
+    imperfection: Imperfection,
+    stats: SensingStats,
 }
 
 /// Most rays drawn per step: enough to see where the sensor looked.
 const MAX_RAYS: usize = 48;
 
 impl Sensor {
-    /// A sensor of `model` over the hidden `obstacles`.
+    /// A sensor of `model` over the hidden `obstacles`, with
+    /// `imperfection` (which only the proximity model may have: scene
+    /// validation and the run's preflight reject it elsewhere).
     pub fn new(
         model: SensorModel,
         range: f64,
@@ -60,6 +114,7 @@ impl Sensor {
         margin: f64,
         obstacles: &[Obstacle],
         table: &Table,
+        imperfection: Imperfection,
     ) -> Self {
         let mut truth = SolidSet::new(table);
         for o in obstacles {
@@ -85,7 +140,19 @@ impl Sensor {
             revealed: vec![false; obstacles.len()],
             seen: HashSet::new(),
             parts: Vec::new(),
+            imperfection,
+            stats: SensingStats::default(),
         }
+    }
+
+    /// The imperfections, when there are any.
+    pub fn imperfection(&self) -> Option<Imperfection> {
+        (!self.imperfection.is_perfect()).then_some(self.imperfection)
+    }
+
+    /// What an imperfect sensor did so far.
+    pub fn stats(&self) -> SensingStats {
+        self.stats
     }
 
     /// The sensor model.
@@ -101,7 +168,9 @@ impl Sensor {
     /// Senses around the arm at configuration `q` (`proximity`, `object`;
     /// the `contact` model senses through [`Sensor::would_touch`]).
     pub fn sense(&mut self, geometry: &ArmGeometry, q: Joints) -> Reading {
-        if self.model == SensorModel::Contact || self.obstacles.is_empty() {
+        let perfect = self.imperfection.is_perfect();
+        // An imperfect sensor has phantoms to report even in an empty world.
+        if self.model == SensorModel::Contact || (perfect && self.obstacles.is_empty()) {
             return Reading::default();
         }
         geometry.parts(q, &mut self.parts);
@@ -117,7 +186,8 @@ impl Sensor {
         };
         match self.model {
             SensorModel::Object => self.sense_objects(&arm_box),
-            _ => self.sense_surfaces(&arm_box),
+            _ if perfect => self.sense_surfaces(&arm_box),
+            _ => self.sense_imperfect(&arm_box),
         }
     }
 
@@ -185,6 +255,151 @@ impl Sensor {
             });
         }
         reading
+    }
+
+    /// The proximity model with its imperfections. A sample within range
+    /// reports the voxel its displaced position falls in, unless the draw
+    /// drops it; then the reading's phantoms, each a point uniform in the
+    /// space above the table within range of the arm. Every draw is keyed
+    /// by this reading's index in the run and the sample's (or phantom's)
+    /// own indices, so the order of the loops does not matter.
+    fn sense_imperfect(&mut self, arm_box: &Aabb) -> Reading {
+        let imp = self.imperfection;
+        let r = self.stats.readings;
+        self.stats.readings += 1;
+        let mut reading = Reading::default();
+        let mut cells = Vec::new();
+        let reach = (self.range + 0.5 * self.voxel) as f32;
+        let near_boxes: Vec<Aabb> = self
+            .parts
+            .iter()
+            .map(|p| p.aabb().loosened(reach))
+            .collect();
+        let noisy = imp.noise_std > 0.0;
+        for (i, solid) in self.truth.solids().iter().enumerate() {
+            if !arm_box.intersects(&solid.aabb) {
+                continue;
+            }
+            for (j, &p) in self.samples[i].iter().enumerate() {
+                if !arm_box.contains_local_point(p) {
+                    continue;
+                }
+                let d = imp.displacement(r, i, j);
+                let at = Vector::new(p.x + d[0] as f32, p.y + d[1] as f32, p.z + d[2] as f32);
+                let cell = self.cell(at);
+                // Seen already: whatever the draws, nothing new.
+                if self.seen.contains(&cell) {
+                    continue;
+                }
+                let near = self.parts.iter().zip(&near_boxes).any(|(part, grown)| {
+                    grown.contains_local_point(p)
+                        && part.shape().distance_to_point(&part.pose, p, true) <= reach
+                });
+                if !near {
+                    continue;
+                }
+                if imp.drops(r, i, j) {
+                    self.stats.dropped_samples += 1;
+                    continue;
+                }
+                // An exact sample is surface the perfect sensor would report
+                // too; only what noise moved can land next to the arm.
+                if noisy && self.in_dead_zone(cell) {
+                    self.stats.dead_zone_discards += 1;
+                    continue;
+                }
+                self.seen.insert(cell);
+                self.revealed[i] = true;
+                cells.push(cell);
+                self.stats.reported_cells += 1;
+                reading.reported.push(to_point(at));
+                if reading.rays.len() < MAX_RAYS {
+                    reading.rays.push(ray(&self.parts, at));
+                }
+            }
+        }
+        self.phantoms(r, &mut reading, &mut cells);
+        if !cells.is_empty() {
+            reading.discovery = Some(Discovery::Voxels {
+                voxel: self.voxel,
+                cells,
+            });
+        }
+        reading
+    }
+
+    /// Reading `r`'s phantom returns, into `reading` and `cells`.
+    fn phantoms(&mut self, r: u64, reading: &mut Reading, cells: &mut Vec<[i32; 3]>) {
+        let imp = self.imperfection;
+        let n = imp.phantom_count(r);
+        if n == 0 {
+            return;
+        }
+        let range = self.range as f32;
+        let Some(region) = self
+            .parts
+            .iter()
+            .map(|p| p.aabb().loosened(range))
+            .reduce(|a, b| a.merged(&b))
+        else {
+            return;
+        };
+        let (lo, hi) = (region.mins, region.maxs);
+        let lo = [lo.x as f64, lo.y as f64, lo.z.max(0.0) as f64];
+        let hi = [hi.x as f64, hi.y as f64, hi.z as f64];
+        if hi[2] <= lo[2] {
+            return;
+        }
+        for k in 0..n {
+            let parts = &self.parts;
+            let within = |q: [f64; 3]| {
+                let q = Vector::new(q[0] as f32, q[1] as f32, q[2] as f32);
+                parts
+                    .iter()
+                    .any(|part| part.shape().distance_to_point(&part.pose, q, true) <= range)
+            };
+            let Some(q) = imp.phantom_place(r, k, lo, hi, within) else {
+                continue;
+            };
+            let at = Vector::new(q[0] as f32, q[1] as f32, q[2] as f32);
+            let cell = self.cell(at);
+            if self.seen.contains(&cell) {
+                continue;
+            }
+            if self.in_dead_zone(cell) {
+                self.stats.dead_zone_discards += 1;
+                continue;
+            }
+            self.seen.insert(cell);
+            cells.push(cell);
+            self.stats.phantom_cells += 1;
+            reading.phantoms.push(to_point(at));
+            if reading.rays.len() < MAX_RAYS {
+                reading.rays.push(ray(&self.parts, at));
+            }
+        }
+    }
+
+    /// The voxel `p` falls in.
+    fn cell(&self, p: Vector) -> [i32; 3] {
+        [0, 1, 2].map(|k| (p[k] as f64 / self.voxel).floor() as i32)
+    }
+
+    /// Whether voxel `cell` comes within the margin and [`DEAD_ZONE_PAD`]
+    /// of the arm as it stands: a return there cannot be told from the arm
+    /// itself, and reporting it would block the state the arm is at (a
+    /// bound: the voxel's centre against its half diagonal).
+    fn in_dead_zone(&self, cell: [i32; 3]) -> bool {
+        let v = self.voxel;
+        let centre = Vector::new(
+            ((cell[0] as f64 + 0.5) * v) as f32,
+            ((cell[1] as f64 + 0.5) * v) as f32,
+            ((cell[2] as f64 + 0.5) * v) as f32,
+        );
+        let keep_out = (self.margin + DEAD_ZONE_PAD + 0.5 * 3f64.sqrt() * v) as f32;
+        self.parts
+            .iter()
+            .any(|part| part.shape().distance_to_point(&part.pose, centre, true) < keep_out)
     }
 
     /// The `contact` model: whether moving from `qa` to `qb` would bring
