@@ -255,3 +255,40 @@ fn a_callers_own_stream_receives_the_run() {
     assert_eq!(timelines, want, "only armtwin's timelines");
     assert!(layout > 0, "no layout for the caller's application id");
 }
+
+/// An imperfect sensor's run records what the planner was told (the
+/// samples where noise put them, and the phantoms apart) beside the true
+/// surface; a perfect sensor's run records neither.
+#[test]
+fn a_noisy_recording_shows_the_reported_samples_and_the_phantoms() {
+    let Some(cli) = cli() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let print = |scene: &str| {
+        let out = dir.path().join("run.rrd");
+        record(scene, &out);
+        let print = Command::new(&cli)
+            .args(["rrd", "print", "-vv"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(print.status.success());
+        String::from_utf8_lossy(&print.stdout).to_string()
+    };
+    // The fixture reports two phantom voxels (see its comment).
+    let noisy = print("tests/fixtures/noisy.toml");
+    for entity in [
+        "/world/obstacles/hidden/0",
+        "/world/obstacles/known/0",
+        "/world/sensor/reported/0",
+        "/world/sensor/phantoms/",
+    ] {
+        assert!(noisy.contains(entity), "no {entity} in the noisy recording");
+    }
+    let seed = print("scenes/seed.toml");
+    for entity in ["/world/sensor/reported", "/world/sensor/phantoms"] {
+        assert!(
+            !seed.contains(entity),
+            "{entity} in the perfect sensor's recording"
+        );
+    }
+}

@@ -1,0 +1,558 @@
+//! The imperfect proximity sensor (`sensor.noise_std`, `dropout`,
+//! `false_positive_rate`, `latency_steps`, `seed`): each field does what it
+//! says, on the sensor itself and through whole runs of the binary; runs
+//! are reproducible alone and independent of the thread count; the
+//! defaults are the perfect sensor; bad values are bad input.
+
+use armtwin::kinematics::{Arm, Joints};
+use armtwin::planning::{ArmGeometry, Discovery, Part};
+use armtwin::scene::{self, Obstacle, SensorModel};
+use armtwin::twin::Sensor;
+use armtwin::twin::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
+use parry3d::math::Vector;
+use serde_json::Value;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+const SEED: &str = include_str!("../scenes/seed.toml");
+const NOISY: &str = "tests/fixtures/noisy.toml";
+
+fn armtwin(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(args)
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .expect("the armtwin binary runs")
+}
+
+/// `text` with `[sensor]` given `fields` (TOML lines) after its voxel.
+fn with_sensor(text: &str, fields: &str) -> String {
+    assert!(
+        text.contains("voxel = 0.01\n"),
+        "no voxel line to add after"
+    );
+    text.replacen("voxel = 0.01\n", &format!("voxel = 0.01\n{fields}\n"), 1)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// `run --json` of `scene`, with its exit code.
+fn run(scene: &Path, extra: &[&str]) -> (Option<i32>, Value) {
+    let out = armtwin(
+        &[
+            &["run", scene.to_str().unwrap(), "--no-record", "--json"],
+            extra,
+        ]
+        .concat(),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let json = serde_json::from_slice(&out.stdout)
+        .unwrap_or_else(|e| panic!("{}: {e}; stderr: {stderr}", scene.display()));
+    (out.status.code(), json)
+}
+
+/// A report without its wall-clock fields, which differ between runs.
+fn timeless(mut v: Value) -> Value {
+    fn strip(v: &mut Value) {
+        match v {
+            Value::Object(map) => {
+                for (k, x) in map.iter_mut() {
+                    if k.contains("time") || k.ends_with("_s") || k.contains("wall") {
+                        *x = Value::Null;
+                    } else {
+                        strip(x);
+                    }
+                }
+            }
+            Value::Array(items) => items.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut v);
+    v
+}
+
+#[test]
+fn a_noisy_run_is_the_same_run_twice_and_another_seed_is_another_run() {
+    let noisy = Path::new(NOISY);
+    let (code, a) = run(noisy, &[]);
+    let (_, b) = run(noisy, &[]);
+    assert_eq!(code, Some(0), "{a}");
+    assert_eq!(timeless(a.clone()), timeless(b));
+    let sensing = &a["sensing"];
+    assert!(sensing["reported_cells"].as_u64().unwrap() > 0, "{sensing}");
+    assert!(
+        sensing["dropped_samples"].as_u64().unwrap() > 0,
+        "{sensing}"
+    );
+    assert!(sensing["phantom_cells"].as_u64().unwrap() > 0, "{sensing}");
+
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(noisy).unwrap();
+    let other = write(
+        dir.path(),
+        "other.toml",
+        &text.replace("seed = 1\n", "seed = 2\n"),
+    );
+    let (_, c) = run(&other, &[]);
+    assert_ne!(a["sensing"], c["sensing"], "seed 2 draws what seed 1 drew");
+    assert_ne!(a["known_solids"], c["known_solids"]);
+}
+
+#[test]
+fn the_defaults_written_out_are_the_perfect_sensor_and_report_no_sensing() {
+    let dir = tempfile::tempdir().unwrap();
+    let zeros = with_sensor(
+        SEED,
+        "noise_std = 0.0\ndropout = 0.0\nfalse_positive_rate = 0.0\nlatency_steps = 0\nseed = 9",
+    );
+    let written = write(dir.path(), "seed.toml", &zeros);
+    let (_, plain) = run(Path::new("scenes/seed.toml"), &[]);
+    let (_, zeros) = run(&written, &[]);
+    assert!(
+        plain.get("sensing").is_none(),
+        "a perfect sensor reports no sensing"
+    );
+    assert_eq!(timeless(plain), timeless(zeros));
+}
+
+#[test]
+fn dropout_1_senses_nothing_and_the_touch_shows_in_the_report() {
+    let dir = tempfile::tempdir().unwrap();
+    let blind = write(
+        dir.path(),
+        "blind.toml",
+        &with_sensor(SEED, "dropout = 1.0"),
+    );
+    let empty = write(dir.path(), "empty.toml", "");
+    let (code, r) = run(&blind, &[]);
+    let (_, free) = run(
+        Path::new("scenes/seed.toml"),
+        &["--obstacles", empty.to_str().unwrap()],
+    );
+    // It plans as in free space: the same plans, move for move.
+    for key in ["steps", "replans", "expansions"] {
+        assert_eq!(r[key], free[key], "{key}");
+    }
+    assert_eq!(r["replans"], 0);
+    assert_eq!(r["known_solids"], 0);
+    assert_eq!(r["discovered_obstacles"], 0);
+    assert_eq!(r["sensing"]["reported_cells"], 0);
+    assert!(r["sensing"]["dropped_samples"].as_u64().unwrap() > 0);
+    // ...and so it runs into the wall, and says so.
+    assert!(r["collisions"].as_u64().unwrap() > 0, "{r}");
+    assert_eq!(code, Some(1), "a collision fails the scene's expectation");
+}
+
+#[test]
+fn phantoms_add_known_solids_where_there_is_no_obstacle() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = include_str!("../scenes/seed-empty.toml");
+    let path = write(
+        dir.path(),
+        "ghosts.toml",
+        &with_sensor(text, "false_positive_rate = 0.2\nseed = 3"),
+    );
+    let (_, r) = run(&path, &[]);
+    let (_, plain) = run(Path::new("scenes/seed-empty.toml"), &[]);
+    assert_eq!(plain["known_solids"], 0);
+    let phantoms = r["sensing"]["phantom_cells"].as_u64().unwrap();
+    assert!(phantoms > 0, "{r}");
+    assert_eq!(r["sensing"]["reported_cells"], 0);
+    assert_eq!(r["discovered_obstacles"], 0);
+    let known = r["known_solids"].as_u64().unwrap();
+    assert!(
+        known > 0 && known <= phantoms,
+        "{known} solids of {phantoms} phantoms"
+    );
+}
+
+#[test]
+fn latency_delays_the_first_news_by_that_many_moves() {
+    let dir = tempfile::tempdir().unwrap();
+    let first = |latency: u32| {
+        let path = write(
+            dir.path(),
+            &format!("late{latency}.toml"),
+            &with_sensor(SEED, &format!("latency_steps = {latency}")),
+        );
+        let (_, r) = run(&path, &[]);
+        r["sensing"]["first_news_step"].as_u64().unwrap()
+    };
+    // Until the planner hears of anything, the arm moves as the perfect
+    // sensor's arm did before its first discovery.
+    let one = first(1);
+    assert!(one >= 1);
+    assert_eq!(first(2), one + 1);
+    assert_eq!(first(5), one + 4);
+}
+
+/// With many phantoms, some late, the planners stop on a blocked start or
+/// goal, never panic, and `--verify` confirms every "no path" verdict
+/// (it checks against what the planner knows, phantoms included).
+#[test]
+fn phantoms_that_block_start_or_goal_give_confirmed_verdicts() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut stopped = 0;
+    for (i, fields) in [
+        "false_positive_rate = 3.0\nlatency_steps = 2\nseed = 5",
+        "false_positive_rate = 3.0\nseed = 6",
+    ]
+    .iter()
+    .enumerate()
+    {
+        for scene in ["seed", "enclosed"] {
+            let text = std::fs::read_to_string(format!("scenes/{scene}.toml")).unwrap();
+            let path = write(
+                dir.path(),
+                &format!("{scene}{i}.toml"),
+                &with_sensor(&text, fields),
+            );
+            for planner in ["mpaa", "astar", "dstar-lite", "seed"] {
+                let (code, r) = run(&path, &["--verify", "--planner", planner]);
+                assert!(matches!(code, Some(0 | 1)), "{scene} {planner}: {code:?}");
+                for m in r["motions"].as_array().unwrap() {
+                    for p in m["plans"].as_array().unwrap() {
+                        if p["outcome"] != "found" {
+                            stopped += 1;
+                            assert_eq!(p["confirmed"], true, "{scene} {planner}: {p}");
+                        }
+                    }
+                }
+                if r["outcome"] == "unreachable" {
+                    assert!(r["reason"].as_str().unwrap().contains("blocked"), "{r}");
+                }
+            }
+        }
+    }
+    assert!(stopped > 0, "no verdict was checked");
+}
+
+/// The CSV rows of a sweep, without the wall-clock columns.
+fn sweep_rows(csv: &Path) -> Vec<Vec<String>> {
+    let text = std::fs::read_to_string(csv).unwrap();
+    let mut lines = text
+        .lines()
+        .map(|l| l.split(',').map(String::from).collect::<Vec<_>>());
+    let header = lines.next().unwrap();
+    let keep: Vec<usize> = header
+        .iter()
+        .enumerate()
+        .filter(|(_, h)| !(h.contains("time") || h.ends_with("_s") || h.contains("wall")))
+        .map(|(i, _)| i)
+        .collect();
+    std::iter::once(header)
+        .chain(lines)
+        .map(|row| keep.iter().map(|&i| row[i].clone()).collect())
+        .collect()
+}
+
+#[test]
+fn a_noisy_sweep_is_the_same_on_one_thread_and_two_and_each_row_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = |jobs: &str| {
+        let csv = dir.path().join(format!("jobs{jobs}.csv"));
+        let out = armtwin(&[
+            "sweep",
+            NOISY,
+            "--layouts",
+            "6",
+            "--seed",
+            "20",
+            "--obstacles",
+            "1",
+            "--near-path",
+            "0.05",
+            "--size",
+            "0.06..0.16",
+            "--planner",
+            "mpaa,astar",
+            "--jobs",
+            jobs,
+            "--csv",
+            csv.to_str().unwrap(),
+        ]);
+        assert!(
+            matches!(out.status.code(), Some(0 | 1)),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        sweep_rows(&csv)
+    };
+    let one = sweep("1");
+    assert_eq!(one.len(), 1 + 6 * 2);
+    assert_eq!(one, sweep("2"));
+
+    // Layout 3 (seed 23) alone, through `gen` and `run --obstacles`.
+    let layout = dir.path().join("layout.toml");
+    let out = armtwin(&[
+        "gen",
+        "--scene",
+        NOISY,
+        "--seed",
+        "23",
+        "--obstacles",
+        "1",
+        "--near-path",
+        "0.05",
+        "--size",
+        "0.06..0.16",
+        "--out",
+        layout.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (_, alone) = run(
+        Path::new(NOISY),
+        &["--planner", "mpaa", "--obstacles", layout.to_str().unwrap()],
+    );
+    let header = &one[0];
+    let row = one
+        .iter()
+        .find(|r| r[0] == "3" && r.contains(&"mpaa".to_string()))
+        .expect("layout 3's mpaa row");
+    for key in ["steps", "replans", "expansions", "collisions", "outcome"] {
+        let col = header.iter().position(|h| h == key).unwrap();
+        let want = match &alone[key] {
+            Value::String(s) => s.clone(),
+            v => v.to_string(),
+        };
+        assert_eq!(row[col], want, "{key}");
+    }
+}
+
+/// The seed arm at home, and a box beside its tool, within range.
+struct Bench {
+    geometry: ArmGeometry,
+    home: Joints,
+    table: scene::Table,
+    wall: Obstacle,
+}
+
+fn bench() -> Bench {
+    let s = scene::parse(SEED, "seed").unwrap();
+    let arm = Arm::from_spec(&s.arm);
+    let home = Joints::from_degrees(s.arm.home_deg);
+    let g = arm.forward(home);
+    Bench {
+        geometry: ArmGeometry::new(&arm, s.arm.tool_length),
+        home,
+        table: s.table,
+        wall: Obstacle {
+            center: [g.x + 0.07, g.y, g.z],
+            size: [0.02, 0.08, 0.08],
+            yaw_deg: 0.0,
+        },
+    }
+}
+
+fn sensor(b: &Bench, obstacles: &[Obstacle], imp: Imperfection) -> Sensor {
+    Sensor::new(
+        SensorModel::Proximity,
+        0.1,
+        0.01,
+        0.01,
+        obstacles,
+        &b.table,
+        imp,
+    )
+}
+
+fn cells(reading: &armtwin::twin::sensor::Reading) -> HashSet<[i32; 3]> {
+    match &reading.discovery {
+        Some(Discovery::Voxels { cells, .. }) => cells.iter().copied().collect(),
+        None => HashSet::new(),
+        other => panic!("{other:?}"),
+    }
+}
+
+fn imperfect(noise_std: f64, dropout: f64, false_positive_rate: f64, seed: u64) -> Imperfection {
+    Imperfection {
+        noise_std,
+        dropout,
+        false_positive_rate,
+        latency_steps: 0,
+        seed,
+    }
+}
+
+#[test]
+fn noise_moves_the_reported_voxels_off_the_surface_by_about_its_size() {
+    let b = bench();
+    let walls = [b.wall.clone()];
+    let exact = cells(&sensor(&b, &walls, Imperfection::none()).sense(&b.geometry, b.home));
+    assert!(exact.len() > 20, "the wall is in range: {}", exact.len());
+    let mut noisy = sensor(&b, &walls, imperfect(0.005, 0.0, 0.0, 1));
+    let reading = noisy.sense(&b.geometry, b.home);
+    let moved = cells(&reading);
+    assert_ne!(moved, exact);
+    // Within a few standard deviations: every reported voxel within 3
+    // voxels (25 mm = 5 sigma and the voxel) of one the exact sensor saw.
+    for c in &moved {
+        let near = exact
+            .iter()
+            .any(|e| (0..3).all(|k| (c[k] - e[k]).abs() <= 3));
+        assert!(near, "{c:?} far from the surface");
+    }
+    // The samples themselves are off the wall's faces (x = centre +- 1 cm).
+    let off: Vec<f64> = reading
+        .reported
+        .iter()
+        .map(|p| {
+            let dx = (p.x - b.wall.center[0]).abs() - 0.01;
+            let dy = (p.y - b.wall.center[1]).abs() - 0.04;
+            let dz = (p.z - b.wall.center[2]).abs() - 0.04;
+            dx.max(dy).max(dz).abs()
+        })
+        .collect();
+    let mean = off.iter().sum::<f64>() / off.len() as f64;
+    assert!(
+        (0.001..0.01).contains(&mean),
+        "mean distance off the surface {mean}"
+    );
+    // The same seed draws the same reading; another seed another.
+    let again =
+        cells(&sensor(&b, &walls, imperfect(0.005, 0.0, 0.0, 1)).sense(&b.geometry, b.home));
+    assert_eq!(again, moved);
+    let other =
+        cells(&sensor(&b, &walls, imperfect(0.005, 0.0, 0.0, 2)).sense(&b.geometry, b.home));
+    assert_ne!(other, moved);
+}
+
+#[test]
+fn dropout_reports_a_part_of_what_the_exact_sensor_sees_and_1_reports_nothing() {
+    let b = bench();
+    let walls = [b.wall.clone()];
+    let exact = cells(&sensor(&b, &walls, Imperfection::none()).sense(&b.geometry, b.home));
+    let some = cells(&sensor(&b, &walls, imperfect(0.0, 0.8, 0.0, 1)).sense(&b.geometry, b.home));
+    assert!(
+        !some.is_empty() && some.len() < exact.len(),
+        "{} of {}",
+        some.len(),
+        exact.len()
+    );
+    assert!(some.is_subset(&exact));
+    let mut blind = sensor(&b, &walls, imperfect(0.0, 1.0, 0.0, 1));
+    for _ in 0..5 {
+        assert!(blind.sense(&b.geometry, b.home).discovery.is_none());
+    }
+    assert_eq!(blind.discovered_obstacles(), 0);
+}
+
+#[test]
+fn phantoms_are_within_range_above_the_table_and_out_of_the_dead_zone() {
+    let b = bench();
+    let rate = 5.0;
+    let mut ghosts = sensor(&b, &[], imperfect(0.0, 0.0, rate, 4));
+    let mut parts: Vec<Part> = Vec::new();
+    b.geometry.parts(b.home, &mut parts);
+    let distance = |p: &nalgebra::Point3<f64>| {
+        let v = Vector::new(p.x as f32, p.y as f32, p.z as f32);
+        parts
+            .iter()
+            .map(|part| part.shape().distance_to_point(&part.pose, v, true))
+            .fold(f32::INFINITY, f32::min) as f64
+    };
+    let mut n = 0;
+    let readings = 40;
+    for _ in 0..readings {
+        let r = ghosts.sense(&b.geometry, b.home);
+        assert!(r.reported.is_empty());
+        assert_eq!(cells(&r).len(), r.phantoms.len());
+        for p in &r.phantoms {
+            let d = distance(p);
+            assert!(p.z >= 0.0, "below the table: {p}");
+            assert!(d <= 0.1 + 1e-6, "out of range: {d}");
+            assert!(d >= 0.01 + DEAD_ZONE_PAD, "in the dead zone: {d}");
+            n += 1;
+        }
+    }
+    let stats = ghosts.stats();
+    assert_eq!(stats.readings, readings);
+    assert_eq!(stats.phantom_cells, n);
+    // Poisson with mean 5 a reading: 200 expected, fewer kept (the dead
+    // zone, voxels drawn twice at the same pose).
+    let drawn = n + stats.dead_zone_discards;
+    assert!(
+        (100..=260).contains(&drawn),
+        "{drawn} phantoms in {readings} readings"
+    );
+    assert!(stats.dead_zone_discards > 0);
+}
+
+/// Asserts the bad-input contract (exit 2, one line naming the file and
+/// the field, nothing on stdout).
+fn assert_bad(out: &Output, file: &Path, field: &str) {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{field}: {stderr}");
+    assert!(out.stdout.is_empty(), "{field}: output on bad input");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr:?}");
+    assert!(stderr.contains(&file.display().to_string()), "{stderr}");
+    assert!(stderr.contains(field), "names {field}: {stderr}");
+}
+
+#[test]
+fn bad_sensor_imperfections_are_bad_input_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (line, field)) in [
+        ("dropout = 1.5", "sensor.dropout"),
+        ("dropout = -0.1", "sensor.dropout"),
+        ("dropout = nan", "sensor.dropout"),
+        ("noise_std = -0.001", "sensor.noise_std"),
+        ("noise_std = inf", "sensor.noise_std"),
+        ("noise_std = 0.5", "sensor.noise_std"),
+        ("false_positive_rate = -1.0", "sensor.false_positive_rate"),
+        ("false_positive_rate = 1e9", "sensor.false_positive_rate"),
+        ("false_positive_rate = nan", "sensor.false_positive_rate"),
+        ("latency_steps = -1", "sensor.latency_steps"),
+        ("latency_steps = 1.5", "sensor.latency_steps"),
+        ("latency_steps = 100000", "sensor.latency_steps"),
+        ("seed = -3", "sensor.seed"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let path = write(
+            dir.path(),
+            &format!("bad{i}.toml"),
+            &with_sensor(SEED, line),
+        );
+        let out = armtwin(&["run", path.to_str().unwrap(), "--no-record", "--json"]);
+        assert_bad(&out, &path, field);
+    }
+    // Only the proximity sensor has samples to make imperfect.
+    let object =
+        with_sensor(SEED, "dropout = 0.2").replace("model = \"proximity\"", "model = \"object\"");
+    let path = write(dir.path(), "object.toml", &object);
+    assert_bad(
+        &armtwin(&["calibrate", path.to_str().unwrap()]),
+        &path,
+        "sensor.dropout",
+    );
+    // ...also when --sensor puts another model in the scene's place.
+    for sensor in ["contact", "object"] {
+        let out = armtwin(&["run", NOISY, "--no-record", "--sensor", sensor]);
+        assert_bad(&out, Path::new(NOISY), "sensor.noise_std");
+        let out = armtwin(&["sweep", NOISY, "--layouts", "2", "--sensor", sensor]);
+        assert_bad(&out, Path::new(NOISY), "sensor.noise_std");
+    }
+    // A seed alone changes nothing, whatever the model.
+    let seeded =
+        with_sensor(SEED, "seed = 7").replace("model = \"proximity\"", "model = \"contact\"");
+    let path = write(dir.path(), "seeded.toml", &seeded);
+    assert!(
+        armtwin(&["calibrate", path.to_str().unwrap()])
+            .status
+            .success()
+    );
+}
