@@ -676,8 +676,8 @@ impl Recorder {
     /// An imperfect sensor's `reported` samples and `phantoms` behind the
     /// known batch `first_index`, at `world/sensor/reported/<first_index>`
     /// and `world/sensor/phantoms/<first_index>`: what the planner was told,
-    /// beside the true surface. One `log` per discovery, as for `known`
-    /// (tens a run, not one a frame).
+    /// beside the true surface. One `log` per discovery (tens a run, not
+    /// one a frame, and only with an imperfect sensor).
     pub fn reported(&self, first_index: usize, reported: &[Point3<f64>], phantoms: &[Point3<f64>]) {
         let Some(inner) = &self.inner else { return };
         for (entity, points, color) in [
