@@ -27,34 +27,47 @@ fn run(s: &(LoadedScene, Calibration, RunOptions), recorder: Recorder) -> RunRep
 }
 
 /// Real-time factors over a few runs, printed once so the numbers sit
-/// next to criterion's timings: headless and recording, side by side.
+/// next to criterion's timings: headless and recording, alternating, and
+/// the recording's overhead as the median of each pair's ratio (a ratio
+/// of neighbours holds when the machine's speed drifts).
 fn real_time_factors() {
     let dir = tempfile::tempdir().expect("temp dir");
     for name in ["seed", "seed-empty", "wall", "gap"] {
         let s = setup(name);
         let mut factors = [Vec::new(), Vec::new()];
-        for round in 0..3 {
+        let mut ratios = Vec::new();
+        for round in 0..ROUNDS {
+            let mut wall = [0.0; 2];
             for (k, factor) in factors.iter_mut().enumerate() {
+                let t = Instant::now();
                 let recorder = if k == 0 {
                     Recorder::disabled()
                 } else {
                     let file = dir.path().join(format!("{name}-{round}.rrd"));
                     Recorder::to_file(&file).expect("recording file")
                 };
-                let t = Instant::now();
                 let report = run(&s, recorder);
-                factor.push(report.sim_time_s / t.elapsed().as_secs_f64());
+                wall[k] = t.elapsed().as_secs_f64();
+                factor.push(report.sim_time_s / wall[k]);
             }
+            ratios.push(wall[1] / wall[0]);
         }
-        let median = |v: &mut Vec<f64>| {
-            v.sort_by(f64::total_cmp);
-            v[v.len() / 2]
-        };
         let (headless, recording) = (median(&mut factors[0]), median(&mut factors[1]));
         println!(
-            "real-time factor {name:>10}: headless {headless:6.1}x  recording {recording:6.1}x  (median of 3)"
+            "real-time factor {name:>10}: headless {headless:6.1}x  recording {recording:6.1}x  \
+             ({:.2} of headless)  recording overhead {:.2}x  (medians of {ROUNDS})",
+            recording / headless,
+            median(&mut ratios)
         );
     }
+}
+
+/// Alternating rounds behind each printed real-time factor.
+const ROUNDS: usize = 9;
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
 }
 
 /// The seed scene headless with the default planner before and after it
