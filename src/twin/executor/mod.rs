@@ -1,0 +1,270 @@
+//! The mission loop: home -> above A -> down -> grasp -> lift -> above B ->
+//! down -> release -> lift -> home, in physics.
+//!
+//! Every move between "above" poses is planned on the lattice under the
+//! free-space assumption and replanned after each step that revealed
+//! something. The short moves off the lattice (onto it, off it, straight
+//! down and up) are checked against what is known before they are made.
+//! The motors follow the plans continuously (see
+//! [`Follower`](crate::twin::trajectory::Follower)); the tracking error
+//! between the planned and the physical gripper is measured throughout.
+//!
+//! Here: the options, the checks and building before a run ([`prepare`]),
+//! and the mission's phases. The motion primitives are in `motion.rs`, the
+//! plan-follow-sense-replan loop in `replan.rs`, the counts and the report
+//! made of them in `report.rs`.
+
+mod motion;
+mod replan;
+mod report;
+
+use report::RunStats;
+
+use super::preflight::{self, Waypoints};
+use super::sensor::{Reading, Sensor};
+use super::sensor_noise::{DelayLine, Imperfection};
+use super::world::TwinWorld;
+use crate::error::Error;
+use crate::kinematics::{Arm, Joints};
+use crate::planning::{
+    self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Planner, StateSet, TableRule,
+};
+use crate::record::Recorder;
+use crate::report::RunReport;
+use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
+use crate::vision::Calibration;
+use std::time::Instant;
+
+/// What to run: the scene's settings, possibly overridden on the command
+/// line.
+#[derive(Debug, Clone)]
+pub struct RunOptions {
+    /// The planning algorithm.
+    pub planner: PlannerKind,
+    /// The sensor model.
+    pub sensor: SensorModel,
+    /// The hidden obstacles.
+    pub obstacles: Vec<Obstacle>,
+    /// The layout file they came from, when not the scene (for errors).
+    pub obstacles_file: Option<std::path::PathBuf>,
+    /// Check every "no path" verdict with an independent exhaustive search
+    /// on the same knowledge (slow where the lattice is open on both sides;
+    /// for regression suites and tests).
+    pub verify_verdicts: bool,
+}
+
+impl RunOptions {
+    /// The scene's own settings.
+    pub fn from_scene(loaded: &LoadedScene) -> Self {
+        let s = &loaded.scene;
+        Self {
+            planner: s.planner.algorithm,
+            sensor: s.sensor.model,
+            obstacles: s.obstacles.clone(),
+            obstacles_file: None,
+            verify_verdicts: false,
+        }
+    }
+}
+
+/// Why a mission stopped short.
+#[derive(Debug, Clone, PartialEq)]
+enum Stop {
+    /// No path exists in what the planner knows (or the search gave up).
+    Unreachable {
+        phase: &'static str,
+        gave_up: bool,
+        reason: String,
+    },
+    /// A move off the lattice is blocked by what the sensor found.
+    Blocked { phase: &'static str },
+    /// The suction cup found no body where the camera said it was.
+    GraspFailed { distance_m: f64 },
+}
+
+/// Record every this many physics steps (60 Hz at 240 Hz physics).
+const RECORD_EVERY: u64 = 4;
+/// Spacing of the inverse-kinematics samples of a vertical move.
+const VERTICAL_STEP: f64 = 0.005;
+
+/// A mission ready to run: everything checked that can be checked before
+/// the simulation starts, so that bad input fails before any output.
+pub struct Mission<'a> {
+    cell: Cell<'a>,
+    /// One planner for the whole run, aimed at each motion's goal in turn
+    /// (its arrays are made once).
+    planner: Box<dyn planning::Planner>,
+}
+
+/// Checks the task against the arm and the sensor, builds the twin world.
+/// Errors are bad input (exit code 2): a point out of reach, a sensor too
+/// short-sighted for the lattice.
+pub fn prepare<'a>(
+    loaded: &'a LoadedScene,
+    calibration: &'a Calibration,
+    options: &'a RunOptions,
+) -> Result<Mission<'a>, Error> {
+    let cell = Cell::new(loaded, calibration, options)?;
+    let planner = planning::planner(
+        options.planner,
+        &cell.lattice,
+        Goal::default(),
+        loaded.scene.planner.max_expansions,
+    );
+    Ok(Mission { cell, planner })
+}
+
+impl Mission<'_> {
+    /// Runs the pick and place, recording into `recorder`, and reports.
+    pub fn run(self, recorder: Recorder) -> RunReport {
+        let started = Instant::now();
+        let Mission { cell, mut planner } = self;
+        let gripper = cell.arm.forward(cell.target);
+        let mut ex = Executor {
+            cell,
+            rec: recorder,
+            stats: RunStats::new(gripper),
+        };
+        let outcome = ex.mission(planner.as_mut());
+        let report = ex.report(outcome, started.elapsed().as_secs_f64());
+        ex.rec.finish();
+        report
+    }
+}
+
+/// The work cell a mission runs in, checked and built before the run:
+/// the arm, its lattice and collision oracle, the physics world, the
+/// sensor, the task's waypoints.
+struct Cell<'a> {
+    loaded: &'a LoadedScene,
+    calibration: &'a Calibration,
+    options: &'a RunOptions,
+    arm: Arm,
+    lattice: Lattice,
+    oracle: CollisionOracle,
+    /// The states the current motion's plans have expanded.
+    expanded_once: StateSet,
+    world: TwinWorld,
+    sensor: Sensor,
+    /// Readings on their way to the planner (`sensor.latency_steps` > 0).
+    delay: Option<DelayLine<Reading>>,
+    way: Waypoints,
+    max_speed: f64,
+    max_accel: f64,
+    /// The motors' current target.
+    target: Joints,
+    /// Whether events also go to stderr as they happen (`ARMTWIN_TRACE`,
+    /// read once per run).
+    trace: bool,
+}
+
+/// A mission running: the cell, what is recorded, what is counted.
+struct Executor<'a> {
+    cell: Cell<'a>,
+    rec: Recorder,
+    stats: RunStats,
+}
+
+impl<'a> Cell<'a> {
+    fn new(
+        loaded: &'a LoadedScene,
+        calibration: &'a Calibration,
+        options: &'a RunOptions,
+    ) -> Result<Self, Error> {
+        let scene = &loaded.scene;
+        let arm = Arm::from_spec(&scene.arm);
+        let steps = scene.arm.step_deg.map(f64::to_radians);
+        let lattice = Lattice::new(&arm, steps);
+        let geometry = ArmGeometry::new(&arm, scene.arm.tool_length);
+        let margin = scene.planner.margin;
+
+        let way = preflight::waypoints(loaded, &arm, &geometry, calibration)?;
+        let oracle = CollisionOracle::new(
+            lattice.clone(),
+            geometry.clone(),
+            KnownWorld::new(&scene.table),
+            margin,
+        );
+        preflight::sensor_range(loaded, &oracle, &geometry, options)?;
+        let home = Joints::from_degrees(scene.arm.home_deg);
+        let body_at = preflight::body_at(calibration);
+        preflight::obstacles(loaded, &geometry, home, body_at, &way, options)?;
+        let world = TwinWorld::new(scene, &geometry, home, body_at, &options.obstacles);
+        let sensor = Sensor::new(
+            options.sensor,
+            scene.sensor.range,
+            scene.sensor.voxel,
+            margin,
+            &options.obstacles,
+            &scene.table,
+            Imperfection::of(&scene.sensor),
+        );
+        let delay =
+            (scene.sensor.latency_steps > 0).then(|| DelayLine::new(scene.sensor.latency_steps));
+        Ok(Self {
+            loaded,
+            calibration,
+            options,
+            arm,
+            expanded_once: StateSet::new(lattice.len()),
+            lattice,
+            oracle,
+            world,
+            sensor,
+            delay,
+            way,
+            max_speed: scene.arm.max_speed_deg_s.to_radians(),
+            max_accel: scene.arm.max_accel_deg_s2.to_radians(),
+            target: home,
+            trace: std::env::var_os("ARMTWIN_TRACE").is_some(),
+        })
+    }
+}
+
+impl Executor<'_> {
+    /// The whole pick and place.
+    fn mission(&mut self, planner: &mut dyn Planner) -> Result<(), Stop> {
+        self.rec
+            .scene(&self.cell.loaded.scene, &self.cell.options.obstacles);
+        self.rec.calibration(self.cell.calibration);
+        self.record(true);
+        self.event("INFO", "phase: settle at home");
+        self.cell
+            .world
+            .set_targets(self.cell.target, Joints::new(0.0, 0.0, 0.0));
+        self.settle(0.25);
+
+        let home = self.cell.target;
+        self.event("INFO", "phase: to A");
+        let above_a = self.go_above(planner, "to A", self.cell.way.above_a)?;
+        let at_a = self.vertical("down to A", above_a, self.cell.way.at_a, TableRule::Include)?;
+        self.settle(0.2);
+        self.grasp()?;
+        self.settle(0.2);
+        let load = self.load();
+        self.cell.oracle.set_load(Some(load));
+        self.vertical("lift at A", at_a, self.cell.way.above_a, TableRule::Ignore)?;
+
+        self.event("INFO", "phase: to B");
+        let above_b = self.go_above(planner, "to B", self.cell.way.above_b)?;
+        let at_b = self.vertical("down to B", above_b, self.cell.way.at_b, TableRule::Ignore)?;
+        self.settle(0.3);
+        self.cell.world.release();
+        self.event("INFO", "release");
+        self.settle(0.3);
+        self.cell.oracle.set_load(None);
+        self.vertical("lift at B", at_b, self.cell.way.above_b, TableRule::Include)?;
+
+        self.event("INFO", "phase: home");
+        self.go_to(planner, "home", home)?;
+        self.settle(0.5);
+        Ok(())
+    }
+
+    fn event(&self, level: &str, text: &str) {
+        if self.cell.trace {
+            eprintln!("[{:8.3} s] {level:5} {text}", self.cell.world.time());
+        }
+        self.rec.event(level, text);
+    }
+}

@@ -1,0 +1,253 @@
+//! The motion primitives: onto and off the lattice, straight and vertical
+//! moves checked against what is known, following a trajectory in physics,
+//! holding still, the grasp; and what each physics step measures and
+//! records.
+
+use super::{Executor, RECORD_EVERY, Stop, VERTICAL_STEP};
+use crate::kinematics::Joints;
+use crate::planning::{Goal, Lattice, Load, Planner, StateId, TableRule};
+use crate::twin::trajectory::Follower;
+use crate::twin::world::RATE_HZ;
+use nalgebra::{Point3, Vector3};
+
+impl Executor<'_> {
+    /// Moves to the lattice state nearest an inverse-kinematics solution of
+    /// `point`, then onto the exact solution. Returns it.
+    pub(super) fn go_above(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        point: Point3<f64>,
+    ) -> Result<Joints, Stop> {
+        let solutions = self.cell.arm.inverse(point).solutions;
+        self.reach(planner, phase, &solutions)
+    }
+
+    /// Moves to configuration `q` through the lattice.
+    pub(super) fn go_to(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        q: Joints,
+    ) -> Result<Joints, Stop> {
+        self.reach(planner, phase, &[q])
+    }
+
+    /// Snap onto the lattice, plan and follow to the states nearest any of
+    /// `targets`, then step off onto the exact target reached.
+    pub(super) fn reach(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        targets: &[Joints],
+    ) -> Result<Joints, Stop> {
+        let mut goal_states = Vec::new();
+        let mut exact = Vec::new();
+        for &q in targets {
+            if let Some(s) = self.snap(q) {
+                goal_states.push(s);
+                exact.push((s, q));
+            }
+        }
+        if goal_states.is_empty() {
+            return Err(Stop::Unreachable {
+                phase,
+                gave_up: false,
+                reason:
+                    "no lattice state next to the target can be reached from it in a straight move"
+                        .to_string(),
+            });
+        }
+        let here = self.cell.target;
+        let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
+        self.straight(phase, &[here, self.cell.lattice.joints(start)])?;
+        let goal = Goal::new(&self.cell.lattice, &goal_states);
+        planner.retarget(goal.clone());
+        let end = self.follow_plans(phase, start, &goal, planner)?;
+        let q = exact
+            .iter()
+            .find(|(s, _)| *s == end)
+            .map(|&(_, q)| q)
+            .unwrap_or_else(|| self.cell.lattice.joints(end));
+        self.straight(phase, &[self.cell.lattice.joints(end), q])?;
+        Ok(q)
+    }
+
+    /// The lattice state next to `q` that the arm can reach from `q` in a
+    /// straight move: the nearest, else the nearest corner of its cell.
+    pub(super) fn snap(&mut self, q: Joints) -> Option<StateId> {
+        let nearest = self.cell.lattice.nearest(q)?;
+        let mut candidates = vec![nearest];
+        let mut around = Vec::new();
+        self.cell.lattice.neighbors(nearest, &mut around);
+        let dist = |l: &Lattice, s: StateId| (l.joints(s) - q).norm_squared();
+        around
+            .sort_by(|&x, &y| dist(&self.cell.lattice, x).total_cmp(&dist(&self.cell.lattice, y)));
+        candidates.extend(around);
+        candidates.into_iter().find(|&s| {
+            self.cell.oracle.state_free(s)
+                && self
+                    .cell
+                    .oracle
+                    .motion_free(q, self.cell.lattice.joints(s), TableRule::Include)
+        })
+    }
+
+    /// A vertical move of the gripper from `from` (joints) to `to`
+    /// (gripper point), through inverse-kinematics samples on the same
+    /// branch. Returns the final joints.
+    pub(super) fn vertical(
+        &mut self,
+        phase: &'static str,
+        from: Joints,
+        to: Point3<f64>,
+        table: TableRule,
+    ) -> Result<Joints, Stop> {
+        let start = self.cell.arm.forward(from);
+        let n = ((to - start).norm() / VERTICAL_STEP).ceil().max(1.0) as usize;
+        let mut points = vec![from];
+        let mut prev = from;
+        for k in 1..=n {
+            let p = start + (to - start) * (k as f64 / n as f64);
+            let next = self
+                .cell
+                .arm
+                .inverse(p)
+                .solutions
+                .into_iter()
+                .min_by(|a, b| a.distance(prev).total_cmp(&b.distance(prev)))
+                .ok_or(Stop::Blocked { phase })?;
+            points.push(next);
+            prev = next;
+        }
+        for w in points.windows(2) {
+            if !self.cell.oracle.motion_free(w[0], w[1], table) {
+                self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
+                return Err(Stop::Blocked { phase });
+            }
+        }
+        self.follow(&points);
+        Ok(prev)
+    }
+
+    /// A checked straight joint move through `points`.
+    pub(super) fn straight(&mut self, phase: &'static str, points: &[Joints]) -> Result<(), Stop> {
+        for w in points.windows(2) {
+            if w[0].distance(w[1]) > 0.0
+                && !self.cell.oracle.motion_free(w[0], w[1], TableRule::Include)
+            {
+                self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
+                return Err(Stop::Blocked { phase });
+            }
+        }
+        self.follow(points);
+        Ok(())
+    }
+
+    /// Follows `points` to the end without sensing.
+    pub(super) fn follow(&mut self, points: &[Joints]) {
+        let mut f = Follower::new(points, self.cell.max_speed, self.cell.max_accel, 0.0);
+        while !f.done() {
+            self.tick(&mut f);
+        }
+    }
+
+    /// One physics step along `f`; returns whether a vertex was reached.
+    pub(super) fn tick(&mut self, f: &mut Follower) -> bool {
+        let dt = 1.0 / RATE_HZ as f64;
+        let (q, qdot, hit) = f.advance(dt);
+        self.cell.target = q;
+        self.cell.world.set_targets(q, qdot);
+        self.cell.world.step();
+        self.stats.ticks += 1;
+        self.observe();
+        hit
+    }
+
+    /// Holds the current target for `seconds`.
+    pub(super) fn settle(&mut self, seconds: f64) {
+        self.cell
+            .world
+            .set_targets(self.cell.target, Joints::new(0.0, 0.0, 0.0));
+        let n = (seconds * RATE_HZ as f64).round() as u64;
+        for _ in 0..n {
+            self.cell.world.step();
+            self.stats.ticks += 1;
+            self.observe();
+        }
+    }
+
+    /// Measures tracking and path length after a step; records.
+    pub(super) fn observe(&mut self) {
+        let actual = self.cell.world.joints();
+        let gripper = self.cell.arm.forward(actual);
+        let error = (gripper - self.cell.arm.forward(self.cell.target)).norm();
+        self.stats.max_tracking = self.stats.max_tracking.max(error);
+        self.stats.path_length += (gripper - self.stats.last_gripper).norm();
+        self.stats.last_gripper = gripper;
+        if self.stats.ticks.is_multiple_of(RECORD_EVERY) {
+            self.record(false);
+        }
+    }
+
+    pub(super) fn record(&self, force: bool) {
+        if !self.rec.is_enabled() && !force {
+            return;
+        }
+        self.rec.set_time(self.stats.steps, self.cell.world.time());
+        let actual = self.cell.world.joints();
+        let mut parts = Vec::new();
+        self.cell
+            .oracle
+            .geometry()
+            .with_load(None)
+            .parts(actual, &mut parts);
+        self.rec.arm(&parts);
+        let (center, yaw) = self.cell.world.body_pose();
+        self.rec
+            .body(center, yaw, self.cell.world.body_half_extents());
+        let error =
+            (self.cell.arm.forward(actual) - self.cell.arm.forward(self.cell.target)).norm();
+        self.rec.joints(self.cell.target, actual, error);
+        self.rec.trail(self.cell.arm.forward(actual));
+    }
+
+    /// Attaches the body if the suction cup is on it.
+    pub(super) fn grasp(&mut self) -> Result<(), Stop> {
+        let geometry = self.cell.oracle.geometry().clone();
+        let tip = self.cell.world.tool_tip(&geometry);
+        let (center, _) = self.cell.world.body_pose();
+        let top = center + Vector3::z() * self.cell.world.body_half_extents()[2];
+        let distance = (tip - top).norm() - geometry.tool_radius;
+        if distance > 0.01 {
+            self.event(
+                "ERROR",
+                &format!(
+                    "grasp failed: the body is {:.1} mm from the suction cup",
+                    distance * 1e3
+                ),
+            );
+            return Err(Stop::GraspFailed {
+                distance_m: distance,
+            });
+        }
+        self.cell.world.grasp();
+        self.event("INFO", "grasp");
+        Ok(())
+    }
+
+    /// The body as the arm now holds it, measured in the twin.
+    pub(super) fn load(&self) -> Load {
+        let (center, yaw) = self.cell.world.body_pose();
+        let q = self.cell.world.joints();
+        let geometry = self.cell.oracle.geometry();
+        let d = center - geometry.tool_tip(q);
+        let arm_yaw = self.cell.arm.base_yaw + q.yaw;
+        let (s, c) = arm_yaw.sin_cos();
+        Load {
+            half_extents: self.cell.world.body_half_extents(),
+            yaw_offset: yaw - arm_yaw,
+            offset: [c * d.x + s * d.y, -s * d.x + c * d.y, d.z],
+        }
+    }
+}

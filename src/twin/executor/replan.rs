@@ -1,0 +1,280 @@
+//! The replanning loop: plan, follow, sense, replan until the goal is
+//! reached or no path is left, and the words for why none is.
+
+use super::{Executor, Stop};
+use crate::kinematics::Joints;
+use crate::planning::{self, Blocker, Goal, Outcome, Planner, StateId};
+use crate::report::{MotionReport, PlanReport};
+use crate::scene::SensorModel;
+use crate::twin::sensor::Reading;
+use crate::twin::trajectory::{self, Follower};
+use nalgebra::Point3;
+use std::time::Instant;
+
+impl Executor<'_> {
+    /// Plans, follows and replans towards `goal` until it is reached.
+    pub(super) fn follow_plans(
+        &mut self,
+        phase: &'static str,
+        start: StateId,
+        goal: &Goal,
+        planner: &mut dyn Planner,
+    ) -> Result<StateId, Stop> {
+        let mut motion = MotionReport::new(phase);
+        let mut current = start;
+        // The target's speed and direction when the last plan was left.
+        let mut speed = 0.0;
+        let mut heading: Option<(Joints, Joints)> = None;
+        let mut first = true;
+        self.cell.expanded_once.clear();
+        // Sense where we stand before the first plan.
+        if self.sense(planner) {
+            motion.discoveries += 1;
+        }
+        loop {
+            let plan = planner.plan(&mut self.cell.oracle, current);
+            motion.expansions += plan.expansions;
+            motion.plan_time_s += plan.time_s;
+            if first {
+                first = false;
+            } else {
+                motion.replans += 1;
+                motion.replan_expansions += plan.expansions;
+            }
+            for &s in planner.expanded() {
+                if self.cell.expanded_once.insert(s) {
+                    motion.expanded_states += 1;
+                }
+            }
+            motion.plans.push(PlanReport {
+                outcome: plan.outcome,
+                moves: plan.path.len().saturating_sub(1) as u64,
+                cost: plan.cost.is_finite().then_some(plan.cost),
+                expansions: plan.expansions,
+                time_s: plan.time_s,
+                // On a copy of the oracle: the check decides edges the
+                // planner never asked about, and the run's oracle counts
+                // are the planner's work.
+                confirmed: (plan.outcome != Outcome::Found && self.cell.options.verify_verdicts)
+                    .then(|| {
+                        !planning::connectivity(&mut self.cell.oracle.clone(), current, goal)
+                            .connected()
+                    }),
+            });
+            let expanded: Vec<Point3<f64>> = planner
+                .expanded()
+                .iter()
+                .map(|&s| self.cell.lattice.gripper(s))
+                .collect();
+            self.rec.expanded(&expanded);
+            if plan.outcome != Outcome::Found {
+                let gave_up = plan.outcome == Outcome::GaveUp;
+                let reason = self.why_no_path(current, goal, gave_up);
+                self.event(
+                    "ERROR",
+                    &format!(
+                        "{phase}: {} after {} expansions: {reason}",
+                        if gave_up {
+                            "search gave up"
+                        } else {
+                            "goal unreachable"
+                        },
+                        plan.expansions
+                    ),
+                );
+                self.stats.motions.push(motion);
+                return Err(Stop::Unreachable {
+                    phase,
+                    gave_up,
+                    reason,
+                });
+            }
+            self.event(
+                "INFO",
+                &format!(
+                    "{phase}: plan of {} moves, cost {:.3}, {} expansions",
+                    plan.path.len() - 1,
+                    plan.cost,
+                    plan.expansions
+                ),
+            );
+            let points: Vec<Point3<f64>> = plan
+                .path
+                .iter()
+                .map(|&s| self.cell.lattice.gripper(s))
+                .collect();
+            self.rec.plan(&points);
+            if plan.path.len() == 1 {
+                break;
+            }
+            let joints: Vec<Joints> = plan
+                .path
+                .iter()
+                .map(|&s| self.cell.lattice.joints(s))
+                .collect();
+            let v0 = trajectory::entry_speed(speed, heading, &joints);
+            let mut f = Follower::new(&joints, self.cell.max_speed, self.cell.max_accel, v0);
+            let mut replan = false;
+            let mut i = 0;
+            // The contact sensor checks each move before it is made.
+            if self.touches_next(planner, &joints, i, &plan.path) {
+                motion.discoveries += 1;
+                continue;
+            }
+            while !f.done() {
+                if !self.tick(&mut f) {
+                    continue;
+                }
+                i = f.reached();
+                current = plan.path[i];
+                self.stats.steps += 1;
+                motion.steps += 1;
+                if self.sense(planner) {
+                    motion.discoveries += 1;
+                    replan = true;
+                    break;
+                }
+                if i + 1 < plan.path.len() && self.touches_next(planner, &joints, i, &plan.path) {
+                    motion.discoveries += 1;
+                    replan = true;
+                    break;
+                }
+            }
+            speed = f.speed();
+            heading = (i > 0).then(|| (joints[i - 1], joints[i]));
+            // A plan may end short of the goal (the seed rule's climb):
+            // then plan on from where it ended.
+            if !replan && goal.contains(current) {
+                break;
+            }
+        }
+        self.stats.motions.push(motion);
+        Ok(current)
+    }
+
+    /// Why a plan from `start` to `goal` found no path, in words: a blocked
+    /// start, every goal state blocked, or no way between them.
+    pub(super) fn why_no_path(&mut self, start: StateId, goal: &Goal, gave_up: bool) -> String {
+        if let Some(b) = self.cell.oracle.blocker(start) {
+            let margin = self.cell.loaded.scene.planner.margin;
+            let mut why = format!("the start (the arm where it stands) is blocked: {b}");
+            if b != Blocker::Contact {
+                why += &format!(
+                    " ({:.2} mm away, planner.margin is {:.2} mm)",
+                    self.cell.oracle.clearance(start) * 1e3,
+                    margin * 1e3
+                );
+            }
+            if b == Blocker::Obstacle && self.cell.options.sensor == SensorModel::Proximity {
+                why += &format!(
+                    "; the sensor reports whole voxels of sensor.voxel = {} m, which stand up to a voxel proud of the surface",
+                    self.cell.loaded.scene.sensor.voxel
+                );
+                if self.cell.sensor.imperfection().is_some() {
+                    why += "; the sensor is imperfect: what blocks it may be displaced, a phantom or a late reading";
+                }
+            }
+            return why;
+        }
+        let mut blockers: Vec<Blocker> = goal
+            .states()
+            .iter()
+            .filter_map(|&g| self.cell.oracle.blocker(g))
+            .collect();
+        if blockers.len() == goal.states().len() {
+            blockers.sort();
+            blockers.dedup();
+            let list: Vec<String> = blockers.iter().map(Blocker::to_string).collect();
+            return format!(
+                "every goal state ({} inverse-kinematics solution(s) on the lattice) is blocked: {}",
+                goal.states().len(),
+                list.join("; ")
+            );
+        }
+        if gave_up {
+            format!(
+                "the search hit planner.max_expansions ({}) before finding a path",
+                self.cell.loaded.scene.planner.max_expansions
+            )
+        } else {
+            "start and goal are free, but no path joins them through what is known".to_string()
+        }
+    }
+
+    /// Senses at the arm's actual configuration; tells the planner what
+    /// changed. Returns whether anything new was found.
+    pub(super) fn sense(&mut self, planner: &mut dyn Planner) -> bool {
+        let q = self.cell.world.joints();
+        let reading = self.cell.sensor.sense(self.cell.oracle.geometry(), q);
+        self.rec.sensor(&reading.rays);
+        // The rays show when the sensor looked; the planner hears of it
+        // `latency_steps` lattice moves later.
+        let reading = match &mut self.cell.delay {
+            Some(line) => {
+                line.push(self.stats.steps, reading);
+                Reading::merged(line.due(self.stats.steps))
+            }
+            None => reading,
+        };
+        let Some(discovery) = reading.discovery else {
+            return false;
+        };
+        self.stats.first_news_step.get_or_insert(self.stats.steps);
+        let before = self.cell.oracle.world().solids().len();
+        let t = Instant::now();
+        let changed = self.cell.oracle.discover(&discovery);
+        self.stats.discover_time += t.elapsed().as_secs_f64();
+        let solids = &self.cell.oracle.world().solids()[before..];
+        self.rec.known(before, solids);
+        if self.cell.sensor.imperfection().is_some() {
+            self.rec
+                .reported(before, &reading.reported, &reading.phantoms);
+        }
+        self.event(
+            "WARN",
+            &format!(
+                "obstacle found: {} new solid(s), {} planned edge(s) blocked",
+                solids.len(),
+                changed.len()
+            ),
+        );
+        let t = Instant::now();
+        planner.update(&mut self.cell.oracle, &changed);
+        self.stats.update_time += t.elapsed().as_secs_f64();
+        true
+    }
+
+    /// The contact sensor's check of the move `path[i] -> path[i + 1]`;
+    /// a touch removes the target state and returns true.
+    pub(super) fn touches_next(
+        &mut self,
+        planner: &mut dyn Planner,
+        joints: &[Joints],
+        i: usize,
+        path: &[StateId],
+    ) -> bool {
+        if self.cell.sensor.model() != SensorModel::Contact || i + 1 >= joints.len() {
+            return false;
+        }
+        if !self
+            .cell
+            .sensor
+            .would_touch(self.cell.oracle.geometry(), joints[i], joints[i + 1])
+        {
+            return false;
+        }
+        let t = Instant::now();
+        let changed = self.cell.oracle.block(path[i + 1]);
+        self.stats.discover_time += t.elapsed().as_secs_f64();
+        let p = self.cell.lattice.gripper(path[i + 1]);
+        self.rec.sensor(&[(self.cell.lattice.gripper(path[i]), p)]);
+        self.event(
+            "WARN",
+            &format!("contact ahead: state {} removed", path[i + 1]),
+        );
+        let t = Instant::now();
+        planner.contact(&mut self.cell.oracle, path[i + 1], &changed);
+        self.stats.update_time += t.elapsed().as_secs_f64();
+        true
+    }
+}
