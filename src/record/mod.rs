@@ -835,9 +835,11 @@ mod tests {
                 scene.body.size.map(|s| 0.5 * s),
             );
             if i % 20 == 10 {
-                // A few voxels of the hidden obstacle's face become known.
+                // A few voxels of the hidden obstacle's face become known;
+                // the last discovery is big enough to start a new piece.
                 let voxel = 0.01f32;
-                let solids: Vec<KnownSolid> = (0..20)
+                let count = if i + 20 > n { KNOWN_PIECE } else { 20 };
+                let solids: Vec<KnownSolid> = (0..count)
                     .map(|k| {
                         let c = Vector::new(
                             (obstacle.center[0] - 0.5 * obstacle.size[0]) as f32,
@@ -916,7 +918,8 @@ mod tests {
             "world/obstacles/hidden/0",
             "world/obstacles/hidden/1",
             "world/obstacles/known/0",
-            "world/obstacles/known/20",
+            // The big last discovery (see `write_synthetic`) starts a piece.
+            "world/obstacles/known/40",
             "world/plan",
             "world/trail",
             "world/sensor",
@@ -937,6 +940,11 @@ mod tests {
                 out.chars().take(4000).collect::<String>()
             );
         }
+        // The second discovery extends the first piece: no entity of its own.
+        assert!(
+            !out.contains("world/obstacles/known/20 "),
+            "the second discovery made an entity of its own"
+        );
     }
 
     #[test]
