@@ -18,6 +18,7 @@
 //! | [`merge`] | shard results back into one sweep |
 //! | [`csv`] | one CSV row per run |
 //! | [`plot`] | a PNG of the distributions |
+//! | [`ompl`] | the sweep as an OMPL benchmark log (Planner Arena) |
 //! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
 
 pub mod check;
@@ -25,6 +26,7 @@ pub mod csv;
 pub mod generate;
 pub mod junit;
 pub mod merge;
+pub mod ompl;
 pub mod plot;
 pub mod progress;
 pub mod result;

@@ -3,6 +3,7 @@
 
 use super::sweep::{OutputArgs, emit};
 use crate::batch::merge;
+use crate::batch::ompl::Provenance;
 use crate::error::Error;
 use std::path::PathBuf;
 
@@ -27,6 +28,8 @@ pub fn main(args: &MergeArgs) -> Result<u8, Error> {
         .map(|p| merge::read(p).map(|r| (p.clone(), r)))
         .collect::<Result<Vec<_>, Error>>()?;
     let merged = merge::merge(parts)?;
-    emit(&merged, &args.output)?;
+    // Shards do not carry where and when they ran, so the log says where
+    // and when they were merged.
+    emit(&merged, &args.output, &Provenance::here_and_now())?;
     Ok(merged.exit_code())
 }

@@ -2,10 +2,12 @@
 //! the sweep itself is [`crate::batch::sweep`]'s.
 
 use super::generate::ShapeArgs;
+use crate::batch::ompl::{self, Provenance};
 use crate::batch::shard::{self, Shard};
 use crate::batch::sweep::{self, SweepOptions, SweepResult};
 use crate::batch::{csv, parse_count, plot, write_file};
 use crate::error::Error;
+use crate::export::write_atomically;
 use crate::scene::{PlannerKind, SensorModel};
 use std::path::PathBuf;
 
@@ -25,6 +27,10 @@ pub struct OutputArgs {
     /// Also draw the distributions per planner into a PNG.
     #[arg(long, value_name = "FILE.png")]
     pub plot: Option<PathBuf>,
+    /// Also write the runs as an OMPL benchmark log, for
+    /// `ompl_benchmark_statistics` and Planner Arena.
+    #[arg(long, value_name = "FILE.log")]
+    pub ompl_log: Option<PathBuf>,
 }
 
 /// The flags of `armtwin sweep`.
@@ -100,13 +106,19 @@ pub fn main(args: &SweepArgs) -> Result<u8, Error> {
     if !shard.is_whole() {
         eprintln!("sweep: shard {shard} (from {source})");
     }
+    let provenance = Provenance::here_and_now();
     let result = sweep::sweep(&args.options(), shard)?;
-    emit(&result, &args.output)?;
+    emit(&result, &args.output, &provenance)?;
     Ok(result.exit_code())
 }
 
-/// Writes `result` where `output` says, and the table or JSON to stdout.
-pub fn emit(result: &SweepResult, output: &OutputArgs) -> Result<(), Error> {
+/// Writes `result` where `output` says, and the table or JSON to stdout;
+/// `provenance` is where and when the OMPL log says the experiment ran.
+pub fn emit(
+    result: &SweepResult,
+    output: &OutputArgs,
+    provenance: &Provenance,
+) -> Result<(), Error> {
     // Serialising our own plain structs cannot fail.
     let json = serde_json::to_string_pretty(result).expect("result serialises");
     if let Some(path) = &output.out {
@@ -120,6 +132,12 @@ pub fn emit(result: &SweepResult, output: &OutputArgs) -> Result<(), Error> {
     if let Some(path) = &output.plot {
         plot::distributions(result, path)?;
         eprintln!("plot: {}", path.display());
+    }
+    // After the others, so that a log path that cannot be written (bad
+    // input, exit 2) does not cost a long sweep's other results.
+    if let Some(path) = &output.ompl_log {
+        write_atomically(path, &ompl::benchmark_log(result, provenance))?;
+        eprintln!("ompl log: {}", path.display());
     }
     if output.json {
         println!("{json}");
