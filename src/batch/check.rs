@@ -12,6 +12,7 @@
 //! `expect.error = "FIELD"`: it passes when the run is rejected as bad input
 //! naming that field (or a field inside it) and fails otherwise.
 
+use super::baseline::{BaselineSummary, SceneComparison};
 use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool};
@@ -73,6 +74,23 @@ pub struct SceneOutcome {
     pub recording: Option<PathBuf>,
     /// Wall time spent on this scene.
     pub wall_time_s: f64,
+    /// How it compares with the baseline (`check --baseline`); absent
+    /// without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<SceneComparison>,
+}
+
+impl SceneOutcome {
+    /// Why it failed: the failed expectations (or the input error), then
+    /// the regressions against the baseline.
+    pub fn all_reasons(&self) -> Vec<String> {
+        let regressions = self.baseline.iter().flat_map(|b| &b.regressions);
+        self.reasons
+            .iter()
+            .cloned()
+            .chain(regressions.map(|c| format!("baseline: {c}")))
+            .collect()
+    }
 }
 
 /// The whole batch.
@@ -88,18 +106,34 @@ pub struct CheckSummary {
     pub bad_input: usize,
     /// Wall time of the batch.
     pub wall_time_s: f64,
+    /// The comparison with the baseline (`check --baseline`); absent
+    /// without one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<BaselineSummary>,
 }
 
 impl CheckSummary {
     fn new(scenes: Vec<SceneOutcome>, wall_time_s: f64) -> Self {
-        let count = |v| scenes.iter().filter(|s| s.verdict == v).count();
-        Self {
-            passed: count(Verdict::Pass),
-            failed: count(Verdict::Fail),
-            bad_input: count(Verdict::BadInput),
+        let mut summary = Self {
+            passed: 0,
+            failed: 0,
+            bad_input: 0,
             scenes,
             wall_time_s,
-        }
+            baseline: None,
+        };
+        summary.recount();
+        summary
+    }
+
+    /// Counts the verdicts again (after a baseline failed some scenes).
+    pub(crate) fn recount(&mut self) {
+        let count = |v| self.scenes.iter().filter(|s| s.verdict == v).count();
+        (self.passed, self.failed, self.bad_input) = (
+            count(Verdict::Pass),
+            count(Verdict::Fail),
+            count(Verdict::BadInput),
+        );
     }
 
     /// 0 if every scene passed, 2 if any was bad input, else 1.
@@ -305,6 +339,7 @@ fn check_one(
         report: None,
         recording: None,
         wall_time_s: 0.0,
+        baseline: None,
     };
     match loaded {
         Err(e) => {
@@ -439,10 +474,11 @@ pub fn table(summary: &CheckSummary) -> String {
         .map(|s| {
             let r = s.report.as_ref();
             let num = |f: fn(&RunReport) -> u64| r.map_or("-".to_string(), |r| f(r).to_string());
-            let reason = if s.reasons.is_empty() {
+            let reasons = s.all_reasons();
+            let reason = if reasons.is_empty() {
                 s.note.clone().unwrap_or_default()
             } else {
-                s.reasons.join("; ")
+                reasons.join("; ")
             };
             [
                 s.name.clone(),
@@ -492,8 +528,17 @@ pub fn junit(summary: &CheckSummary) -> TestSuite {
             if let Some(rec) = &s.recording {
                 let _ = writeln!(out, "recording: {} (replay: rerun {0})", rec.display());
             }
-            let message = s.reasons.join("; ");
-            let text = s.reasons.join("\n");
+            if let Some(b) = &s.baseline {
+                if b.new {
+                    let _ = writeln!(out, "baseline: new: not in the baseline");
+                }
+                for c in &b.improvements {
+                    let _ = writeln!(out, "baseline: improved: {c}");
+                }
+            }
+            let reasons = s.all_reasons();
+            let message = reasons.join("; ");
+            let text = reasons.join("\n");
             let result = match s.verdict {
                 Verdict::Pass => CaseResult::Passed,
                 Verdict::Fail => CaseResult::Failure { message, text },
@@ -508,10 +553,27 @@ pub fn junit(summary: &CheckSummary) -> TestSuite {
                 system_out: out,
             }
         })
-        .collect();
+        .collect::<Vec<_>>();
+    // A scene the baseline has and the run does not is shown as skipped:
+    // not a failure, but visible where CI lists the cases.
+    let not_run = summary.baseline.iter().flat_map(|b| {
+        b.not_run.iter().map(move |n| TestCase {
+            name: n.name.clone(),
+            classname: "armtwin.check".to_string(),
+            file: n.file.clone(),
+            time_s: 0.0,
+            result: CaseResult::Skipped {
+                message: format!(
+                    "in the baseline {} but not in this run (not a failure)",
+                    b.file.display()
+                ),
+            },
+            system_out: String::new(),
+        })
+    });
     TestSuite {
         name: "armtwin check".to_string(),
-        cases,
+        cases: cases.into_iter().chain(not_run).collect(),
     }
 }
 
@@ -539,6 +601,7 @@ mod tests {
             report: None,
             recording: None,
             wall_time_s: 0.0,
+            baseline: None,
         };
         let code = |v: Vec<Verdict>| {
             CheckSummary::new(v.into_iter().map(outcome).collect(), 0.0).exit_code()

@@ -29,6 +29,11 @@ pub enum CaseResult {
         /// The full text.
         text: String,
     },
+    /// The case was not run: JUnit's `<skipped>`.
+    Skipped {
+        /// Why.
+        message: String,
+    },
 }
 
 /// One test case.
@@ -71,6 +76,11 @@ impl TestSuite {
                 }
                 CaseResult::Error { message, text } => {
                     non_success(NonSuccessKind::Error, "bad_input", message, text)
+                }
+                CaseResult::Skipped { message } => {
+                    let mut status = TestCaseStatus::skipped();
+                    status.set_message(message.as_str());
+                    status
                 }
             };
             let mut out = quick_junit::TestCase::new(case.name.as_str(), status);

@@ -11,6 +11,7 @@
 //! |---|---|
 //! | [`check`] | every scene against its `[expect]` table, summary table, exit code |
 //! | [`junit`] | the JUnit XML that CI systems display |
+//! | [`baseline`] | check's numbers saved, and a later run compared with them |
 //! | [`generate`] | seeded random obstacle layouts that keep clear of the base, A and B |
 //! | [`shard`] | which share of a sweep this process runs (flag or batch-system variables) |
 //! | [`sweep`] | one scene against many generated layouts, per planner |
@@ -21,6 +22,7 @@
 //! | [`ompl`] | the sweep as an OMPL benchmark log (Planner Arena) |
 //! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
 
+pub mod baseline;
 pub mod check;
 pub mod csv;
 pub mod generate;

@@ -1,9 +1,11 @@
 //! The flags of `armtwin check` and what it prints; the checking itself
 //! is [`crate::batch::check`]'s.
 
+use crate::batch::baseline::{self, Baseline};
 use crate::batch::check::{self, DEFAULT_SCENES_DIR, Record, Verdict};
 use crate::batch::{parse_count, write_file};
 use crate::error::Error;
+use crate::export::write_atomically;
 use std::path::PathBuf;
 
 /// The flags of `armtwin check`.
@@ -35,6 +37,14 @@ pub struct CheckArgs {
     /// Print the results as JSON instead of the table.
     #[arg(long)]
     pub json: bool,
+    /// Compare each scene with a baseline saved by --save-baseline: a
+    /// changed outcome or a number beyond the file's tolerance fails the
+    /// scene; improvements, new scenes and scenes not run are reported.
+    #[arg(long, value_name = "FILE.toml")]
+    pub baseline: Option<PathBuf>,
+    /// Save each scene's outcome and numbers as a baseline for --baseline.
+    #[arg(long, value_name = "FILE.toml")]
+    pub save_baseline: Option<PathBuf>,
 }
 
 impl CheckArgs {
@@ -58,11 +68,22 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
     } else {
         args.paths.clone()
     };
+    // Before the run, so that a bad baseline costs no time.
+    let baseline = match &args.baseline {
+        Some(path) => Some((path, Baseline::read(path)?)),
+        None => None,
+    };
     let files = check::collect_scenes(&paths)?;
-    let summary = check::check(&files, args.jobs, &args.record())?;
+    let mut summary = check::check(&files, args.jobs, &args.record())?;
+    if let Some((path, baseline)) = &baseline {
+        baseline.compare(path, &mut summary);
+    }
 
     if let Some(path) = &args.junit {
         write_file(path, &check::junit(&summary).to_xml())?;
+    }
+    if let Some(path) = &args.save_baseline {
+        write_atomically(path, &Baseline::of(&summary).to_toml())?;
     }
     for s in &summary.scenes {
         if let Some(rec) = &s.recording {
@@ -75,6 +96,16 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
                 _ => eprintln!("armtwin: {}: expectation failed: {r}", s.file.display()),
             }
         }
+        if let (Some(b), Some(path)) = (&s.baseline, &args.baseline) {
+            for c in &b.regressions {
+                eprintln!(
+                    "armtwin: {}: {}: regressed against {}: {c}",
+                    s.file.display(),
+                    s.name,
+                    path.display()
+                );
+            }
+        }
     }
     if args.json {
         // Serialising our own plain structs cannot fail.
@@ -84,6 +115,9 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
         );
     } else {
         print!("{}", check::table(&summary));
+        if let Some(report) = baseline::report(&summary) {
+            print!("{report}");
+        }
         for s in summary.scenes.iter().filter(|s| s.verdict != Verdict::Pass) {
             if let Some(rec) = &s.recording {
                 println!("replay {}: rerun {}", s.name, rec.display());
@@ -92,6 +126,9 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
     }
     if let Some(path) = &args.junit {
         eprintln!("junit: {}", path.display());
+    }
+    if let Some(path) = &args.save_baseline {
+        eprintln!("baseline: {}", path.display());
     }
     Ok(summary.exit_code())
 }

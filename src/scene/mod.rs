@@ -135,8 +135,9 @@ fn read(path: &Path) -> Result<String, SceneError> {
         .map_err(|e| SceneError::new(path, FieldError::new("", format!("is not UTF-8 text: {e}"))))
 }
 
-/// TOML to `T`, with the path of the offending field on failure.
-fn deserialize<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, FieldError> {
+/// TOML to `T`, with the path of the offending field on failure. Also
+/// the reader of check's baselines, which are TOML for the same users.
+pub(crate) fn deserialize<T: for<'de> Deserialize<'de>>(text: &str) -> Result<T, FieldError> {
     check_nesting(text)?;
     let de = toml::Deserializer::parse(text).map_err(|e| {
         let mut err = toml_error(text, "", &e);
