@@ -11,6 +11,7 @@
 //! |---|---|
 //! | [`check`] | every scene against its `[expect]` table, summary table, exit code |
 //! | [`junit`] | the JUnit XML that CI systems display |
+//! | [`baseline`] | check's numbers saved, and a later run compared with them |
 //! | [`generate`] | seeded random obstacle layouts that keep clear of the base, A and B |
 //! | [`shard`] | which share of a sweep this process runs (flag or batch-system variables) |
 //! | [`sweep`] | one scene against many generated layouts, per planner |
@@ -18,13 +19,16 @@
 //! | [`merge`] | shard results back into one sweep |
 //! | [`csv`] | one CSV row per run |
 //! | [`plot`] | a PNG of the distributions |
+//! | [`ompl`] | the sweep as an OMPL benchmark log (Planner Arena) |
 //! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
 
+pub mod baseline;
 pub mod check;
 pub mod csv;
 pub mod generate;
 pub mod junit;
 pub mod merge;
+pub mod ompl;
 pub mod plot;
 pub mod progress;
 pub mod result;
