@@ -42,13 +42,11 @@ fn ompl_bin() -> Option<PathBuf> {
     let found = std::env::var_os("OMPL_VENV")
         .map(|v| Path::new(&v).join("bin"))
         .filter(|bin| bin.join("ompl_benchmark_statistics").is_file());
-    if found.is_none() {
-        let msg = "OMPL_VENV is unset or has no ompl_benchmark_statistics: \
-                   `pip install -r .ci/ompl-requirements.txt` in a venv (.ci/run does)";
-        assert!(std::env::var_os("CI").is_none(), "{msg}");
-        eprintln!("note: skipping: {msg}");
-    }
-    found
+    crate::util::outside_tool(
+        found,
+        "OMPL_VENV is unset or has no ompl_benchmark_statistics: \
+         `pip install -r .ci/ompl-requirements.txt` in a venv (.ci/run does)",
+    )
 }
 
 /// Dumps the database's tables as JSON, rows in insertion order.

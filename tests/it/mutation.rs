@@ -28,7 +28,7 @@ const UP: &[&str] = &["2", "1e3", "1e7"];
 /// The shipped scenes, as text. The seed scene has the fields it leaves at
 /// their defaults written out.
 fn scenes() -> Vec<(&'static str, String)> {
-    let seed = include_str!("../scenes/seed.toml");
+    let seed = include_str!("../../scenes/seed.toml");
     let full = seed
         .replacen(
             "home_deg = [0.0, 60.0, -100.0]\n",
@@ -50,7 +50,7 @@ fn scenes() -> Vec<(&'static str, String)> {
             "max_calibration_error_m = 0.001\nmax_placement_error_m = 0.005\nmax_steps = 60\n",
             1,
         );
-    let photo = include_str!("../scenes/photo.toml").replace(
+    let photo = include_str!("../../scenes/photo.toml").replace(
         "\"../assets/oblique.png\"",
         &format!(
             "{:?}",
@@ -61,17 +61,23 @@ fn scenes() -> Vec<(&'static str, String)> {
         ("seed", full),
         (
             "seed-empty",
-            include_str!("../scenes/seed-empty.toml").into(),
+            include_str!("../../scenes/seed-empty.toml").into(),
         ),
-        ("wall", include_str!("../scenes/wall.toml").into()),
-        ("gap", include_str!("../scenes/gap.toml").into()),
-        ("enclosed", include_str!("../scenes/enclosed.toml").into()),
+        ("wall", include_str!("../../scenes/wall.toml").into()),
+        ("gap", include_str!("../../scenes/gap.toml").into()),
+        (
+            "enclosed",
+            include_str!("../../scenes/enclosed.toml").into(),
+        ),
         (
             "out-of-reach",
-            include_str!("../scenes/out-of-reach.toml").into(),
+            include_str!("../../scenes/out-of-reach.toml").into(),
         ),
-        ("rendered", include_str!("../scenes/rendered.toml").into()),
-        ("oblique", include_str!("../scenes/oblique.toml").into()),
+        (
+            "rendered",
+            include_str!("../../scenes/rendered.toml").into(),
+        ),
+        ("oblique", include_str!("../../scenes/oblique.toml").into()),
         ("photo", photo),
     ]
 }
@@ -348,7 +354,7 @@ fn mutated_scenes_run_whole_without_a_panic_an_abort_or_a_hang() {
 #[test]
 fn the_written_out_defaults_change_nothing() {
     let full = armtwin::scene::parse(&scenes()[0].1, "seed").unwrap();
-    let mut seed = armtwin::scene::parse(include_str!("../scenes/seed.toml"), "seed").unwrap();
+    let mut seed = armtwin::scene::parse(include_str!("../../scenes/seed.toml"), "seed").unwrap();
     seed.expect.max_placement_error_m = Some(0.005);
     seed.expect.max_steps = Some(60);
     assert_eq!(full, seed);

@@ -3,7 +3,7 @@
 use armtwin::scene;
 use proptest::prelude::*;
 
-const SEED: &str = include_str!("../scenes/seed.toml");
+const SEED: &str = include_str!("../../scenes/seed.toml");
 
 /// Parses `text`; the test fails on a panic, whatever the result.
 fn parse(text: &str) -> Result<(), String> {

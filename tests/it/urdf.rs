@@ -5,6 +5,7 @@
 //! planner and the twin use; Rerun's URDF loader reads it; bad input is
 //! one line, exit 2 and no file.
 
+use crate::util::armtwin;
 use armtwin::export::urdf::{self as export, JOINTS, LINKS, ROOT, TOOL_JOINT};
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{ArmGeometry, PartKind, PartShape};
@@ -24,14 +25,6 @@ const CONFIGURATIONS: usize = 200;
 const RAPIER_TOL: f64 = 1e-6;
 /// The same through the URDF's joints composed in f64: only rounding.
 const F64_TOL: f64 = 1e-12;
-
-fn armtwin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armtwin"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the armtwin binary runs")
-}
 
 /// Every shipped scene that loads (all of them should).
 fn scenes() -> Vec<LoadedScene> {
@@ -444,13 +437,11 @@ fn rerun_python() -> Option<(PathBuf, PathBuf)> {
         let (py, cli) = (bin.join("python"), bin.join("rerun"));
         (py.is_file() && cli.is_file()).then_some((py, cli))
     });
-    if found.is_none() {
-        let msg = "RERUN_VENV is unset: the Rerun loader check needs rerun-sdk==0.36.3's \
-                   Python (.ci/run sets it up)";
-        assert!(std::env::var_os("CI").is_none(), "{msg}");
-        eprintln!("note: skipping: {msg}");
-    }
-    found
+    crate::util::outside_tool(
+        found,
+        "RERUN_VENV is unset: the Rerun loader check needs rerun-sdk==0.36.3's \
+         Python (.ci/run sets it up)",
+    )
 }
 
 /// Loads the URDF with Rerun's own loader, logs it into an .rrd, and

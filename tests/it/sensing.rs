@@ -4,6 +4,7 @@
 //! are reproducible alone and independent of the thread count; the
 //! defaults are the perfect sensor; bad values are bad input.
 
+use crate::util::armtwin;
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{ArmGeometry, Discovery, Part};
 use armtwin::scene::{self, Obstacle, SensorModel};
@@ -13,18 +14,10 @@ use parry3d::math::Vector;
 use serde_json::Value;
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-const SEED: &str = include_str!("../scenes/seed.toml");
+const SEED: &str = include_str!("../../scenes/seed.toml");
 const NOISY: &str = "tests/fixtures/noisy.toml";
-
-fn armtwin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armtwin"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the armtwin binary runs")
-}
 
 /// `text` with `[sensor]` given `fields` (TOML lines) after its voxel.
 fn with_sensor(text: &str, fields: &str) -> String {
@@ -153,7 +146,7 @@ fn dropout_1_senses_nothing_and_the_touch_shows_in_the_report() {
 #[test]
 fn phantoms_add_known_solids_where_there_is_no_obstacle() {
     let dir = tempfile::tempdir().unwrap();
-    let text = include_str!("../scenes/seed-empty.toml");
+    let text = include_str!("../../scenes/seed-empty.toml");
     let path = write(
         dir.path(),
         "ghosts.toml",

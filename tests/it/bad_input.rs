@@ -1,19 +1,12 @@
 //! Every class of bad input, through the real binary: exit code 2, one line
 //! on stderr naming the file and the field, no panic, nothing on stdout.
 
+use crate::util::armtwin;
 use armtwin::scene;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-const SEED: &str = include_str!("../scenes/seed.toml");
-
-fn armtwin(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armtwin"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the armtwin binary runs")
-}
+const SEED: &str = include_str!("../../scenes/seed.toml");
 
 /// Writes `text` as `name` in a fresh temporary folder.
 fn scene_file(dir: &tempfile::TempDir, name: &str, text: &str) -> PathBuf {
@@ -398,7 +391,7 @@ fn every_numeric_field_has_a_range() {
         let line = check_run(&seed_with(from, to), &format!("{field}:"));
         assert!(line.contains("must be between"), "{line}");
     }
-    let rendered = include_str!("../scenes/rendered.toml");
+    let rendered = include_str!("../../scenes/rendered.toml");
     for (from, to, field) in [
         (
             "resolution = [1280, 960]",

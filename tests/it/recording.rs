@@ -7,13 +7,10 @@ use std::process::Command;
 
 /// The CLI, or `None` (a skip) outside CI; in CI its absence fails.
 fn cli() -> Option<std::path::PathBuf> {
-    let found = armtwin::cli::record::rerun_cli();
-    if found.is_none() {
-        let msg = "the `rerun` CLI is missing: `pip install rerun-sdk==0.36.3` (.ci/run does)";
-        assert!(std::env::var_os("CI").is_none(), "{msg}");
-        eprintln!("note: skipping: {msg}");
-    }
-    found
+    crate::util::outside_tool(
+        armtwin::cli::record::rerun_cli(),
+        "the `rerun` CLI is missing: `pip install rerun-sdk==0.36.3` (.ci/run does)",
+    )
 }
 
 fn record(scene: &str, out: &Path) {

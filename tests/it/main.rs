@@ -1,0 +1,19 @@
+//! armtwin's integration tests, one binary (as ripgrep's `tests/` are):
+//! the library and the release binary are linked once, not once per file.
+//! Each module is one area; what several of them need (the binary, the
+//! shipped scenes, the outside tools) is in `util.rs`.
+
+mod bad_input;
+mod baseline;
+mod batch;
+mod calibrate;
+mod mutation;
+mod ompl;
+mod planning;
+mod recording;
+mod scene_fuzz;
+mod sensing;
+mod twin;
+mod urdf;
+mod util;
+mod verdicts;
