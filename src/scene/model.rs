@@ -102,6 +102,15 @@ pub struct ArmSpec {
     /// Joint acceleration limit.
     #[serde(default = "default_max_accel")]
     pub max_accel_deg_s2: f64,
+    /// Factor on the twin's joint motor stiffness (critical damping
+    /// follows it): below 1 the arm lags its plan further, the physical
+    /// variation that tests whether the margin covers a softer arm.
+    #[serde(default = "default_motor_stiffness_scale")]
+    pub motor_stiffness_scale: f64,
+}
+
+fn default_motor_stiffness_scale() -> f64 {
+    1.0
 }
 
 fn default_tool_length() -> f64 {
@@ -227,6 +236,10 @@ pub struct Body {
     /// Mass in kilograms.
     #[serde(default = "default_body_mass")]
     pub mass: f64,
+    /// Friction coefficient of the body's surface (the physics averages
+    /// it with the table's 0.8 where the body rests).
+    #[serde(default = "default_body_friction")]
+    pub friction: f64,
 }
 
 fn default_body_size() -> [f64; 3] {
@@ -235,12 +248,16 @@ fn default_body_size() -> [f64; 3] {
 fn default_body_mass() -> f64 {
     0.1
 }
+fn default_body_friction() -> f64 {
+    0.8
+}
 
 impl Default for Body {
     fn default() -> Self {
         Self {
             size: default_body_size(),
             mass: default_body_mass(),
+            friction: default_body_friction(),
         }
     }
 }

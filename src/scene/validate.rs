@@ -55,6 +55,12 @@ const THICKNESS: (f64, f64) = (0.005, 1.0);
 const BODY_SIZE: (f64, f64) = (0.005, 0.5);
 /// Body mass, kilograms.
 const BODY_MASS: (f64, f64) = (0.001, 10.0);
+/// Body friction coefficient: 0 (ice) to well past rubber on wood.
+const BODY_FRICTION: (f64, f64) = (0.0, 2.0);
+/// Factor on the motor stiffness: below 0.1 the arm lags its plan by
+/// centimetres, above 4 the motors near the stability limit of 240 Hz
+/// steps.
+const STIFFNESS_SCALE: (f64, f64) = (0.1, 4.0);
 /// Each extent of an obstacle, metres.
 const OBSTACLE_SIZE: (f64, f64) = (0.001, 5.0);
 /// Approach height above the body, metres.
@@ -106,6 +112,7 @@ pub fn validate(scene: &Scene) -> Check {
         within(&format!("body.size[{i}]"), v, BODY_SIZE, "m")?;
     }
     within("body.mass", scene.body.mass, BODY_MASS, "kg")?;
+    within("body.friction", scene.body.friction, BODY_FRICTION, "")?;
     obstacles(&scene.obstacles)?;
     within(
         "task.approach_height",
@@ -276,6 +283,12 @@ fn arm(a: &ArmSpec) -> Check {
         a.max_accel_deg_s2,
         MAX_ACCEL,
         "deg/s^2",
+    )?;
+    within(
+        "arm.motor_stiffness_scale",
+        a.motor_stiffness_scale,
+        STIFFNESS_SCALE,
+        "",
     )?;
     let limits = [
         ("arm.yaw_limits_deg", a.yaw_limits_deg),

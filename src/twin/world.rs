@@ -145,6 +145,9 @@ pub struct TwinWorld {
     watched: Vec<(Watched, bool)>,
     collisions: Vec<Collision>,
     steps: u64,
+    /// The motors' stiffness: [`MOTOR_STIFFNESS`] times the scene's
+    /// `arm.motor_stiffness_scale`.
+    stiffness: f32,
 }
 
 impl TwinWorld {
@@ -186,7 +189,7 @@ impl TwinWorld {
                     .can_sleep(false),
                 ColliderBuilder::cuboid(half.x as f32, half.y as f32, half.z as f32)
                     .density(scene.body.mass as f32 / volume)
-                    .friction(0.8)
+                    .friction(scene.body.friction as f32)
                     .collision_groups(groups(BODY, TABLE | LINK | COLUMN | OBSTACLE))
                     .active_events(ActiveEvents::COLLISION_EVENTS),
             )
@@ -204,6 +207,7 @@ impl TwinWorld {
             watched: Vec::new(),
             collisions: Vec::new(),
             steps: 0,
+            stiffness: MOTOR_STIFFNESS * scene.arm.motor_stiffness_scale as f32,
         }
     }
 
@@ -216,7 +220,7 @@ impl TwinWorld {
             (q.elbow, qdot.elbow),
             (-(q.shoulder + q.elbow), -(qdot.shoulder + qdot.elbow)),
         ];
-        let damping = 2.0 * MOTOR_STIFFNESS.sqrt();
+        let damping = 2.0 * self.stiffness.sqrt();
         if let Some((mb, _)) = self.world.multibody_joints.get_mut(self.multibody) {
             for (link, (p, v)) in self.links.iter().zip(targets) {
                 if let Some(l) = mb.link_mut(*link) {
@@ -224,7 +228,7 @@ impl TwinWorld {
                         JointAxis::AngX,
                         p as f32,
                         v as f32,
-                        MOTOR_STIFFNESS,
+                        self.stiffness,
                         damping,
                     );
                 }
