@@ -77,7 +77,8 @@ enum Command {
     /// Write a random obstacle layout, reproducible from its seed.
     Gen(cli::generate::GenArgs),
     /// Run a scene against many generated layouts, per planner.
-    Sweep(cli::sweep::SweepArgs),
+    // Boxed: its flags are by far the largest variant.
+    Sweep(Box<cli::sweep::SweepArgs>),
     /// Combine the results of sweep shards into the whole sweep.
     Merge(cli::merge::MergeArgs),
     /// Write the scene's arm as a URDF robot description.

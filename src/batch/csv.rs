@@ -6,6 +6,7 @@ use super::stats::RunRow;
 use crate::report::RunOutcome;
 use crate::scene::PlannerKind;
 use serde::{Serialize, Serializer};
+use std::collections::BTreeSet;
 
 /// The column names, in order.
 /// New columns go last, so that readers by position keep working.
@@ -98,19 +99,44 @@ impl Serialize for Decimal {
 
 /// The CSV text: a header line, then one line per row; empty cells for
 /// missing values, text quoted only where it holds a comma, quote or line
-/// break.
+/// break. Rows of a `sweep --vary` gain a column `vary.FIELD` per varied
+/// field after [`COLUMNS`], in the order of the field paths.
 pub fn rows(rows: &[RunRow]) -> String {
-    let mut out = csv::WriterBuilder::new()
-        .has_headers(false)
-        .terminator(csv::Terminator::Any(b'\n'))
-        .from_writer(Vec::new());
+    let writer = || {
+        csv::WriterBuilder::new()
+            .has_headers(false)
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new())
+    };
+    let varied: BTreeSet<&str> = rows
+        .iter()
+        .flat_map(|r| r.vary.keys().map(String::as_str))
+        .collect();
+    let mut out = writer();
     // Written explicitly: serde's header would be missing with no rows.
     // Writing into memory cannot fail, nor can these plain fields.
-    out.write_record(COLUMNS).expect("CSV into memory");
+    let mut header: Vec<String> = COLUMNS.iter().map(|c| c.to_string()).collect();
+    header.extend(varied.iter().map(|f| format!("vary.{f}")));
+    out.write_record(&header).expect("CSV into memory");
+    let mut bytes = out.into_inner().expect("CSV into memory");
     for r in rows {
-        out.serialize(CsvRow::from(r)).expect("CSV into memory");
+        // Each row on its own writer, so that the varied cells (plain
+        // numbers, never quoted) can follow serde's fields on its line.
+        let mut line = writer();
+        line.serialize(CsvRow::from(r)).expect("CSV into memory");
+        let mut line = line.into_inner().expect("CSV into memory");
+        if !varied.is_empty() {
+            line.pop();
+            for f in &varied {
+                line.push(b',');
+                if let Some(v) = r.vary.get(*f) {
+                    line.extend_from_slice(v.to_string().as_bytes());
+                }
+            }
+            line.push(b'\n');
+        }
+        bytes.extend_from_slice(&line);
     }
-    let bytes = out.into_inner().expect("CSV into memory");
     String::from_utf8(bytes).expect("CSV of UTF-8 text is UTF-8")
 }
 
@@ -139,6 +165,7 @@ mod tests {
             plan_time_s: 0.5,
             wall_time_s: 0.0,
             error: error.map(str::to_string),
+            vary: Default::default(),
         }
     }
 
@@ -153,6 +180,25 @@ mod tests {
         );
         assert!(lines[2].ends_with(",\"a, \"\"b\"\"\",0"), "{}", lines[2]);
         assert!(text.ends_with('\n') && !text.contains('\r'));
+    }
+
+    #[test]
+    fn varied_fields_are_columns_after_the_others() {
+        use crate::batch::vary::Drawn;
+        let mut r = row(Some("x\ny"));
+        r.vary.insert("sensor.latency_steps".into(), Drawn::Int(2));
+        r.vary.insert("body.mass".into(), Drawn::Float(0.25));
+        let text = rows(&[r]);
+        let mut lines = text.lines();
+        let header = lines.next().unwrap();
+        assert_eq!(
+            header,
+            format!(
+                "{},vary.body.mass,vary.sensor.latency_steps",
+                COLUMNS.join(",")
+            )
+        );
+        assert!(text.ends_with("\",0,0.25,2\n"), "{text}");
     }
 
     #[test]

@@ -18,6 +18,7 @@
 //! | [`merge`] | shard results back into one sweep |
 //! | [`csv`] | one CSV row per run |
 //! | [`plot`] | a PNG of the distributions |
+//! | [`vary`] | `sweep --vary`: scene fields drawn per layout, by their dotted path |
 //! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
 
 pub mod check;
@@ -31,6 +32,7 @@ pub mod result;
 pub mod shard;
 pub mod stats;
 pub mod sweep;
+pub mod vary;
 
 use crate::error::Error;
 use std::path::Path;

@@ -37,6 +37,10 @@ pub struct SweepSpec {
     pub near_path: Option<f64>,
     /// The armtwin version that ran it (runs of other versions may differ).
     pub armtwin_version: String,
+    /// The fields `--vary` drew per layout, in the order given (absent
+    /// without `--vary`, so shards written before it still merge).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub vary: Vec<super::vary::Vary>,
 }
 
 /// A sweep's result (`--json`, `--out`); also what `merge` reads and

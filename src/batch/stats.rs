@@ -69,6 +69,10 @@ pub struct RunRow {
     pub wall_time_s: f64,
     /// Why the run could not start, if it could not.
     pub error: Option<String>,
+    /// The values `sweep --vary` drew for this layout, by field path
+    /// (absent without `--vary`, so older rows and files read the same).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub vary: BTreeMap<String, super::vary::Drawn>,
 }
 
 /// p50 / p95 / max (and the mean) of one quantity over a planner's runs.

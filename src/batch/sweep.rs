@@ -12,6 +12,7 @@ use super::progress::Progress;
 pub use super::result::{SweepResult, SweepSpec};
 use super::shard::Shard;
 use super::stats::{self, RunRow, quantize};
+use super::vary::{self, Values};
 use super::{human_duration, thread_pool};
 use crate::error::Error;
 use crate::record::Recorder;
@@ -48,6 +49,37 @@ pub struct SweepOptions {
     /// Record only the runs that did not place the body or collided, into
     /// this folder (each runs again with a recorder).
     pub record_failures: Option<PathBuf>,
+    /// `FIELD=MIN..MAX` specs of scene fields drawn per layout (see
+    /// [`vary`]); empty: every layout runs the scene as it is.
+    pub vary: Vec<String>,
+}
+
+/// One layout's varied scene: the values drawn and the scene they make
+/// (or why it cannot run: a row with outcome `rejected`).
+struct Varied {
+    values: Values,
+    scene: Result<(LoadedScene, Option<vision::Calibration>), String>,
+}
+
+/// `base` with `values` applied; a new calibration only when the camera
+/// or the task changed, since that is all calibration reads.
+fn varied_scene(
+    base: &LoadedScene,
+    values: &Values,
+) -> Result<(LoadedScene, Option<vision::Calibration>), Error> {
+    let scene = vary::apply(&base.scene, values)
+        .map_err(|e| Error::Input(scene::SceneError::new(&base.path, e)))?;
+    let recalibrate = scene.camera != base.scene.camera || scene.task != base.scene.task;
+    let loaded = LoadedScene {
+        path: base.path.clone(),
+        scene,
+    };
+    let calibration = if recalibrate {
+        Some(vision::calibrate(&loaded)?)
+    } else {
+        None
+    };
+    Ok((loaded, calibration))
 }
 
 /// Runs shard `shard` of the sweep `args` describes.
@@ -77,6 +109,21 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
     for &planner in &planners {
         twin::prepare(&loaded, &calibration, &options_for(planner, &[]))?;
     }
+    let varies = vary::resolve(&args.vary, &loaded.scene)?;
+    // A drawn value the scene accepts may still be one a run refuses (a
+    // sensor range too short for the margin): checked at the range's ends
+    // too, so that it is one error naming the flag, not N rejected runs.
+    for v in &varies {
+        for end in [v.min, v.max] {
+            let values = Values::from([(v.field.clone(), end)]);
+            let bad = |e: Error| Error::flag("--vary", format!("{v}: at {end}: {e}"));
+            let (scene, own) = varied_scene(&loaded, &values).map_err(bad)?;
+            let calibration = own.as_ref().unwrap_or(&calibration);
+            for &planner in &planners {
+                twin::prepare(&scene, calibration, &options_for(planner, &[])).map_err(bad)?;
+            }
+        }
+    }
     let site = Site::of_scene(&loaded)?;
     let owned: Vec<usize> = (0..args.layouts).filter(|&i| shard.owns(i)).collect();
     let layouts = owned
@@ -102,28 +149,73 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
     let recording_of = |dir: &Path, i: usize, planner: PlannerKind| {
         dir.join(format!("{}-{i}-{}.rrd", loaded.scene.name, planner.name()))
     };
+    // Drawn from the layout's seed alone, so any shard draws the same.
+    let varied: Vec<Option<Varied>> = layouts
+        .iter()
+        .map(|(_, seed, _)| {
+            (!varies.is_empty()).then(|| {
+                let values = vary::draw(&varies, *seed);
+                let scene = varied_scene(&loaded, &values).map_err(|e| e.to_string());
+                Varied { values, scene }
+            })
+        })
+        .collect();
+    // The run of one layout: its varied scene, or the scene as it is.
+    let run_layout = |varied: &Option<Varied>,
+                      options: &RunOptions,
+                      i: usize,
+                      seed: u64,
+                      recording: Option<&Path>| {
+        let Some(v) = varied else {
+            return run_one(&loaded, &calibration, options, i, seed, recording);
+        };
+        let mut row = match &v.scene {
+            Ok((scene, own)) => {
+                let calibration = own.as_ref().unwrap_or(&calibration);
+                run_one(scene, calibration, options, i, seed, recording)
+            }
+            Err(e) => RunRow {
+                error: Some(e.clone()),
+                ..blank_row(options, i, seed)
+            },
+        };
+        row.vary = v.values.clone();
+        row
+    };
 
     let work: Vec<_> = layouts
         .iter()
-        .flat_map(|(i, seed, layout)| planners.iter().map(move |&p| (*i, *seed, layout, p)))
+        .zip(&varied)
+        .flat_map(|((i, seed, layout), varied)| {
+            planners
+                .iter()
+                .map(move |&p| (*i, *seed, layout, varied, p))
+        })
         .collect();
     let pool = thread_pool(args.jobs)?;
     let progress = Progress::new("sweep", work.len() as u64);
     let started = Instant::now();
     let rows: Vec<RunRow> = pool.install(|| {
         work.into_par_iter()
-            .map(|(i, seed, layout, planner)| {
+            .map(|(i, seed, layout, varied, planner)| {
                 let options = options_for(planner, &layout.obstacles);
                 let recording = args
                     .record_dir
                     .as_ref()
                     .map(|dir| recording_of(dir, i, planner));
-                let row = run_one(&loaded, &calibration, &options, i, seed, recording.as_deref());
+                let row = run_layout(varied, &options, i, seed, recording.as_deref());
                 let mut verdict = row.outcome.to_string();
                 if row.collisions > 0 {
                     let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
+                    let drawn: Vec<String> =
+                        row.vary.iter().map(|(f, v)| format!("{f} = {v}")).collect();
+                    let drawn = if drawn.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", with {} in the scene", drawn.join(", "))
+                    };
                     progress.println(&format!(
-                        "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} {}`",
+                        "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} {}`{drawn}",
                         row.planner,
                         args.scene.display(),
                         args.obstacles,
@@ -147,16 +239,17 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
             .iter()
             .filter(|r| r.error.is_none() && (!r.reached || r.collisions > 0))
             .filter_map(|r| {
-                let (_, seed, layout) = layouts.iter().find(|(i, ..)| *i == r.layout)?;
+                let k = layouts.iter().position(|(i, ..)| *i == r.layout)?;
+                let (_, seed, layout) = &layouts[k];
                 let planner = r.planner;
-                Some((r, *seed, layout, planner))
+                Some((r, *seed, layout, &varied[k], planner))
             })
             .collect();
         pool.install(|| {
-            failed.into_par_iter().for_each(|(row, seed, layout, planner)| {
+            failed.into_par_iter().for_each(|(row, seed, layout, varied, planner)| {
                 let options = options_for(planner, &layout.obstacles);
                 let path = recording_of(dir, row.layout, planner);
-                let again = run_one(&loaded, &calibration, &options, row.layout, seed, Some(&path));
+                let again = run_layout(varied, &options, row.layout, seed, Some(&path));
                 if let Some(e) = &again.error {
                     eprintln!("sweep: layout {} ({}): {e}", row.layout, row.planner);
                 } else if (&again.outcome, again.steps, again.expansions)
@@ -190,6 +283,7 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
         clearance: args.shape.clearance,
         near_path: args.shape.near_path,
         armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
+        vary: varies,
     };
     let shard = (!shard.is_whole()).then_some(shard);
     Ok(SweepResult::new(
@@ -200,16 +294,9 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
     ))
 }
 
-/// One run; a run that cannot start is a row with outcome `rejected`.
-fn run_one(
-    loaded: &LoadedScene,
-    calibration: &vision::Calibration,
-    options: &RunOptions,
-    layout: usize,
-    layout_seed: u64,
-    recording: Option<&Path>,
-) -> RunRow {
-    let mut row = RunRow {
+/// The row of a run that has not (or could not) run: outcome `rejected`.
+fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -> RunRow {
+    RunRow {
         layout,
         layout_seed,
         planner: options.planner,
@@ -229,7 +316,20 @@ fn run_one(
         plan_time_s: 0.0,
         wall_time_s: 0.0,
         error: None,
-    };
+        vary: Values::new(),
+    }
+}
+
+/// One run; a run that cannot start is a row with outcome `rejected`.
+fn run_one(
+    loaded: &LoadedScene,
+    calibration: &vision::Calibration,
+    options: &RunOptions,
+    layout: usize,
+    layout_seed: u64,
+    recording: Option<&Path>,
+) -> RunRow {
+    let mut row = blank_row(options, layout, layout_seed);
     let recorder = match recording {
         None => Ok(Recorder::disabled()),
         Some(path) => Recorder::to_file(path).map_err(|e| e.to_string()),
@@ -352,7 +452,7 @@ impl fmt::Display for SweepResult {
                 writeln!(f, "{}: not placed: {}", p.planner, others.join(", "))?;
             }
         }
-        Ok(())
+        f.write_str(&vary::rates_table(self))
     }
 }
 

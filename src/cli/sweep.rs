@@ -70,6 +70,11 @@ pub struct SweepArgs {
     /// recorder: runs are deterministic, so it is the same run).
     #[arg(long, value_name = "DIR", conflicts_with = "record_dir")]
     pub record_failures: Option<PathBuf>,
+    /// Draw a numeric scene field per layout from the layout's seed, e.g.
+    /// sensor.dropout=0..0.5 (repeatable; MIN..MAX inclusive, MIN = MAX
+    /// a constant); each row carries the values drawn.
+    #[arg(long = "vary", value_name = "FIELD=MIN..MAX")]
+    pub vary: Vec<String>,
     /// Where the results go.
     #[command(flatten)]
     pub output: OutputArgs,
@@ -89,6 +94,7 @@ impl SweepArgs {
             jobs: self.jobs,
             record_dir: self.record_dir.clone(),
             record_failures: self.record_failures.clone(),
+            vary: self.vary.clone(),
         }
     }
 }

@@ -18,7 +18,7 @@ pub use model::{
 };
 pub use validate::{
     MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, imperfections_fit, layout_for,
-    sensor_samples,
+    sensor_samples, validate,
 };
 
 use serde::Deserialize;
