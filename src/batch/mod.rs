@@ -20,6 +20,7 @@
 //! | [`csv`] | one CSV row per run |
 //! | [`plot`] | a PNG of the distributions |
 //! | [`ompl`] | the sweep as an OMPL benchmark log (Planner Arena) |
+//! | [`vary`] | `sweep --vary`: scene fields drawn per layout, by their dotted path |
 //! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
 
 pub mod baseline;
@@ -35,6 +36,7 @@ pub mod result;
 pub mod shard;
 pub mod stats;
 pub mod sweep;
+pub mod vary;
 
 use crate::error::Error;
 use std::path::Path;

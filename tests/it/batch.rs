@@ -2,37 +2,8 @@
 //! codes, table, JUnit), `gen` (reproducible, clear of the base, A, B and
 //! each other), and `sweep` sharded and merged against the unsharded sweep.
 
+use crate::util::{batch_command, run, without_timing};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn armtwin() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_armtwin"));
-    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
-    // A test run inside a batch job must not shard itself by accident.
-    for var in [
-        "JOB_COMPLETION_INDEX",
-        "ARMTWIN_SHARDS",
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_MIN",
-        "SLURM_ARRAY_TASK_COUNT",
-    ] {
-        cmd.env_remove(var);
-    }
-    cmd
-}
-
-fn run(cmd: &mut Command) -> (i32, String, String) {
-    let Output {
-        status,
-        stdout,
-        stderr,
-    } = cmd.output().expect("the binary starts");
-    (
-        status.code().expect("exited, not killed"),
-        String::from_utf8_lossy(&stdout).into_owned(),
-        String::from_utf8_lossy(&stderr).into_owned(),
-    )
-}
 
 fn repo(path: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(path)
@@ -42,7 +13,7 @@ fn repo(path: &str) -> PathBuf {
 /// stdout, stderr and the JUnit file's path.
 fn check_dir(dir: &Path) -> (i32, String, String, PathBuf) {
     let junit = dir.join("junit.xml");
-    let (code, out, err) = run(armtwin()
+    let (code, out, err) = run(batch_command()
         .arg("check")
         .arg(dir)
         .arg("--no-record")
@@ -87,7 +58,7 @@ fn testcases(xml: &str) -> Vec<(String, Option<String>, Option<String>)> {
 fn check_passes_shipped_scenes_with_junit_and_recordings() {
     let tmp = tempfile::tempdir().unwrap();
     let junit = tmp.path().join("reports/junit.xml");
-    let (code, out, err) = run(armtwin()
+    let (code, out, err) = run(batch_command()
         .args([
             "check",
             "scenes/seed.toml",
@@ -121,7 +92,7 @@ fn check_passes_shipped_scenes_with_junit_and_recordings() {
 fn check_passes_every_shipped_scene() {
     let tmp = tempfile::tempdir().unwrap();
     let junit = tmp.path().join("junit.xml");
-    let (code, out, err) = run(armtwin()
+    let (code, out, err) = run(batch_command()
         .args(["check", "--no-record", "--junit"])
         .arg(&junit));
     assert_eq!(code, 0, "stdout:\n{out}\nstderr:\n{err}");
@@ -275,7 +246,7 @@ impl Rect {
 }
 
 fn generate(args: &[&str]) -> (i32, String, String) {
-    run(armtwin().arg("gen").args(args))
+    run(batch_command().arg("gen").args(args))
 }
 
 #[test]
@@ -384,32 +355,12 @@ fn gen_rejects_bad_flags_naming_them() {
     }
 }
 
-/// Parses a sweep result and drops the wall-clock fields, which differ
-/// between any two executions.
-fn without_timing(path: &Path) -> serde_json::Value {
-    fn strip(v: &mut serde_json::Value) {
-        match v {
-            serde_json::Value::Object(m) => {
-                m.remove("plan_time_s");
-                m.remove("wall_time_s");
-                m.values_mut().for_each(strip);
-            }
-            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
-            _ => {}
-        }
-    }
-    let mut v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
-    strip(&mut v);
-    v
-}
-
 #[test]
 fn sharded_sweep_merges_into_the_unsharded_sweep() {
     let tmp = tempfile::tempdir().unwrap();
     let p = |name: &str| tmp.path().join(name);
     let sweep = |extra: &[&str], out: &Path| {
-        let mut cmd = armtwin();
+        let mut cmd = batch_command();
         cmd.args([
             "sweep",
             "scenes/seed.toml",
@@ -446,7 +397,7 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
         "{err}"
     );
 
-    let (code, _, err) = run(armtwin()
+    let (code, _, err) = run(batch_command()
         .arg("merge")
         .arg(p("s2.json"))
         .arg(p("s1.json"))
@@ -490,17 +441,20 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
     }
 
     // Shards of different sweeps, or an incomplete set, do not merge.
-    let (code, _, err) = run(armtwin().arg("merge").arg(p("s1.json")));
+    let (code, _, err) = run(batch_command().arg("merge").arg(p("s1.json")));
     assert_eq!(code, 2);
     assert!(err.contains("missing shard 2/2"), "{err}");
-    let (code, _, err) = run(armtwin().arg("merge").arg(p("s1.json")).arg(p("s1.json")));
+    let (code, _, err) = run(batch_command()
+        .arg("merge")
+        .arg(p("s1.json"))
+        .arg(p("s1.json")));
     assert_eq!(code, 2);
     assert!(err.contains("given twice"), "{err}");
     let mut other: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(p("s1.json")).unwrap()).unwrap();
     other["sweep"]["seed"] = 11.into();
     std::fs::write(p("other.json"), other.to_string()).unwrap();
-    let (code, _, err) = run(armtwin()
+    let (code, _, err) = run(batch_command()
         .arg("merge")
         .arg(p("other.json"))
         .arg(p("s2.json")));
@@ -531,7 +485,7 @@ fn sweep_records_only_its_failures() {
     let out = dir.path().join("failures");
     // Of the layouts from seed 84, the second (seed 85: a tall box beside
     // A) blocks the way down to A; the first is placed.
-    let (code, _, stderr) = run(armtwin().args([
+    let (code, _, stderr) = run(batch_command().args([
         "sweep",
         "scenes/seed.toml",
         "--layouts",
@@ -574,7 +528,7 @@ fn check_records_only_what_did_not_place_or_failed() {
         .unwrap();
     }
     let out = dir.path().join("failures");
-    let (code, _, stderr) = run(armtwin().current_dir(dir.path()).args([
+    let (code, _, stderr) = run(batch_command().current_dir(dir.path()).args([
         "check",
         "scenes",
         "--record-failures",

@@ -16,4 +16,5 @@ mod sensing;
 mod twin;
 mod urdf;
 mod util;
+mod vary;
 mod verdicts;

@@ -23,3 +23,55 @@ pub fn outside_tool<T>(found: Option<T>, msg: &str) -> Option<T> {
     }
     found
 }
+
+/// The release binary, run from the repository's root (so that
+/// `scenes/...` paths resolve), with the batch-job variables removed: a
+/// test run inside a batch job must not shard itself by accident.
+pub fn batch_command() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_armtwin"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    for var in [
+        "JOB_COMPLETION_INDEX",
+        "ARMTWIN_SHARDS",
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_COUNT",
+    ] {
+        cmd.env_remove(var);
+    }
+    cmd
+}
+
+/// Runs `cmd`: its exit code, stdout and stderr.
+pub fn run(cmd: &mut Command) -> (i32, String, String) {
+    let Output {
+        status,
+        stdout,
+        stderr,
+    } = cmd.output().expect("the binary starts");
+    (
+        status.code().expect("exited, not killed"),
+        String::from_utf8_lossy(&stdout).into_owned(),
+        String::from_utf8_lossy(&stderr).into_owned(),
+    )
+}
+
+/// Parses a sweep result and drops the wall-clock fields, which differ
+/// between any two executions.
+pub fn without_timing(path: &std::path::Path) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.remove("plan_time_s");
+                m.remove("wall_time_s");
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    strip(&mut v);
+    v
+}
