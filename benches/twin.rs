@@ -1,6 +1,8 @@
-//! The twin's speed: a whole seed-scene run, headless and recording, and
-//! its real-time factor (simulated time over wall time), also with the
-//! default planner before and after MPAA* took over from D* Lite.
+//! The twin's speed: a whole seed-scene run, headless and recording; the
+//! real-time factor (simulated time over wall time) of every shipped scene
+//! headless and recording, with the recording's overhead; and the seed
+//! scene with the default planner before and after MPAA* took over from
+//! D* Lite.
 //!
 //!     cargo bench --bench twin
 
@@ -32,8 +34,12 @@ fn run(s: &(LoadedScene, Calibration, RunOptions), recorder: Recorder) -> RunRep
 /// of neighbours holds when the machine's speed drifts).
 fn real_time_factors() {
     let dir = tempfile::tempdir().expect("temp dir");
-    for name in ["seed", "seed-empty", "wall", "gap"] {
-        let s = setup(name);
+    for name in shipped_scenes() {
+        let s = setup(&name);
+        if twin::prepare(&s.0, &s.1, &s.2).is_err() {
+            // out-of-reach: bad input by design, nothing to run.
+            continue;
+        }
         let mut factors = [Vec::new(), Vec::new()];
         let mut ratios = Vec::new();
         for round in 0..ROUNDS {
@@ -60,6 +66,19 @@ fn real_time_factors() {
             median(&mut ratios)
         );
     }
+}
+
+/// The names of the shipped scenes (`scenes/*.toml`), sorted.
+fn shipped_scenes() -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir("scenes")
+        .expect("scenes/")
+        .filter_map(|e| {
+            let path = e.ok()?.path();
+            (path.extension()? == "toml").then(|| path.file_stem()?.to_str().map(String::from))?
+        })
+        .collect();
+    names.sort();
+    names
 }
 
 /// Alternating rounds behind each printed real-time factor.
