@@ -113,7 +113,8 @@ pub struct CheckSummary {
 }
 
 impl CheckSummary {
-    fn new(scenes: Vec<SceneOutcome>, wall_time_s: f64) -> Self {
+    /// The summary of `scenes`, counted, which took `wall_time_s`.
+    pub(crate) fn new(scenes: Vec<SceneOutcome>, wall_time_s: f64) -> Self {
         let mut summary = Self {
             passed: 0,
             failed: 0,
@@ -134,17 +135,6 @@ impl CheckSummary {
             count(Verdict::Fail),
             count(Verdict::BadInput),
         );
-    }
-
-    /// 0 if every scene passed, 2 if any was bad input, else 1.
-    pub fn exit_code(&self) -> u8 {
-        if self.bad_input > 0 {
-            2
-        } else if self.failed > 0 {
-            1
-        } else {
-            0
-        }
     }
 }
 
@@ -193,11 +183,13 @@ pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
     Ok(files)
 }
 
-/// Runs every scene of `files` against its expectations, `jobs` at a time.
+/// Runs every scene of `files` against its expectations, `jobs` at a time,
+/// telling `progress` of each scene as it finishes.
 pub fn check(
     files: &[PathBuf],
     jobs: Option<usize>,
     record: &Record,
+    progress: &dyn Progress,
 ) -> Result<CheckSummary, Error> {
     let started = Instant::now();
     // Parsing is cheap and names the recordings, so it happens up front.
@@ -221,7 +213,7 @@ pub fn check(
     }
 
     let pool = thread_pool(jobs)?;
-    let progress = Progress::new("check", files.len() as u64);
+    progress.start("check", files.len() as u64);
     let work: Vec<_> = files.iter().zip(loaded).zip(recordings).collect();
     let scenes: Vec<SceneOutcome> = pool.install(|| {
         work.into_par_iter()
@@ -588,26 +580,5 @@ mod tests {
         assert!(names_field("obstacles[2].size", "obstacles"));
         assert!(!names_field("task.bb", "task.b"));
         assert!(!names_field("task.a", "task.b"));
-    }
-
-    #[test]
-    fn bad_input_outranks_failure_in_the_exit_code() {
-        let outcome = |verdict| SceneOutcome {
-            file: "x.toml".into(),
-            name: "x".into(),
-            verdict,
-            reasons: vec![],
-            note: None,
-            report: None,
-            recording: None,
-            wall_time_s: 0.0,
-            baseline: None,
-        };
-        let code = |v: Vec<Verdict>| {
-            CheckSummary::new(v.into_iter().map(outcome).collect(), 0.0).exit_code()
-        };
-        assert_eq!(code(vec![Verdict::Pass, Verdict::Pass]), 0);
-        assert_eq!(code(vec![Verdict::Pass, Verdict::Fail]), 1);
-        assert_eq!(code(vec![Verdict::Fail, Verdict::BadInput]), 2);
     }
 }

@@ -21,7 +21,7 @@
 //! | [`plot`] | a PNG of the distributions |
 //! | [`ompl`] | the sweep as an OMPL benchmark log (Planner Arena) |
 //! | [`vary`] | `sweep --vary`: scene fields drawn per layout, by their dotted path |
-//! | [`progress`] | a progress bar on a terminal, plain lines elsewhere |
+//! | [`progress`] | what a batch tells its caller as it runs (the command layer shows it) |
 
 pub mod baseline;
 pub mod check;

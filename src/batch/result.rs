@@ -79,9 +79,4 @@ impl SweepResult {
             rows,
         }
     }
-
-    /// 1 if any run collided with an obstacle, else 0.
-    pub fn exit_code(&self) -> u8 {
-        u8::from(self.rows.iter().any(|r| r.collisions > 0))
-    }
 }

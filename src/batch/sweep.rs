@@ -83,7 +83,11 @@ fn varied_scene(
 }
 
 /// Runs shard `shard` of the sweep `args` describes.
-pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
+pub fn sweep(
+    args: &SweepOptions,
+    shard: Shard,
+    progress: &dyn Progress,
+) -> Result<SweepResult, Error> {
     if args.layouts == 0 {
         return Err(Error::flag("--layouts", "must be at least 1"));
     }
@@ -193,7 +197,7 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
         })
         .collect();
     let pool = thread_pool(args.jobs)?;
-    let progress = Progress::new("sweep", work.len() as u64);
+    progress.start("sweep", work.len() as u64);
     let started = Instant::now();
     let rows: Vec<RunRow> = pool.install(|| {
         work.into_par_iter()
@@ -214,7 +218,7 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
                     } else {
                         format!(", with {} in the scene", drawn.join(", "))
                     };
-                    progress.println(&format!(
+                    progress.note(&format!(
                         "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} {}`{drawn}",
                         row.planner,
                         args.scene.display(),
@@ -228,11 +232,11 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
             .collect()
     });
     progress.finish();
-    eprintln!(
+    progress.note(&format!(
         "sweep: {} runs in {}",
         rows.len(),
         human_duration(started.elapsed().as_secs_f64())
-    );
+    ));
     if let Some(dir) = &args.record_failures {
         // Only the failures pay for a recording: each runs again with one.
         let failed: Vec<_> = rows
@@ -251,22 +255,22 @@ pub fn sweep(args: &SweepOptions, shard: Shard) -> Result<SweepResult, Error> {
                 let path = recording_of(dir, row.layout, planner);
                 let again = run_layout(varied, &options, row.layout, seed, Some(&path));
                 if let Some(e) = &again.error {
-                    eprintln!("sweep: layout {} ({}): {e}", row.layout, row.planner);
+                    progress.note(&format!("sweep: layout {} ({}): {e}", row.layout, row.planner));
                 } else if (&again.outcome, again.steps, again.expansions)
                     != (&row.outcome, row.steps, row.expansions)
                 {
-                    eprintln!(
+                    progress.note(&format!(
                         "sweep: layout {} ({}): the recorded run differs from the first ({} in {} steps, was {} in {}): a determinism bug, please report it",
                         row.layout, row.planner, again.outcome, again.steps, row.outcome, row.steps
-                    );
+                    ));
                 } else {
-                    eprintln!(
+                    progress.note(&format!(
                         "sweep: layout {} ({}) {}: recorded {}",
                         row.layout,
                         row.planner,
                         row.outcome,
                         path.display()
-                    );
+                    ));
                 }
             })
         });

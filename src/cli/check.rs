@@ -1,8 +1,9 @@
 //! The flags of `armtwin check` and what it prints; the checking itself
 //! is [`crate::batch::check`]'s.
 
+use super::progress::Terminal;
 use crate::batch::baseline::{self, Baseline};
-use crate::batch::check::{self, DEFAULT_SCENES_DIR, Record, Verdict};
+use crate::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
 use crate::batch::{parse_count, write_file};
 use crate::error::Error;
 use crate::export::write_atomically;
@@ -74,7 +75,7 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
         None => None,
     };
     let files = check::collect_scenes(&paths)?;
-    let mut summary = check::check(&files, args.jobs, &args.record())?;
+    let mut summary = check::check(&files, args.jobs, &args.record(), &Terminal::default())?;
     if let Some((path, baseline)) = &baseline {
         baseline.compare(path, &mut summary);
     }
@@ -130,5 +131,47 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
     if let Some(path) = &args.save_baseline {
         eprintln!("baseline: {}", path.display());
     }
-    Ok(summary.exit_code())
+    Ok(exit_code(&summary))
+}
+
+/// The exit code of a check that ran (README, "Exit codes"): 2 if any
+/// scene was bad input, else 1 if any failed, else 0.
+pub fn exit_code(summary: &CheckSummary) -> u8 {
+    if summary.bad_input > 0 {
+        2
+    } else if summary.failed > 0 {
+        1
+    } else {
+        0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::batch::check::SceneOutcome;
+
+    #[test]
+    fn bad_input_outranks_failure_in_the_exit_code() {
+        let outcome = |verdict| SceneOutcome {
+            file: "x.toml".into(),
+            name: "x".into(),
+            verdict,
+            reasons: vec![],
+            note: None,
+            report: None,
+            recording: None,
+            wall_time_s: 0.0,
+            baseline: None,
+        };
+        let code = |v: Vec<Verdict>| {
+            exit_code(&CheckSummary::new(
+                v.into_iter().map(outcome).collect(),
+                0.0,
+            ))
+        };
+        assert_eq!(code(vec![Verdict::Pass, Verdict::Pass]), 0);
+        assert_eq!(code(vec![Verdict::Pass, Verdict::Fail]), 1);
+        assert_eq!(code(vec![Verdict::Fail, Verdict::BadInput]), 2);
+    }
 }

@@ -31,5 +31,5 @@ pub fn main(args: &MergeArgs) -> Result<u8, Error> {
     // Shards do not carry where and when they ran, so the log says where
     // and when they were merged.
     emit(&merged, &args.output, &Provenance::here_and_now())?;
-    Ok(merged.exit_code())
+    Ok(super::sweep::exit_code(&merged))
 }

@@ -7,6 +7,7 @@
 pub mod check;
 pub mod generate;
 pub mod merge;
+pub mod progress;
 pub mod record;
 pub mod sweep;
 pub mod urdf;

@@ -2,6 +2,7 @@
 //! the sweep itself is [`crate::batch::sweep`]'s.
 
 use super::generate::ShapeArgs;
+use super::progress::Terminal;
 use crate::batch::ompl::{self, Provenance};
 use crate::batch::shard::{self, Shard};
 use crate::batch::sweep::{self, SweepOptions, SweepResult};
@@ -113,9 +114,15 @@ pub fn main(args: &SweepArgs) -> Result<u8, Error> {
         eprintln!("sweep: shard {shard} (from {source})");
     }
     let provenance = Provenance::here_and_now();
-    let result = sweep::sweep(&args.options(), shard)?;
+    let result = sweep::sweep(&args.options(), shard, &Terminal::default())?;
     emit(&result, &args.output, &provenance)?;
-    Ok(result.exit_code())
+    Ok(exit_code(&result))
+}
+
+/// The exit code of a sweep (or a merge of one) that ran: 1 if any run
+/// collided with an obstacle, else 0 (README, "Exit codes").
+pub fn exit_code(result: &SweepResult) -> u8 {
+    u8::from(result.rows.iter().any(|r| r.collisions > 0))
 }
 
 /// Writes `result` where `output` says, and the table or JSON to stdout;
