@@ -124,6 +124,7 @@ fn run(command: Command) -> Result<ExitCode, CommandError> {
         } => {
             let loaded = scene::load(&scene)?;
             let mut options = RunOptions::from_scene(&loaded);
+            options.trace = cli::trace();
             options.planner = planner.unwrap_or(options.planner);
             options.sensor = sensor.unwrap_or(options.sensor);
             options.verify_verdicts = verify;

@@ -184,11 +184,13 @@ pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
 }
 
 /// Runs every scene of `files` against its expectations, `jobs` at a time,
-/// telling `progress` of each scene as it finishes.
+/// telling `progress` of each scene as it finishes; `trace` prints each
+/// run's event log to stderr ([`RunOptions::trace`]).
 pub fn check(
     files: &[PathBuf],
     jobs: Option<usize>,
     record: &Record,
+    trace: bool,
     progress: &dyn Progress,
 ) -> Result<CheckSummary, Error> {
     let started = Instant::now();
@@ -220,14 +222,14 @@ pub fn check(
             .map(|((file, loaded), recording)| {
                 let outcome = match (record, recording) {
                     (Record::Failures(_), Some(path)) => {
-                        let first = check_one(file, &loaded, None);
+                        let first = check_one(file, &loaded, None, trace);
                         if failed(&first) {
-                            record_again(file, &loaded, first, path)
+                            record_again(file, &loaded, first, path, trace)
                         } else {
                             first
                         }
                     }
-                    (_, recording) => check_one(file, &loaded, recording),
+                    (_, recording) => check_one(file, &loaded, recording, trace),
                 };
                 let mut verdict = outcome.verdict.word().to_string();
                 if let Some(first) = outcome.reasons.first() {
@@ -261,8 +263,9 @@ fn record_again(
     loaded: &Result<LoadedScene, SceneError>,
     first: SceneOutcome,
     path: PathBuf,
+    trace: bool,
 ) -> SceneOutcome {
-    let mut again = check_one(file, loaded, Some(path));
+    let mut again = check_one(file, loaded, Some(path), trace);
     let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
     if again.verdict != first.verdict || steps(&again) != steps(&first) {
         again.verdict = Verdict::Fail;
@@ -316,6 +319,7 @@ fn check_one(
     file: &Path,
     loaded: &Result<LoadedScene, SceneError>,
     recording: Option<PathBuf>,
+    trace: bool,
 ) -> SceneOutcome {
     let started = Instant::now();
     let stem = file.file_stem().map_or_else(
@@ -340,7 +344,7 @@ fn check_one(
         }
         Ok(loaded) => {
             outcome.name = loaded.scene.name.clone();
-            judge(loaded, recording, &mut outcome);
+            judge(loaded, recording, trace, &mut outcome);
         }
     }
     outcome.wall_time_s = started.elapsed().as_secs_f64();
@@ -348,9 +352,17 @@ fn check_one(
 }
 
 /// Runs a loaded scene and fills in the verdict.
-fn judge(loaded: &LoadedScene, recording: Option<PathBuf>, outcome: &mut SceneOutcome) {
+fn judge(
+    loaded: &LoadedScene,
+    recording: Option<PathBuf>,
+    trace: bool,
+    outcome: &mut SceneOutcome,
+) {
     let expect = &loaded.scene.expect;
-    let options = RunOptions::from_scene(loaded);
+    let options = RunOptions {
+        trace,
+        ..RunOptions::from_scene(loaded)
+    };
     // The mission borrows the calibration, so it runs inside this match.
     let attempt = match vision::calibrate(loaded) {
         Err(e) => Attempt::Refused(e.into()),

@@ -52,6 +52,8 @@ pub struct SweepOptions {
     /// `FIELD=MIN..MAX` specs of scene fields drawn per layout (see
     /// [`vary`]); empty: every layout runs the scene as it is.
     pub vary: Vec<String>,
+    /// Print each run's event log to stderr ([`RunOptions::trace`]).
+    pub trace: bool,
 }
 
 /// One layout's varied scene: the values drawn and the scene they make
@@ -106,6 +108,7 @@ pub fn sweep(
         planner,
         sensor,
         obstacles: obstacles.to_vec(),
+        trace: args.trace,
         ..RunOptions::from_scene(&loaded)
     };
     // What does not depend on the layout is checked once, so that a scene

@@ -75,7 +75,13 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
         None => None,
     };
     let files = check::collect_scenes(&paths)?;
-    let mut summary = check::check(&files, args.jobs, &args.record(), &Terminal::default())?;
+    let mut summary = check::check(
+        &files,
+        args.jobs,
+        &args.record(),
+        super::trace(),
+        &Terminal::default(),
+    )?;
     if let Some((path, baseline)) = &baseline {
         baseline.compare(path, &mut summary);
     }

@@ -17,6 +17,12 @@ use crate::error::Error;
 use crate::scene::SceneError;
 use record::SinkError;
 
+/// Whether runs print their event log to stderr as it happens: the
+/// `ARMTWIN_TRACE` variable (README, "run"), read by the command layer.
+pub fn trace() -> bool {
+    std::env::var_os("ARMTWIN_TRACE").is_some()
+}
+
 /// Why a command failed: the library could not do the job, or the
 /// recording flags name no usable sink.
 #[derive(Debug, thiserror::Error)]

@@ -102,6 +102,7 @@ impl SweepArgs {
             record_dir: self.record_dir.clone(),
             record_failures: self.record_failures.clone(),
             vary: self.vary.clone(),
+            trace: super::trace(),
         }
     }
 }

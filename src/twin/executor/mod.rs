@@ -51,6 +51,9 @@ pub struct RunOptions {
     /// on the same knowledge (slow where the lattice is open on both sides;
     /// for regression suites and tests).
     pub verify_verdicts: bool,
+    /// Print the event log to stderr as it happens (the command line's
+    /// `ARMTWIN_TRACE`).
+    pub trace: bool,
 }
 
 impl RunOptions {
@@ -63,6 +66,7 @@ impl RunOptions {
             obstacles: s.obstacles.clone(),
             obstacles_file: None,
             verify_verdicts: false,
+            trace: false,
         }
     }
 }
@@ -153,8 +157,8 @@ struct Cell<'a> {
     max_accel: f64,
     /// The motors' current target.
     target: Joints,
-    /// Whether events also go to stderr as they happen (`ARMTWIN_TRACE`,
-    /// read once per run).
+    /// Whether events also go to stderr as they happen
+    /// ([`RunOptions::trace`]).
     trace: bool,
 }
 
@@ -216,7 +220,7 @@ impl<'a> Cell<'a> {
             max_speed: scene.arm.max_speed_deg_s.to_radians(),
             max_accel: scene.arm.max_accel_deg_s2.to_radians(),
             target: home,
-            trace: std::env::var_os("ARMTWIN_TRACE").is_some(),
+            trace: options.trace,
         })
     }
 }
