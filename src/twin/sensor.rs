@@ -14,7 +14,7 @@
 //!
 //! A proximity sensor may be imperfect ([`Imperfection`], drawn in
 //! `sensor_noise.rs`): samples displaced or dropped, phantom returns. A
-//! perfect one takes the original path, untouched, so that a scene without
+//! perfect one's draws are the identity, so that a scene without
 //! imperfections gives exactly the numbers it always did.
 
 use super::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
@@ -186,8 +186,7 @@ impl Sensor {
         };
         match self.model {
             SensorModel::Object => self.sense_objects(&arm_box),
-            _ if perfect => self.sense_surfaces(&arm_box),
-            _ => self.sense_imperfect(&arm_box),
+            _ => self.sense_surfaces(&arm_box),
         }
     }
 
@@ -211,65 +210,24 @@ impl Sensor {
         reading
     }
 
+    /// The proximity model. A sample within range reports the voxel its
+    /// displaced position falls in, unless the draw drops it; then the
+    /// reading's phantoms, each a point uniform in the space above the
+    /// table within range of the arm. Every draw is keyed by this reading's
+    /// index in the run and the sample's (or phantom's) own indices, so the
+    /// order of the loops does not matter. A perfect sensor's draws are the
+    /// identity (no displacement, no drop, no phantom), which leaves exactly
+    /// the surface within range.
     fn sense_surfaces(&mut self, arm_box: &Aabb) -> Reading {
-        let mut reading = Reading::default();
-        let mut cells = Vec::new();
-        let reach = (self.range + 0.5 * self.voxel) as f32;
-        // A sample outside a part's box grown by the reach is out of that
-        // part's reach: most samples are decided without a distance query.
-        let near_boxes: Vec<Aabb> = self
-            .parts
-            .iter()
-            .map(|p| p.aabb().loosened(reach))
-            .collect();
-        for (i, solid) in self.truth.solids().iter().enumerate() {
-            if !arm_box.intersects(&solid.aabb) {
-                continue;
-            }
-            for &p in &self.samples[i] {
-                if !arm_box.contains_local_point(p) {
-                    continue;
-                }
-                let cell = [0, 1, 2].map(|k| (p[k] as f64 / self.voxel).floor() as i32);
-                if self.seen.contains(&cell) {
-                    continue;
-                }
-                let near = self.parts.iter().zip(&near_boxes).any(|(part, grown)| {
-                    grown.contains_local_point(p)
-                        && part.shape().distance_to_point(&part.pose, p, true) <= reach
-                });
-                if near {
-                    self.seen.insert(cell);
-                    self.revealed[i] = true;
-                    cells.push(cell);
-                    if reading.rays.len() < MAX_RAYS {
-                        reading.rays.push(ray(&self.parts, p));
-                    }
-                }
-            }
-        }
-        if !cells.is_empty() {
-            reading.discovery = Some(Discovery::Voxels {
-                voxel: self.voxel,
-                cells,
-            });
-        }
-        reading
-    }
-
-    /// The proximity model with its imperfections. A sample within range
-    /// reports the voxel its displaced position falls in, unless the draw
-    /// drops it; then the reading's phantoms, each a point uniform in the
-    /// space above the table within range of the arm. Every draw is keyed
-    /// by this reading's index in the run and the sample's (or phantom's)
-    /// own indices, so the order of the loops does not matter.
-    fn sense_imperfect(&mut self, arm_box: &Aabb) -> Reading {
         let imp = self.imperfection;
+        let perfect = imp.is_perfect();
         let r = self.stats.readings;
         self.stats.readings += 1;
         let mut reading = Reading::default();
         let mut cells = Vec::new();
         let reach = (self.range + 0.5 * self.voxel) as f32;
+        // A sample outside a part's box grown by the reach is out of that
+        // part's reach: most samples are decided without a distance query.
         let near_boxes: Vec<Aabb> = self
             .parts
             .iter()
@@ -311,8 +269,10 @@ impl Sensor {
                 self.seen.insert(cell);
                 self.revealed[i] = true;
                 cells.push(cell);
-                self.stats.reported_cells += 1;
-                reading.reported.push(to_point(at));
+                if !perfect {
+                    self.stats.reported_cells += 1;
+                    reading.reported.push(to_point(at));
+                }
                 if reading.rays.len() < MAX_RAYS {
                     reading.rays.push(ray(&self.parts, at));
                 }
