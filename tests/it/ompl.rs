@@ -4,6 +4,7 @@
 //! the database's `runs` table holds one row per run with the sweep's own
 //! values, bit for bit.
 
+use crate::util::batch_command;
 use armtwin::batch::ompl::{self, Provenance};
 use armtwin::batch::sweep::SweepResult;
 use armtwin::report::RunOutcome;
@@ -11,20 +12,12 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// The binary from the repository's root, outside any batch job.
 fn armtwin(args: &[&str]) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_armtwin"));
-    cmd.current_dir(env!("CARGO_MANIFEST_DIR")).args(args);
-    // A test run inside a batch job must not shard itself by accident.
-    for var in [
-        "JOB_COMPLETION_INDEX",
-        "ARMTWIN_SHARDS",
-        "SLURM_ARRAY_TASK_ID",
-        "SLURM_ARRAY_TASK_MIN",
-        "SLURM_ARRAY_TASK_COUNT",
-    ] {
-        cmd.env_remove(var);
-    }
-    cmd.output().expect("the armtwin binary runs")
+    batch_command()
+        .args(args)
+        .output()
+        .expect("the armtwin binary runs")
 }
 
 fn ok(out: &Output) {
