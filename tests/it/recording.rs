@@ -28,6 +28,18 @@ fn record(scene: &str, out: &Path) {
     assert!(out.is_file(), "{scene}: no recording at {}", out.display());
 }
 
+/// What `rerun rrd print` at `verbosity` (`-vv`: chunk headers, `-vvv`:
+/// their data too) says of the recording `rrd`.
+fn printed(cli: &Path, rrd: &Path, verbosity: &str) -> String {
+    let print = Command::new(cli)
+        .args(["rrd", "print", verbosity])
+        .arg(rrd)
+        .output()
+        .unwrap();
+    assert!(print.status.success(), "rerun rrd print failed");
+    String::from_utf8_lossy(&print.stdout).into_owned()
+}
+
 #[test]
 fn every_shipped_scene_records_a_verified_rrd() {
     let Some(cli) = cli() else { return };
@@ -64,13 +76,7 @@ fn the_seed_recording_has_the_entity_tree_and_both_timelines() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("seed.rrd");
     record("scenes/seed.toml", &out);
-    let print = Command::new(&cli)
-        .args(["rrd", "print", "-vv"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    assert!(print.status.success());
-    let text = String::from_utf8_lossy(&print.stdout);
+    let text = printed(&cli, &out, "-vv");
     for entity in [
         "/world/table",
         "/world/obstacles/hidden/0",
@@ -99,12 +105,7 @@ fn a_rendered_scene_records_its_camera() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("rendered.rrd");
     record("scenes/rendered.toml", &out);
-    let print = Command::new(&cli)
-        .args(["rrd", "print", "-vv"])
-        .arg(&out)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&print.stdout);
+    let text = printed(&cli, &out, "-vv");
     for entity in ["/world/camera", "/world/camera/image"] {
         assert!(
             text.contains(entity),
@@ -117,13 +118,7 @@ fn a_rendered_scene_records_its_camera() {
 /// real CLI: per entity `/world/obstacles/hidden/N`, its centre and half
 /// sizes.
 fn hidden_boxes(cli: &Path, rrd: &Path) -> Vec<([f64; 3], [f64; 3])> {
-    let print = Command::new(cli)
-        .args(["rrd", "print", "-vvv"])
-        .arg(rrd)
-        .output()
-        .unwrap();
-    assert!(print.status.success());
-    let text = String::from_utf8_lossy(&print.stdout);
+    let text = printed(cli, rrd, "-vvv");
     let cells = |line: &str| -> Vec<String> {
         line.split('┆')
             .map(|c| {
@@ -263,13 +258,7 @@ fn a_noisy_recording_shows_the_reported_samples_and_the_phantoms() {
     let print = |scene: &str| {
         let out = dir.path().join("run.rrd");
         record(scene, &out);
-        let print = Command::new(&cli)
-            .args(["rrd", "print", "-vv"])
-            .arg(&out)
-            .output()
-            .unwrap();
-        assert!(print.status.success());
-        String::from_utf8_lossy(&print.stdout).to_string()
+        printed(&cli, &out, "-vv")
     };
     // The fixture reports two phantom voxels (see its comment).
     let noisy = print("tests/fixtures/noisy.toml");
