@@ -17,14 +17,14 @@ use crate::planning::arm_shape::PartShape;
 use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
 use crate::scene::{Obstacle, Scene};
-use crate::vision::{Calibration, POINT_A_COLOR, POINT_B_COLOR};
+use crate::vision::{Calibration, POINT_A_COLOR, POINT_B_COLOR, PixelSource};
 use columns::{Capsule, Columns, Cuboid};
 use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
 use rerun::{
-    Boxes3D, Clear, Cylinders3D, FillMode, Image, LineStrips3D, Pinhole, Points2D, Points3D,
-    Quaternion, Radius, RecordingStream, RecordingStreamBuilder, SeriesLines, SeriesPoints,
-    TextLog, TextLogLevel, Transform3D, ViewCoordinates,
+    Boxes3D, Clear, Cylinders3D, EncodedImage, FillMode, Image, LineStrips3D, Pinhole, Points2D,
+    Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, SeriesLines,
+    SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -445,10 +445,15 @@ impl Recorder {
             paths::IMAGE_2D
         };
         if let Some(image) = &calibration.image {
-            let _ = rec.log_static(
-                image_path,
-                &Image::from_rgb24(image.as_raw().clone(), [image.width(), image.height()]),
-            );
+            let _ = match png_file(calibration) {
+                // The file as it is: half the size of its pixels, and
+                // nothing to encode.
+                Some(png) => rec.log_static(image_path, &png),
+                None => rec.log_static(
+                    image_path,
+                    &Image::from_rgb24(image.as_raw().clone(), [image.width(), image.height()]),
+                ),
+            };
         }
         let markers = &calibration.marker_pixels;
         let _ = rec.log_static(
@@ -720,6 +725,25 @@ impl Recorder {
             &TextLog::new(text).with_level(TextLogLevel::from(level)),
         );
     }
+}
+
+/// The camera image file the markers were found in, as it is, when it is
+/// a PNG of the image's size (the viewer decodes it to the pixels the
+/// markers were found in; the file is the one `calibrate` just read). A
+/// JPEG is logged by its pixels instead: an orientation tag could turn it
+/// in a viewer, away from where the markers were found.
+fn png_file(calibration: &Calibration) -> Option<EncodedImage> {
+    let PixelSource::Image(path) = &calibration.source else {
+        return None;
+    };
+    let image = calibration.image.as_ref()?;
+    let bytes = std::fs::read(path).ok()?;
+    let reader = image::ImageReader::with_format(
+        std::io::Cursor::new(bytes.as_slice()),
+        image::ImageFormat::Png,
+    );
+    let size = reader.into_dimensions().ok()?;
+    (size == image.dimensions()).then(|| EncodedImage::from_file_contents(bytes))
 }
 
 /// The joints in plot order.

@@ -114,6 +114,33 @@ fn a_rendered_scene_records_its_camera() {
     }
 }
 
+/// A photo's recording carries the PNG file itself (the viewer decodes
+/// it), not its pixels: the photo's recording is then well under the
+/// size of the pixels alone.
+#[test]
+fn a_photo_scene_records_its_png_as_it_is() {
+    let Some(cli) = cli() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("photo.rrd");
+    record("scenes/photo.toml", &out);
+    let text = printed(&cli, &out, "-vv");
+    let image = text
+        .split("Chunk(")
+        .find(|chunk| chunk.contains("entity_path: /camera/image "))
+        .expect("no /camera/image chunk in the photo recording");
+    assert!(
+        image.contains("EncodedImage:blob") && !image.contains("Image:buffer"),
+        "/camera/image is not the encoded file:\n{image}"
+    );
+    let png = image::open("assets/oblique.png").unwrap();
+    let pixels = u64::from(png.width()) * u64::from(png.height()) * 3;
+    let size = std::fs::metadata(&out).unwrap().len();
+    assert!(
+        size < pixels * 3 / 4,
+        "the photo recording is {size} bytes, its image's pixels {pixels}"
+    );
+}
+
 /// The boxes a recording draws as hidden obstacles, read back with the
 /// real CLI: per entity `/world/obstacles/hidden/N`, its centre and half
 /// sizes.
