@@ -1,8 +1,9 @@
 //! The twin's speed: a whole seed-scene run, headless and recording; the
 //! real-time factor (simulated time over wall time) of every shipped scene
-//! headless and recording, with the recording's overhead; and the seed
-//! scene with the default planner before and after MPAA* took over from
-//! D* Lite.
+//! headless and recording, with the recording's overhead; what a recording
+//! costs before it records a frame, against what the Rerun SDK alone costs
+//! for a file of as many chunks; and the seed scene with the default
+//! planner before and after MPAA* took over from D* Lite.
 //!
 //!     cargo bench --bench twin
 
@@ -68,6 +69,86 @@ fn real_time_factors() {
     }
 }
 
+/// What a seed recording costs whatever the run does, beside a headless
+/// seed run (rounds alternating, medians): a file opened and closed with
+/// nothing in it; the same with the layout and the static scene (what
+/// `Recorder::scene` and `Recorder::calibration` log, before the first
+/// frame); and, for reference, the SDK alone writing a file of as many
+/// chunks as a seed recording has (65: 40 of one row, as the layout's and
+/// the static scene's are, and 25 of 493 rows, as the run's entities'
+/// are), each of the simplest kind, so that the floor under the overhead is seen
+/// to be the SDK's cost per chunk, not armtwin's.
+fn recording_floor() {
+    let s = setup("seed");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let file = dir.path().join("floor.rrd");
+    let mut times: [Vec<f64>; 4] = Default::default();
+    for _ in 0..ROUNDS {
+        let t = Instant::now();
+        run(&s, Recorder::disabled());
+        times[0].push(t.elapsed().as_secs_f64());
+
+        let t = Instant::now();
+        Recorder::to_file(&file).expect("recording file").finish();
+        times[1].push(t.elapsed().as_secs_f64());
+
+        let t = Instant::now();
+        let recorder = Recorder::to_file(&file).expect("recording file");
+        recorder.scene(&s.0.scene, &s.0.scene.obstacles);
+        recorder.calibration(&s.1);
+        recorder.finish();
+        times[2].push(t.elapsed().as_secs_f64());
+
+        let t = Instant::now();
+        sdk_file_of_65_chunks(&file);
+        times[3].push(t.elapsed().as_secs_f64());
+    }
+    let [headless, empty, fixed, sdk] = times.map(|mut v| median(&mut v));
+    let ms = |t: f64| {
+        format!(
+            "{:.1} ms ({:.2} of a headless seed run)",
+            t * 1e3,
+            t / headless
+        )
+    };
+    println!("recording floor:   an empty file {}", ms(empty));
+    println!("recording floor:   layout and static scene {}", ms(fixed));
+    println!(
+        "recording floor:   the Rerun SDK alone, a file of 65 one-component chunks {}  \
+         (headless seed run {:.1} ms; medians of {ROUNDS})",
+        ms(sdk),
+        headless * 1e3
+    );
+}
+
+/// A file of 40 static one-row chunks and 25 temporal ones of 493 rows on
+/// two timelines, through the SDK's own calls only.
+fn sdk_file_of_65_chunks(path: &Path) {
+    let rec = rerun::RecordingStreamBuilder::new("armtwin-bench")
+        .save(path)
+        .expect("recording file");
+    for e in 0..40 {
+        let _ = rec.log_static(
+            format!("static/{e}"),
+            &rerun::Points3D::new([[e as f32, 0.0, 0.0]]),
+        );
+    }
+    let rows = 493;
+    for e in 0..25 {
+        let times = [
+            rerun::TimeColumn::new_sequence("step", 0..rows),
+            rerun::TimeColumn::new_duration_secs("sim_time", (0..rows).map(|i| i as f64 / 60.0)),
+        ];
+        if let Ok(columns) = rerun::Scalars::update_fields()
+            .with_scalars((0..rows).map(|i| i as f64))
+            .columns_of_unit_batches()
+        {
+            let _ = rec.send_columns(format!("frames/{e}"), times, columns);
+        }
+    }
+    let _ = rec.flush_blocking();
+}
+
 /// The names of the shipped scenes (`scenes/*.toml`), sorted.
 fn shipped_scenes() -> Vec<String> {
     let mut names: Vec<String> = std::fs::read_dir("scenes")
@@ -119,6 +200,7 @@ fn planner_real_time_factors() {
 
 fn bench(c: &mut Criterion) {
     real_time_factors();
+    recording_floor();
     planner_real_time_factors();
     let s = setup("seed");
     let dir = tempfile::tempdir().expect("temp dir");
