@@ -29,14 +29,6 @@ pub enum Error {
     /// whole sweep (one missing, a run twice): bad input.
     #[error("merge: {0}")]
     Merge(String),
-    /// A folder for an output could not be made.
-    #[error("{}: cannot create the folder: {source}", path.display())]
-    CreateFolder {
-        /// The folder.
-        path: PathBuf,
-        /// What the OS said.
-        source: std::io::Error,
-    },
     /// An output file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {

@@ -39,7 +39,6 @@ pub mod sweep;
 pub mod vary;
 
 use crate::error::Error;
-use std::path::Path;
 
 /// A local rayon pool of `jobs` threads (default: one per core). Local, not
 /// the global pool, so a library user's own rayon configuration is left
@@ -66,20 +65,6 @@ pub fn parse_count(s: &str) -> Result<usize, String> {
         Ok(n) => Ok(n),
         Err(_) => Err(format!("expected a whole number >= 1, got {s:?}")),
     }
-}
-
-/// Writes `text` to `path`, creating its folder; the error names the file.
-pub fn write_file(path: &Path, text: &str) -> Result<(), Error> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| Error::CreateFolder {
-            path: dir.to_path_buf(),
-            source,
-        })?;
-    }
-    std::fs::write(path, text).map_err(|e| Error::Write {
-        path: path.to_path_buf(),
-        source: e.into(),
-    })
 }
 
 /// A plain text table for a terminal: no borders, two spaces between

@@ -48,12 +48,12 @@ pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), Error> {
     let mut buf = vec![255u8; (w * h * 3) as usize];
     draw(result, &mut buf).map_err(|e| fail(&e))?;
     let image = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| fail(&"buffer size"))?;
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|e| fail(&e))?;
-    }
+    let mut png = std::io::Cursor::new(Vec::new());
     image
-        .save_with_format(path, image::ImageFormat::Png)
-        .map_err(|e| fail(&e))
+        .write_to(&mut png, image::ImageFormat::Png)
+        .map_err(|e| fail(&e))?;
+    // Whole or not at all, as the sweep's other outputs.
+    crate::export::write_result(path, png.into_inner())
 }
 
 /// Registers the font once per process (plotters keeps a global table).

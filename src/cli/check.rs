@@ -4,9 +4,9 @@
 use super::progress::Terminal;
 use crate::batch::baseline::{self, Baseline};
 use crate::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
-use crate::batch::{parse_count, write_file};
+use crate::batch::parse_count;
 use crate::error::Error;
-use crate::export::write_atomically;
+use crate::export::{check_writable, write_atomically, write_result};
 use std::path::PathBuf;
 
 /// The flags of `armtwin check`.
@@ -69,7 +69,16 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
     } else {
         args.paths.clone()
     };
-    // Before the run, so that a bad baseline costs no time.
+    // Before the run, so that a bad baseline or an output path that
+    // cannot be written costs no time.
+    for (flag, path) in [
+        ("--junit", &args.junit),
+        ("--save-baseline", &args.save_baseline),
+    ] {
+        if let Some(path) = path {
+            check_writable(flag, path)?;
+        }
+    }
     let baseline = match &args.baseline {
         Some(path) => Some((path, Baseline::read(path)?)),
         None => None,
@@ -87,10 +96,10 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
     }
 
     if let Some(path) = &args.junit {
-        write_file(path, &check::junit(&summary).to_xml())?;
+        write_result(path, check::junit(&summary).to_xml())?;
     }
     if let Some(path) = &args.save_baseline {
-        write_atomically(path, &Baseline::of(&summary).to_toml())?;
+        write_atomically(path, Baseline::of(&summary).to_toml())?;
     }
     for s in &summary.scenes {
         if let Some(rec) = &s.recording {

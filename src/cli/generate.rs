@@ -2,8 +2,8 @@
 //! `sweep`; the layouts themselves are [`crate::batch::generate`]'s.
 
 use crate::batch::generate::{self, Shape, Site, SizeRange, parse_clearance, parse_size};
-use crate::batch::write_file;
 use crate::error::Error;
+use crate::export::{check_writable, write_result};
 use crate::scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -65,6 +65,9 @@ pub struct GenArgs {
 
 /// `armtwin gen`: writes the layout; returns the exit code.
 pub fn main(args: &GenArgs) -> Result<u8, Error> {
+    if let Some(path) = &args.out {
+        check_writable("--out", path)?;
+    }
     let loaded = match &args.scene {
         Some(path) => scene::load(path)?,
         None => generate::default_scene(),
@@ -85,7 +88,7 @@ pub fn main(args: &GenArgs) -> Result<u8, Error> {
     text.push_str(&generate::to_toml(&layout));
     match &args.out {
         Some(path) => {
-            write_file(path, &text)?;
+            write_result(path, &text)?;
             eprintln!("layout: {}", path.display());
         }
         None => print!("{text}"),

@@ -22,6 +22,7 @@ pub struct MergeArgs {
 /// `armtwin merge`: reads, checks and merges the shards, writes the
 /// outputs; returns the exit code (as `sweep`'s).
 pub fn main(args: &MergeArgs) -> Result<u8, Error> {
+    args.output.check()?;
     let parts = args
         .shards
         .iter()

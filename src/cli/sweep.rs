@@ -6,9 +6,9 @@ use super::progress::Terminal;
 use crate::batch::ompl::{self, Provenance};
 use crate::batch::shard::{self, Shard};
 use crate::batch::sweep::{self, SweepOptions, SweepResult};
-use crate::batch::{csv, parse_count, plot, write_file};
+use crate::batch::{csv, parse_count, plot};
 use crate::error::Error;
-use crate::export::write_atomically;
+use crate::export::{check_writable, write_atomically, write_result};
 use crate::scene::{PlannerKind, SensorModel};
 use std::path::PathBuf;
 
@@ -32,6 +32,24 @@ pub struct OutputArgs {
     /// `ompl_benchmark_statistics` and Planner Arena.
     #[arg(long, value_name = "FILE.log")]
     pub ompl_log: Option<PathBuf>,
+}
+
+impl OutputArgs {
+    /// Checks that every output file can be written, before the work
+    /// (README, "Exit codes"): a mistyped path costs one line, not a sweep.
+    pub fn check(&self) -> Result<(), Error> {
+        for (flag, path) in [
+            ("--out", &self.out),
+            ("--csv", &self.csv),
+            ("--plot", &self.plot),
+            ("--ompl-log", &self.ompl_log),
+        ] {
+            if let Some(path) = path {
+                check_writable(flag, path)?;
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The flags of `armtwin sweep`.
@@ -114,6 +132,7 @@ pub fn main(args: &SweepArgs) -> Result<u8, Error> {
     if !shard.is_whole() {
         eprintln!("sweep: shard {shard} (from {source})");
     }
+    args.output.check()?;
     let provenance = Provenance::here_and_now();
     let result = sweep::sweep(&args.options(), shard, &Terminal::default())?;
     emit(&result, &args.output, &provenance)?;
@@ -136,11 +155,11 @@ pub fn emit(
     // Serialising our own plain structs cannot fail.
     let json = serde_json::to_string_pretty(result).expect("result serialises");
     if let Some(path) = &output.out {
-        write_file(path, &format!("{json}\n"))?;
+        write_result(path, format!("{json}\n"))?;
         eprintln!("result: {}", path.display());
     }
     if let Some(path) = &output.csv {
-        write_file(path, &csv::rows(&result.rows))?;
+        write_result(path, csv::rows(&result.rows))?;
         eprintln!("csv: {}", path.display());
     }
     if let Some(path) = &output.plot {
@@ -150,7 +169,7 @@ pub fn emit(
     // After the others, so that a log path that cannot be written (bad
     // input, exit 2) does not cost a long sweep's other results.
     if let Some(path) = &output.ompl_log {
-        write_atomically(path, &ompl::benchmark_log(result, provenance))?;
+        write_atomically(path, ompl::benchmark_log(result, provenance))?;
         eprintln!("ompl log: {}", path.display());
     }
     if output.json {

@@ -14,47 +14,133 @@ use std::io::Write;
 use std::path::Path;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Writes `text` to `path` so that the file is either whole or not there:
-/// the text goes to a hidden file beside it, which is renamed over `path`
-/// only once it is complete. A reader (or a CI step) that finds the file
-/// can trust it, and a failure leaves no truncated export behind.
+/// Writes `contents` to `path` so that the file is either whole or not
+/// there: the bytes go to a hidden file beside it, which is renamed over
+/// `path` only once it is complete. A reader (or a CI step) that finds the
+/// file can trust it, and a failure leaves no truncated export behind.
 ///
 /// A path that cannot be written is bad input (exit code 2): the user
 /// named it, and the one line says which file and why.
-pub fn write_atomically(path: &Path, text: &str) -> Result<(), Error> {
-    let bad = |what: &'static str, e: std::io::Error| Error::Output {
+pub fn write_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
+    write_whole(path, contents.as_ref()).map_err(|(what, e)| Error::Output {
         path: path.to_path_buf(),
         what,
         source: Box::new(e),
+    })
+}
+
+/// Writes a batch's result to `path` as [`write_atomically`] does, after
+/// the work is done. Its path was checked before the work began
+/// ([`check_writable`]), so a failure here is good input that could not
+/// be finished (a full disk, a folder removed meanwhile): exit code 1.
+pub fn write_result(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
+    write_whole(path, contents.as_ref()).map_err(|(what, e)| Error::Write {
+        path: path.to_path_buf(),
+        source: format!("{what}: {e}").into(),
+    })
+}
+
+/// Checks, before a batch starts, that `path` (the value of `flag`) can
+/// be written: its folder is made if needed, and a file can be created
+/// there. A path that cannot is a bad flag (exit code 2), found before a
+/// long sweep is spent rather than after.
+pub fn check_writable(flag: &str, path: &Path) -> Result<(), Error> {
+    let bad = |what: &str, e: &dyn std::fmt::Display| {
+        Error::flag(flag, format!("{}: {what}: {e}", path.display()))
     };
-    let Some(name) = path.file_name() else {
-        return Err(bad("cannot write", std::io::ErrorKind::InvalidInput.into()));
-    };
-    let dir = path.parent().filter(|d| !d.as_os_str().is_empty());
-    if let Some(dir) = dir {
-        std::fs::create_dir_all(dir).map_err(|e| bad("cannot create its folder", e))?;
+    if path.file_name().is_none() || path.is_dir() {
+        return Err(bad("cannot write", &"it is a folder, not a file"));
     }
-    // Beside the target, not in the system's temporary folder: a rename is
-    // only atomic within one file system. The process id and a counter keep
-    // concurrent writers (a batch job's shards) from sharing a name.
+    let dir = folder_of(path);
+    std::fs::create_dir_all(dir).map_err(|e| bad("cannot create its folder", &e))?;
+    let probe = temp_beside(path);
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(&probe)
+        .map_err(|e| bad("cannot write", &e))?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// The folder `path` goes in (`.` for a bare file name).
+fn folder_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// A hidden file name beside `path`, not in the system's temporary folder:
+/// a rename is only atomic within one file system. The process id and a
+/// counter keep concurrent writers (a batch job's shards) from sharing a
+/// name.
+fn temp_beside(path: &Path) -> std::path::PathBuf {
     static NEXT: AtomicU64 = AtomicU64::new(0);
-    let temp = dir.unwrap_or(Path::new(".")).join(format!(
-        ".{}.{}.{}.tmp",
-        name.to_string_lossy(),
+    let name = path.file_name().unwrap_or_default().to_string_lossy();
+    folder_of(path).join(format!(
+        ".{name}.{}.{}.tmp",
         std::process::id(),
         NEXT.fetch_add(1, Ordering::Relaxed)
-    ));
+    ))
+}
+
+/// The atomic write; on failure, what could not be done and why.
+fn write_whole(path: &Path, contents: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
+    if path.file_name().is_none() {
+        return Err(("cannot write", std::io::ErrorKind::InvalidInput.into()));
+    }
+    std::fs::create_dir_all(folder_of(path)).map_err(|e| ("cannot create its folder", e))?;
+    let temp = temp_beside(path);
     let written = std::fs::OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(&temp)
         .and_then(|mut f| {
-            f.write_all(text.as_bytes())?;
+            f.write_all(contents)?;
             f.sync_all()
         })
         .and_then(|()| std::fs::rename(&temp, path));
     written.map_err(|e| {
         let _ = std::fs::remove_file(&temp);
-        bad("cannot write", e)
+        ("cannot write", e)
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_path_that_cannot_be_written_is_the_flags_fault_before_the_work_and_the_jobs_after() {
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("a-file");
+        std::fs::write(&file, "not a folder").unwrap();
+        let under = file.join("out.json");
+
+        let before = check_writable("--out", &under).unwrap_err();
+        assert!(before.is_bad_input(), "{before}");
+        let text = before.to_string();
+        assert!(text.starts_with("--out: ") && text.contains(&under.display().to_string()));
+
+        assert!(write_atomically(&under, "x").unwrap_err().is_bad_input());
+        assert!(!write_result(&under, "x").unwrap_err().is_bad_input());
+
+        // A folder is not a file.
+        assert!(check_writable("--csv", dir.path()).is_err());
+    }
+
+    #[test]
+    fn a_writable_path_is_checked_without_a_trace_and_written_whole() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("new/folder/out.csv");
+        check_writable("--csv", &path).unwrap();
+        assert!(!path.exists(), "the check writes no file");
+        write_result(&path, "a,b\n").unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "a,b\n");
+        let names: Vec<_> = std::fs::read_dir(path.parent().unwrap())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["out.csv"], "no temporary file is left");
+    }
 }

@@ -422,3 +422,71 @@ fn every_numeric_field_has_a_range() {
         assert!(line.contains("must be between"), "{line}");
     }
 }
+
+/// An output file the user named that cannot be written is a bad flag,
+/// found before any run (a mistyped path must not cost a long sweep): exit
+/// code 2, one line naming the flag and the path, nothing on stdout, and
+/// no file.
+#[test]
+fn unwritable_outputs_are_found_before_the_batch_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    // A path under a regular file cannot be made, whoever runs the test.
+    let file = scene_file(&dir, "a-file", "not a folder");
+    let sweep = ["sweep", "scenes/seed.toml", "--layouts", "2"];
+    let check = ["check", "scenes/seed.toml", "--no-record"];
+    let cases: [(&[&str], &str, &str); 7] = [
+        (&sweep, "--out", "r.json"),
+        (&sweep, "--csv", "r.csv"),
+        (&sweep, "--plot", "p.png"),
+        (&sweep, "--ompl-log", "b.log"),
+        (&check, "--junit", "j.xml"),
+        (&check, "--save-baseline", "b.toml"),
+        (&["gen", "--obstacles", "3"], "--out", "l.toml"),
+    ];
+    for (command, flag, name) in cases {
+        let path = file.join(name);
+        let mut args = command.to_vec();
+        let value = path.to_str().unwrap();
+        args.extend([flag, value]);
+        let out = armtwin(&args);
+        assert!(out.stdout.is_empty(), "{args:?}: nothing on stdout");
+        assert_bad_input(&out, &path, flag);
+        assert!(!path.exists());
+    }
+}
+
+/// The batch's outputs are written whole or not at all: beside them, no
+/// file is left half written or as a temporary.
+#[test]
+fn batch_outputs_leave_only_themselves() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("results");
+    let file = |name: &str| out.join(name).to_str().unwrap().to_string();
+    let (json, csv, plot) = (file("r.json"), file("r.csv"), file("p.png"));
+    let run = armtwin(&[
+        "sweep",
+        "scenes/seed.toml",
+        "--layouts",
+        "2",
+        "--out",
+        &json,
+        "--csv",
+        &csv,
+        "--plot",
+        &plot,
+    ]);
+    assert_eq!(
+        run.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(names, ["p.png", "r.csv", "r.json"]);
+    let png = image::open(&plot).expect("the plot is a whole PNG");
+    assert!(png.width() > 0);
+}
