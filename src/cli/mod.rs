@@ -4,11 +4,14 @@
 //! a library builds the option structs itself and makes its own
 //! [`rerun::RecordingStream`] for [`crate::record::Recorder::new`].
 
+pub mod calibrate;
 pub mod check;
 pub mod generate;
+pub mod ik;
 pub mod merge;
 pub mod progress;
 pub mod record;
+pub mod run;
 pub mod sweep;
 pub mod urdf;
 pub mod values;
@@ -21,6 +24,23 @@ use record::SinkError;
 /// `ARMTWIN_TRACE` variable (README, "run"), read by the command layer.
 pub fn trace() -> bool {
     std::env::var_os("ARMTWIN_TRACE").is_some()
+}
+
+/// Prints a report to stdout, as JSON or as text. A closed pipe
+/// (`armtwin run ... | head`) is the reader's choice, not an error worth a
+/// panic.
+pub fn print<T: serde::Serialize + std::fmt::Display>(report: &T, json: bool) {
+    use std::io::Write;
+    let text = if json {
+        // Serialising our own plain structs cannot fail.
+        format!(
+            "{}\n",
+            serde_json::to_string_pretty(report).expect("report serialises")
+        )
+    } else {
+        report.to_string()
+    };
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 /// Why a command failed: the library could not do the job, or the

@@ -41,6 +41,23 @@ impl ValueEnum for SensorModel {
     }
 }
 
+/// A point `X,Y,Z` in metres (`ik --target`): three finite numbers.
+pub fn parse_point(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = || format!("expected X,Y,Z in metres (e.g. 0.2,0.1,0.05), got {s:?}");
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let mut p = [0.0; 3];
+    for (dst, part) in p.iter_mut().zip(&parts) {
+        *dst = part.parse::<f64>().map_err(|_| bad())?;
+        if !dst.is_finite() {
+            return Err(bad());
+        }
+    }
+    Ok(p)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
