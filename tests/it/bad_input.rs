@@ -428,13 +428,13 @@ fn every_numeric_field_has_a_range() {
 /// code 2, one line naming the flag and the path, nothing on stdout, and
 /// no file.
 #[test]
-fn unwritable_outputs_are_found_before_the_batch_runs() {
+fn unwritable_outputs_are_found_before_any_work() {
     let dir = tempfile::tempdir().unwrap();
     // A path under a regular file cannot be made, whoever runs the test.
     let file = scene_file(&dir, "a-file", "not a folder");
     let sweep = ["sweep", "scenes/seed.toml", "--layouts", "2"];
     let check = ["check", "scenes/seed.toml", "--no-record"];
-    let cases: [(&[&str], &str, &str); 7] = [
+    let cases: [(&[&str], &str, &str); 8] = [
         (&sweep, "--out", "r.json"),
         (&sweep, "--csv", "r.csv"),
         (&sweep, "--plot", "p.png"),
@@ -442,6 +442,7 @@ fn unwritable_outputs_are_found_before_the_batch_runs() {
         (&check, "--junit", "j.xml"),
         (&check, "--save-baseline", "b.toml"),
         (&["gen", "--obstacles", "3"], "--out", "l.toml"),
+        (&["render", "scenes/rendered.toml"], "--out", "r.png"),
     ];
     for (command, flag, name) in cases {
         let path = file.join(name);
