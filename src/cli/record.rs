@@ -5,6 +5,7 @@
 
 use crate::record::{self, RecordError, Recorder};
 use rerun::RecordingStream;
+use std::net::{TcpStream, ToSocketAddrs};
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -55,6 +56,20 @@ pub enum SinkError {
         url: String,
         /// What Rerun said.
         source: rerun::RecordingStreamError,
+    },
+    /// Nothing listens at `--connect`'s address: the run would wait for
+    /// a viewer that never takes the recording, and lose it.
+    #[error(
+        "--connect {url}: no Rerun viewer is listening at {address} ({source}); \
+         start one with `rerun`, or give --spawn"
+    )]
+    NoViewer {
+        /// The URL as given.
+        url: String,
+        /// The host and port it names.
+        address: String,
+        /// What the connection attempt said.
+        source: std::io::Error,
     },
     /// `--spawn` could not start a viewer.
     #[error(
@@ -110,6 +125,11 @@ impl RecordArgs {
             } else {
                 url.as_str()
             };
+            // The SDK connects in the background and keeps the data until
+            // it gives up; ask first (before a stream exists that would wait
+            // for it too), so that a viewer that is not there is one line
+            // now rather than a silent wait and a lost recording.
+            viewer_listens(url)?;
             let stream = record::stream_builder(scene_name)
                 .connect_grpc_opts(url)
                 .map_err(|source| SinkError::Connect {
@@ -131,6 +151,34 @@ impl RecordArgs {
         let stream = record::file_stream(&path, scene_name)?;
         Ok((Recorder::new(stream), Some(path)))
     }
+}
+
+/// How long `--connect` waits for a viewer to answer before it is taken
+/// to be absent.
+const CONNECT_CHECK_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Whether something accepts connections at the address of the viewer
+/// URL `url`; a URL that is not one is left to the SDK to refuse.
+fn viewer_listens(url: &str) -> Result<(), SinkError> {
+    let Ok(proxy) = url.parse::<rerun::external::re_uri::ProxyUri>() else {
+        // Not a proxy URL the SDK would have taken: nothing to ask.
+        return Ok(());
+    };
+    let origin = &proxy.origin;
+    let address = format!("{}:{}", origin.format_host(), origin.port);
+    let no_viewer = |source| SinkError::NoViewer {
+        url: url.to_string(),
+        address: address.clone(),
+        source,
+    };
+    let mut last = std::io::Error::from(std::io::ErrorKind::AddrNotAvailable);
+    for addr in address.to_socket_addrs().map_err(no_viewer)? {
+        match TcpStream::connect_timeout(&addr, CONNECT_CHECK_TIMEOUT) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = e,
+        }
+    }
+    Err(no_viewer(last))
 }
 
 /// The `rerun` program that checks recordings (`rerun rrd verify`):
@@ -192,6 +240,23 @@ mod tests {
         assert_eq!(
             RecordArgs::default_path("seed"),
             Path::new("runs").join("seed.rrd")
+        );
+    }
+
+    #[test]
+    fn connect_asks_whether_a_viewer_listens() {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        let port = listener.local_addr().unwrap().port();
+        let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+        viewer_listens(&url).expect("something listens");
+
+        drop(listener);
+        let err = viewer_listens(&url).unwrap_err();
+        assert!(matches!(err, SinkError::NoViewer { .. }), "{err:?}");
+        let text = err.to_string();
+        assert!(
+            text.starts_with("--connect ") && text.contains(&format!("127.0.0.1:{port}")),
+            "{text}"
         );
     }
 

@@ -491,3 +491,19 @@ fn batch_outputs_leave_only_themselves() {
     let png = image::open(&plot).expect("the plot is a whole PNG");
     assert!(png.width() > 0);
 }
+
+/// `--connect` to an address where no viewer listens is a bad flag, said
+/// at once: not a silent wait at the end and a recording that went
+/// nowhere.
+#[test]
+fn connect_without_a_viewer_is_one_line_exit_2() {
+    let port = {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        listener.local_addr().unwrap().port()
+    };
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let out = armtwin(&["run", "scenes/seed.toml", "--connect", &url]);
+    assert!(out.stdout.is_empty(), "no report: the run did not start");
+    let stderr = assert_bad_input(&out, Path::new(&url), "--connect");
+    assert!(stderr.contains("no Rerun viewer"), "{stderr}");
+}
