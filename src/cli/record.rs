@@ -71,10 +71,13 @@ pub enum SinkError {
         /// What the connection attempt said.
         source: std::io::Error,
     },
-    /// `--spawn` could not start a viewer.
+    /// `--spawn` could not start a viewer. Rerun's own message is a page
+    /// of install advice; the first line says what happened, and the rest
+    /// is ours, in one line.
     #[error(
-        "--spawn: cannot start the Rerun viewer ({source}); it is the `rerun` program \
+        "--spawn: cannot start the Rerun viewer ({}); it is the `rerun` program \
          from `pip install rerun-sdk=={}`",
+        first_line(source),
         rerun::build_info().version
     )]
     Spawn {
@@ -151,6 +154,17 @@ impl RecordArgs {
         let stream = record::file_stream(&path, scene_name)?;
         Ok((Recorder::new(stream), Some(path)))
     }
+}
+
+/// The first line of `error`'s message, without its closing full stop.
+fn first_line(error: &dyn std::fmt::Display) -> String {
+    let text = error.to_string();
+    let line = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty())
+        .unwrap_or("");
+    line.trim_end_matches('.').to_string()
 }
 
 /// How long `--connect` waits for a viewer to answer before it is taken
@@ -240,6 +254,15 @@ mod tests {
         assert_eq!(
             RecordArgs::default_path("seed"),
             Path::new("runs").join("seed.rrd")
+        );
+    }
+
+    #[test]
+    fn a_page_of_advice_becomes_its_first_line() {
+        let advice = "Failed to find Rerun Viewer executable in PATH.\n\n    You can install it:\n    * via pip\n";
+        assert_eq!(
+            first_line(&advice),
+            "Failed to find Rerun Viewer executable in PATH"
         );
     }
 

@@ -507,3 +507,17 @@ fn connect_without_a_viewer_is_one_line_exit_2() {
     let stderr = assert_bad_input(&out, Path::new(&url), "--connect");
     assert!(stderr.contains("no Rerun viewer"), "{stderr}");
 }
+
+/// `--spawn` without a viewer to start says so in one line (Rerun's own
+/// message is a page of install advice).
+#[test]
+fn spawn_without_a_viewer_is_one_line_exit_2() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", "scenes/seed.toml", "--spawn"])
+        .env("PATH", "/nonexistent")
+        .output()
+        .unwrap();
+    assert!(out.stdout.is_empty(), "no report: the run did not start");
+    let stderr = assert_bad_input(&out, Path::new("rerun-sdk==0.36.3"), "--spawn");
+    assert!(stderr.contains("cannot start the Rerun viewer"), "{stderr}");
+}
