@@ -3,6 +3,7 @@
 //! [`crate::vision`]'s.
 
 use super::CommandError;
+use crate::error::Error;
 use crate::export::{check_writable, write_atomically};
 use crate::report::CalibrationReport;
 use crate::scene;
@@ -46,10 +47,12 @@ pub fn render(args: &RenderArgs) -> Result<u8, CommandError> {
     let loaded = scene::load(&args.scene)?;
     let image = vision::render_scene(&loaded)?;
     let mut png = std::io::Cursor::new(Vec::new());
-    // Encoding into memory cannot fail for an RGB image of a valid size.
     image
         .write_to(&mut png, image::ImageFormat::Png)
-        .expect("an RGB image encodes as PNG");
+        .map_err(|e| Error::Write {
+            path: args.out.clone(),
+            source: e.into(),
+        })?;
     write_atomically(&args.out, png.into_inner())?;
     println!("{}", args.out.display());
     Ok(0)
