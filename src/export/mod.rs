@@ -22,10 +22,16 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// A path that cannot be written is bad input (exit code 2): the user
 /// named it, and the one line says which file and why.
 pub fn write_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
-    write_whole(path, contents.as_ref()).map_err(|(what, e)| Error::Output {
-        path: path.to_path_buf(),
-        what,
-        source: Box::new(e),
+    write_whole(path, contents.as_ref()).map_err(|failure| {
+        let (what, e) = match failure {
+            Failure::Folder(e) => ("cannot create its folder", e),
+            Failure::File(e) => ("cannot write", e),
+        };
+        Error::Output {
+            path: path.to_path_buf(),
+            what,
+            source: Box::new(e),
+        }
     })
 }
 
@@ -34,9 +40,13 @@ pub fn write_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), E
 /// ([`check_writable`]), so a failure here is good input that could not
 /// be finished (a full disk, a folder removed meanwhile): exit code 1.
 pub fn write_result(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
-    write_whole(path, contents.as_ref()).map_err(|(what, e)| Error::Write {
+    // `Error::Write` says "cannot write" itself.
+    write_whole(path, contents.as_ref()).map_err(|failure| Error::Write {
         path: path.to_path_buf(),
-        source: format!("{what}: {e}").into(),
+        source: match failure {
+            Failure::Folder(e) => format!("cannot create its folder: {e}").into(),
+            Failure::File(e) => Box::new(e),
+        },
     })
 }
 
@@ -84,12 +94,20 @@ fn temp_beside(path: &Path) -> std::path::PathBuf {
     ))
 }
 
-/// The atomic write; on failure, what could not be done and why.
-fn write_whole(path: &Path, contents: &[u8]) -> Result<(), (&'static str, std::io::Error)> {
+/// What the atomic write could not do.
+enum Failure {
+    /// Make the file's folder.
+    Folder(std::io::Error),
+    /// Write the file.
+    File(std::io::Error),
+}
+
+/// The atomic write.
+fn write_whole(path: &Path, contents: &[u8]) -> Result<(), Failure> {
     if path.file_name().is_none() {
-        return Err(("cannot write", std::io::ErrorKind::InvalidInput.into()));
+        return Err(Failure::File(std::io::ErrorKind::InvalidInput.into()));
     }
-    std::fs::create_dir_all(folder_of(path)).map_err(|e| ("cannot create its folder", e))?;
+    std::fs::create_dir_all(folder_of(path)).map_err(Failure::Folder)?;
     let temp = temp_beside(path);
     let written = std::fs::OpenOptions::new()
         .write(true)
@@ -102,7 +120,7 @@ fn write_whole(path: &Path, contents: &[u8]) -> Result<(), (&'static str, std::i
         .and_then(|()| std::fs::rename(&temp, path));
     written.map_err(|e| {
         let _ = std::fs::remove_file(&temp);
-        ("cannot write", e)
+        Failure::File(e)
     })
 }
 
@@ -123,7 +141,17 @@ mod tests {
         assert!(text.starts_with("--out: ") && text.contains(&under.display().to_string()));
 
         assert!(write_atomically(&under, "x").unwrap_err().is_bad_input());
-        assert!(!write_result(&under, "x").unwrap_err().is_bad_input());
+        let after = write_result(&under, "x").unwrap_err();
+        assert!(!after.is_bad_input());
+        let text = after.to_string();
+        assert!(text.contains("cannot create its folder"), "{text}");
+        assert_eq!(text.matches("cannot write").count(), 1, "{text}");
+
+        // The file itself cannot be written: a folder stands where it goes.
+        let folder = dir.path().join("a-folder");
+        std::fs::create_dir(&folder).unwrap();
+        let text = write_result(&folder, "x").unwrap_err().to_string();
+        assert_eq!(text.matches("cannot write").count(), 1, "{text}");
 
         // A folder is not a file.
         assert!(check_writable("--csv", dir.path()).is_err());
