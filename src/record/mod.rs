@@ -445,7 +445,7 @@ impl Recorder {
             paths::IMAGE_2D
         };
         if let Some(image) = &calibration.image {
-            let _ = match png_file(calibration) {
+            let _ = match png_file(&calibration.source, image) {
                 // The file as it is: half the size of its pixels, and
                 // nothing to encode.
                 Some(png) => rec.log_static(image_path, &png),
@@ -732,11 +732,10 @@ impl Recorder {
 /// markers were found in; the file is the one `calibrate` just read). A
 /// JPEG is logged by its pixels instead: an orientation tag could turn it
 /// in a viewer, away from where the markers were found.
-fn png_file(calibration: &Calibration) -> Option<EncodedImage> {
-    let PixelSource::Image(path) = &calibration.source else {
+fn png_file(source: &PixelSource, image: &image::RgbImage) -> Option<EncodedImage> {
+    let PixelSource::Image(path) = source else {
         return None;
     };
-    let image = calibration.image.as_ref()?;
     let bytes = std::fs::read(path).ok()?;
     let reader = image::ImageReader::with_format(
         std::io::Cursor::new(bytes.as_slice()),
