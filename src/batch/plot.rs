@@ -48,12 +48,9 @@ pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), Error> {
     let mut buf = vec![255u8; (w * h * 3) as usize];
     draw(result, &mut buf).map_err(|e| fail(&e))?;
     let image = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| fail(&"buffer size"))?;
-    let mut png = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut png, image::ImageFormat::Png)
-        .map_err(|e| fail(&e))?;
+    let png = crate::export::png(&image).map_err(|e| fail(&e))?;
     // Whole or not at all, as the sweep's other outputs.
-    crate::export::write_result(path, png.into_inner())
+    crate::export::write_result(path, png)
 }
 
 /// Registers the font once per process (plotters keeps a global table).

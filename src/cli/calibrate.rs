@@ -4,7 +4,7 @@
 
 use super::CommandError;
 use crate::error::Error;
-use crate::export::{check_writable, write_atomically};
+use crate::export::{self, check_writable, write_atomically};
 use crate::report::CalibrationReport;
 use crate::scene;
 use crate::vision;
@@ -46,14 +46,11 @@ pub fn render(args: &RenderArgs) -> Result<u8, CommandError> {
     check_writable("--out", &args.out)?;
     let loaded = scene::load(&args.scene)?;
     let image = vision::render_scene(&loaded)?;
-    let mut png = std::io::Cursor::new(Vec::new());
-    image
-        .write_to(&mut png, image::ImageFormat::Png)
-        .map_err(|e| Error::Write {
-            path: args.out.clone(),
-            source: e.into(),
-        })?;
-    write_atomically(&args.out, png.into_inner())?;
+    let png = export::png(&image).map_err(|e| Error::Write {
+        path: args.out.clone(),
+        source: e.into(),
+    })?;
+    write_atomically(&args.out, png)?;
     println!("{}", args.out.display());
     Ok(0)
 }

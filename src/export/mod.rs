@@ -50,6 +50,14 @@ pub fn write_result(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error
     })
 }
 
+/// `image` as the bytes of a PNG file, for the writes above (which then
+/// write it whole or not at all).
+pub fn png(image: &image::RgbImage) -> Result<Vec<u8>, image::ImageError> {
+    let mut png = std::io::Cursor::new(Vec::new());
+    image.write_to(&mut png, image::ImageFormat::Png)?;
+    Ok(png.into_inner())
+}
+
 /// Checks, before a batch starts, that `path` (the value of `flag`) can
 /// be written: its folder is made if needed, and a file can be created
 /// there. A path that cannot is a bad flag (exit code 2), found before a
