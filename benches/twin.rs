@@ -76,8 +76,8 @@ fn real_time_factors() {
 /// frame); and, for reference, the SDK alone writing a file of as many
 /// chunks as a seed recording has (65: 40 of one row, as the layout's and
 /// the static scene's are, and 25 of 493 rows, as the run's entities'
-/// are), each of the simplest kind, so that the floor under the overhead is seen
-/// to be the SDK's cost per chunk, not armtwin's.
+/// are), each of the simplest kind, so that the floor under the overhead
+/// is seen to be the SDK's cost per chunk, not armtwin's.
 fn recording_floor() {
     let s = setup("seed");
     let dir = tempfile::tempdir().expect("temp dir");
