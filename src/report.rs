@@ -349,10 +349,31 @@ pub struct RunReport {
     /// scene without imperfections reports exactly what it always did.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub sensing: Option<SensingReport>,
+    /// The proximity sensor's occupancy map; absent for the other models.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub map: Option<MapReport>,
     /// Per-motion statistics.
     pub motions: Vec<MotionReport>,
     /// The recording written, if any.
     pub recording: Option<String>,
+}
+
+/// `run --json`'s `map`: the evidence the proximity sensor's occupancy map
+/// weighed over the run.
+#[derive(Debug, Clone, Serialize, PartialEq, Eq)]
+pub struct MapReport {
+    /// Voxels at or above `map.occupied` at the end: what the planner knew.
+    pub occupied: u64,
+    /// Times a voxel became occupied.
+    pub became_occupied: u64,
+    /// Times an occupied voxel fell below the threshold and was freed.
+    pub freed: u64,
+    /// Hit updates: one per voxel a reading reported something in.
+    pub hits: u64,
+    /// Miss updates: one per voxel the map holds, per reading that saw the
+    /// whole voxel and reported nothing in it (a voxel's misses before its
+    /// first hit are counted when it is first hit, up to the lower clamp).
+    pub misses: u64,
 }
 
 /// `run --json`'s `sensing`: an imperfect proximity sensor's work.
@@ -360,11 +381,15 @@ pub struct RunReport {
 pub struct SensingReport {
     /// Readings taken (each lattice state reached, and each motion's start).
     pub readings: u64,
-    /// New voxels from real surface samples (where noise put them).
+    /// Voxels real surface samples (where noise put them) made occupied.
     pub reported_cells: u64,
-    /// New voxels from phantom returns (on no obstacle).
+    /// Voxels phantom returns (on no obstacle) made occupied.
     pub phantom_cells: u64,
-    /// Samples within range that would have made a new voxel, dropped.
+    /// Phantom returns that hit a voxel, whether or not the map then
+    /// held it occupied.
+    pub phantom_returns: u64,
+    /// Samples within range, in a voxel nothing else hit in that reading,
+    /// dropped.
     pub dropped_samples: u64,
     /// Displaced samples and phantoms discarded next to the arm.
     pub dead_zone_discards: u64,
@@ -470,6 +495,13 @@ impl fmt::Display for RunReport {
             self.collisions,
             self.max_tracking_error_m * 1e3
         )?;
+        if let (Some(map), Some(_)) = (&self.map, &self.sensing) {
+            writeln!(
+                f,
+                "  map: {} voxels occupied at the end, {} freed ({} hits, {} misses)",
+                map.occupied, map.freed, map.hits, map.misses
+            )?;
+        }
         let mm = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.2} mm", v * 1e3));
         writeln!(
             f,

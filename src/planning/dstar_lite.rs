@@ -3,9 +3,10 @@
 //! are discovered, repairs only the part of its search they affect instead
 //! of starting over.
 //!
-//! Edges are undirected (predecessors are successors) and costs only ever
-//! rise (obstacles are added, never removed), so a changed state needs its
-//! `rhs` recomputed only if it was finite.
+//! Edges are undirected (predecessors are successors). A cost that rises
+//! (an obstacle found) matters to a state only if its `rhs` came through
+//! the edge; one that falls (the occupancy map freed what blocked the
+//! edge) can only lower an `rhs`, the paper's cost-decrease update.
 
 use super::dense::Costs;
 use super::lattice::{Lattice, Probe, StateId};
@@ -337,10 +338,19 @@ impl Planner for DstarLite {
             return;
         }
         // An edge that got dearer matters to an end only if that end's rhs
-        // came through it (the optimised version's test).
+        // came through it (the optimised version's test); one that got
+        // cheaper may give an end a better rhs through it.
         for change in changes {
             for (u, v) in [(change.a, change.b), (change.b, change.a)] {
                 let ui = u as usize;
+                if change.is_decrease() {
+                    let via = change.new_cost + self.g.get(v as usize);
+                    if !self.goal.contains(u) && via < self.rhs.get(ui) {
+                        self.set_rhs(u, via);
+                        self.update_vertex(u);
+                    }
+                    continue;
+                }
                 if self.goal.contains(u) || !self.rhs.get(ui).is_finite() {
                     continue;
                 }

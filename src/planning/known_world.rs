@@ -1,6 +1,6 @@
 //! What the planner knows about the world: the table, and the obstacles (or
-//! pieces of them) the sensor has reported. It starts with no obstacles: the
-//! free-space assumption. Hidden obstacles never enter here except through
+//! pieces of them) the sensor has reported, less what its occupancy map
+//! freed again. It starts with no obstacles: the free-space assumption. Hidden obstacles never enter here except through
 //! a [`Discovery`].
 
 use super::solids::{Solid, SolidSet};
@@ -8,7 +8,7 @@ use crate::convert::yaw_pose;
 use crate::scene::{Obstacle, Table};
 use nalgebra::Point3;
 use parry3d::math::Vector;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::ops::Range;
 
 /// The solids the planner knows are plain [`Solid`]s.
@@ -17,24 +17,40 @@ pub type KnownSolid = Solid;
 /// What a sensor reports.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Discovery {
-    /// Voxels of seen obstacle surface, as integer grid coordinates of
-    /// `voxel` edge length (voxel `k` spans `[k, k + 1) * voxel`).
+    /// What changed in the sensor's occupancy map, as integer grid
+    /// coordinates of `voxel` edge length (voxel `k` spans
+    /// `[k, k + 1) * voxel`).
     Voxels {
         /// Edge length of the voxels.
         voxel: f64,
-        /// Grid coordinates.
+        /// Voxels that are now occupied.
         cells: Vec<[i32; 3]>,
+        /// Voxels known before that the map no longer holds occupied.
+        freed: Vec<[i32; 3]>,
     },
     /// A whole box.
     Box(Obstacle),
+}
+
+/// How one discovery changed the known solids.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct WorldChange {
+    /// The indices of the solids it added.
+    pub added: Range<usize>,
+    /// The indices of the solids it removed (the pieces of them that stay
+    /// occupied are among the added ones).
+    pub removed: Vec<usize>,
 }
 
 /// The table and the known obstacles.
 #[derive(Debug, Clone)]
 pub struct KnownWorld {
     solids: SolidSet,
-    /// Voxels reported so far, so that one seen again adds nothing.
-    voxels: HashSet<[i32; 3]>,
+    /// The solid each known voxel is part of, so that one seen again adds
+    /// nothing and a freed one takes its solid apart.
+    voxels: HashMap<[i32; 3], usize>,
+    /// The voxels of each solid (empty for whole boxes).
+    members: Vec<Vec<[i32; 3]>>,
 }
 
 impl KnownWorld {
@@ -42,7 +58,8 @@ impl KnownWorld {
     pub fn new(table: &Table) -> Self {
         Self {
             solids: SolidSet::new(table),
-            voxels: HashSet::new(),
+            voxels: HashMap::new(),
+            members: Vec::new(),
         }
     }
 
@@ -51,22 +68,65 @@ impl KnownWorld {
         &self.solids
     }
 
-    /// The known obstacle solids, in discovery order.
+    /// The known obstacle solids, in discovery order, removed ones
+    /// included (see [`SolidSet::is_live`]).
     pub fn solids(&self) -> &[Solid] {
         self.solids.solids()
     }
 
-    /// Adds what a sensor found; returns the indices of the solids that are
-    /// new (a voxel seen again adds nothing).
-    pub fn add(&mut self, discovery: &Discovery) -> Range<usize> {
+    /// The known obstacle solids still known (not removed).
+    pub fn live_solids(&self) -> impl Iterator<Item = &Solid> {
+        let set = &self.solids;
+        set.solids()
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| set.is_live(*i))
+            .map(|(_, s)| s)
+    }
+
+    /// The voxels of solid `i` (none for a whole box).
+    pub fn voxels_of(&self, i: usize) -> &[[i32; 3]] {
+        &self.members[i]
+    }
+
+    /// Adds what a sensor found and takes out what it freed. A freed
+    /// voxel's solid is removed and the rest of its voxels come back as new
+    /// solids.
+    pub fn add(&mut self, discovery: &Discovery) -> WorldChange {
         let first = self.solids.solids().len();
+        let mut removed = Vec::new();
         match discovery {
-            Discovery::Voxels { voxel, cells } => {
-                let fresh: Vec<[i32; 3]> = cells
-                    .iter()
-                    .copied()
-                    .filter(|c| self.voxels.insert(*c))
-                    .collect();
+            Discovery::Voxels {
+                voxel,
+                cells,
+                freed,
+            } => {
+                for c in freed {
+                    if let Some(i) = self.voxels.remove(c)
+                        && self.solids.is_live(i)
+                    {
+                        self.solids.remove(i);
+                        removed.push(i);
+                    }
+                }
+                removed.sort_unstable();
+                // What stays of the removed solids, then what is new
+                // (merging sorts the cells, so the order is immaterial).
+                let mut fresh: Vec<[i32; 3]> = Vec::new();
+                for &i in &removed {
+                    for &c in &self.members[i] {
+                        if self.voxels.remove(&c).is_some() {
+                            fresh.push(c);
+                        }
+                    }
+                }
+                let mut taken: HashSet<[i32; 3]> = fresh.iter().copied().collect();
+                fresh.extend(
+                    cells
+                        .iter()
+                        .copied()
+                        .filter(|c| !self.voxels.contains_key(c) && taken.insert(*c)),
+                );
                 // Fewer, larger boxes make every later distance query
                 // cheaper; their union is exactly the new voxels.
                 for (lo, hi) in merge_cells(&fresh) {
@@ -75,15 +135,32 @@ impl KnownWorld {
                     let (a, b) = (corner(lo), corner([hi[0] + 1, hi[1] + 1, hi[2] + 1]));
                     let center = nalgebra::center(&a, &b);
                     let half = (b - a) * 0.5;
+                    let index = self.solids.solids().len();
+                    let mut members = Vec::new();
+                    for z in lo[2]..=hi[2] {
+                        for y in lo[1]..=hi[1] {
+                            for x in lo[0]..=hi[0] {
+                                self.voxels.insert([x, y, z], index);
+                                members.push([x, y, z]);
+                            }
+                        }
+                    }
+                    self.members.push(members);
                     self.solids.push(Solid::new(
                         Vector::new(half.x as f32, half.y as f32, half.z as f32),
                         yaw_pose(&center, 0.0),
                     ));
                 }
             }
-            Discovery::Box(o) => self.solids.push(Solid::from_obstacle(o)),
+            Discovery::Box(o) => {
+                self.members.push(Vec::new());
+                self.solids.push(Solid::from_obstacle(o));
+            }
         }
-        first..self.solids.solids().len()
+        WorldChange {
+            added: first..self.solids.solids().len(),
+            removed,
+        }
     }
 }
 

@@ -3,10 +3,13 @@
 //! learned.
 //!
 //! - *Adaptive*: after a search that found a path of cost `C`, every state
-//!   it expanded knows it is at least `C - g(s)` from the goal. Costs only
-//!   rise as obstacles are found, so that stays admissible and consistent,
-//!   and each replan starts from a heuristic that is exact along the last
-//!   path and tight around it.
+//!   it expanded knows it is at least `C - g(s)` from the goal. While costs
+//!   only rise (obstacles found) that stays admissible and consistent, and
+//!   each replan starts from a heuristic that is exact along the last path
+//!   and tight around it. When the occupancy map frees an edge, what was
+//!   learned behind it may overestimate: a Dijkstra-like pass from the
+//!   freed edges lowers it until it is consistent again (Multipath
+//!   Generalized Adaptive A*, Hernández, Baier and Asín, 2015).
 //! - *Multipath*: every path found leaves `next` pointers behind. A search
 //!   that expands a state whose pointers still lead to the goal along
 //!   edges whose heuristic is exact stops there: the rest of the path is
@@ -29,6 +32,26 @@ use super::queue::Heap;
 use super::verify::Reach;
 use super::{COST_TIE, Goal, Outcome, Plan, Planner, timed};
 use crate::scene::PlannerKind;
+use std::cmp::{Ordering, Reverse};
+use std::collections::BinaryHeap;
+
+/// A heuristic value ordered totally (values are never NaN).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Ordered(f64);
+
+impl Eq for Ordered {}
+
+impl PartialOrd for Ordered {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Ordered {
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
 
 /// Forward expansions in one search before the goal side starts to grow.
 const BACK_AFTER: u64 = 2048;
@@ -36,8 +59,9 @@ const BACK_AFTER: u64 = 2048;
 const BACK_EVERY: u64 = 4;
 
 /// The goal's component, grown breadth first across the plans of a motion.
-/// Costs only rise, so once it is exhausted it holds every state that can
-/// still reach the goal (and maybe some that no longer can).
+/// While costs only rise, once it is exhausted it holds every state that
+/// can still reach the goal (and maybe some that no longer can); freed
+/// edges start it again.
 #[derive(Debug, Clone)]
 struct GoalSide {
     reach: Reach,
@@ -196,13 +220,60 @@ impl Mpaa {
         }
     }
 
+    /// Lowers the learned heuristic where the freed edges among `changes`
+    /// made it overestimate, so that it is consistent again: from each
+    /// freed edge `(u, v)` with `h(u) > c(u, v) + h(v)`, a Dijkstra-like
+    /// pass in order of `h` carries the lower values back to every state
+    /// whose `h` now exceeds an edge plus its neighbour's. Only states with
+    /// a learned value can exceed: the lattice's bound is consistent on
+    /// its own, and no value is lowered below it. An edge known blocked
+    /// constrains nothing; any other is taken at its free-space cost, which
+    /// is at most its real one.
+    fn restore_consistency(&mut self, oracle: &CollisionOracle, changes: &[EdgeChange]) {
+        let mut open: BinaryHeap<Reverse<(Ordered, StateId)>> = BinaryHeap::new();
+        for c in changes.iter().filter(|c| c.is_decrease()) {
+            for (u, v) in [(c.a, c.b), (c.b, c.a)] {
+                if self.goal.contains(u) {
+                    continue;
+                }
+                let via = c.new_cost + self.h(v);
+                if self.h(u) > via + COST_TIE {
+                    self.h.set(u as usize, via);
+                    open.push(Reverse((Ordered(via), u)));
+                }
+            }
+        }
+        while let Some(Reverse((Ordered(hu), u))) = open.pop() {
+            if hu != self.h.get(u as usize) {
+                continue;
+            }
+            let origin = self.lattice.origin(u);
+            self.lattice.neighbors(u, &mut self.neighbors);
+            for k in 0..self.neighbors.len() {
+                let p = self.neighbors[k];
+                let learned = self.h.get(p as usize);
+                if !learned.is_finite() || self.goal.contains(p) {
+                    continue;
+                }
+                let (dir, cost) = self.lattice.edge_from(&origin, p);
+                if oracle.edge_known_blocked(u, dir) {
+                    continue;
+                }
+                let via = cost + hu;
+                if learned > via + COST_TIE {
+                    self.h.set(p as usize, via);
+                    open.push(Reverse((Ordered(via), p)));
+                }
+            }
+        }
+    }
+
     fn search(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
         self.nodes.begin();
         self.open.clear();
         self.expanded.clear();
         let fail = Plan::failed;
-        // Free states only ever get blocked: a goal with none left free is
-        // settled without a search.
+        // A goal with no state free is settled without a search.
         let goal_open = self.goal.states().iter().any(|&g| oracle.state_free(g));
         if !goal_open || !oracle.state_free(start) || !self.back.admits(start) {
             return fail(Outcome::Unreachable, 0);
@@ -322,16 +393,20 @@ impl Planner for Mpaa {
         timed(|| self.search(oracle, start))
     }
 
-    fn update(&mut self, _oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
-        // What was learned stays admissible (costs only rose); paths
+    fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
+        // What was learned stays admissible where costs rose; paths
         // through a blocked edge are cut there.
-        for c in changes {
+        for c in changes.iter().filter(|c| !c.is_decrease()) {
             if self.next_of(c.a) == Some(c.b) {
                 self.next[c.a as usize] = 0;
             }
             if self.next_of(c.b) == Some(c.a) {
                 self.next[c.b as usize] = 0;
             }
+        }
+        if changes.iter().any(EdgeChange::is_decrease) {
+            self.back.reset();
+            self.restore_consistency(oracle, changes);
         }
     }
 

@@ -11,12 +11,12 @@
 
 use super::arm_shape::{ArmGeometry, Load, Part};
 use super::dense::{Lazy32, Zeroed};
-use super::known_world::{Discovery, KnownWorld};
+use super::known_world::{Discovery, KnownWorld, WorldChange};
 use super::lattice::{Lattice, Origin, StateId};
 use super::solids::{SolidSet, TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
-use parry3d::bounding_volume::Aabb;
+use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use std::collections::{HashMap, HashSet};
 
 /// Per-load cache of state clearances.
@@ -56,8 +56,9 @@ impl Cache {
     }
 }
 
-/// An edge whose cost a discovery changed (costs only ever rise: it was
-/// free and is now blocked).
+/// An edge whose cost a discovery changed: it was free and is now blocked
+/// (`new_cost` infinite), or it was blocked and the occupancy map freed
+/// what blocked it (`old_cost` infinite).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EdgeChange {
     /// One end.
@@ -66,6 +67,15 @@ pub struct EdgeChange {
     pub b: StateId,
     /// Its cost before.
     pub old_cost: f64,
+    /// Its cost now.
+    pub new_cost: f64,
+}
+
+impl EdgeChange {
+    /// Whether the edge got cheaper (it was freed).
+    pub fn is_decrease(&self) -> bool {
+        self.new_cost < self.old_cost
+    }
 }
 
 /// What keeps a lattice state out of the free space.
@@ -314,26 +324,46 @@ impl CollisionOracle {
         free
     }
 
-    /// Adds what a sensor found to the known world and returns the edges,
-    /// among those a search has asked about (for the active load), that it
-    /// blocked. An edge can only become blocked if some configuration along
-    /// it comes within the margin of a new solid; that configuration is
-    /// within half the edge's sweep of one end, so only states within
+    /// Adds what a sensor found to the known world (and takes out what its
+    /// map freed) and returns the edges, among those a search has asked
+    /// about (for the active load), whose cost it changed: blocked ones
+    /// first, then freed ones.
+    ///
+    /// An edge can only become blocked if some configuration along it comes
+    /// within the margin of a new solid; that configuration is within half
+    /// the edge's sweep of one end, so only states within
     /// `margin + max sweep / 2` of the new solids need their edges redone.
+    /// The same holds of a blocked edge that a removed solid may have been
+    /// blocking.
     pub fn discover(&mut self, discovery: &Discovery) -> Vec<EdgeChange> {
-        let new = self.world.add(discovery);
+        self.take_in(discovery).1
+    }
+
+    /// As [`CollisionOracle::discover`], also saying which known solids
+    /// the discovery added and removed.
+    pub fn take_in(&mut self, discovery: &Discovery) -> (WorldChange, Vec<EdgeChange>) {
+        let change = self.world.add(discovery);
+        let mut changes = self.take_in_added(change.added.clone());
+        if !change.removed.is_empty() {
+            self.take_out_removed(&change.removed, &mut changes);
+        }
+        (change, changes)
+    }
+
+    fn take_in_added(&mut self, new: std::ops::Range<usize>) -> Vec<EdgeChange> {
         let Some(region) = self.world.solid_set().aabb_of(new.clone()) else {
             return Vec::new();
         };
         let mut changes = Vec::new();
         // A free edge was proven clear of the old solids; that proof
-        // stands, so it only needs checking against the new ones.
+        // stands (what was removed only made more room), so it only needs
+        // checking against the new ones.
         let fresh = SolidSet::of(&self.world.solids()[new.clone()]);
         let active = self.active;
         for ci in 0..self.caches.len() {
             let mut memo = HashMap::new();
             let mut redone = HashSet::new();
-            let reach = self.margin + 0.5 * (self.caches[ci].cap - self.margin);
+            let reach = self.reach(ci);
             // Every cached clearance the new solids undercut must drop (a
             // stale one would overstate the room); only the nearer states'
             // edges need deciding again.
@@ -371,6 +401,99 @@ impl CollisionOracle {
         }
         self.active = active;
         changes
+    }
+
+    /// How near a solid must come to a state for the state's edges to be
+    /// affected by it: the margin and half the largest edge sweep.
+    fn reach(&self, ci: usize) -> f32 {
+        self.margin + 0.5 * (self.caches[ci].cap - self.margin)
+    }
+
+    /// After the `removed` solids left the known world: raises the cached
+    /// clearances they were holding down, and decides again the blocked
+    /// edges near them, reporting (for the active load) those now free.
+    fn take_out_removed(&mut self, removed: &[usize], changes: &mut Vec<EdgeChange>) {
+        let solids = self.world.solids();
+        let Some(region) = removed
+            .iter()
+            .map(|&i| solids[i].aabb)
+            .reduce(|a, b| a.merged(&b))
+        else {
+            return;
+        };
+        let gone: Vec<_> = removed.iter().map(|&i| solids[i].clone()).collect();
+        let gone = SolidSet::of(&gone);
+        let active = self.active;
+        for ci in 0..self.caches.len() {
+            let reach = self.reach(ci);
+            // A removed solid may have set a state's clearance only if it
+            // came no farther than that clearance, and may have blocked its
+            // edges only if it came within the reach.
+            let cache = &self.caches[ci];
+            let candidates: Vec<(StateId, f32)> = cache
+                .touched
+                .iter()
+                .filter_map(|(s, boxes)| {
+                    let limit = cache.clearance.get(*s as usize).max(reach);
+                    let gap = boxes
+                        .iter()
+                        .map(|b| aabb_gap(b, &region))
+                        .fold(f32::INFINITY, f32::min);
+                    (gap <= limit).then_some((*s, limit))
+                })
+                .collect();
+            self.active = ci;
+            let mut near: Vec<(StateId, bool)> = Vec::new();
+            for (s, limit) in candidates {
+                let q = self.lattice.joints(s);
+                self.caches[ci].geometry.parts(q, &mut self.parts);
+                let d = gone.clearance(&self.parts, limit + 1e-6, TableRule::Ignore);
+                let old = self.caches[ci].clearance.get(s as usize);
+                if d <= old {
+                    // Every clearance first: an edge's decision reads both
+                    // ends'.
+                    let c = self.clearance_at(q);
+                    self.caches[ci].clearance.set(s as usize, c);
+                    self.stats.state_queries += 1;
+                }
+                if d < reach {
+                    near.push((s, true));
+                }
+            }
+            let mut done = HashSet::new();
+            for &(s, edges) in &near {
+                if !edges {
+                    continue;
+                }
+                let cache = &self.caches[ci];
+                let was_blocked = cache.edge_known[s as usize] & !cache.edge_free[s as usize];
+                for d in 0..26 {
+                    if was_blocked & (1 << d) == 0 {
+                        continue;
+                    }
+                    let Some(n) = self.lattice.neighbor_in(s, d) else {
+                        continue;
+                    };
+                    if done.contains(&n) || !self.decide_edge(s, n) {
+                        continue;
+                    }
+                    let cache = &mut self.caches[ci];
+                    cache.edge_free[s as usize] |= 1 << d;
+                    cache.edge_free[n as usize] |= 1 << (25 - d);
+                    if ci == active {
+                        let cost = self.lattice.edge_cost(s, n);
+                        changes.push(EdgeChange {
+                            a: s,
+                            b: n,
+                            old_cost: f64::INFINITY,
+                            new_cost: cost,
+                        });
+                    }
+                }
+                done.insert(s);
+            }
+        }
+        self.active = active;
     }
 
     /// Re-decides the free edges of `s` (costs only rise: a blocked edge
@@ -415,6 +538,7 @@ impl CollisionOracle {
                     a: s,
                     b: n,
                     old_cost: self.lattice.edge_cost(s, n),
+                    new_cost: f64::INFINITY,
                 });
             }
         }

@@ -103,13 +103,13 @@ impl Planner for SeedRule {
     }
 
     fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]) {
-        if changes.is_empty() || self.mode != Mode::Normal {
+        // Freed space alone is no obstacle to climb over.
+        if changes.iter().all(EdgeChange::is_decrease) || self.mode != Mode::Normal {
             return;
         }
         let top = oracle
             .world()
-            .solids()
-            .iter()
+            .live_solids()
             .map(|s| s.aabb.maxs.z as f64)
             .fold(f64::NEG_INFINITY, f64::max);
         if top.is_finite() {

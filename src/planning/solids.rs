@@ -68,11 +68,13 @@ pub enum TableRule {
     Ignore,
 }
 
-/// The table and a growing list of solids.
+/// The table and a list of solids; a removed solid keeps its index (so
+/// that indices stay names) but takes part in no query.
 #[derive(Debug, Clone)]
 pub struct SolidSet {
     table: Option<Solid>,
     solids: Vec<Solid>,
+    live: Vec<bool>,
     bvh: Bvh,
 }
 
@@ -82,6 +84,7 @@ impl SolidSet {
         Self {
             table: Some(Solid::table(table)),
             solids: Vec::new(),
+            live: Vec::new(),
             bvh: Bvh::new(),
         }
     }
@@ -91,6 +94,7 @@ impl SolidSet {
         let mut set = Self {
             table: None,
             solids: Vec::with_capacity(solids.len()),
+            live: Vec::with_capacity(solids.len()),
             bvh: Bvh::new(),
         };
         for s in solids {
@@ -99,15 +103,34 @@ impl SolidSet {
         set
     }
 
-    /// The solids, in insertion order (the table is not among them).
+    /// The solids, in insertion order, removed ones included (the table
+    /// is not among them).
     pub fn solids(&self) -> &[Solid] {
         &self.solids
+    }
+
+    /// Whether solid `i` is still in the set.
+    pub fn is_live(&self, i: usize) -> bool {
+        self.live[i]
+    }
+
+    /// How many solids are still in the set.
+    pub fn live_count(&self) -> usize {
+        self.live.iter().filter(|&&l| l).count()
     }
 
     /// Adds a solid.
     pub fn push(&mut self, s: Solid) {
         self.bvh.insert(s.aabb, self.solids.len() as u32);
         self.solids.push(s);
+        self.live.push(true);
+    }
+
+    /// Takes solid `i` out of every query; its index stays taken.
+    pub fn remove(&mut self, i: usize) {
+        if std::mem::replace(&mut self.live[i], false) {
+            self.bvh.remove(i as u32);
+        }
     }
 
     /// The smallest distance from any of `parts` to the table (per `table`)
@@ -171,7 +194,11 @@ impl SolidSet {
         let mut best = cap;
         for part in parts {
             let aabb = part.aabb();
-            for s in &self.solids[range.clone()] {
+            for (s, _) in self.solids[range.clone()]
+                .iter()
+                .zip(&self.live[range.clone()])
+                .filter(|(_, live)| **live)
+            {
                 if aabb_gap(&aabb, &s.aabb) < best {
                     best = best.min(distance(part, &aabb, s, best));
                 }

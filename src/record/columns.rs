@@ -97,7 +97,7 @@ struct BoxBatchRows {
     centers: Vec<[f32; 3]>,
     half_sizes: Vec<[f32; 3]>,
     quaternions: Vec<Quaternion>,
-    color: Option<Color>,
+    colors: Vec<Color>,
 }
 
 /// A batch of line strips per row, possibly empty (its style is static).
@@ -224,7 +224,7 @@ impl Columns {
             r.centers.push(b.center);
             r.half_sizes.push(b.half_size);
             r.quaternions.push(b.quaternion);
-            r.color = Some(b.color);
+            r.colors.push(b.color);
         }
     }
 
@@ -269,12 +269,11 @@ impl Columns {
         }
         for (entity, r) in self.box_batches {
             let rows = r.lengths.len();
-            let n = r.centers.len();
             let instances = Boxes3D::update_fields()
                 .with_centers(r.centers)
                 .with_half_sizes(r.half_sizes)
                 .with_quaternions(r.quaternions)
-                .with_colors(vec![r.color.unwrap_or(Color::WHITE); n])
+                .with_colors(r.colors)
                 .columns(r.lengths);
             // The fill mode is one value per batch, not one per box.
             let per_row = Boxes3D::update_fields()

@@ -145,7 +145,7 @@ struct Inner {
     /// How long `finish` waits for the sink; `None`: until it is done.
     flush_timeout: Option<Duration>,
     trail: Mutex<Trail>,
-    known: Mutex<KnownPiece>,
+    known: Mutex<KnownPieces>,
     /// The per-frame rows not sent yet (see `columns.rs`).
     columns: Mutex<Columns>,
     /// Whether `world/sensor` currently shows something (so that an empty
@@ -179,12 +179,27 @@ impl Inner {
     }
 }
 
-/// The known solids of the piece being extended, and the index of its
-/// first solid.
+/// Every known solid drawn so far, by index (`None` once freed), and the
+/// index of each piece's first solid (the last piece is being extended).
 #[derive(Debug, Default)]
-struct KnownPiece {
-    first: usize,
-    boxes: Vec<Cuboid>,
+struct KnownPieces {
+    boxes: Vec<Option<Cuboid>>,
+    starts: Vec<usize>,
+}
+
+impl KnownPieces {
+    /// The piece solid `i` is drawn in.
+    fn piece_of(&self, i: usize) -> usize {
+        self.starts.partition_point(|&s| s <= i) - 1
+    }
+
+    /// Piece `k`'s entity and the boxes it shows now.
+    fn piece(&self, k: usize) -> (String, Vec<Cuboid>) {
+        let end = self.starts.get(k + 1).copied().unwrap_or(self.boxes.len());
+        let first = self.starts[k];
+        let boxes = self.boxes[first..end].iter().flatten().cloned().collect();
+        (paths::known(first), boxes)
+    }
 }
 
 /// The executed trail: the piece being extended and its index.
@@ -217,7 +232,7 @@ impl Recorder {
                 rec: stream,
                 flush_timeout: None,
                 trail: Mutex::new(Trail::default()),
-                known: Mutex::new(KnownPiece::default()),
+                known: Mutex::new(KnownPieces::default()),
                 columns: Mutex::new(Columns::default()),
                 sensor_shown: AtomicBool::new(false),
             }),
@@ -645,37 +660,71 @@ impl Recorder {
     }
 
     /// Newly known obstacles `solids`, the first of which has index
-    /// `first_index` in the full list, in orange at
-    /// `world/obstacles/known/<K>`.
+    /// `first_index` in the full list, at `world/obstacles/known/<K>`, each
+    /// coloured by its occupancy probability in `probability` (one per
+    /// solid; see [`style::known`]).
     ///
     /// The known solids are drawn in pieces of up to [`KNOWN_PIECE`]: each
     /// discovery logs the whole piece it extends (entity `K`, the index of
     /// the piece's first solid), so that a run's discoveries make a chunk
     /// or a few rather than an entity each, and a row never repeats more
     /// than a piece.
-    pub fn known(&self, first_index: usize, solids: &[KnownSolid]) {
+    pub fn known(&self, first_index: usize, solids: &[KnownSolid], probability: &[f64]) {
         let Some(inner) = &self.inner else { return };
         if solids.is_empty() {
             return;
         }
-        let Ok(mut piece) = inner.known.lock() else {
+        let Ok(mut known) = inner.known.lock() else {
             return;
         };
-        if piece.boxes.is_empty() || piece.boxes.len() + solids.len() > KNOWN_PIECE {
-            piece.first = first_index;
-            piece.boxes.clear();
+        let extends = known
+            .starts
+            .last()
+            .is_some_and(|&s| known.boxes.len() - s + solids.len() <= KNOWN_PIECE);
+        if !extends {
+            known.starts.push(first_index);
         }
-        piece.boxes.extend(solids.iter().map(|s| Cuboid {
-            center: s.pose.translation.to_array(),
-            half_size: s.cuboid.half_extents.to_array(),
-            quaternion: Quaternion::from_xyzw(s.pose.rotation.to_array()),
-            color: style::KNOWN,
-        }));
-        let entity = paths::known(piece.first);
-        let boxes = piece.boxes.clone();
+        known.boxes.resize(first_index, None);
+        known
+            .boxes
+            .extend(solids.iter().zip(probability).map(|(s, &p)| {
+                Some(Cuboid {
+                    center: s.pose.translation.to_array(),
+                    half_size: s.cuboid.half_extents.to_array(),
+                    quaternion: Quaternion::from_xyzw(s.pose.rotation.to_array()),
+                    color: style::known(p),
+                })
+            }));
+        let (entity, boxes) = known.piece(known.starts.len() - 1);
         // Never hold a lock of ours while the columns may be sent.
-        drop(piece);
+        drop(known);
         inner.push(|cols| cols.cuboid_batch(entity, &boxes));
+    }
+
+    /// Known solids `indices` were freed by the occupancy map: each piece
+    /// that drew one is drawn again without it, from now on.
+    pub fn freed(&self, indices: &[usize]) {
+        let Some(inner) = &self.inner else { return };
+        let Ok(mut known) = inner.known.lock() else {
+            return;
+        };
+        let mut pieces: Vec<usize> = Vec::new();
+        for &i in indices {
+            if let Some(slot) = known.boxes.get_mut(i)
+                && slot.take().is_some()
+            {
+                pieces.push(known.piece_of(i));
+            }
+        }
+        pieces.sort_unstable();
+        pieces.dedup();
+        let batches: Vec<(String, Vec<Cuboid>)> = pieces.iter().map(|&k| known.piece(k)).collect();
+        drop(known);
+        inner.push(|cols| {
+            for (entity, boxes) in batches {
+                cols.cuboid_batch(entity, &boxes);
+            }
+        });
     }
 
     /// An imperfect sensor's `reported` samples and `phantoms` behind the
@@ -875,7 +924,7 @@ mod tests {
                         KnownSolid { cuboid, pose, aabb }
                     })
                     .collect();
-                rec.known(known_count, &solids);
+                rec.known(known_count, &solids, &vec![0.7; solids.len()]);
                 known_count += solids.len();
                 let c = &obstacle.center;
                 rec.sensor(&[(grip, Point3::new(c[0] - 0.03, c[1], c[2]))]);
@@ -980,7 +1029,8 @@ mod tests {
         rec.plan(&[Point3::origin(), Point3::new(1.0, 0.0, 0.0)]);
         rec.expanded(&[Point3::origin()]);
         rec.sensor(&[]);
-        rec.known(0, &[]);
+        rec.known(0, &[], &[]);
+        rec.freed(&[0]);
         rec.arm(&[]);
         rec.finish();
     }

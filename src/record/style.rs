@@ -48,6 +48,24 @@ pub const TRACKING_WIDTH: f32 = 1.5;
 pub const EXPANSIONS: Color = rgba(140, 210, 255, 255);
 pub const EXPANSIONS_MARKER_SIZE: f32 = 4.0;
 
+/// A known voxel's colour by its occupancy probability `p`: pale yellow
+/// just above the threshold, the full orange of [`KNOWN`] once the evidence
+/// is at OctoMap's upper clamp (0.97) or above; a whole box (the `object`
+/// sensor) has `p` = 1.
+pub fn known(p: f64) -> Color {
+    let t = ((p - 0.5) / (0.97 - 0.5)).clamp(0.0, 1.0);
+    if t >= 1.0 {
+        return KNOWN;
+    }
+    let lerp = |a: f64, b: f64| (a + (b - a) * t).round() as u8;
+    rgba(
+        lerp(255.0, 255.0),
+        lerp(230.0, 120.0),
+        lerp(140.0, 20.0),
+        lerp(150.0, 230.0),
+    )
+}
+
 /// An opaque colour from the `[r, g, b]` triples the vision module uses.
 pub fn rgb(c: [u8; 3]) -> Color {
     Color::from_rgb(c[0], c[1], c[2])

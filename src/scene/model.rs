@@ -35,6 +35,9 @@ pub struct Scene {
     /// The proximity sensor.
     #[serde(default)]
     pub sensor: Sensor,
+    /// The occupancy map behind the proximity sensor.
+    #[serde(default)]
+    pub map: OccupancyMap,
     /// The planner.
     #[serde(default)]
     pub planner: Planner,
@@ -391,6 +394,60 @@ impl Default for Sensor {
             false_positive_rate: 0.0,
             latency_steps: 0,
             seed: 0,
+        }
+    }
+}
+
+/// The occupancy map behind the proximity sensor: per voxel, the log-odds
+/// of being occupied, raised by a hit (a reported sample in it) and
+/// lowered by a miss (a reading that saw the whole voxel and reported
+/// nothing in it). The defaults are OctoMap's.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct OccupancyMap {
+    /// Probability of occupancy a hit is evidence for.
+    #[serde(default = "default_prob_hit")]
+    pub prob_hit: f64,
+    /// Probability of occupancy a miss is evidence for.
+    #[serde(default = "default_prob_miss")]
+    pub prob_miss: f64,
+    /// Evidence never falls below this probability, so that a voxel seen
+    /// empty many times can still be found occupied.
+    #[serde(default = "default_clamp_min")]
+    pub clamp_min: f64,
+    /// Evidence never rises above this probability, so that a voxel hit
+    /// many times can still be freed.
+    #[serde(default = "default_clamp_max")]
+    pub clamp_max: f64,
+    /// A voxel at or above this probability is an obstacle to the planner.
+    #[serde(default = "default_occupied")]
+    pub occupied: f64,
+}
+
+fn default_prob_hit() -> f64 {
+    0.7
+}
+fn default_prob_miss() -> f64 {
+    0.4
+}
+fn default_clamp_min() -> f64 {
+    0.12
+}
+fn default_clamp_max() -> f64 {
+    0.97
+}
+fn default_occupied() -> f64 {
+    0.5
+}
+
+impl Default for OccupancyMap {
+    fn default() -> Self {
+        Self {
+            prob_hit: default_prob_hit(),
+            prob_miss: default_prob_miss(),
+            clamp_min: default_clamp_min(),
+            clamp_max: default_clamp_max(),
+            occupied: default_occupied(),
         }
     }
 }

@@ -11,7 +11,8 @@
 
 use super::error::FieldError;
 use super::model::{
-    ArmSpec, Camera, CameraModel, Expect, Obstacle, Scene, Sensor, SensorModel, Table, TaskPoint,
+    ArmSpec, Camera, CameraModel, Expect, Obstacle, OccupancyMap, Scene, Sensor, SensorModel,
+    Table, TaskPoint,
 };
 use super::palette::MARKER_PALETTE;
 
@@ -122,6 +123,7 @@ pub fn validate(scene: &Scene) -> Check {
     )?;
     within("planner.margin", scene.planner.margin, MARGIN, "m")?;
     sensor(&scene.sensor)?;
+    map(&scene.map)?;
     if let Some(e) = sensor_samples_error(scene.sensor.voxel, &scene.obstacles) {
         return Err(FieldError::new(
             "sensor.voxel",
@@ -522,6 +524,65 @@ fn expect(e: &Expect) -> Check {
     }
     if let Some(v) = e.max_calibration_error_m {
         within("expect.max_calibration_error_m", v, EXPECT_ERROR, "m")?;
+    }
+    Ok(())
+}
+
+/// The occupancy map: probabilities strictly inside (0, 1), a hit that
+/// raises the evidence and a miss that lowers it, and
+/// `clamp_min < occupied < clamp_max`, so that evidence can always cross
+/// the threshold both ways.
+fn map(m: &OccupancyMap) -> Check {
+    for (path, v) in [
+        ("map.prob_hit", m.prob_hit),
+        ("map.prob_miss", m.prob_miss),
+        ("map.clamp_min", m.clamp_min),
+        ("map.clamp_max", m.clamp_max),
+        ("map.occupied", m.occupied),
+    ] {
+        finite(path, v)?;
+        if !(v > 0.0 && v < 1.0) {
+            return Err(FieldError::new(
+                path,
+                format!("must be a probability strictly between 0 and 1, got {v}"),
+            ));
+        }
+    }
+    if m.prob_hit <= 0.5 {
+        return Err(FieldError::new(
+            "map.prob_hit",
+            format!(
+                "must be above 0.5 (a hit must raise the evidence), got {}",
+                m.prob_hit
+            ),
+        ));
+    }
+    if m.prob_miss >= 0.5 {
+        return Err(FieldError::new(
+            "map.prob_miss",
+            format!(
+                "must be below 0.5 (a miss must lower the evidence), got {}",
+                m.prob_miss
+            ),
+        ));
+    }
+    if m.clamp_min >= m.occupied {
+        return Err(FieldError::new(
+            "map.clamp_min",
+            format!(
+                "must be below map.occupied ({}), got {}",
+                m.occupied, m.clamp_min
+            ),
+        ));
+    }
+    if m.occupied >= m.clamp_max {
+        return Err(FieldError::new(
+            "map.occupied",
+            format!(
+                "must be below map.clamp_max ({}), got {}",
+                m.clamp_max, m.occupied
+            ),
+        ));
     }
     Ok(())
 }

@@ -3,6 +3,7 @@
 //! the mission (plan -> move -> sense -> replan).
 
 pub mod executor;
+pub mod occupancy;
 mod preflight;
 pub mod sensor;
 pub mod sensor_noise;

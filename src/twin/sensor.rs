@@ -6,7 +6,9 @@
 //! - `proximity`: obstacle surface within `range` of the arm (and body), as
 //!   voxels. Each obstacle's surface is sampled at half the voxel size;
 //!   every sample within range (plus half a voxel, so that the voxels cover
-//!   the surface within range) marks its voxel as seen.
+//!   the surface within range) hits its voxel in the occupancy map
+//!   (`occupancy.rs`), and the planner hears of the voxels that became
+//!   occupied or were freed.
 //! - `object`: a whole box, once any of it comes within range.
 //! - `contact` (the source's): whether the next lattice move would bring
 //!   the arm within the safety margin of an obstacle; the planner then
@@ -17,12 +19,13 @@
 //! perfect one's draws are the identity, so that a scene without
 //! imperfections gives exactly the numbers it always did.
 
+use super::occupancy::OccupancyMap;
 use super::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
 use crate::convert::to_point;
 use crate::kinematics::Joints;
 use crate::planning::sweep::Sweep;
 use crate::planning::{ArmGeometry, Discovery, Part, Solid, SolidSet, TableRule};
-use crate::scene::{Obstacle, SensorModel, Table};
+use crate::scene::{self, Obstacle, SensorModel, Table};
 use nalgebra::Point3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Vector;
@@ -43,23 +46,50 @@ pub struct Reading {
 }
 
 impl Reading {
-    /// Readings delivered together, as one: their voxels, samples and
-    /// phantoms in order (voxels are only ever `Discovery::Voxels` here:
-    /// only the proximity sensor is imperfect, and only it is delayed).
+    /// Readings delivered together, as one: what they changed in the map,
+    /// netted in order (a voxel occupied and freed again among them is no
+    /// news), and their rays, samples and phantoms in order (voxels are
+    /// only ever `Discovery::Voxels` here: only the proximity sensor is
+    /// imperfect, and only it is delayed).
     pub fn merged(readings: Vec<Reading>) -> Reading {
         let mut out = Reading::default();
-        let mut cells = Vec::new();
+        let mut occupied: Vec<[i32; 3]> = Vec::new();
+        let mut freed: Vec<[i32; 3]> = Vec::new();
         let mut voxel = None;
         for r in readings {
-            if let Some(Discovery::Voxels { voxel: v, cells: c }) = r.discovery {
+            if let Some(Discovery::Voxels {
+                voxel: v,
+                cells,
+                freed: f,
+            }) = r.discovery
+            {
                 voxel = Some(v);
-                cells.extend(c);
+                for c in f {
+                    if let Some(k) = occupied.iter().position(|&o| o == c) {
+                        occupied.remove(k);
+                    } else {
+                        freed.push(c);
+                    }
+                }
+                for c in cells {
+                    if let Some(k) = freed.iter().position(|&o| o == c) {
+                        freed.remove(k);
+                    } else {
+                        occupied.push(c);
+                    }
+                }
             }
             out.rays.extend(r.rays);
             out.reported.extend(r.reported);
             out.phantoms.extend(r.phantoms);
         }
-        out.discovery = voxel.map(|voxel| Discovery::Voxels { voxel, cells });
+        if !occupied.is_empty() || !freed.is_empty() {
+            out.discovery = voxel.map(|voxel| Discovery::Voxels {
+                voxel,
+                cells: occupied,
+                freed,
+            });
+        }
         out
     }
 }
@@ -69,12 +99,14 @@ impl Reading {
 pub struct SensingStats {
     /// Readings taken.
     pub readings: u64,
-    /// New voxels reported from real surface samples.
+    /// Voxels a real surface sample (where noise put it) made occupied.
     pub reported_cells: u64,
-    /// New voxels reported from phantom returns.
+    /// Voxels a phantom return made occupied.
     pub phantom_cells: u64,
-    /// Samples within range that would have reported a new voxel but were
-    /// dropped.
+    /// Phantom returns that hit a voxel (occupied or not by it).
+    pub phantom_returns: u64,
+    /// Samples within range, in a voxel nothing else hit in that reading,
+    /// that were dropped.
     pub dropped_samples: u64,
     /// Displaced samples and phantoms discarded in the dead zone next to
     /// the arm.
@@ -94,7 +126,12 @@ pub struct Sensor {
     /// Surface samples per obstacle, table frame.
     samples: Vec<Vec<Vector>>,
     revealed: Vec<bool>,
-    seen: HashSet<[i32; 3]>,
+    /// The evidence behind what the proximity sensor reports.
+    map: OccupancyMap,
+    /// The voxels hit in the reading being taken, with where the hit
+    /// landed and whether it was a phantom (reused).
+    hits: Vec<Hit>,
+    hit_cells: HashSet<[i32; 3]>,
     parts: Vec<Part>,
     imperfection: Imperfection,
     stats: SensingStats,
@@ -103,10 +140,20 @@ pub struct Sensor {
 /// Most rays drawn per step: enough to see where the sensor looked.
 const MAX_RAYS: usize = 48;
 
+/// One voxel hit in a reading: the first return that landed in it.
+#[derive(Debug, Clone, Copy)]
+struct Hit {
+    cell: [i32; 3],
+    at: Vector,
+    phantom: bool,
+}
+
 impl Sensor {
     /// A sensor of `model` over the hidden `obstacles`, with
     /// `imperfection` (which only the proximity model may have: scene
-    /// validation and the run's preflight reject it elsewhere).
+    /// validation and the run's preflight reject it elsewhere), whose
+    /// proximity readings pass through an occupancy map of `map`.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: SensorModel,
         range: f64,
@@ -115,6 +162,7 @@ impl Sensor {
         obstacles: &[Obstacle],
         table: &Table,
         imperfection: Imperfection,
+        map: &scene::OccupancyMap,
     ) -> Self {
         let mut truth = SolidSet::new(table);
         for o in obstacles {
@@ -138,7 +186,9 @@ impl Sensor {
             truth,
             samples,
             revealed: vec![false; obstacles.len()],
-            seen: HashSet::new(),
+            map: OccupancyMap::new(voxel, map),
+            hits: Vec::new(),
+            hit_cells: HashSet::new(),
             parts: Vec::new(),
             imperfection,
             stats: SensingStats::default(),
@@ -153,6 +203,11 @@ impl Sensor {
     /// What an imperfect sensor did so far.
     pub fn stats(&self) -> SensingStats {
         self.stats
+    }
+
+    /// The occupancy map behind the proximity sensor.
+    pub fn map(&self) -> &OccupancyMap {
+        &self.map
     }
 
     /// The sensor model.
@@ -210,21 +265,22 @@ impl Sensor {
         reading
     }
 
-    /// The proximity model. A sample within range reports the voxel its
+    /// The proximity model. A sample within range hits the voxel its
     /// displaced position falls in, unless the draw drops it; then the
     /// reading's phantoms, each a point uniform in the space above the
-    /// table within range of the arm. Every draw is keyed by this reading's
-    /// index in the run and the sample's (or phantom's) own indices, so the
-    /// order of the loops does not matter. A perfect sensor's draws are the
-    /// identity (no displacement, no drop, no phantom), which leaves exactly
-    /// the surface within range.
+    /// table within range of the arm. The hits go into the occupancy map,
+    /// and the reading reports what that changed. Every draw is keyed by
+    /// this reading's index in the run and the sample's (or phantom's) own
+    /// indices, so the order of the loops does not matter. A perfect
+    /// sensor's draws are the identity (no displacement, no drop, no
+    /// phantom), which leaves exactly the surface within range.
     fn sense_surfaces(&mut self, arm_box: &Aabb) -> Reading {
         let imp = self.imperfection;
         let perfect = imp.is_perfect();
         let r = self.stats.readings;
         self.stats.readings += 1;
-        let mut reading = Reading::default();
-        let mut cells = Vec::new();
+        self.hits.clear();
+        self.hit_cells.clear();
         let reach = (self.range + 0.5 * self.voxel) as f32;
         // A sample outside a part's box grown by the reach is out of that
         // part's reach: most samples are decided without a distance query.
@@ -245,8 +301,8 @@ impl Sensor {
                 let d = imp.displacement(r, i, j);
                 let at = Vector::new(p.x + d[0] as f32, p.y + d[1] as f32, p.z + d[2] as f32);
                 let cell = self.cell(at);
-                // Seen already: whatever the draws, nothing new.
-                if self.seen.contains(&cell) {
+                // Hit already in this reading: whatever the draws, no news.
+                if self.hit_cells.contains(&cell) {
                     continue;
                 }
                 let near = self.parts.iter().zip(&near_boxes).any(|(part, grown)| {
@@ -266,30 +322,47 @@ impl Sensor {
                     self.stats.dead_zone_discards += 1;
                     continue;
                 }
-                self.seen.insert(cell);
+                self.hit_cells.insert(cell);
                 self.revealed[i] = true;
-                cells.push(cell);
-                if !perfect {
-                    self.stats.reported_cells += 1;
-                    reading.reported.push(to_point(at));
-                }
-                if reading.rays.len() < MAX_RAYS {
-                    reading.rays.push(ray(&self.parts, at));
-                }
+                self.hits.push(Hit {
+                    cell,
+                    at,
+                    phantom: false,
+                });
             }
         }
-        self.phantoms(r, &mut reading, &mut cells);
-        if !cells.is_empty() {
-            reading.discovery = Some(Discovery::Voxels {
-                voxel: self.voxel,
-                cells,
-            });
+        self.phantoms(r);
+        let cells: Vec<[i32; 3]> = self.hits.iter().map(|h| h.cell).collect();
+        let change = self.map.integrate(&cells, &self.parts, self.range);
+        let mut reading = Reading::default();
+        if change.is_empty() {
+            return reading;
         }
+        // What made the new voxels, for the recording: rays to them, and
+        // where an imperfect sensor put the returns behind them.
+        let new: HashSet<[i32; 3]> = change.occupied.iter().copied().collect();
+        for hit in self.hits.iter().filter(|h| new.contains(&h.cell)) {
+            if hit.phantom {
+                self.stats.phantom_cells += 1;
+                reading.phantoms.push(to_point(hit.at));
+            } else if !perfect {
+                self.stats.reported_cells += 1;
+                reading.reported.push(to_point(hit.at));
+            }
+            if reading.rays.len() < MAX_RAYS {
+                reading.rays.push(ray(&self.parts, hit.at));
+            }
+        }
+        reading.discovery = Some(Discovery::Voxels {
+            voxel: self.voxel,
+            cells: change.occupied,
+            freed: change.freed,
+        });
         reading
     }
 
-    /// Reading `r`'s phantom returns, into `reading` and `cells`.
-    fn phantoms(&mut self, r: u64, reading: &mut Reading, cells: &mut Vec<[i32; 3]>) {
+    /// Reading `r`'s phantom returns, into the reading's hits.
+    fn phantoms(&mut self, r: u64) {
         let imp = self.imperfection;
         let n = imp.phantom_count(r);
         if n == 0 {
@@ -323,20 +396,20 @@ impl Sensor {
             };
             let at = Vector::new(q[0] as f32, q[1] as f32, q[2] as f32);
             let cell = self.cell(at);
-            if self.seen.contains(&cell) {
+            if self.hit_cells.contains(&cell) {
                 continue;
             }
             if self.in_dead_zone(cell) {
                 self.stats.dead_zone_discards += 1;
                 continue;
             }
-            self.seen.insert(cell);
-            cells.push(cell);
-            self.stats.phantom_cells += 1;
-            reading.phantoms.push(to_point(at));
-            if reading.rays.len() < MAX_RAYS {
-                reading.rays.push(ray(&self.parts, at));
-            }
+            self.hit_cells.insert(cell);
+            self.stats.phantom_returns += 1;
+            self.hits.push(Hit {
+                cell,
+                at,
+                phantom: true,
+            });
         }
     }
 

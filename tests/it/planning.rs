@@ -192,7 +192,9 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
         dstar.retarget(goal.clone());
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
         let mut current = start;
-        for step in 0..5 {
+        // Voxels known so far, some of which a later step frees again.
+        let mut known_cells: Vec<[i32; 3]> = Vec::new();
+        for step in 0..8 {
             let plan = dstar.plan(&mut o, current);
             let fresh = astar.plan(&mut o, current);
             assert_eq!(plan.outcome, fresh.outcome, "case {case} step {step}");
@@ -211,7 +213,16 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
             current = plan.path[plan.path.len().min(3) - 1];
             let ahead = plan.path[(plan.path.len() / 2).max(1).min(plan.path.len() - 1)];
             let p = lattice.gripper(ahead);
-            let changed = if step % 2 == 0 {
+            let changed = if step % 3 == 2 && !known_cells.is_empty() {
+                // The occupancy map frees every other voxel known: costs fall.
+                let freed: Vec<[i32; 3]> = known_cells.iter().copied().step_by(2).collect();
+                known_cells.retain(|c| !freed.contains(c));
+                o.discover(&Discovery::Voxels {
+                    voxel: 0.02,
+                    cells: Vec::new(),
+                    freed,
+                })
+            } else if step % 3 == 0 {
                 o.discover(&Discovery::Box(Obstacle {
                     center: [
                         p.x + rng.uniform(-0.05, 0.05),
@@ -224,10 +235,15 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
             } else {
                 let v = 0.02;
                 let k = |x: f64| (x / v).floor() as i32;
-                let cells = (-1..=1)
+                let cells: Vec<[i32; 3]> = (-1..=1)
                     .flat_map(|dx| (-1..=1).map(move |dy| [k(p.x) + dx, k(p.y) + dy, k(p.z)]))
                     .collect();
-                o.discover(&Discovery::Voxels { voxel: v, cells })
+                known_cells.extend(cells.iter().copied());
+                o.discover(&Discovery::Voxels {
+                    voxel: v,
+                    cells,
+                    freed: Vec::new(),
+                })
             };
             dstar.update(&mut o, &changed);
         }

@@ -287,8 +287,15 @@ fn a_noisy_recording_shows_the_reported_samples_and_the_phantoms() {
         record(scene, &out);
         printed(&cli, &out, "-vv")
     };
-    // The fixture reports two phantom voxels (see its comment).
-    let noisy = print("tests/fixtures/noisy.toml");
+    // The fixture with a phantom every ten readings and seed 2: two
+    // phantoms land where nothing was seen yet and become occupied.
+    let text = std::fs::read_to_string("tests/fixtures/noisy.toml")
+        .unwrap()
+        .replace("seed = 1\n", "seed = 2\n")
+        .replace("false_positive_rate = 0.02 ", "false_positive_rate = 0.1 ");
+    let ghosts = dir.path().join("ghosts.toml");
+    std::fs::write(&ghosts, text).unwrap();
+    let noisy = print(ghosts.to_str().unwrap());
     for entity in [
         "/world/obstacles/hidden/0",
         "/world/obstacles/known/0",

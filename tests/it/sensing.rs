@@ -84,7 +84,10 @@ fn a_noisy_run_is_the_same_run_twice_and_another_seed_is_another_run() {
         sensing["dropped_samples"].as_u64().unwrap() > 0,
         "{sensing}"
     );
-    assert!(sensing["phantom_cells"].as_u64().unwrap() > 0, "{sensing}");
+    assert!(
+        sensing["phantom_returns"].as_u64().unwrap() > 0,
+        "{sensing}"
+    );
 
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string(noisy).unwrap();
@@ -143,8 +146,10 @@ fn dropout_1_senses_nothing_and_the_touch_shows_in_the_report() {
     assert_eq!(code, Some(1), "a collision fails the scene's expectation");
 }
 
+/// Phantoms become known where there is nothing, and the occupancy map
+/// forgets them again once the sensor sees the space empty.
 #[test]
-fn phantoms_add_known_solids_where_there_is_no_obstacle() {
+fn phantoms_are_known_where_there_is_no_obstacle_and_forgotten() {
     let dir = tempfile::tempdir().unwrap();
     let text = include_str!("../../scenes/seed-empty.toml");
     let path = write(
@@ -160,9 +165,11 @@ fn phantoms_add_known_solids_where_there_is_no_obstacle() {
     assert_eq!(r["sensing"]["reported_cells"], 0);
     assert_eq!(r["discovered_obstacles"], 0);
     let known = r["known_solids"].as_u64().unwrap();
+    let freed = r["map"]["freed"].as_u64().unwrap();
+    assert!(freed > 0, "no phantom was forgotten: {r}");
     assert!(
-        known > 0 && known <= phantoms,
-        "{known} solids of {phantoms} phantoms"
+        known + freed <= phantoms,
+        "{known} solids left and {freed} voxels freed of {phantoms} phantoms"
     );
 }
 
@@ -357,6 +364,7 @@ fn sensor(b: &Bench, obstacles: &[Obstacle], imp: Imperfection) -> Sensor {
         obstacles,
         &b.table,
         imp,
+        &scene::OccupancyMap::default(),
     )
 }
 
@@ -473,8 +481,10 @@ fn phantoms_are_within_range_above_the_table_and_out_of_the_dead_zone() {
     assert_eq!(stats.readings, readings);
     assert_eq!(stats.phantom_cells, n);
     // Poisson with mean 5 a reading: 200 expected, fewer kept (the dead
-    // zone, voxels drawn twice at the same pose).
-    let drawn = n + stats.dead_zone_discards;
+    // zone, two in one voxel). Few make a voxel occupied: the space around
+    // the arm, seen empty reading after reading, needs several hits.
+    assert!(stats.phantom_returns > n);
+    let drawn = stats.phantom_returns + stats.dead_zone_discards;
     assert!(
         (100..=260).contains(&drawn),
         "{drawn} phantoms in {readings} readings"

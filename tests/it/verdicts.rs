@@ -29,24 +29,39 @@ const SENSORS: [SensorModel; 3] = [
 /// plans ended without a path (all confirmed).
 fn check_verdicts(count: usize, shape: Shape, seed: u64, layouts: u64) -> usize {
     let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
-    let calibration = vision::calibrate(&loaded).unwrap();
-    let site = Site::of_scene(&loaded).unwrap();
+    check_verdicts_in(&loaded, &SENSORS, count, shape, seed, layouts).0
+}
+
+/// As [`check_verdicts`] in `loaded` with `sensors`; also returns how many
+/// voxels the runs' occupancy maps freed.
+fn check_verdicts_in(
+    loaded: &scene::LoadedScene,
+    sensors: &[SensorModel],
+    count: usize,
+    shape: Shape,
+    seed: u64,
+    layouts: u64,
+) -> (usize, u64) {
+    let calibration = vision::calibrate(loaded).unwrap();
+    let site = Site::of_scene(loaded).unwrap();
     let mut verdicts = 0;
+    let mut freed = 0;
     for i in 0..layouts {
         let layout = generate::generate(&site, count, &shape, seed + i).unwrap();
         for planner in PLANNERS {
-            for sensor in SENSORS {
+            for &sensor in sensors {
                 let options = RunOptions {
                     planner,
                     sensor,
                     obstacles: layout.obstacles.clone(),
                     verify_verdicts: true,
-                    ..RunOptions::from_scene(&loaded)
+                    ..RunOptions::from_scene(loaded)
                 };
-                let Ok(mission) = twin::prepare(&loaded, &calibration, &options) else {
+                let Ok(mission) = twin::prepare(loaded, &calibration, &options) else {
                     continue;
                 };
                 let report = mission.run(Recorder::disabled());
+                freed += report.map.as_ref().map_or(0, |m| m.freed);
                 for m in &report.motions {
                     for p in m.plans.iter().filter(|p| p.outcome != Outcome::Found) {
                         assert_eq!(
@@ -64,7 +79,7 @@ fn check_verdicts(count: usize, shape: Shape, seed: u64, layouts: u64) -> usize 
             }
         }
     }
-    verdicts
+    (verdicts, freed)
 }
 
 /// One box in the way, as the planner benchmark and the sweep draw
@@ -98,4 +113,24 @@ fn two_box_verdicts_are_confirmed() {
     };
     let verdicts = check_verdicts(2, shape, 10_054, 12);
     assert!(verdicts > 0, "some of these layouts leave no path");
+}
+
+/// A noisy sensor with phantoms: the occupancy map frees voxels (costs
+/// fall), and every planner's verdict still holds on what it knows then.
+#[test]
+fn verdicts_hold_when_the_map_frees_voxels() {
+    let mut loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    loaded.scene.sensor.noise_std = 0.01;
+    loaded.scene.sensor.false_positive_rate = 1.0;
+    loaded.scene.sensor.seed = 5;
+    let shape = Shape {
+        size: SizeRange {
+            min: 0.06,
+            max: 0.16,
+        },
+        near_path: Some(0.05),
+        ..Shape::default()
+    };
+    let (_, freed) = check_verdicts_in(&loaded, &[SensorModel::Proximity], 1, shape, 300, 6);
+    assert!(freed > 0, "the runs freed no voxel: nothing was checked");
 }

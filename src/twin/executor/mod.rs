@@ -202,6 +202,7 @@ impl<'a> Cell<'a> {
             &options.obstacles,
             &scene.table,
             Imperfection::of(&scene.sensor),
+            &scene.map,
         );
         let delay =
             (scene.sensor.latency_steps > 0).then(|| DelayLine::new(scene.sensor.latency_steps));

@@ -220,24 +220,51 @@ impl Executor<'_> {
             return false;
         };
         self.stats.first_news_step.get_or_insert(self.stats.steps);
-        let before = self.cell.oracle.world().solids().len();
         let t = Instant::now();
-        let changed = self.cell.oracle.discover(&discovery);
+        let (world, changed) = self.cell.oracle.take_in(&discovery);
         self.stats.discover_time += t.elapsed().as_secs_f64();
-        let solids = &self.cell.oracle.world().solids()[before..];
-        self.rec.known(before, solids);
+        let known = self.cell.oracle.world();
+        let solids = &known.solids()[world.added.clone()];
+        let map = self.cell.sensor.map();
+        let probability: Vec<f64> = world
+            .added
+            .clone()
+            .map(|i| {
+                let cells = known.voxels_of(i);
+                if cells.is_empty() {
+                    return 1.0;
+                }
+                cells.iter().map(|&c| map.probability(c)).sum::<f64>() / cells.len() as f64
+            })
+            .collect();
+        self.rec.freed(&world.removed);
+        self.rec.known(world.added.start, solids, &probability);
         if self.cell.sensor.imperfection().is_some() {
             self.rec
-                .reported(before, &reading.reported, &reading.phantoms);
+                .reported(world.added.start, &reading.reported, &reading.phantoms);
         }
-        self.event(
-            "WARN",
-            &format!(
-                "obstacle found: {} new solid(s), {} planned edge(s) blocked",
-                solids.len(),
-                changed.len()
-            ),
-        );
+        let freed = changed.iter().filter(|c| c.is_decrease()).count();
+        if world.removed.is_empty() {
+            self.event(
+                "WARN",
+                &format!(
+                    "obstacle found: {} new solid(s), {} planned edge(s) blocked",
+                    solids.len(),
+                    changed.len()
+                ),
+            );
+        } else {
+            self.event(
+                "WARN",
+                &format!(
+                    "map changed: {} solid(s) freed, {} new solid(s), {} planned edge(s) blocked, {} unblocked",
+                    world.removed.len(),
+                    solids.len(),
+                    changed.len() - freed,
+                    freed
+                ),
+            );
+        }
         let t = Instant::now();
         planner.update(&mut self.cell.oracle, &changed);
         self.stats.update_time += t.elapsed().as_secs_f64();

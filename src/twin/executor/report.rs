@@ -1,7 +1,8 @@
 //! The run's statistics turned into its report, in one place.
 
 use super::{Executor, Stop};
-use crate::report::{MotionReport, RunOutcome, RunReport, SensingReport};
+use crate::report::{MapReport, MotionReport, RunOutcome, RunReport, SensingReport};
+use crate::scene::SensorModel;
 use nalgebra::{Point3, Vector3};
 
 /// What a run counts as it goes, turned into its report by
@@ -138,7 +139,7 @@ impl Executor<'_> {
             oracle_state_queries: self.cell.oracle.stats().state_queries,
             oracle_split_queries: self.cell.oracle.stats().split_queries,
             update_time_s: self.stats.update_time,
-            known_solids: self.cell.oracle.world().solids().len() as u64,
+            known_solids: self.cell.oracle.world().solid_set().live_count() as u64,
             obstacles: self.cell.options.obstacles.len() as u64,
             discover_time_s: self.stats.discover_time,
             sensing: self.cell.sensor.imperfection().map(|_| {
@@ -147,6 +148,7 @@ impl Executor<'_> {
                     readings: stats.readings,
                     reported_cells: stats.reported_cells,
                     phantom_cells: stats.phantom_cells,
+                    phantom_returns: stats.phantom_returns,
                     dropped_samples: stats.dropped_samples,
                     dead_zone_discards: stats.dead_zone_discards,
                     first_news_step: self.stats.first_news_step,
@@ -155,6 +157,17 @@ impl Executor<'_> {
                         .delay
                         .as_ref()
                         .map_or(0, |line| line.in_flight() as u64),
+                }
+            }),
+            map: (self.cell.options.sensor == SensorModel::Proximity).then(|| {
+                let map = self.cell.sensor.map();
+                let stats = map.stats();
+                MapReport {
+                    occupied: map.occupied_count() as u64,
+                    became_occupied: stats.occupied,
+                    freed: stats.freed,
+                    hits: stats.hits,
+                    misses: stats.misses,
                 }
             }),
             motions: std::mem::take(&mut self.stats.motions),

@@ -1,0 +1,336 @@
+//! The occupancy map behind the proximity sensor: evidence per voxel, so
+//! that noise and phantom returns are forgotten.
+//!
+//! Each voxel holds the log-odds of being occupied (OctoMap's model). A
+//! reading adds hit evidence to every voxel a reported sample (or phantom)
+//! fell in, and miss evidence to every other voxel that lies wholly within
+//! the sensor's range of the arm: the proximity sensor sees the whole range
+//! around the arm, so a voxel there with nothing reported was seen empty.
+//! Evidence is clamped, so that the map can always change its mind. The
+//! planner knows the voxels at or above the occupancy threshold; a voxel
+//! that falls below it is *freed*.
+//!
+//! Only voxels that were ever hit are held. A voxel's misses from before
+//! its first hit are counted when it is first hit, from the readings kept
+//! in [`OccupancyMap::scans`] (at most as many as reach the lower clamp):
+//! the same evidence an eager update of every voxel in range would give,
+//! without visiting the thousands of empty voxels around the arm at every
+//! reading.
+//!
+//! A perfect sensor's hits are never contradicted: a voxel wholly within
+//! range has all its surface samples within range, so each of them is
+//! reported, and a voxel that holds a sample is hit whenever it could be
+//! missed. Its map therefore knows exactly the voxels it was ever told of.
+
+use crate::planning::Part;
+use crate::scene;
+use parry3d::bounding_volume::{Aabb, BoundingVolume};
+use parry3d::math::Vector;
+use std::collections::HashMap;
+
+/// The map's parameters as log-odds.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct LogOdds {
+    hit: f32,
+    miss: f32,
+    min: f32,
+    max: f32,
+    occupied: f32,
+}
+
+fn log_odds(p: f64) -> f32 {
+    (p / (1.0 - p)).ln() as f32
+}
+
+impl LogOdds {
+    fn of(spec: &scene::OccupancyMap) -> Self {
+        Self {
+            hit: log_odds(spec.prob_hit),
+            miss: log_odds(spec.prob_miss),
+            min: log_odds(spec.clamp_min),
+            max: log_odds(spec.clamp_max),
+            occupied: log_odds(spec.occupied),
+        }
+    }
+
+    /// Misses that take a voxel from no evidence down to the lower clamp:
+    /// more earlier misses change nothing.
+    fn misses_to_clamp(&self) -> usize {
+        (self.min / self.miss).ceil().max(1.0) as usize
+    }
+}
+
+/// One held voxel.
+#[derive(Debug, Clone, Copy)]
+struct Voxel {
+    cell: [i32; 3],
+    log_odds: f32,
+    occupied: bool,
+}
+
+/// What one reading saw: the arm's parts, the sensor's range, and the box
+/// that bounds both (most voxels are decided by it alone).
+#[derive(Debug, Clone)]
+struct Scan {
+    parts: Vec<Part>,
+    reach: Aabb,
+    range: f32,
+}
+
+impl Scan {
+    /// Whether the whole of the voxel centred at `centre` (with half
+    /// diagonal `half_diagonal`) is within range of the arm.
+    fn sees_whole(&self, centre: Vector, half_diagonal: f32) -> bool {
+        self.reach.contains_local_point(centre)
+            && self.parts.iter().any(|part| {
+                part.shape().distance_to_point(&part.pose, centre, true) + half_diagonal
+                    <= self.range
+            })
+    }
+}
+
+/// How the planner's knowledge changed with one reading.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct MapChange {
+    /// Voxels that became occupied, in the order they were hit.
+    pub occupied: Vec<[i32; 3]>,
+    /// Voxels that fell below the threshold, in the map's order.
+    pub freed: Vec<[i32; 3]>,
+}
+
+impl MapChange {
+    /// Whether nothing changed.
+    pub fn is_empty(&self) -> bool {
+        self.occupied.is_empty() && self.freed.is_empty()
+    }
+}
+
+/// The map's counts over a run (the run report's `map`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct MapStats {
+    /// Hit updates (one per voxel per reading).
+    pub hits: u64,
+    /// Miss updates to held voxels, including those a voxel carries from
+    /// before its first hit.
+    pub misses: u64,
+    /// Times a voxel became occupied.
+    pub occupied: u64,
+    /// Times an occupied voxel was freed.
+    pub freed: u64,
+}
+
+/// Log-odds per voxel of `voxel` edge length.
+#[derive(Debug, Clone)]
+pub struct OccupancyMap {
+    voxel: f64,
+    odds: LogOdds,
+    /// Index into `voxels` per held cell.
+    index: HashMap<[i32; 3], usize>,
+    /// Held voxels in the order they were first hit: every pass over
+    /// them is in this order, so a run is the same on any machine.
+    voxels: Vec<Voxel>,
+    scans: Vec<Scan>,
+    stats: MapStats,
+    /// Per held voxel, whether this reading hit it (reused).
+    hit_now: Vec<bool>,
+}
+
+impl OccupancyMap {
+    /// An empty map of `voxel` edge length with the scene's parameters.
+    pub fn new(voxel: f64, spec: &scene::OccupancyMap) -> Self {
+        Self {
+            voxel,
+            odds: LogOdds::of(spec),
+            index: HashMap::new(),
+            voxels: Vec::new(),
+            scans: Vec::new(),
+            stats: MapStats::default(),
+            hit_now: Vec::new(),
+        }
+    }
+
+    /// The counts so far.
+    pub fn stats(&self) -> MapStats {
+        self.stats
+    }
+
+    /// Voxels occupied now.
+    pub fn occupied_count(&self) -> usize {
+        self.voxels.iter().filter(|v| v.occupied).count()
+    }
+
+    /// The probability that `cell` is occupied; 0.5 for a voxel the map
+    /// holds no evidence for.
+    pub fn probability(&self, cell: [i32; 3]) -> f64 {
+        self.index.get(&cell).map_or(0.5, |&i| {
+            let l = self.voxels[i].log_odds as f64;
+            1.0 - 1.0 / (1.0 + l.exp())
+        })
+    }
+
+    fn centre(&self, cell: [i32; 3]) -> Vector {
+        let v = self.voxel;
+        Vector::new(
+            ((cell[0] as f64 + 0.5) * v) as f32,
+            ((cell[1] as f64 + 0.5) * v) as f32,
+            ((cell[2] as f64 + 0.5) * v) as f32,
+        )
+    }
+
+    fn half_diagonal(&self) -> f32 {
+        (0.5 * 3f64.sqrt() * self.voxel) as f32
+    }
+
+    /// Takes in one reading: `hits` (the voxels reported samples fell in,
+    /// without repeats) seen from the arm's `parts` with `range`. Returns
+    /// what the planner must be told.
+    pub fn integrate(&mut self, hits: &[[i32; 3]], parts: &[Part], range: f64) -> MapChange {
+        let range = range as f32;
+        let reach = parts
+            .iter()
+            .map(Part::aabb)
+            .reduce(|a, b| a.merged(&b))
+            .map_or_else(
+                || Aabb::new(Vector::splat(1e9), Vector::splat(1e9)),
+                |b| b.loosened(range),
+            );
+        let scan = Scan {
+            parts: parts.to_vec(),
+            reach,
+            range,
+        };
+        let mut change = MapChange::default();
+        self.hit_now.clear();
+        self.hit_now.resize(self.voxels.len(), false);
+        let half = self.half_diagonal();
+        for &cell in hits {
+            let i = match self.index.get(&cell) {
+                Some(&i) => i,
+                None => {
+                    // Seen empty by earlier readings: misses before the hit.
+                    let centre = self.centre(cell);
+                    let cap = self.odds.misses_to_clamp();
+                    let misses = self
+                        .scans
+                        .iter()
+                        .rev()
+                        .filter(|s| s.sees_whole(centre, half))
+                        .take(cap)
+                        .count();
+                    self.stats.misses += misses as u64;
+                    let prior = (misses as f32 * self.odds.miss).max(self.odds.min);
+                    self.index.insert(cell, self.voxels.len());
+                    self.voxels.push(Voxel {
+                        cell,
+                        log_odds: prior,
+                        occupied: false,
+                    });
+                    self.hit_now.push(false);
+                    self.voxels.len() - 1
+                }
+            };
+            if std::mem::replace(&mut self.hit_now[i], true) {
+                continue;
+            }
+            self.stats.hits += 1;
+            let v = &mut self.voxels[i];
+            v.log_odds = (v.log_odds + self.odds.hit).min(self.odds.max);
+            if !v.occupied && v.log_odds >= self.odds.occupied {
+                v.occupied = true;
+                self.stats.occupied += 1;
+                change.occupied.push(cell);
+            }
+        }
+        for i in 0..self.voxels.len() {
+            if self.hit_now[i] {
+                continue;
+            }
+            let centre = self.centre(self.voxels[i].cell);
+            if !scan.sees_whole(centre, half) {
+                continue;
+            }
+            self.stats.misses += 1;
+            let v = &mut self.voxels[i];
+            v.log_odds = (v.log_odds + self.odds.miss).max(self.odds.min);
+            if v.occupied && v.log_odds < self.odds.occupied {
+                v.occupied = false;
+                self.stats.freed += 1;
+                change.freed.push(v.cell);
+            }
+        }
+        self.scans.push(scan);
+        change
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::Joints;
+    use crate::planning::ArmGeometry;
+
+    fn parts_at(q: Joints) -> Vec<Part> {
+        let loaded = crate::batch::generate::default_scene();
+        let arm = crate::kinematics::Arm::from_spec(&loaded.scene.arm);
+        let geometry = ArmGeometry::new(&arm, loaded.scene.arm.tool_length);
+        let mut parts = Vec::new();
+        geometry.parts(q, &mut parts);
+        parts
+    }
+
+    /// A voxel next to the arm's tool, wholly within 0.1 m of it.
+    fn near_cell(parts: &[Part], voxel: f64) -> [i32; 3] {
+        let tool = parts.last().unwrap().aabb().center();
+        [0, 1, 2].map(|k| ((tool[k] as f64 + 0.03) / voxel).floor() as i32)
+    }
+
+    #[test]
+    fn octomap_defaults_need_three_misses_to_free_one_hit() {
+        let voxel = 0.01;
+        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
+        let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
+        let cell = near_cell(&parts, voxel);
+        let first = map.integrate(&[cell], &parts, 0.1);
+        // The voxel was never seen before: one hit is enough.
+        assert_eq!(first.occupied, vec![cell]);
+        assert!((map.probability(cell) - 0.7).abs() < 1e-6);
+        // 0.847 - 0.405 * k: still occupied after two misses, freed at the third.
+        for k in 1..=3 {
+            let change = map.integrate(&[], &parts, 0.1);
+            assert_eq!(change.freed.is_empty(), k < 3, "after {k} misses");
+        }
+        let stats = map.stats();
+        assert_eq!((stats.hits, stats.misses, stats.freed), (1, 3, 1));
+    }
+
+    #[test]
+    fn a_voxel_seen_empty_needs_more_than_one_hit() {
+        let voxel = 0.01;
+        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
+        let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
+        let cell = near_cell(&parts, voxel);
+        for _ in 0..10 {
+            map.integrate(&[], &parts, 0.1);
+        }
+        // Clamped at 0.12 (five misses), then 0.12 -> hits of 0.7 each.
+        assert!(map.integrate(&[cell], &parts, 0.1).occupied.is_empty());
+        assert!((map.probability(cell) - 0.2413).abs() < 1e-3);
+        assert!(map.integrate(&[cell], &parts, 0.1).occupied.is_empty());
+        assert_eq!(map.integrate(&[cell], &parts, 0.1).occupied, vec![cell]);
+        assert_eq!(map.stats().misses, 5);
+    }
+
+    #[test]
+    fn a_voxel_out_of_range_keeps_its_evidence() {
+        let voxel = 0.01;
+        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
+        let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
+        let cell = near_cell(&parts, voxel);
+        map.integrate(&[cell], &parts, 0.1);
+        let far = parts_at(Joints::new(-1.2, 0.4, -0.6));
+        for _ in 0..10 {
+            assert!(map.integrate(&[], &far, 0.1).is_empty());
+        }
+        assert!((map.probability(cell) - 0.7).abs() < 1e-6);
+    }
+}
