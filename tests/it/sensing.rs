@@ -559,3 +559,47 @@ fn bad_sensor_imperfections_are_bad_input_naming_the_field() {
             .success()
     );
 }
+
+/// A `[map]` whose evidence could not cross the threshold both ways, or
+/// that is no probability at all, is bad input naming the field; a map
+/// that is written out with its defaults is the map a scene has without it.
+#[test]
+fn bad_map_parameters_are_bad_input_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (table, field)) in [
+        ("prob_hit = 1.0", "map.prob_hit"),
+        ("prob_hit = 0.0", "map.prob_hit"),
+        ("prob_hit = 0.4", "map.prob_hit"),
+        ("prob_miss = 0.0", "map.prob_miss"),
+        ("prob_miss = 0.6", "map.prob_miss"),
+        ("prob_miss = nan", "map.prob_miss"),
+        ("clamp_min = -0.1", "map.clamp_min"),
+        ("clamp_min = 0.5", "map.clamp_min"),
+        ("clamp_max = 1.5", "map.clamp_max"),
+        ("occupied = 0.97", "map.occupied"),
+        ("occupied = 0.1", "map.clamp_min"),
+        ("occupied = \"high\"", "map.occupied"),
+        ("threshold = 0.5", "threshold"),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let path = write(
+            dir.path(),
+            &format!("map{i}.toml"),
+            &format!("{SEED}\n[map]\n{table}\n"),
+        );
+        let out = armtwin(&["run", path.to_str().unwrap(), "--no-record", "--json"]);
+        assert_bad(&out, &path, field);
+    }
+    let defaults = write(
+        dir.path(),
+        "defaults.toml",
+        &format!(
+            "{SEED}\n[map]\nprob_hit = 0.7\nprob_miss = 0.4\nclamp_min = 0.12\nclamp_max = 0.97\noccupied = 0.5\n"
+        ),
+    );
+    let (_, written) = run(&defaults, &[]);
+    let (_, plain) = run(Path::new("scenes/seed.toml"), &[]);
+    assert_eq!(timeless(written), timeless(plain));
+}
