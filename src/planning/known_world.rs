@@ -37,6 +37,9 @@ pub enum Discovery {
 pub struct WorldChange {
     /// The indices of the solids it added.
     pub added: Range<usize>,
+    /// The first of `added` that holds newly known space: those before it
+    /// are what stays of the removed solids, meshed again.
+    pub new_from: usize,
     /// The indices of the solids it removed (the pieces of them that stay
     /// occupied are among the added ones).
     pub removed: Vec<usize>,
@@ -94,6 +97,7 @@ impl KnownWorld {
     /// solids.
     pub fn add(&mut self, discovery: &Discovery) -> WorldChange {
         let first = self.solids.solids().len();
+        let mut new_from = first;
         let mut removed = Vec::new();
         match discovery {
             Discovery::Voxels {
@@ -110,47 +114,25 @@ impl KnownWorld {
                     }
                 }
                 removed.sort_unstable();
-                // What stays of the removed solids, then what is new
-                // (merging sorts the cells, so the order is immaterial).
-                let mut fresh: Vec<[i32; 3]> = Vec::new();
+                // What stays of the removed solids, then what is new, meshed
+                // apart: what stays can block nothing it did not block.
+                let mut kept: Vec<[i32; 3]> = Vec::new();
                 for &i in &removed {
                     for &c in &self.members[i] {
                         if self.voxels.remove(&c).is_some() {
-                            fresh.push(c);
+                            kept.push(c);
                         }
                     }
                 }
-                let mut taken: HashSet<[i32; 3]> = fresh.iter().copied().collect();
-                fresh.extend(
-                    cells
-                        .iter()
-                        .copied()
-                        .filter(|c| !self.voxels.contains_key(c) && taken.insert(*c)),
-                );
-                // Fewer, larger boxes make every later distance query
-                // cheaper; their union is exactly the new voxels.
-                for (lo, hi) in merge_cells(&fresh) {
-                    let corner =
-                        |c: [i32; 3]| Point3::new(c[0] as f64, c[1] as f64, c[2] as f64) * *voxel;
-                    let (a, b) = (corner(lo), corner([hi[0] + 1, hi[1] + 1, hi[2] + 1]));
-                    let center = nalgebra::center(&a, &b);
-                    let half = (b - a) * 0.5;
-                    let index = self.solids.solids().len();
-                    let mut members = Vec::new();
-                    for z in lo[2]..=hi[2] {
-                        for y in lo[1]..=hi[1] {
-                            for x in lo[0]..=hi[0] {
-                                self.voxels.insert([x, y, z], index);
-                                members.push([x, y, z]);
-                            }
-                        }
-                    }
-                    self.members.push(members);
-                    self.solids.push(Solid::new(
-                        Vector::new(half.x as f32, half.y as f32, half.z as f32),
-                        yaw_pose(&center, 0.0),
-                    ));
-                }
+                self.push_voxels(&kept, *voxel);
+                new_from = self.solids.solids().len();
+                let mut taken = HashSet::new();
+                let fresh: Vec<[i32; 3]> = cells
+                    .iter()
+                    .copied()
+                    .filter(|c| !self.voxels.contains_key(c) && taken.insert(*c))
+                    .collect();
+                self.push_voxels(&fresh, *voxel);
             }
             Discovery::Box(o) => {
                 self.members.push(Vec::new());
@@ -159,7 +141,37 @@ impl KnownWorld {
         }
         WorldChange {
             added: first..self.solids.solids().len(),
+            new_from,
             removed,
+        }
+    }
+}
+
+impl KnownWorld {
+    /// Adds `cells` (none of them known) as few boxes.
+    fn push_voxels(&mut self, cells: &[[i32; 3]], voxel: f64) {
+        // Fewer, larger boxes make every later distance query cheaper;
+        // their union is exactly the cells.
+        for (lo, hi) in merge_cells(cells) {
+            let corner = |c: [i32; 3]| Point3::new(c[0] as f64, c[1] as f64, c[2] as f64) * voxel;
+            let (a, b) = (corner(lo), corner([hi[0] + 1, hi[1] + 1, hi[2] + 1]));
+            let center = nalgebra::center(&a, &b);
+            let half = (b - a) * 0.5;
+            let index = self.solids.solids().len();
+            let mut members = Vec::new();
+            for z in lo[2]..=hi[2] {
+                for y in lo[1]..=hi[1] {
+                    for x in lo[0]..=hi[0] {
+                        self.voxels.insert([x, y, z], index);
+                        members.push([x, y, z]);
+                    }
+                }
+            }
+            self.members.push(members);
+            self.solids.push(Solid::new(
+                Vector::new(half.x as f32, half.y as f32, half.z as f32),
+                yaw_pose(&center, 0.0),
+            ));
         }
     }
 }

@@ -343,7 +343,7 @@ impl CollisionOracle {
     /// the discovery added and removed.
     pub fn take_in(&mut self, discovery: &Discovery) -> (WorldChange, Vec<EdgeChange>) {
         let change = self.world.add(discovery);
-        let mut changes = self.take_in_added(change.added.clone());
+        let mut changes = self.take_in_added(change.new_from..change.added.end);
         if !change.removed.is_empty() {
             self.take_out_removed(&change.removed, &mut changes);
         }
@@ -351,9 +351,10 @@ impl CollisionOracle {
     }
 
     fn take_in_added(&mut self, new: std::ops::Range<usize>) -> Vec<EdgeChange> {
-        let Some(region) = self.world.solid_set().aabb_of(new.clone()) else {
+        let regions = regions(self.world.solids()[new.clone()].iter().map(|s| s.aabb));
+        if regions.is_empty() {
             return Vec::new();
-        };
+        }
         let mut changes = Vec::new();
         // A free edge was proven clear of the old solids; that proof
         // stands (what was removed only made more room), so it only needs
@@ -371,10 +372,7 @@ impl CollisionOracle {
             let near: Vec<StateId> = cache
                 .touched
                 .iter()
-                .filter(|(s, boxes)| {
-                    let c = cache.clearance.get(*s as usize);
-                    boxes.iter().any(|b| aabb_gap(b, &region) < c)
-                })
+                .filter(|(s, boxes)| gap_to(boxes, &regions) < cache.clearance.get(*s as usize))
                 .map(|&(s, _)| s)
                 .collect();
             self.active = ci;
@@ -414,13 +412,7 @@ impl CollisionOracle {
     /// edges near them, reporting (for the active load) those now free.
     fn take_out_removed(&mut self, removed: &[usize], changes: &mut Vec<EdgeChange>) {
         let solids = self.world.solids();
-        let Some(region) = removed
-            .iter()
-            .map(|&i| solids[i].aabb)
-            .reduce(|a, b| a.merged(&b))
-        else {
-            return;
-        };
+        let regions = regions(removed.iter().map(|&i| solids[i].aabb));
         let gone: Vec<_> = removed.iter().map(|&i| solids[i].clone()).collect();
         let gone = SolidSet::of(&gone);
         let active = self.active;
@@ -435,15 +427,11 @@ impl CollisionOracle {
                 .iter()
                 .filter_map(|(s, boxes)| {
                     let limit = cache.clearance.get(*s as usize).max(reach);
-                    let gap = boxes
-                        .iter()
-                        .map(|b| aabb_gap(b, &region))
-                        .fold(f32::INFINITY, f32::min);
-                    (gap <= limit).then_some((*s, limit))
+                    (gap_to(boxes, &regions) <= limit).then_some((*s, limit))
                 })
                 .collect();
             self.active = ci;
-            let mut near: Vec<(StateId, bool)> = Vec::new();
+            let mut near: Vec<StateId> = Vec::new();
             for (s, limit) in candidates {
                 let q = self.lattice.joints(s);
                 self.caches[ci].geometry.parts(q, &mut self.parts);
@@ -457,14 +445,12 @@ impl CollisionOracle {
                     self.stats.state_queries += 1;
                 }
                 if d < reach {
-                    near.push((s, true));
+                    near.push(s);
                 }
             }
             let mut done = HashSet::new();
-            for &(s, edges) in &near {
-                if !edges {
-                    continue;
-                }
+            let mut memo = HashMap::new();
+            for &s in &near {
                 let cache = &self.caches[ci];
                 let was_blocked = cache.edge_known[s as usize] & !cache.edge_free[s as usize];
                 for d in 0..26 {
@@ -474,7 +460,16 @@ impl CollisionOracle {
                     let Some(n) = self.lattice.neighbor_in(s, d) else {
                         continue;
                     };
-                    if done.contains(&n) || !self.decide_edge(s, n) {
+                    if done.contains(&n) {
+                        continue;
+                    }
+                    // Clear of what was removed: what blocked it is still
+                    // there (a cheap test against a few solids first).
+                    if !self.state_free(s)
+                        || !self.state_free(n)
+                        || self.edge_clear_of(s, n, &gone, &mut memo)
+                        || !self.decide_edge(s, n)
+                    {
                         continue;
                     }
                     let cache = &mut self.caches[ci];
@@ -599,6 +594,34 @@ fn part_boxes(parts: &[Part]) -> PartBoxes {
         *slot = part.aabb();
     }
     out
+}
+
+/// Edge of the cells that [`regions`] groups solids by, metres: about a
+/// link's sweep, so that one discovery's scattered voxels make a few tight
+/// boxes instead of one that spans them all.
+const REGION_CELL: f32 = 0.1;
+
+/// The boxes around `aabbs`, grouped by the cell of [`REGION_CELL`] their
+/// centres fall in: a state far from every group is far from every box.
+fn regions(aabbs: impl Iterator<Item = Aabb>) -> Vec<Aabb> {
+    let mut groups: std::collections::BTreeMap<[i32; 3], Aabb> = Default::default();
+    for b in aabbs {
+        let c = b.center();
+        let key = [c.x, c.y, c.z].map(|v| (v / REGION_CELL).floor() as i32);
+        groups.entry(key).and_modify(|g| g.merge(&b)).or_insert(b);
+    }
+    groups.into_values().collect()
+}
+
+/// The smallest gap between any of `boxes` and any of `regions`.
+fn gap_to(boxes: &PartBoxes, regions: &[Aabb]) -> f32 {
+    let mut best = f32::INFINITY;
+    for b in boxes {
+        for r in regions {
+            best = best.min(aabb_gap(b, r));
+        }
+    }
+    best
 }
 
 /// A box no gap test will find near anything.
