@@ -32,26 +32,6 @@ use super::queue::Heap;
 use super::verify::Reach;
 use super::{COST_TIE, Goal, Outcome, Plan, Planner, timed};
 use crate::scene::PlannerKind;
-use std::cmp::{Ordering, Reverse};
-use std::collections::BinaryHeap;
-
-/// A heuristic value ordered totally (values are never NaN).
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct Ordered(f64);
-
-impl Eq for Ordered {}
-
-impl PartialOrd for Ordered {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Ordered {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0.total_cmp(&other.0)
-    }
-}
 
 /// Forward expansions in one search before the goal side starts to grow.
 const BACK_AFTER: u64 = 2048;
@@ -230,7 +210,7 @@ impl Mpaa {
     /// constrains nothing; any other is taken at its free-space cost, which
     /// is at most its real one.
     fn restore_consistency(&mut self, oracle: &CollisionOracle, changes: &[EdgeChange]) {
-        let mut open: BinaryHeap<Reverse<(Ordered, StateId)>> = BinaryHeap::new();
+        let mut open = Heap::default();
         for c in changes.iter().filter(|c| c.is_decrease()) {
             for (u, v) in [(c.a, c.b), (c.b, c.a)] {
                 if self.goal.contains(u) {
@@ -239,11 +219,11 @@ impl Mpaa {
                 let via = c.new_cost + self.h(v);
                 if self.h(u) > via + COST_TIE {
                     self.h.set(u as usize, via);
-                    open.push(Reverse((Ordered(via), u)));
+                    open.push(u, (via, 0.0));
                 }
             }
         }
-        while let Some(Reverse((Ordered(hu), u))) = open.pop() {
+        while let Some((u, hu)) = open.pop() {
             if hu != self.h.get(u as usize) {
                 continue;
             }
@@ -262,7 +242,7 @@ impl Mpaa {
                 let via = cost + hu;
                 if learned > via + COST_TIE {
                     self.h.set(p as usize, via);
-                    open.push(Reverse((Ordered(via), p)));
+                    open.push(p, (via, 0.0));
                 }
             }
         }
