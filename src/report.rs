@@ -393,6 +393,9 @@ pub struct SensingReport {
     pub dropped_samples: u64,
     /// Displaced samples and phantoms discarded next to the arm.
     pub dead_zone_discards: u64,
+    /// Displaced samples and phantoms discarded in a voxel not wholly
+    /// within range (where no reading could see it empty).
+    pub beyond_range_discards: u64,
     /// Lattice moves executed when the first reading with something new
     /// reached the planner; null if none did.
     pub first_news_step: Option<u64>,

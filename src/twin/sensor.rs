@@ -111,6 +111,25 @@ pub struct SensingStats {
     /// Displaced samples and phantoms discarded in the dead zone next to
     /// the arm.
     pub dead_zone_discards: u64,
+    /// Displaced samples and phantoms discarded in a voxel not wholly
+    /// within range.
+    pub beyond_range_discards: u64,
+}
+
+impl SensingStats {
+    fn count(&mut self, discard: Discard) {
+        match discard {
+            Discard::DeadZone => self.dead_zone_discards += 1,
+            Discard::BeyondRange => self.beyond_range_discards += 1,
+        }
+    }
+}
+
+/// Why a return the imperfections made is not reported.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Discard {
+    DeadZone,
+    BeyondRange,
 }
 
 /// The sensor, with its private truth about the hidden obstacles.
@@ -317,9 +336,9 @@ impl Sensor {
                     continue;
                 }
                 // An exact sample is surface the perfect sensor would report
-                // too; only what noise moved can land next to the arm.
-                if noisy && self.in_dead_zone(cell) {
-                    self.stats.dead_zone_discards += 1;
+                // too; only what noise moved is discarded.
+                if noisy && let Some(why) = self.discard(cell) {
+                    self.stats.count(why);
                     continue;
                 }
                 self.hit_cells.insert(cell);
@@ -399,8 +418,8 @@ impl Sensor {
             if self.hit_cells.contains(&cell) {
                 continue;
             }
-            if self.in_dead_zone(cell) {
-                self.stats.dead_zone_discards += 1;
+            if let Some(why) = self.discard(cell) {
+                self.stats.count(why);
                 continue;
             }
             self.hit_cells.insert(cell);
@@ -418,21 +437,35 @@ impl Sensor {
         [0, 1, 2].map(|k| (p[k] as f64 / self.voxel).floor() as i32)
     }
 
-    /// Whether voxel `cell` comes within the margin and [`DEAD_ZONE_PAD`]
-    /// of the arm as it stands: a return there cannot be told from the arm
-    /// itself, and reporting it would block the state the arm is at (a
-    /// bound: the voxel's centre against its half diagonal).
-    fn in_dead_zone(&self, cell: [i32; 3]) -> bool {
+    /// Whether a return the imperfections made (a displaced sample or a
+    /// phantom) in voxel `cell` is discarded, and why (a bound: the voxel's
+    /// centre against its half diagonal):
+    /// - the voxel comes within the margin and [`DEAD_ZONE_PAD`] of the arm
+    ///   as it stands: a return there cannot be told from the arm itself,
+    ///   and reporting it would block the state the arm is at;
+    /// - the voxel is not wholly within range: the sensor reports nothing
+    ///   beyond its range, and the map could never see such a voxel empty
+    ///   to weigh the return against.
+    fn discard(&self, cell: [i32; 3]) -> Option<Discard> {
         let v = self.voxel;
         let centre = Vector::new(
             ((cell[0] as f64 + 0.5) * v) as f32,
             ((cell[1] as f64 + 0.5) * v) as f32,
             ((cell[2] as f64 + 0.5) * v) as f32,
         );
-        let keep_out = (self.margin + DEAD_ZONE_PAD + 0.5 * 3f64.sqrt() * v) as f32;
-        self.parts
+        let half_diagonal = (0.5 * 3f64.sqrt() * v) as f32;
+        let d = self
+            .parts
             .iter()
-            .any(|part| part.shape().distance_to_point(&part.pose, centre, true) < keep_out)
+            .map(|part| part.shape().distance_to_point(&part.pose, centre, true))
+            .fold(f32::INFINITY, f32::min);
+        if d < (self.margin + DEAD_ZONE_PAD) as f32 + half_diagonal {
+            Some(Discard::DeadZone)
+        } else if d + half_diagonal > self.range as f32 {
+            Some(Discard::BeyondRange)
+        } else {
+            None
+        }
     }
 
     /// The `contact` model: whether moving from `qa` to `qb` would bring

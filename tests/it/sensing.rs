@@ -481,15 +481,17 @@ fn phantoms_are_within_range_above_the_table_and_out_of_the_dead_zone() {
     assert_eq!(stats.readings, readings);
     assert_eq!(stats.phantom_cells, n);
     // Poisson with mean 5 a reading: 200 expected, fewer kept (the dead
-    // zone, two in one voxel). Few make a voxel occupied: the space around
-    // the arm, seen empty reading after reading, needs several hits.
+    // zone, voxels that straddle the range's edge, two in one voxel). Few
+    // make a voxel occupied: the space around the arm, seen empty reading
+    // after reading, needs several hits.
     assert!(stats.phantom_returns > n);
-    let drawn = stats.phantom_returns + stats.dead_zone_discards;
+    let drawn = stats.phantom_returns + stats.dead_zone_discards + stats.beyond_range_discards;
     assert!(
         (100..=260).contains(&drawn),
         "{drawn} phantoms in {readings} readings"
     );
     assert!(stats.dead_zone_discards > 0);
+    assert!(stats.beyond_range_discards > 0);
 }
 
 /// Asserts the bad-input contract (exit 2, one line naming the file and

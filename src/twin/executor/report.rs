@@ -151,6 +151,7 @@ impl Executor<'_> {
                     phantom_returns: stats.phantom_returns,
                     dropped_samples: stats.dropped_samples,
                     dead_zone_discards: stats.dead_zone_discards,
+                    beyond_range_discards: stats.beyond_range_discards,
                     first_news_step: self.stats.first_news_step,
                     undelivered_readings: self
                         .cell
