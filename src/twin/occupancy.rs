@@ -68,23 +68,42 @@ struct Voxel {
     occupied: bool,
 }
 
-/// What one reading saw: the arm's parts, the sensor's range, and the box
-/// that bounds both (most voxels are decided by it alone).
+/// What one reading saw: the arm's parts, the sensor's range, each part's
+/// box grown by the range, and the box around them all (most voxels are
+/// decided by the boxes alone).
 #[derive(Debug, Clone)]
 struct Scan {
-    parts: Vec<Part>,
+    parts: Vec<(Part, Aabb)>,
     reach: Aabb,
     range: f32,
 }
 
 impl Scan {
+    fn new(parts: &[Part], range: f32) -> Self {
+        let parts: Vec<(Part, Aabb)> = parts
+            .iter()
+            .map(|p| (p.clone(), p.aabb().loosened(range)))
+            .collect();
+        let reach = parts
+            .iter()
+            .map(|(_, b)| *b)
+            .reduce(|a, b| a.merged(&b))
+            .unwrap_or_else(|| Aabb::new(Vector::splat(1e9), Vector::splat(1e9)));
+        Self {
+            parts,
+            reach,
+            range,
+        }
+    }
+
     /// Whether the whole of the voxel centred at `centre` (with half
     /// diagonal `half_diagonal`) is within range of the arm.
     fn sees_whole(&self, centre: Vector, half_diagonal: f32) -> bool {
         self.reach.contains_local_point(centre)
-            && self.parts.iter().any(|part| {
-                part.shape().distance_to_point(&part.pose, centre, true) + half_diagonal
-                    <= self.range
+            && self.parts.iter().any(|(part, grown)| {
+                grown.contains_local_point(centre)
+                    && part.shape().distance_to_point(&part.pose, centre, true) + half_diagonal
+                        <= self.range
             })
     }
 }
@@ -185,20 +204,7 @@ impl OccupancyMap {
     /// without repeats) seen from the arm's `parts` with `range`. Returns
     /// what the planner must be told.
     pub fn integrate(&mut self, hits: &[[i32; 3]], parts: &[Part], range: f64) -> MapChange {
-        let range = range as f32;
-        let reach = parts
-            .iter()
-            .map(Part::aabb)
-            .reduce(|a, b| a.merged(&b))
-            .map_or_else(
-                || Aabb::new(Vector::splat(1e9), Vector::splat(1e9)),
-                |b| b.loosened(range),
-            );
-        let scan = Scan {
-            parts: parts.to_vec(),
-            reach,
-            range,
-        };
+        let scan = Scan::new(parts, range as f32);
         let mut change = MapChange::default();
         self.hit_now.clear();
         self.hit_now.resize(self.voxels.len(), false);
