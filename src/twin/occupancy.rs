@@ -5,7 +5,8 @@
 //! reading adds hit evidence to every voxel a reported sample (or phantom)
 //! fell in, and miss evidence to every other voxel that lies wholly within
 //! the sensor's range of the arm: the proximity sensor sees the whole range
-//! around the arm, so a voxel there with nothing reported was seen empty.
+//! around the arm, so a voxel there with nothing reported was seen empty
+//! (unless a sample in it was dropped: no return is no evidence).
 //! Evidence is clamped, so that the map can always change its mind. The
 //! planner knows the voxels at or above the occupancy threshold; a voxel
 //! that falls below it is *freed*.
@@ -76,10 +77,15 @@ struct Scan {
     parts: Vec<(Part, Aabb)>,
     reach: Aabb,
     range: f32,
+    /// The voxels of the samples this reading dropped, sorted.
+    unseen: Vec<[i32; 3]>,
 }
 
 impl Scan {
-    fn new(parts: &[Part], range: f32) -> Self {
+    fn new(parts: &[Part], range: f32, unseen: &[[i32; 3]]) -> Self {
+        let mut unseen = unseen.to_vec();
+        unseen.sort_unstable();
+        unseen.dedup();
         let parts: Vec<(Part, Aabb)> = parts
             .iter()
             .map(|p| (p.clone(), p.aabb().loosened(range)))
@@ -93,7 +99,14 @@ impl Scan {
             parts,
             reach,
             range,
+            unseen,
         }
+    }
+
+    /// Whether this reading saw voxel `cell` (centred at `centre`) empty
+    /// or not: all of it within range, and no sample in it dropped.
+    fn observes(&self, cell: [i32; 3], centre: Vector, half_diagonal: f32) -> bool {
+        self.sees_whole(centre, half_diagonal) && self.unseen.binary_search(&cell).is_err()
     }
 
     /// Whether the whole of the voxel centred at `centre` (with half
@@ -201,10 +214,17 @@ impl OccupancyMap {
     }
 
     /// Takes in one reading: `hits` (the voxels reported samples fell in,
-    /// without repeats) seen from the arm's `parts` with `range`. Returns
-    /// what the planner must be told.
-    pub fn integrate(&mut self, hits: &[[i32; 3]], parts: &[Part], range: f64) -> MapChange {
-        let scan = Scan::new(parts, range as f32);
+    /// without repeats) seen from the arm's `parts` with `range`, where the
+    /// voxels `unseen` (of samples the sensor dropped) got no return and so
+    /// no evidence either way. Returns what the planner must be told.
+    pub fn integrate(
+        &mut self,
+        hits: &[[i32; 3]],
+        unseen: &[[i32; 3]],
+        parts: &[Part],
+        range: f64,
+    ) -> MapChange {
+        let scan = Scan::new(parts, range as f32, unseen);
         let mut change = MapChange::default();
         self.hit_now.clear();
         self.hit_now.resize(self.voxels.len(), false);
@@ -220,7 +240,7 @@ impl OccupancyMap {
                         .scans
                         .iter()
                         .rev()
-                        .filter(|s| s.sees_whole(centre, half))
+                        .filter(|s| s.observes(cell, centre, half))
                         .take(cap)
                         .count();
                     self.stats.misses += misses as u64;
@@ -245,6 +265,12 @@ impl OccupancyMap {
                 v.occupied = true;
                 self.stats.occupied += 1;
                 change.occupied.push(cell);
+            }
+        }
+        // A voxel with no return this reading is neither hit nor missed.
+        for c in unseen {
+            if let Some(&i) = self.index.get(c) {
+                self.hit_now[i] = true;
             }
         }
         for i in 0..self.voxels.len() {
@@ -296,13 +322,13 @@ mod tests {
         let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
-        let first = map.integrate(&[cell], &parts, 0.1);
+        let first = map.integrate(&[cell], &[], &parts, 0.1);
         // The voxel was never seen before: one hit is enough.
         assert_eq!(first.occupied, vec![cell]);
         assert!((map.probability(cell) - 0.7).abs() < 1e-6);
         // 0.847 - 0.405 * k: still occupied after two misses, freed at the third.
         for k in 1..=3 {
-            let change = map.integrate(&[], &parts, 0.1);
+            let change = map.integrate(&[], &[], &parts, 0.1);
             assert_eq!(change.freed.is_empty(), k < 3, "after {k} misses");
         }
         let stats = map.stats();
@@ -316,13 +342,16 @@ mod tests {
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
         for _ in 0..10 {
-            map.integrate(&[], &parts, 0.1);
+            map.integrate(&[], &[], &parts, 0.1);
         }
         // Clamped at 0.12 (five misses), then 0.12 -> hits of 0.7 each.
-        assert!(map.integrate(&[cell], &parts, 0.1).occupied.is_empty());
+        assert!(map.integrate(&[cell], &[], &parts, 0.1).occupied.is_empty());
         assert!((map.probability(cell) - 0.2413).abs() < 1e-3);
-        assert!(map.integrate(&[cell], &parts, 0.1).occupied.is_empty());
-        assert_eq!(map.integrate(&[cell], &parts, 0.1).occupied, vec![cell]);
+        assert!(map.integrate(&[cell], &[], &parts, 0.1).occupied.is_empty());
+        assert_eq!(
+            map.integrate(&[cell], &[], &parts, 0.1).occupied,
+            vec![cell]
+        );
         assert_eq!(map.stats().misses, 5);
     }
 
@@ -332,10 +361,10 @@ mod tests {
         let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
-        map.integrate(&[cell], &parts, 0.1);
+        map.integrate(&[cell], &[], &parts, 0.1);
         let far = parts_at(Joints::new(-1.2, 0.4, -0.6));
         for _ in 0..10 {
-            assert!(map.integrate(&[], &far, 0.1).is_empty());
+            assert!(map.integrate(&[], &[], &far, 0.1).is_empty());
         }
         assert!((map.probability(cell) - 0.7).abs() < 1e-6);
     }

@@ -151,6 +151,8 @@ pub struct Sensor {
     /// landed and whether it was a phantom (reused).
     hits: Vec<Hit>,
     hit_cells: HashSet<[i32; 3]>,
+    /// The voxels of the samples this reading dropped (reused).
+    unseen: Vec<[i32; 3]>,
     parts: Vec<Part>,
     imperfection: Imperfection,
     stats: SensingStats,
@@ -208,6 +210,7 @@ impl Sensor {
             map: OccupancyMap::new(voxel, map),
             hits: Vec::new(),
             hit_cells: HashSet::new(),
+            unseen: Vec::new(),
             parts: Vec::new(),
             imperfection,
             stats: SensingStats::default(),
@@ -300,6 +303,7 @@ impl Sensor {
         self.stats.readings += 1;
         self.hits.clear();
         self.hit_cells.clear();
+        self.unseen.clear();
         let reach = (self.range + 0.5 * self.voxel) as f32;
         // A sample outside a part's box grown by the reach is out of that
         // part's reach: most samples are decided without a distance query.
@@ -332,7 +336,9 @@ impl Sensor {
                     continue;
                 }
                 if imp.drops(r, i, j) {
+                    // No return is no evidence: the voxel was not seen.
                     self.stats.dropped_samples += 1;
+                    self.unseen.push(cell);
                     continue;
                 }
                 // An exact sample is surface the perfect sensor would report
@@ -352,7 +358,9 @@ impl Sensor {
         }
         self.phantoms(r);
         let cells: Vec<[i32; 3]> = self.hits.iter().map(|h| h.cell).collect();
-        let change = self.map.integrate(&cells, &self.parts, self.range);
+        let change = self
+            .map
+            .integrate(&cells, &self.unseen, &self.parts, self.range);
         let mut reading = Reading::default();
         if change.is_empty() {
             return reading;
