@@ -701,6 +701,38 @@ impl Recorder {
         inner.push(|cols| cols.cuboid_batch(entity, &boxes));
     }
 
+    /// The occupancy probability of known solids now, as `(index,
+    /// probability)`: each piece with a box whose colour (in steps of
+    /// [`style::known`]) changed is drawn again, from now on.
+    pub fn recolor(&self, probabilities: &[(usize, f64)]) {
+        let Some(inner) = &self.inner else { return };
+        let Ok(mut known) = inner.known.lock() else {
+            return;
+        };
+        let mut pieces: Vec<usize> = Vec::new();
+        for &(i, p) in probabilities {
+            let color = style::known(p);
+            if let Some(Some(b)) = known.boxes.get_mut(i)
+                && b.color != color
+            {
+                b.color = color;
+                pieces.push(known.piece_of(i));
+            }
+        }
+        if pieces.is_empty() {
+            return;
+        }
+        pieces.sort_unstable();
+        pieces.dedup();
+        let batches: Vec<(String, Vec<Cuboid>)> = pieces.iter().map(|&k| known.piece(k)).collect();
+        drop(known);
+        inner.push(|cols| {
+            for (entity, boxes) in batches {
+                cols.cuboid_batch(entity, &boxes);
+            }
+        });
+    }
+
     /// Known solids `indices` were freed by the occupancy map: each piece
     /// that drew one is drawn again without it, from now on.
     pub fn freed(&self, indices: &[usize]) {

@@ -48,12 +48,14 @@ pub const TRACKING_WIDTH: f32 = 1.5;
 pub const EXPANSIONS: Color = rgba(140, 210, 255, 255);
 pub const EXPANSIONS_MARKER_SIZE: f32 = 4.0;
 
-/// A known voxel's colour by its occupancy probability `p`: pale yellow
-/// just above the threshold, the full orange of [`KNOWN`] once the evidence
-/// is at OctoMap's upper clamp (0.97) or above; a whole box (the `object`
-/// sensor) has `p` = 1.
+/// A known voxel's colour by its occupancy probability `p`, in
+/// [`KNOWN_STEPS`] steps (so that a recording redraws a box only when its
+/// evidence moved a step): pale yellow just above the threshold, the full
+/// orange of [`KNOWN`] at OctoMap's upper clamp (0.97) or above; a whole
+/// box (the `object` sensor) has `p` = 1.
 pub fn known(p: f64) -> Color {
     let t = ((p - 0.5) / (0.97 - 0.5)).clamp(0.0, 1.0);
+    let t = (t * KNOWN_STEPS as f64).floor() / KNOWN_STEPS as f64;
     if t >= 1.0 {
         return KNOWN;
     }
@@ -65,6 +67,10 @@ pub fn known(p: f64) -> Color {
         lerp(150.0, 230.0),
     )
 }
+
+/// How many colours a known voxel's probability is drawn in, below the
+/// upper clamp's.
+pub const KNOWN_STEPS: u32 = 4;
 
 /// An opaque colour from the `[r, g, b]` triples the vision module uses.
 pub fn rgb(c: [u8; 3]) -> Color {

@@ -207,6 +207,15 @@ impl Executor<'_> {
         let q = self.cell.world.joints();
         let reading = self.cell.sensor.sense(self.cell.oracle.geometry(), q);
         self.rec.sensor(&reading.rays);
+        if self.rec.is_enabled() {
+            // The evidence behind what is known changes with every reading.
+            let known = self.cell.oracle.world();
+            let now: Vec<(usize, f64)> = (0..known.solids().len())
+                .filter(|&i| known.solid_set().is_live(i))
+                .map(|i| (i, self.probability(i)))
+                .collect();
+            self.rec.recolor(&now);
+        }
         // The rays show when the sensor looked; the planner hears of it
         // `latency_steps` lattice moves later.
         let reading = match &mut self.cell.delay {
@@ -223,20 +232,8 @@ impl Executor<'_> {
         let t = Instant::now();
         let (world, changed) = self.cell.oracle.take_in(&discovery);
         self.stats.discover_time += t.elapsed().as_secs_f64();
-        let known = self.cell.oracle.world();
-        let solids = &known.solids()[world.added.clone()];
-        let map = self.cell.sensor.map();
-        let probability: Vec<f64> = world
-            .added
-            .clone()
-            .map(|i| {
-                let cells = known.voxels_of(i);
-                if cells.is_empty() {
-                    return 1.0;
-                }
-                cells.iter().map(|&c| map.probability(c)).sum::<f64>() / cells.len() as f64
-            })
-            .collect();
+        let solids = &self.cell.oracle.world().solids()[world.added.clone()];
+        let probability: Vec<f64> = world.added.clone().map(|i| self.probability(i)).collect();
         self.rec.freed(&world.removed);
         self.rec.known(world.added.start, solids, &probability);
         if self.cell.sensor.imperfection().is_some() {
@@ -269,6 +266,17 @@ impl Executor<'_> {
         planner.update(&mut self.cell.oracle, &changed);
         self.stats.update_time += t.elapsed().as_secs_f64();
         true
+    }
+
+    /// The occupancy probability of known solid `i`: its voxels' mean (1
+    /// for a whole box).
+    fn probability(&self, i: usize) -> f64 {
+        let cells = self.cell.oracle.world().voxels_of(i);
+        if cells.is_empty() {
+            return 1.0;
+        }
+        let map = self.cell.sensor.map();
+        cells.iter().map(|&c| map.probability(c)).sum::<f64>() / cells.len() as f64
     }
 
     /// The contact sensor's check of the move `path[i] -> path[i + 1]`;
