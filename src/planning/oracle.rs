@@ -427,7 +427,7 @@ impl CollisionOracle {
                 .iter()
                 .filter_map(|(s, boxes)| {
                     let limit = cache.clearance.get(*s as usize).max(reach);
-                    (gap_to(boxes, &regions) <= limit).then_some((*s, limit))
+                    (gap_to(boxes, &regions) <= limit + REMOVED_TIE).then_some((*s, limit))
                 })
                 .collect();
             self.active = ci;
@@ -435,16 +435,16 @@ impl CollisionOracle {
             for (s, limit) in candidates {
                 let q = self.lattice.joints(s);
                 self.caches[ci].geometry.parts(q, &mut self.parts);
-                let d = gone.clearance(&self.parts, limit + 1e-6, TableRule::Ignore);
+                let d = gone.clearance(&self.parts, limit + 2.0 * REMOVED_TIE, TableRule::Ignore);
                 let old = self.caches[ci].clearance.get(s as usize);
-                if d <= old {
+                if d <= old + REMOVED_TIE {
                     // Every clearance first: an edge's decision reads both
                     // ends'.
                     let c = self.clearance_at(q);
                     self.caches[ci].clearance.set(s as usize, c);
                     self.stats.state_queries += 1;
                 }
-                if d < reach {
+                if d < reach + REMOVED_TIE {
                     near.push(s);
                 }
             }
@@ -595,6 +595,12 @@ fn part_boxes(parts: &[Part]) -> PartBoxes {
     }
     out
 }
+
+/// How near, in metres, a removed solid must come to a state's cached
+/// clearance to have set it: the clearance was computed against the whole
+/// set and the test is against the removed solids alone (or their boxes),
+/// so the two roundings differ; far below any clearance that matters.
+const REMOVED_TIE: f32 = 1e-4;
 
 /// Edge of the cells that [`regions`] groups solids by, metres: about a
 /// link's sweep, so that one discovery's scattered voxels make a few tight

@@ -442,3 +442,85 @@ fn mpaa_proves_a_walled_in_goal_unreachable_from_its_side() {
         a.expansions
     );
 }
+
+/// Freeing voxels leaves the oracle exactly where one that was never told
+/// of them stands: the same clearances, the same free states and edges,
+/// for the empty and the loaded arm alike, whatever had been asked before.
+#[test]
+fn freed_voxels_leave_the_oracle_as_if_never_seen() {
+    let mut rng = Rng::new(41);
+    let mut unblocked = 0;
+    let v = 0.02;
+    let k = |x: f64| (x / v).floor() as i32;
+    for case in 0..12 {
+        let mut freed = oracle(case % 2 == 1);
+        let mut fresh = oracle(case % 2 == 1);
+        // A slab of voxels in front of the arm, asked about from all around.
+        let (x, y, z) = (k(rng.uniform(0.3, 0.5)), k(rng.uniform(-0.2, 0.2)), k(0.1));
+        let cells: Vec<[i32; 3]> = (0..4)
+            .flat_map(|dx| {
+                (0..5).flat_map(move |dy| (0..3).map(move |dz| [x + dx, y + dy, z + dz]))
+            })
+            .collect();
+        freed.discover(&Discovery::Voxels {
+            voxel: v,
+            cells: cells.clone(),
+            freed: Vec::new(),
+        });
+        let states: Vec<StateId> = (0..400)
+            .map(|_| (rng.next_u64() % freed.lattice().len() as u64) as StateId)
+            .collect();
+        let mut neighbors = Vec::new();
+        for &s in &states {
+            freed.lattice().neighbors(s, &mut neighbors);
+            for &n in &neighbors {
+                freed.edge_free(s, n);
+            }
+        }
+        // Free the far half of the slab and every third voxel of the rest.
+        let gone: Vec<[i32; 3]> = cells
+            .iter()
+            .enumerate()
+            .filter(|(i, c)| c[0] >= x + 2 || i % 3 == 0)
+            .map(|(_, c)| *c)
+            .collect();
+        let kept: Vec<[i32; 3]> = cells
+            .iter()
+            .copied()
+            .filter(|c| !gone.contains(c))
+            .collect();
+        let changes = freed.discover(&Discovery::Voxels {
+            voxel: v,
+            cells: Vec::new(),
+            freed: gone,
+        });
+        assert!(changes.iter().all(|c| c.is_decrease()), "case {case}");
+        unblocked += changes.len();
+        fresh.discover(&Discovery::Voxels {
+            voxel: v,
+            cells: kept,
+            freed: Vec::new(),
+        });
+        let mut compared = 0;
+        for &s in &states {
+            assert_eq!(
+                freed.state_free(s),
+                fresh.state_free(s),
+                "case {case} state {s}"
+            );
+            let (a, b) = (freed.clearance(s), fresh.clearance(s));
+            assert!((a - b).abs() < 1e-5, "case {case} state {s}: {a} vs {b}");
+            freed.lattice().neighbors(s, &mut neighbors);
+            for &n in &neighbors {
+                assert_eq!(
+                    freed.edge_free(s, n),
+                    fresh.edge_free(s, n),
+                    "case {case} edge {s}-{n}"
+                );
+                compared += 1;
+            }
+        }
+        assert!(compared > 1000, "case {case}: {compared} edges");
+    }
+    assert!(unblocked > 0, "no edge was unblocked: nothing was checked");
+}
