@@ -1,7 +1,7 @@
 //! What the planner knows about the world: the table, and the obstacles (or
 //! pieces of them) the sensor has reported, less what its occupancy map
-//! freed again. It starts with no obstacles: the free-space assumption. Hidden obstacles never enter here except through
-//! a [`Discovery`].
+//! freed again. It starts with no obstacles: the free-space assumption.
+//! Hidden obstacles never enter here except through a [`Discovery`].
 
 use super::solids::{Solid, SolidSet};
 use crate::convert::yaw_pose;
@@ -145,9 +145,7 @@ impl KnownWorld {
             removed,
         }
     }
-}
 
-impl KnownWorld {
     /// Adds `cells` (none of them known) as few boxes.
     fn push_voxels(&mut self, cells: &[[i32; 3]], voxel: f64) {
         // Fewer, larger boxes make every later distance query cheaper;

@@ -451,6 +451,11 @@ impl CollisionOracle {
             let mut done = HashSet::new();
             let mut memo = HashMap::new();
             for &s in &near {
+                // A blocked state's edges all stay blocked.
+                if !self.state_free(s) {
+                    done.insert(s);
+                    continue;
+                }
                 let cache = &self.caches[ci];
                 let was_blocked = cache.edge_known[s as usize] & !cache.edge_free[s as usize];
                 for d in 0..26 {
@@ -465,8 +470,7 @@ impl CollisionOracle {
                     }
                     // Clear of what was removed: what blocked it is still
                     // there (a cheap test against a few solids first).
-                    if !self.state_free(s)
-                        || !self.state_free(n)
+                    if !self.state_free(n)
                         || self.edge_clear_of(s, n, &gone, &mut memo)
                         || !self.decide_edge(s, n)
                     {

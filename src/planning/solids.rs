@@ -8,7 +8,7 @@ use super::footprint::Footprint;
 use crate::convert::yaw_pose;
 use crate::scene::{Obstacle, Table};
 use nalgebra::Point3;
-use parry3d::bounding_volume::{Aabb, BoundingVolume};
+use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose, Vector};
 use parry3d::partitioning::{Bvh, BvhNode};
 use parry3d::query::ClosestPoints;
@@ -205,13 +205,6 @@ impl SolidSet {
             }
         }
         best
-    }
-
-    /// The bounding box of the solids in `range`.
-    pub fn aabb_of(&self, range: Range<usize>) -> Option<Aabb> {
-        let mut it = self.solids[range].iter();
-        let first = it.next()?.aabb;
-        Some(it.fold(first, |acc, s| acc.merged(&s.aabb)))
     }
 }
 

@@ -169,6 +169,24 @@ impl Inner {
         }
     }
 
+    /// Draws `pieces` of the known solids again as `known` holds them now
+    /// (taking the lock, so that it is never held while the columns may be
+    /// sent).
+    fn redraw(&self, known: std::sync::MutexGuard<'_, KnownPieces>, mut pieces: Vec<usize>) {
+        if pieces.is_empty() {
+            return;
+        }
+        pieces.sort_unstable();
+        pieces.dedup();
+        let batches: Vec<(String, Vec<Cuboid>)> = pieces.iter().map(|&k| known.piece(k)).collect();
+        drop(known);
+        self.push(|cols| {
+            for (entity, boxes) in batches {
+                cols.cuboid_batch(entity, &boxes);
+            }
+        });
+    }
+
     /// Sends the rows gathered so far (all of them: the run is over).
     fn send_columns(&self) {
         let pending = match self.columns.lock() {
@@ -719,18 +737,7 @@ impl Recorder {
                 pieces.push(known.piece_of(i));
             }
         }
-        if pieces.is_empty() {
-            return;
-        }
-        pieces.sort_unstable();
-        pieces.dedup();
-        let batches: Vec<(String, Vec<Cuboid>)> = pieces.iter().map(|&k| known.piece(k)).collect();
-        drop(known);
-        inner.push(|cols| {
-            for (entity, boxes) in batches {
-                cols.cuboid_batch(entity, &boxes);
-            }
-        });
+        inner.redraw(known, pieces);
     }
 
     /// Known solids `indices` were freed by the occupancy map: each piece
@@ -748,15 +755,7 @@ impl Recorder {
                 pieces.push(known.piece_of(i));
             }
         }
-        pieces.sort_unstable();
-        pieces.dedup();
-        let batches: Vec<(String, Vec<Cuboid>)> = pieces.iter().map(|&k| known.piece(k)).collect();
-        drop(known);
-        inner.push(|cols| {
-            for (entity, boxes) in batches {
-                cols.cuboid_batch(entity, &boxes);
-            }
-        });
+        inner.redraw(known, pieces);
     }
 
     /// An imperfect sensor's `reported` samples and `phantoms` behind the
