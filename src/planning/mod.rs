@@ -26,7 +26,7 @@ pub use astar::Astar;
 pub use dense::StateSet;
 pub use dstar_lite::DstarLite;
 pub use footprint::Footprint;
-pub use known_world::{Discovery, KnownWorld, WorldChange};
+pub use known_world::{Discovery, KnownWorld, SurfacePoint, WorldChange};
 pub use lattice::{Lattice, Probe, StateId};
 pub use mpaa::Mpaa;
 pub use oracle::{Blocker, CollisionOracle, EdgeChange, OracleStats};

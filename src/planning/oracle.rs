@@ -343,7 +343,7 @@ impl CollisionOracle {
     /// the discovery added and removed.
     pub fn take_in(&mut self, discovery: &Discovery) -> (WorldChange, Vec<EdgeChange>) {
         let change = self.world.add(discovery);
-        let mut changes = self.take_in_added(change.new_from..change.added.end);
+        let mut changes = self.take_in_added(change.added.clone());
         if !change.removed.is_empty() {
             self.take_out_removed(&change.removed, &mut changes);
         }

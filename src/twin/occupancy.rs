@@ -18,12 +18,17 @@
 //! without visiting the thousands of empty voxels around the arm at every
 //! reading.
 //!
+//! Each voxel also keeps where its returns landed (points, a few
+//! millimetres apart at most; see [`MAX_POINTS`]): the planner knows
+//! an occupied voxel as those points, the sensed surface, rather than as
+//! the whole voxel, which can stand a voxel proud of the true surface.
+//!
 //! A perfect sensor's hits are never contradicted: a voxel wholly within
 //! range has all its surface samples within range, so each of them is
 //! reported, and a voxel that holds a sample is hit whenever it could be
 //! missed. Its map therefore knows exactly the voxels it was ever told of.
 
-use crate::planning::Part;
+use crate::planning::{Part, SurfacePoint};
 use crate::scene;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Vector;
@@ -61,12 +66,31 @@ impl LogOdds {
     }
 }
 
+/// Most points a voxel keeps: more than the perfect sensor's samples of
+/// a voxel at a box's corner (three faces of at most 3 x 3 samples each),
+/// so that only noise ever reaches it; a return then adds nothing.
+pub const MAX_POINTS: usize = 64;
+
+/// A return this close (as a fraction of the voxel) to a point its voxel
+/// keeps adds nothing: a quarter of the perfect sensor's sample spacing,
+/// so that two of its samples are never taken for one.
+const SAME_POINT: f64 = 0.125;
+
 /// One held voxel.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 struct Voxel {
     cell: [i32; 3],
     log_odds: f32,
     occupied: bool,
+    /// Where its returns landed, in the order they came.
+    points: Vec<Vector>,
+}
+
+impl Voxel {
+    /// Whether a return at `at` would add nothing to the points.
+    fn absorbs(&self, at: Vector, same: f32) -> bool {
+        self.points.len() >= MAX_POINTS || self.points.iter().any(|p| p.distance(at) <= same)
+    }
 }
 
 /// What one reading saw: the arm's parts, the sensor's range, each part's
@@ -122,18 +146,21 @@ impl Scan {
 }
 
 /// How the planner's knowledge changed with one reading.
-#[derive(Debug, Clone, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub struct MapChange {
     /// Voxels that became occupied, in the order they were hit.
     pub occupied: Vec<[i32; 3]>,
     /// Voxels that fell below the threshold, in the map's order.
     pub freed: Vec<[i32; 3]>,
+    /// The points occupied voxels gained: all the points of a voxel that
+    /// became occupied, the new ones of a voxel that already was.
+    pub points: Vec<SurfacePoint>,
 }
 
 impl MapChange {
     /// Whether nothing changed.
     pub fn is_empty(&self) -> bool {
-        self.occupied.is_empty() && self.freed.is_empty()
+        self.occupied.is_empty() && self.freed.is_empty() && self.points.is_empty()
     }
 }
 
@@ -213,13 +240,24 @@ impl OccupancyMap {
         (0.5 * 3f64.sqrt() * self.voxel) as f32
     }
 
-    /// Takes in one reading: `hits` (the voxels reported samples fell in,
-    /// without repeats) seen from the arm's `parts` with `range`, where the
+    /// Whether a return at `at` in `cell` would add nothing to what the
+    /// map holds of that voxel's points (a sensor may then skip it, once
+    /// the voxel has had its hit in the reading).
+    pub fn absorbs(&self, cell: [i32; 3], at: Vector) -> bool {
+        let same = (SAME_POINT * self.voxel) as f32;
+        self.index
+            .get(&cell)
+            .is_some_and(|&i| self.voxels[i].absorbs(at, same))
+    }
+
+    /// Takes in one reading: `returns` (where the reported samples and
+    /// phantoms landed, with their voxels; a voxel may come more than once
+    /// but gets one hit) seen from the arm's `parts` with `range`, where the
     /// voxels `unseen` (of samples the sensor dropped) got no return and so
     /// no evidence either way. Returns what the planner must be told.
     pub fn integrate(
         &mut self,
-        hits: &[[i32; 3]],
+        returns: &[SurfacePoint],
         unseen: &[[i32; 3]],
         parts: &[Part],
         range: f64,
@@ -229,7 +267,12 @@ impl OccupancyMap {
         self.hit_now.clear();
         self.hit_now.resize(self.voxels.len(), false);
         let half = self.half_diagonal();
-        for &cell in hits {
+        let same = (SAME_POINT * self.voxel) as f32;
+        // Points that voxels occupied before this reading gained.
+        let mut gained: Vec<(usize, Vector)> = Vec::new();
+        let mut became: Vec<usize> = Vec::new();
+        for ret in returns {
+            let cell = ret.cell;
             let i = match self.index.get(&cell) {
                 Some(&i) => i,
                 None => {
@@ -250,23 +293,50 @@ impl OccupancyMap {
                         cell,
                         log_odds: prior,
                         occupied: false,
+                        points: Vec::new(),
                     });
                     self.hit_now.push(false);
                     self.voxels.len() - 1
                 }
             };
+            let v = &mut self.voxels[i];
+            if !v.absorbs(ret.at, same) {
+                v.points.push(ret.at);
+                if v.occupied {
+                    gained.push((i, ret.at));
+                }
+            }
             if std::mem::replace(&mut self.hit_now[i], true) {
                 continue;
             }
             self.stats.hits += 1;
-            let v = &mut self.voxels[i];
             v.log_odds = (v.log_odds + self.odds.hit).min(self.odds.max);
             if !v.occupied && v.log_odds >= self.odds.occupied {
                 v.occupied = true;
                 self.stats.occupied += 1;
                 change.occupied.push(cell);
+                became.push(i);
             }
         }
+        for &i in &became {
+            let v = &self.voxels[i];
+            change
+                .points
+                .extend(v.points.iter().map(|&at| SurfacePoint { cell: v.cell, at }));
+        }
+        // Points a voxel gained before it became occupied in this reading
+        // are among all of its points above.
+        change
+            .points
+            .extend(
+                gained
+                    .into_iter()
+                    .filter(|(i, _)| !became.contains(i))
+                    .map(|(i, at)| SurfacePoint {
+                        cell: self.voxels[i].cell,
+                        at,
+                    }),
+            );
         // A voxel with no return this reading is neither hit nor missed.
         for c in unseen {
             if let Some(&i) = self.index.get(c) {
@@ -286,6 +356,9 @@ impl OccupancyMap {
             v.log_odds = (v.log_odds + self.odds.miss).max(self.odds.min);
             if v.occupied && v.log_odds < self.odds.occupied {
                 v.occupied = false;
+                // What was there is gone: if the voxel fills again, it is
+                // with what is there then.
+                v.points.clear();
                 self.stats.freed += 1;
                 change.freed.push(v.cell);
             }
@@ -316,13 +389,21 @@ mod tests {
         [0, 1, 2].map(|k| ((tool[k] as f64 + 0.03) / voxel).floor() as i32)
     }
 
+    /// A return at the centre of `cell`.
+    fn at(cell: [i32; 3], voxel: f64) -> SurfacePoint {
+        SurfacePoint {
+            cell,
+            at: Vector::from_array(cell.map(|k| ((k as f64 + 0.5) * voxel) as f32)),
+        }
+    }
+
     #[test]
     fn octomap_defaults_need_three_misses_to_free_one_hit() {
         let voxel = 0.01;
         let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
-        let first = map.integrate(&[cell], &[], &parts, 0.1);
+        let first = map.integrate(&[at(cell, voxel)], &[], &parts, 0.1);
         // The voxel was never seen before: one hit is enough.
         assert_eq!(first.occupied, vec![cell]);
         assert!((map.probability(cell) - 0.7).abs() < 1e-6);
@@ -345,11 +426,19 @@ mod tests {
             map.integrate(&[], &[], &parts, 0.1);
         }
         // Clamped at 0.12 (five misses), then 0.12 -> hits of 0.7 each.
-        assert!(map.integrate(&[cell], &[], &parts, 0.1).occupied.is_empty());
+        assert!(
+            map.integrate(&[at(cell, voxel)], &[], &parts, 0.1)
+                .occupied
+                .is_empty()
+        );
         assert!((map.probability(cell) - 0.2413).abs() < 1e-3);
-        assert!(map.integrate(&[cell], &[], &parts, 0.1).occupied.is_empty());
+        assert!(
+            map.integrate(&[at(cell, voxel)], &[], &parts, 0.1)
+                .occupied
+                .is_empty()
+        );
         assert_eq!(
-            map.integrate(&[cell], &[], &parts, 0.1).occupied,
+            map.integrate(&[at(cell, voxel)], &[], &parts, 0.1).occupied,
             vec![cell]
         );
         assert_eq!(map.stats().misses, 5);
@@ -361,7 +450,7 @@ mod tests {
         let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
-        map.integrate(&[cell], &[], &parts, 0.1);
+        map.integrate(&[at(cell, voxel)], &[], &parts, 0.1);
         let far = parts_at(Joints::new(-1.2, 0.4, -0.6));
         for _ in 0..10 {
             assert!(map.integrate(&[], &[], &far, 0.1).is_empty());

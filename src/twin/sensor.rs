@@ -24,7 +24,7 @@ use super::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
 use crate::convert::to_point;
 use crate::kinematics::Joints;
 use crate::planning::sweep::Sweep;
-use crate::planning::{ArmGeometry, Discovery, Part, Solid, SolidSet, TableRule};
+use crate::planning::{ArmGeometry, Discovery, Part, Solid, SolidSet, SurfacePoint, TableRule};
 use crate::scene::{self, Obstacle, SensorModel, Table};
 use nalgebra::Point3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -47,47 +47,50 @@ pub struct Reading {
 
 impl Reading {
     /// Readings delivered together, as one: what they changed in the map,
-    /// netted in order (a voxel occupied and freed again among them is no
-    /// news), and their rays, samples and phantoms in order (voxels are
-    /// only ever `Discovery::Voxels` here: only the proximity sensor is
-    /// imperfect, and only it is delayed).
+    /// netted in order, and their rays, samples and phantoms in order
+    /// (voxels are only ever `Discovery::Voxels` here: only the proximity
+    /// sensor is imperfect, and only it is delayed). A voxel occupied and
+    /// freed again among them is no news; one freed and occupied again
+    /// stays freed as well, so that the planner drops what it knew of it
+    /// before taking its new points.
     pub fn merged(readings: Vec<Reading>) -> Reading {
         let mut out = Reading::default();
         let mut occupied: Vec<[i32; 3]> = Vec::new();
         let mut freed: Vec<[i32; 3]> = Vec::new();
-        let mut voxel = None;
+        let mut points: Vec<SurfacePoint> = Vec::new();
+        let mut spec = None;
         for r in readings {
             if let Some(Discovery::Voxels {
-                voxel: v,
+                voxel,
                 cells,
                 freed: f,
+                points: p,
+                cover,
             }) = r.discovery
             {
-                voxel = Some(v);
+                spec = Some((voxel, cover));
                 for c in f {
+                    points.retain(|p| p.cell != c);
                     if let Some(k) = occupied.iter().position(|&o| o == c) {
                         occupied.remove(k);
                     } else {
                         freed.push(c);
                     }
                 }
-                for c in cells {
-                    if let Some(k) = freed.iter().position(|&o| o == c) {
-                        freed.remove(k);
-                    } else {
-                        occupied.push(c);
-                    }
-                }
+                occupied.extend(cells);
+                points.extend(p);
             }
             out.rays.extend(r.rays);
             out.reported.extend(r.reported);
             out.phantoms.extend(r.phantoms);
         }
-        if !occupied.is_empty() || !freed.is_empty() {
-            out.discovery = voxel.map(|voxel| Discovery::Voxels {
+        if !occupied.is_empty() || !freed.is_empty() || !points.is_empty() {
+            out.discovery = spec.map(|(voxel, cover)| Discovery::Voxels {
                 voxel,
                 cells: occupied,
                 freed,
+                points,
+                cover,
             });
         }
         out
@@ -153,6 +156,8 @@ pub struct Sensor {
     hit_cells: HashSet<[i32; 3]>,
     /// The voxels of the samples this reading dropped (reused).
     unseen: Vec<[i32; 3]>,
+    /// Where this reading's returns landed, with their voxels (reused).
+    returns: Vec<SurfacePoint>,
     parts: Vec<Part>,
     imperfection: Imperfection,
     stats: SensingStats,
@@ -211,6 +216,7 @@ impl Sensor {
             hits: Vec::new(),
             hit_cells: HashSet::new(),
             unseen: Vec::new(),
+            returns: Vec::new(),
             parts: Vec::new(),
             imperfection,
             stats: SensingStats::default(),
@@ -304,6 +310,7 @@ impl Sensor {
         self.hits.clear();
         self.hit_cells.clear();
         self.unseen.clear();
+        self.returns.clear();
         let reach = (self.range + 0.5 * self.voxel) as f32;
         // A sample outside a part's box grown by the reach is out of that
         // part's reach: most samples are decided without a distance query.
@@ -324,8 +331,10 @@ impl Sensor {
                 let d = imp.displacement(r, i, j);
                 let at = Vector::new(p.x + d[0] as f32, p.y + d[1] as f32, p.z + d[2] as f32);
                 let cell = self.cell(at);
-                // Hit already in this reading: whatever the draws, no news.
-                if self.hit_cells.contains(&cell) {
+                let seen = self.hit_cells.contains(&cell);
+                // The voxel has had its hit in this reading and the map
+                // already holds this point: whatever the draws, no news.
+                if seen && self.map.absorbs(cell, at) {
                     continue;
                 }
                 let near = self.parts.iter().zip(&near_boxes).any(|(part, grown)| {
@@ -336,15 +345,23 @@ impl Sensor {
                     continue;
                 }
                 if imp.drops(r, i, j) {
-                    // No return is no evidence: the voxel was not seen.
-                    self.stats.dropped_samples += 1;
-                    self.unseen.push(cell);
+                    // No return is no evidence: the voxel was not seen
+                    // (unless another sample in it was).
+                    if !seen {
+                        self.stats.dropped_samples += 1;
+                        self.unseen.push(cell);
+                    }
+                    continue;
+                }
+                self.returns.push(SurfacePoint { cell, at });
+                if seen {
                     continue;
                 }
                 // An exact sample is surface the perfect sensor would report
                 // too; only what noise moved is discarded.
                 if noisy && let Some(why) = self.discard(cell) {
                     self.stats.count(why);
+                    self.returns.pop();
                     continue;
                 }
                 self.hit_cells.insert(cell);
@@ -357,10 +374,9 @@ impl Sensor {
             }
         }
         self.phantoms(r);
-        let cells: Vec<[i32; 3]> = self.hits.iter().map(|h| h.cell).collect();
         let change = self
             .map
-            .integrate(&cells, &self.unseen, &self.parts, self.range);
+            .integrate(&self.returns, &self.unseen, &self.parts, self.range);
         let mut reading = Reading::default();
         if change.is_empty() {
             return reading;
@@ -384,6 +400,8 @@ impl Sensor {
             voxel: self.voxel,
             cells: change.occupied,
             freed: change.freed,
+            points: change.points,
+            cover: self.cover(),
         });
         reading
     }
@@ -424,6 +442,8 @@ impl Sensor {
             let at = Vector::new(q[0] as f32, q[1] as f32, q[2] as f32);
             let cell = self.cell(at);
             if self.hit_cells.contains(&cell) {
+                // A return in a voxel this reading hit: a point of it.
+                self.returns.push(SurfacePoint { cell, at });
                 continue;
             }
             if let Some(why) = self.discard(cell) {
@@ -431,6 +451,7 @@ impl Sensor {
                 continue;
             }
             self.hit_cells.insert(cell);
+            self.returns.push(SurfacePoint { cell, at });
             self.stats.phantom_returns += 1;
             self.hits.push(Hit {
                 cell,
@@ -438,6 +459,20 @@ impl Sensor {
                 phantom: true,
             });
         }
+    }
+
+    /// How far the planner grows the box around each voxel's points.
+    /// Samples lie on the surface at most `s` = half a voxel apart, so
+    /// every point of a face is within `s / sqrt 2` of one, and an edge's
+    /// points within `s / 2` of one on it. An arm point at `d` from a face
+    /// is then within `sqrt(d^2 + s^2 / 2)` of a sample; keeping the margin
+    /// `m` from boxes grown by `sqrt(m^2 + s^2 / 2) - m` around the samples
+    /// therefore keeps `m` from the surface itself. The growth is what the
+    /// known surface stands proud of the true one (along a face's normal):
+    /// 0.61 mm for the default 1 cm margin and voxel.
+    pub fn cover(&self) -> f64 {
+        let s = 0.5 * self.voxel;
+        (self.margin * self.margin + 0.5 * s * s).sqrt() - self.margin
     }
 
     /// The voxel `p` falls in.

@@ -483,21 +483,24 @@ fn recordings_in(dir: &Path) -> Vec<String> {
 fn sweep_records_only_its_failures() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("failures");
-    // Of the layouts from seed 84, the second (seed 85: a tall box beside
-    // A) blocks the way down to A; the first is placed.
+    // Of the two-box layouts from seed 10144, the second (seed 10145:
+    // every goal state at B is within the margin of a box, as the object
+    // sensor finds too) leaves no path; the first is placed.
     let (code, _, stderr) = run(batch_command().args([
         "sweep",
         "scenes/seed.toml",
         "--layouts",
         "2",
         "--seed",
-        "84",
+        "10144",
         "--obstacles",
-        "1",
+        "2",
         "--near-path",
-        "0.05",
+        "0.08",
+        "--clearance",
+        "0.02",
         "--size",
-        "0.06..0.16",
+        "0.04..0.12",
         "--planner",
         "astar,mpaa",
         "--record-failures",

@@ -605,3 +605,86 @@ fn bad_map_parameters_are_bad_input_naming_the_field() {
     let (_, plain) = run(Path::new("scenes/seed.toml"), &[]);
     assert_eq!(timeless(written), timeless(plain));
 }
+
+/// The distance from `p` to the box of half extents `h` at `pose` (0 inside).
+fn box_distance(p: Vector, h: Vector, pose: &parry3d::math::Pose) -> f32 {
+    let local = pose.inverse_transform_point(p);
+    (local.abs() - h).max(Vector::ZERO).length()
+}
+
+/// The perfect sensor's known surface is as precise as the README says:
+/// over boxes of every yaw beside the arm, no known solid stands more than
+/// 1.1 mm proud of the true box, and wherever the surface was sensed
+/// around it, a point the known solids leave `margin` of room is at least
+/// `margin` from the true box (the margin means what it says).
+#[test]
+fn the_perfect_sensors_known_surface_is_within_a_millimetre_of_the_true_one() {
+    let b = bench();
+    let margin = 0.01f32;
+    let mut rng = armtwin::rng::Rng::new(26);
+    let mut parts = Vec::new();
+    b.geometry.parts(b.home, &mut parts);
+    let (mut proud, mut checked) = (0.0f32, 0);
+    for case in 0..200 {
+        let size = [0, 1, 2].map(|_| rng.uniform(0.02, 0.08));
+        let wall = Obstacle {
+            center: [
+                b.wall.center[0] + rng.uniform(-0.01, 0.01),
+                b.wall.center[1] + rng.uniform(-0.02, 0.02),
+                b.wall.center[2] + rng.uniform(-0.02, 0.02),
+            ],
+            size,
+            yaw_deg: rng.uniform(0.0, 90.0).round(),
+        };
+        let truth = armtwin::planning::Solid::from_obstacle(&wall);
+        let mut s = sensor(&b, std::slice::from_ref(&wall), Imperfection::none());
+        let mut known = armtwin::planning::KnownWorld::new(&b.table);
+        if let Some(d) = s.sense(&b.geometry, b.home).discovery {
+            known.add(&d);
+        }
+        let solids: Vec<_> = known.live_solids().cloned().collect();
+        assert!(!solids.is_empty(), "case {case}: nothing sensed");
+        let h_true = truth.cuboid.half_extents;
+        for k in &solids {
+            let h = k.cuboid.half_extents;
+            for c in 0..8 {
+                let corner = Vector::new(
+                    if c & 1 == 0 { -h.x } else { h.x },
+                    if c & 2 == 0 { -h.y } else { h.y },
+                    if c & 4 == 0 { -h.z } else { h.z },
+                );
+                let p = k.pose.transform_point(corner);
+                proud = proud.max(box_distance(p, h_true, &truth.pose));
+            }
+        }
+        // Points around the box whose nearest surface was all sensed: at
+        // least 2 cm inside the sensor's range of the arm.
+        for _ in 0..400 {
+            let local = Vector::new(
+                rng.uniform(-1.0, 1.0) as f32 * (h_true.x + 0.02),
+                rng.uniform(-1.0, 1.0) as f32 * (h_true.y + 0.02),
+                rng.uniform(-1.0, 1.0) as f32 * (h_true.z + 0.02),
+            );
+            let p = truth.pose.transform_point(local);
+            let t = box_distance(p, h_true, &truth.pose);
+            let near_arm = parts
+                .iter()
+                .map(|part| part.shape().distance_to_point(&part.pose, p, true))
+                .fold(f32::INFINITY, f32::min);
+            if t <= 0.0 || near_arm + t > 0.1 - 0.02 {
+                continue;
+            }
+            let k = solids
+                .iter()
+                .map(|s| box_distance(p, s.cuboid.half_extents, &s.pose))
+                .fold(f32::INFINITY, f32::min);
+            checked += 1;
+            assert!(
+                k < margin || t >= margin - 1e-5,
+                "case {case}: {p:?} is {t} from the box but {k} from what is known"
+            );
+        }
+    }
+    assert!(checked > 5000, "{checked} points checked");
+    assert!(proud <= 0.0011, "known solids stand {proud} m proud");
+}

@@ -98,9 +98,8 @@ fn one_box_verdicts_are_confirmed() {
     check_verdicts(1, shape, 150, 12);
 }
 
-/// Two boxes close to each other near the path: some layouts (10056 and
-/// 10065) leave no
-/// path at all, and those verdicts are checked too.
+/// Two boxes close to each other near the path: some layouts (10145)
+/// leave no path at all, and those verdicts are checked too.
 #[test]
 fn two_box_verdicts_are_confirmed() {
     let shape = Shape {
@@ -111,7 +110,7 @@ fn two_box_verdicts_are_confirmed() {
         clearance: 0.02,
         near_path: Some(0.08),
     };
-    let verdicts = check_verdicts(2, shape, 10_054, 12);
+    let verdicts = check_verdicts(2, shape, 10_140, 12);
     assert!(verdicts > 0, "some of these layouts leave no path");
 }
 

@@ -167,8 +167,8 @@ impl Executor<'_> {
             }
             if b == Blocker::Obstacle && self.cell.options.sensor == SensorModel::Proximity {
                 why += &format!(
-                    "; the sensor reports whole voxels of sensor.voxel = {} m, which stand up to a voxel proud of the surface",
-                    self.cell.loaded.scene.sensor.voxel
+                    "; a perfect sensor's known surface stands at most {:.2} mm proud of the true one",
+                    self.cell.sensor.cover() * 3f64.sqrt() * 1e3
                 );
                 if self.cell.sensor.imperfection().is_some() {
                     why += "; the sensor is imperfect: what blocks it may be displaced, a phantom or a late reading";
