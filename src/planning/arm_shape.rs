@@ -82,6 +82,24 @@ impl Part {
         self.shape().compute_aabb(&self.pose)
     }
 
+    /// The distance from `p` to the part (0 inside it): what parry's point
+    /// query gives, written out for the two shapes, because the sensor
+    /// asks it of every surface sample near the arm.
+    pub fn distance_to_point(&self, p: Vector) -> f32 {
+        match &self.shape {
+            PartShape::Capsule(c) => {
+                let a = self.pose.transform_point(c.segment.a);
+                let ab = self.pose.transform_point(c.segment.b) - a;
+                let t = ((p - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+                ((p - (a + ab * t)).length() - c.radius).max(0.0)
+            }
+            PartShape::Cuboid(c) => {
+                let local = self.pose.inverse_transform_point(p);
+                (local.abs() - c.half_extents).max(Vector::ZERO).length()
+            }
+        }
+    }
+
     /// Whether this part may touch the table: the column stands on it.
     pub fn may_touch_table(&self) -> bool {
         self.kind == PartKind::Column

@@ -6,7 +6,7 @@
 use super::solids::{Solid, SolidSet};
 use crate::scene::{Obstacle, Table};
 use parry3d::math::{Pose, Rot3, Vector};
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 use std::ops::Range;
 
 /// The solids the planner knows are plain [`Solid`]s.
@@ -85,7 +85,7 @@ impl KnownWorld {
     pub fn new(table: &Table) -> Self {
         Self {
             solids: SolidSet::new(table),
-            voxels: HashMap::new(),
+            voxels: HashMap::default(),
             cells: Vec::new(),
         }
     }
@@ -197,8 +197,9 @@ impl KnownWorld {
 }
 
 /// The upright box around `points`, turned to the yaw most of the lines
-/// from each of `near` (the points with those of the voxels around) to its
-/// nearest neighbour run along, grown by `cover` on every side.
+/// from each of them to its nearest neighbour among `near` (the points
+/// with those of the voxels around) run along, grown by `cover` on every
+/// side.
 ///
 /// A perfect sensor samples a box's faces on a grid along its edges, so
 /// a point's nearest neighbour is along one of the box's axes, and at that
@@ -215,7 +216,7 @@ fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
     let bin = |yaw: f32| ((yaw / quarter * BINS as f32) as usize).min(BINS - 1);
     let mut votes = [0u16; BINS];
     let mut yaws: Vec<f32> = Vec::new();
-    for a in near {
+    for a in points {
         // Points stacked (along a vertical edge) say nothing of the yaw.
         let nearest = near
             .iter()

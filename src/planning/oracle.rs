@@ -17,7 +17,7 @@ use super::solids::{SolidSet, TableRule, aabb_gap};
 use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
-use std::collections::{HashMap, HashSet};
+use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
 
 /// Per-load cache of state clearances.
 #[derive(Debug, Clone)]
@@ -362,8 +362,8 @@ impl CollisionOracle {
         let fresh = SolidSet::of(&self.world.solids()[new.clone()]);
         let active = self.active;
         for ci in 0..self.caches.len() {
-            let mut memo = HashMap::new();
-            let mut redone = HashSet::new();
+            let mut memo = HashMap::default();
+            let mut redone = HashSet::default();
             let reach = self.reach(ci);
             // Every cached clearance the new solids undercut must drop (a
             // stale one would overstate the room); only the nearer states'
@@ -448,8 +448,8 @@ impl CollisionOracle {
                     near.push(s);
                 }
             }
-            let mut done = HashSet::new();
-            let mut memo = HashMap::new();
+            let mut done = HashSet::default();
+            let mut memo = HashMap::default();
             for &s in &near {
                 // A blocked state's edges all stay blocked.
                 if !self.state_free(s) {
@@ -582,8 +582,8 @@ impl CollisionOracle {
             return Vec::new();
         }
         let mut changes = Vec::new();
-        let none = HashSet::new();
-        self.redo_edges(s, None, &mut HashMap::new(), &none, Some(&mut changes));
+        let none = HashSet::default();
+        self.redo_edges(s, None, &mut HashMap::default(), &none, Some(&mut changes));
         changes
     }
 }

@@ -32,7 +32,7 @@ use crate::planning::{Part, SurfacePoint};
 use crate::scene;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Vector;
-use std::collections::HashMap;
+use rustc_hash::FxHashMap as HashMap;
 
 /// The map's parameters as log-odds.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,8 +139,7 @@ impl Scan {
         self.reach.contains_local_point(centre)
             && self.parts.iter().any(|(part, grown)| {
                 grown.contains_local_point(centre)
-                    && part.shape().distance_to_point(&part.pose, centre, true) + half_diagonal
-                        <= self.range
+                    && part.distance_to_point(centre) + half_diagonal <= self.range
             })
     }
 }
@@ -200,7 +199,7 @@ impl OccupancyMap {
         Self {
             voxel,
             odds: LogOdds::of(spec),
-            index: HashMap::new(),
+            index: HashMap::default(),
             voxels: Vec::new(),
             scans: Vec::new(),
             stats: MapStats::default(),

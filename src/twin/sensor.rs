@@ -29,7 +29,7 @@ use crate::scene::{self, Obstacle, SensorModel, Table};
 use nalgebra::Point3;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use parry3d::math::Vector;
-use std::collections::HashSet;
+use rustc_hash::FxHashSet as HashSet;
 
 /// What one sensing step perceived.
 #[derive(Debug, Clone, Default)]
@@ -147,6 +147,8 @@ pub struct Sensor {
     truth: SolidSet,
     /// Surface samples per obstacle, table frame.
     samples: Vec<Vec<Vector>>,
+    /// Per sample, whether an undisplaced return of it went to the map.
+    held: Vec<Vec<bool>>,
     revealed: Vec<bool>,
     /// The evidence behind what the proximity sensor reports.
     map: OccupancyMap,
@@ -210,11 +212,12 @@ impl Sensor {
             margin,
             obstacles: obstacles.to_vec(),
             truth,
+            held: samples.iter().map(|s| vec![false; s.len()]).collect(),
             samples,
             revealed: vec![false; obstacles.len()],
             map: OccupancyMap::new(voxel, map),
             hits: Vec::new(),
-            hit_cells: HashSet::new(),
+            hit_cells: HashSet::default(),
             unseen: Vec::new(),
             returns: Vec::new(),
             parts: Vec::new(),
@@ -334,12 +337,13 @@ impl Sensor {
                 let seen = self.hit_cells.contains(&cell);
                 // The voxel has had its hit in this reading and the map
                 // already holds this point: whatever the draws, no news.
-                if seen && self.map.absorbs(cell, at) {
+                // An undisplaced sample once returned stays held: its
+                // voxel is hit whenever it is seen whole, so never freed.
+                if seen && ((!noisy && self.held[i][j]) || self.map.absorbs(cell, at)) {
                     continue;
                 }
                 let near = self.parts.iter().zip(&near_boxes).any(|(part, grown)| {
-                    grown.contains_local_point(p)
-                        && part.shape().distance_to_point(&part.pose, p, true) <= reach
+                    grown.contains_local_point(p) && part.distance_to_point(p) <= reach
                 });
                 if !near {
                     continue;
@@ -354,6 +358,9 @@ impl Sensor {
                     continue;
                 }
                 self.returns.push(SurfacePoint { cell, at });
+                if !noisy {
+                    self.held[i][j] = true;
+                }
                 if seen {
                     continue;
                 }
@@ -432,9 +439,7 @@ impl Sensor {
             let parts = &self.parts;
             let within = |q: [f64; 3]| {
                 let q = Vector::new(q[0] as f32, q[1] as f32, q[2] as f32);
-                parts
-                    .iter()
-                    .any(|part| part.shape().distance_to_point(&part.pose, q, true) <= range)
+                parts.iter().any(|part| part.distance_to_point(q) <= range)
             };
             let Some(q) = imp.phantom_place(r, k, lo, hi, within) else {
                 continue;
@@ -500,7 +505,7 @@ impl Sensor {
         let d = self
             .parts
             .iter()
-            .map(|part| part.shape().distance_to_point(&part.pose, centre, true))
+            .map(|part| part.distance_to_point(centre))
             .fold(f32::INFINITY, f32::min);
         if d < (self.margin + DEAD_ZONE_PAD) as f32 + half_diagonal {
             Some(Discard::DeadZone)
