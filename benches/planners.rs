@@ -2,8 +2,11 @@
 //! repeated A* and D* Lite on 200 generated layouts, on layouts with no
 //! path, and in free space), then D* Lite against repeated A* over whole
 //! runs (every sensor model; the seed, wall and gap scenes and 20
-//! generated layouts with boxes in the way), and our A* against the
-//! `pathfinding` crate's on the same lattice and oracle.
+//! generated layouts with boxes in the way), our A* against the
+//! `pathfinding` crate's on the same lattice and oracle, and what the
+//! planner's knowledge of a sensed surface costs: a proximity reading, and
+//! a clearance query against the surface patches beside the same voxels
+//! known whole.
 //!
 //!     cargo bench --bench planners
 //!
@@ -13,15 +16,19 @@
 use armtwin::batch::generate::{Shape, Site, SizeRange, generate};
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{
-    ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Planner, StateId,
+    ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Part, Planner,
+    StateId, SurfacePoint, TableRule,
 };
 use armtwin::record::Recorder;
 use armtwin::report::{RunOutcome, RunReport};
 use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
+use armtwin::twin::Sensor;
+use armtwin::twin::sensor_noise::Imperfection;
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision::{self, Calibration};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::Point3;
+use parry3d::math::Vector;
 use std::path::Path;
 
 const LAYOUTS: u64 = 20;
@@ -416,10 +423,127 @@ fn target_table() {
     println!();
 }
 
+/// Configurations of the seed arm with its tool near the seed obstacle,
+/// where a run's readings find it (drawn, the same every time).
+fn sensing_path(loaded: &LoadedScene) -> Vec<Joints> {
+    let arm = Arm::from_spec(&loaded.scene.arm);
+    let geometry = ArmGeometry::new(&arm, loaded.scene.arm.tool_length);
+    let c = loaded.scene.obstacles[0].center;
+    let centre = Point3::new(c[0], c[1], c[2]);
+    let mut rng = armtwin::rng::Rng::new(7);
+    let mut out = Vec::new();
+    while out.len() < 40 {
+        let q = Joints::new(
+            rng.uniform(-1.5, 1.5),
+            rng.uniform(0.0, 1.6),
+            rng.uniform(-2.6, 0.0),
+        );
+        let d = (geometry.tool_tip(q) - centre).norm();
+        if (0.09..0.14).contains(&d) {
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// A fresh proximity sensor over the seed obstacle.
+fn seed_sensor(loaded: &LoadedScene) -> Sensor {
+    let s = &loaded.scene;
+    Sensor::new(
+        SensorModel::Proximity,
+        s.sensor.range,
+        s.sensor.voxel,
+        s.planner.margin,
+        &s.obstacles,
+        &s.table,
+        Imperfection::none(),
+        &s.map,
+    )
+}
+
+/// The proximity sensor's readings along [`sensing_path`], and what the
+/// planner knows after them: as surface patches, and as the same occupied
+/// voxels whole (a cube per voxel).
+fn surface_cost(c: &mut Criterion, loaded: &LoadedScene) {
+    let arm = Arm::from_spec(&loaded.scene.arm);
+    let geometry = ArmGeometry::new(&arm, loaded.scene.arm.tool_length);
+    let path = sensing_path(loaded);
+    let voxel = loaded.scene.sensor.voxel;
+    let mut patches = KnownWorld::new(&loaded.scene.table);
+    let mut whole = KnownWorld::new(&loaded.scene.table);
+    let mut sensor = seed_sensor(loaded);
+    for &q in &path {
+        if let Some(d) = sensor.sense(&geometry, q).discovery {
+            patches.add(&d);
+            if let Discovery::Voxels { cells, .. } = &d {
+                let points = cells
+                    .iter()
+                    .map(|&cell| SurfacePoint {
+                        cell,
+                        at: Vector::from_array(cell.map(|k| ((k as f64 + 0.5) * voxel) as f32)),
+                    })
+                    .collect();
+                whole.add(&Discovery::Voxels {
+                    voxel,
+                    cells: cells.clone(),
+                    freed: Vec::new(),
+                    points,
+                    cover: 0.5 * voxel,
+                });
+            }
+        }
+    }
+    println!(
+        "known surface after {} readings: {} patches, {} whole voxels",
+        path.len(),
+        patches.solid_set().live_count(),
+        whole.solid_set().live_count()
+    );
+    // Configurations around the path, where the planner asks.
+    let mut rng = armtwin::rng::Rng::new(26);
+    let configs: Vec<Vec<Part>> = (0..400)
+        .map(|k| {
+            let q = path[k % path.len()];
+            let q = Joints::new(
+                q.yaw + rng.uniform(-0.1, 0.1),
+                q.shoulder + rng.uniform(-0.1, 0.1),
+                q.elbow + rng.uniform(-0.1, 0.1),
+            );
+            let mut parts = Vec::new();
+            geometry.parts(q, &mut parts);
+            parts
+        })
+        .collect();
+    let mut group = c.benchmark_group("known surface");
+    group.bench_function("proximity readings along the path (40)", |b| {
+        b.iter_batched(
+            || seed_sensor(loaded),
+            |mut sensor| {
+                for &q in &path {
+                    sensor.sense(&geometry, q);
+                }
+            },
+            BatchSize::SmallInput,
+        )
+    });
+    for (name, world) in [("patches", &patches), ("whole voxels", &whole)] {
+        group.bench_function(format!("400 clearance queries, {name}"), |b| {
+            b.iter(|| {
+                configs
+                    .iter()
+                    .map(|parts| world.solid_set().clearance(parts, 0.2, TableRule::Include))
+                    .sum::<f32>()
+            })
+        });
+    }
+    group.finish();
+}
+
 fn bench(c: &mut Criterion) {
+    let (loaded, calibration) = load("seed");
+    surface_cost(c, &loaded);
     target_table();
     expansion_table();
-    let (loaded, calibration) = load("seed");
 
     let mut group = c.benchmark_group("seed run");
     group.sample_size(10);
