@@ -341,7 +341,8 @@ pub struct RunReport {
     pub update_time_s: f64,
     /// Wall time the oracle spent taking in discoveries, seconds.
     pub discover_time_s: f64,
-    /// Solids (boxes or voxels) the planner knew at the end.
+    /// Solids (whole boxes, or voxels' surface patches) the planner knew at
+    /// the end.
     pub known_solids: u64,
     /// Hidden obstacles in the scene.
     pub obstacles: u64,

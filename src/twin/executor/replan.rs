@@ -234,7 +234,10 @@ impl Executor<'_> {
         self.stats.discover_time += t.elapsed().as_secs_f64();
         let solids = &self.cell.oracle.world().solids()[world.added.clone()];
         let probability: Vec<f64> = world.added.clone().map(|i| self.probability(i)).collect();
-        self.rec.freed(&world.removed);
+        // A replaced patch is drawn no more than a freed one: its grown
+        // box is among the added.
+        self.rec
+            .freed(&[world.removed.as_slice(), &world.replaced].concat());
         self.rec.known(world.added.start, solids, &probability);
         if self.cell.sensor.imperfection().is_some() {
             self.rec
