@@ -280,9 +280,10 @@ fn pathfinding_astar(p: &mut Problem) -> Option<u64> {
 /// --size 0.06..0.16`) for the default planner's targets.
 const TARGET_LAYOUTS: u64 = 200;
 /// Two-box layouts (`gen --obstacles 2 --near-path 0.08 --size 0.04..0.12
-/// --clearance 0.02 --seed S`) that leave no path: the first four such
-/// seeds from 10000 on.
-const NO_PATH_SEEDS: [u64; 4] = [10056, 10065, 10145, 10165];
+/// --clearance 0.02 --seed S`) that leave no path: the two such seeds of
+/// 10000-10599 since the planner knows surface patches (when it knew
+/// whole voxels, 10056, 10065 and 10165 were blocked too).
+const NO_PATH_SEEDS: [u64; 2] = [10145, 10572];
 
 /// The numbers the default planner is held to, against repeated A* and D*
 /// Lite, each run side by side with the others layout by layout: the
