@@ -3,9 +3,10 @@
 //! occupancy map freed again. It starts with no obstacles: the free-space assumption.
 //! Hidden obstacles never enter here except through a [`Discovery`].
 
+use super::patch::{covers, patch};
 use super::solids::{Solid, SolidSet};
 use crate::scene::{Obstacle, Table};
-use parry3d::math::{Pose, Rot3, Vector};
+use parry3d::math::Vector;
 use rustc_hash::FxHashMap as HashMap;
 use std::ops::Range;
 
@@ -194,93 +195,4 @@ impl KnownWorld {
             replaced,
         }
     }
-}
-
-/// The upright box around `points`, turned to the yaw most of the lines
-/// from each of them to its nearest neighbour among `near` (the points
-/// with those of the voxels around) run along, grown by `cover` on every
-/// side.
-///
-/// A perfect sensor samples a box's faces on a grid along its edges, so
-/// a point's nearest neighbour is along one of the box's axes, and at that
-/// yaw the box around a voxel's points lies inside the obstacle (the box
-/// around points on a box's surface, in its frame): the known surface
-/// stands no more than `cover` proud of the true one. The neighbouring
-/// voxels' points are there because a voxel's own few can be too few to
-/// tell. Not the smallest footprint: on a top face, a footprint clipped by
-/// the voxel can be smallest at another yaw, and stand out of the face.
-/// For noisy points any yaw is as good as another: the box holds them.
-fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
-    const BINS: usize = 900;
-    let quarter = std::f32::consts::FRAC_PI_2;
-    let bin = |yaw: f32| ((yaw / quarter * BINS as f32) as usize).min(BINS - 1);
-    let mut votes = [0u16; BINS];
-    let mut yaws: Vec<f32> = Vec::new();
-    for a in points {
-        // Points stacked (along a vertical edge) say nothing of the yaw.
-        let nearest = near
-            .iter()
-            .map(|b| (b.x - a.x, b.y - a.y))
-            .filter(|(dx, dy)| dx * dx + dy * dy >= 1e-6)
-            .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)));
-        if let Some((dx, dy)) = nearest {
-            let yaw = dy.atan2(dx).rem_euclid(quarter);
-            votes[bin(yaw)] = votes[bin(yaw)].saturating_add(1);
-            yaws.push(yaw);
-        }
-    }
-    // A bin and its neighbours, so that rounding at a bin's edge does not
-    // split one direction's votes.
-    let around = |k: usize| [(k + BINS - 1) % BINS, k, (k + 1) % BINS];
-    let score = |k: usize| around(k).iter().map(|&j| votes[j] as u32).sum::<u32>();
-    let yaw = (0..BINS)
-        .max_by_key(|&k| (score(k), std::cmp::Reverse(k)))
-        .filter(|&k| score(k) > 0)
-        .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
-        .unwrap_or(0.0);
-    let extent = |yaw: f32| {
-        let (s, c) = yaw.sin_cos();
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
-        for p in points {
-            let local = [c * p.x + s * p.y, -s * p.x + c * p.y, p.z];
-            for k in 0..3 {
-                lo[k] = lo[k].min(local[k]);
-                hi[k] = hi[k].max(local[k]);
-            }
-        }
-        (lo, hi)
-    };
-    let (lo, hi) = extent(yaw);
-    let (s, c) = yaw.sin_cos();
-    let mid = [
-        0.5 * (lo[0] + hi[0]),
-        0.5 * (lo[1] + hi[1]),
-        0.5 * (lo[2] + hi[2]),
-    ];
-    let center = Vector::new(c * mid[0] - s * mid[1], s * mid[0] + c * mid[1], mid[2]);
-    let half = Vector::new(
-        0.5 * (hi[0] - lo[0]) + cover,
-        0.5 * (hi[1] - lo[1]) + cover,
-        0.5 * (hi[2] - lo[2]) + cover,
-    );
-    Solid::new(half, Pose::from_parts(center, Rot3::from_rotation_z(yaw)))
-}
-
-/// Whether solid `outer` holds all of solid `inner` (both boxes).
-fn covers(outer: &Solid, inner: &Solid) -> bool {
-    let h = inner.cuboid.half_extents;
-    let slack = 1e-6;
-    (0..8).all(|k| {
-        let corner = Vector::new(
-            if k & 1 == 0 { -h.x } else { h.x },
-            if k & 2 == 0 { -h.y } else { h.y },
-            if k & 4 == 0 { -h.z } else { h.z },
-        );
-        let local = outer
-            .pose
-            .inverse_transform_point(inner.pose.transform_point(corner));
-        let o = outer.cuboid.half_extents;
-        local.x.abs() <= o.x + slack && local.y.abs() <= o.y + slack && local.z.abs() <= o.z + slack
-    })
 }

@@ -15,6 +15,7 @@ pub mod lattice;
 pub mod mpaa;
 mod nodes;
 pub mod oracle;
+pub mod patch;
 mod queue;
 pub mod seed_rule;
 pub mod solids;
