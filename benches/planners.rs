@@ -17,7 +17,7 @@ use armtwin::batch::generate::{Shape, Site, SizeRange, generate};
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Part, Planner,
-    StateId, SurfacePoint, TableRule,
+    StateId, TableRule,
 };
 use armtwin::record::Recorder;
 use armtwin::report::{RunOutcome, RunReport};
@@ -28,7 +28,6 @@ use armtwin::twin::{self, RunOptions};
 use armtwin::vision::{self, Calibration};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use nalgebra::Point3;
-use parry3d::math::Vector;
 use std::path::Path;
 
 const LAYOUTS: u64 = 20;
@@ -477,20 +476,7 @@ fn surface_cost(c: &mut Criterion, loaded: &LoadedScene) {
         if let Some(d) = sensor.sense(&geometry, q).discovery {
             patches.add(&d);
             if let Discovery::Voxels { cells, .. } = &d {
-                let points = cells
-                    .iter()
-                    .map(|&cell| SurfacePoint {
-                        cell,
-                        at: Vector::from_array(cell.map(|k| ((k as f64 + 0.5) * voxel) as f32)),
-                    })
-                    .collect();
-                whole.add(&Discovery::Voxels {
-                    voxel,
-                    cells: cells.clone(),
-                    freed: Vec::new(),
-                    points,
-                    cover: 0.5 * voxel,
-                });
+                whole.add(&Discovery::whole_voxels(voxel, cells.clone(), Vec::new()));
             }
         }
     }

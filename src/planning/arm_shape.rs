@@ -89,9 +89,8 @@ impl Part {
         match &self.shape {
             PartShape::Capsule(c) => {
                 let a = self.pose.transform_point(c.segment.a);
-                let ab = self.pose.transform_point(c.segment.b) - a;
-                let t = ((p - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
-                ((p - (a + ab * t)).length() - c.radius).max(0.0)
+                let b = self.pose.transform_point(c.segment.b);
+                (segment_point_distance(a, b, p) - c.radius).max(0.0)
             }
             PartShape::Cuboid(c) => {
                 let local = self.pose.inverse_transform_point(p);
@@ -104,6 +103,13 @@ impl Part {
     pub fn may_touch_table(&self) -> bool {
         self.kind == PartKind::Column
     }
+}
+
+/// The distance from `p` to the segment `a b`.
+pub fn segment_point_distance(a: Vector, b: Vector, p: Vector) -> f32 {
+    let ab = b - a;
+    let t = ((p - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
+    (a + ab * t - p).length()
 }
 
 /// The arm's solid geometry: link capsules, tool and optional load.

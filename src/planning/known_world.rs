@@ -49,6 +49,28 @@ pub enum Discovery {
     Box(Obstacle),
 }
 
+impl Discovery {
+    /// What a sensor that knew whole voxels would report: `cells` occupied
+    /// and `freed` freed, each occupied voxel as one point at its centre
+    /// grown by half a voxel, which is the cube of the voxel itself.
+    pub fn whole_voxels(voxel: f64, cells: Vec<[i32; 3]>, freed: Vec<[i32; 3]>) -> Self {
+        let points = cells
+            .iter()
+            .map(|&cell| SurfacePoint {
+                cell,
+                at: Vector::from_array(cell.map(|k| ((k as f64 + 0.5) * voxel) as f32)),
+            })
+            .collect();
+        Discovery::Voxels {
+            voxel,
+            cells,
+            freed,
+            points,
+            cover: 0.5 * voxel,
+        }
+    }
+}
+
 /// How one discovery changed the known solids.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct WorldChange {

@@ -46,21 +46,17 @@ pub fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
         .filter(|&k| score(k) > 0)
         .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
         .unwrap_or(0.0);
-    let extent = |yaw: f32| {
-        let (s, c) = yaw.sin_cos();
-        let mut lo = [f32::INFINITY; 3];
-        let mut hi = [f32::NEG_INFINITY; 3];
-        for p in points {
-            let local = [c * p.x + s * p.y, -s * p.x + c * p.y, p.z];
-            for k in 0..3 {
-                lo[k] = lo[k].min(local[k]);
-                hi[k] = hi[k].max(local[k]);
-            }
-        }
-        (lo, hi)
-    };
-    let (lo, hi) = extent(yaw);
+    // The points' extents in the frame turned by the yaw.
     let (s, c) = yaw.sin_cos();
+    let mut lo = [f32::INFINITY; 3];
+    let mut hi = [f32::NEG_INFINITY; 3];
+    for p in points {
+        let local = [c * p.x + s * p.y, -s * p.x + c * p.y, p.z];
+        for k in 0..3 {
+            lo[k] = lo[k].min(local[k]);
+            hi[k] = hi[k].max(local[k]);
+        }
+    }
     let mid = [
         0.5 * (lo[0] + hi[0]),
         0.5 * (lo[1] + hi[1]),

@@ -3,7 +3,7 @@
 //! [`KnownWorld`](super::KnownWorld) is one; the sensor's private truth
 //! about the hidden obstacles is another.
 
-use super::arm_shape::{Part, PartShape};
+use super::arm_shape::{Part, PartShape, segment_point_distance};
 use super::footprint::Footprint;
 use crate::convert::yaw_pose;
 use crate::scene::{Obstacle, Table};
@@ -166,10 +166,7 @@ impl SolidSet {
                     match link {
                         Some((a, b, radius)) if gap < best => {
                             let (c, h) = (node.center(), node.half_extents());
-                            let ab = b - a;
-                            let t =
-                                ((c - a).dot(ab) / ab.length_squared().max(1e-12)).clamp(0.0, 1.0);
-                            gap.max((a + ab * t - c).length() - h.length() - radius)
+                            gap.max(segment_point_distance(a, b, c) - h.length() - radius)
                         }
                         _ => gap,
                     }

@@ -226,7 +226,8 @@ impl OccupancyMap {
         })
     }
 
-    fn centre(&self, cell: [i32; 3]) -> Vector {
+    /// The centre of voxel `cell`.
+    pub fn centre(&self, cell: [i32; 3]) -> Vector {
         let v = self.voxel;
         Vector::new(
             ((cell[0] as f64 + 0.5) * v) as f32,
@@ -235,7 +236,8 @@ impl OccupancyMap {
         )
     }
 
-    fn half_diagonal(&self) -> f32 {
+    /// Half a voxel's diagonal.
+    pub fn half_diagonal(&self) -> f32 {
         (0.5 * 3f64.sqrt() * self.voxel) as f32
     }
 

@@ -495,13 +495,8 @@ impl Sensor {
     ///   beyond its range, and the map could never see such a voxel empty
     ///   to weigh the return against.
     fn discard(&self, cell: [i32; 3]) -> Option<Discard> {
-        let v = self.voxel;
-        let centre = Vector::new(
-            ((cell[0] as f64 + 0.5) * v) as f32,
-            ((cell[1] as f64 + 0.5) * v) as f32,
-            ((cell[2] as f64 + 0.5) * v) as f32,
-        );
-        let half_diagonal = (0.5 * 3f64.sqrt() * v) as f32;
+        let centre = self.map.centre(cell);
+        let half_diagonal = self.map.half_diagonal();
         let d = self
             .parts
             .iter()

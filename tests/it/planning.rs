@@ -6,12 +6,11 @@
 use armtwin::kinematics::{Arm, JointLimits, Joints};
 use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, DstarLite, Goal, KnownWorld, Lattice, Load,
-    Mpaa, Outcome, Planner, StateId, SurfacePoint, path_cost,
+    Mpaa, Outcome, Planner, StateId, path_cost,
 };
 use armtwin::rng::Rng;
 use armtwin::scene::{Obstacle, Table};
 use nalgebra::Point3;
-use parry3d::math::Vector;
 
 fn arm() -> Arm {
     Arm {
@@ -218,7 +217,7 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
                 // The occupancy map frees every other voxel known: costs fall.
                 let freed: Vec<[i32; 3]> = known_cells.iter().copied().step_by(2).collect();
                 known_cells.retain(|c| !freed.contains(c));
-                o.discover(&whole_voxels(0.02, Vec::new(), freed))
+                o.discover(&Discovery::whole_voxels(0.02, Vec::new(), freed))
             } else if step % 3 == 0 {
                 o.discover(&Discovery::Box(Obstacle {
                     center: [
@@ -236,7 +235,7 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
                     .flat_map(|dx| (-1..=1).map(move |dy| [k(p.x) + dx, k(p.y) + dy, k(p.z)]))
                     .collect();
                 known_cells.extend(cells.iter().copied());
-                o.discover(&whole_voxels(v, cells, Vec::new()))
+                o.discover(&Discovery::whole_voxels(v, cells, Vec::new()))
             };
             dstar.update(&mut o, &changed);
         }
@@ -455,7 +454,7 @@ fn freed_voxels_leave_the_oracle_as_if_never_seen() {
                 (0..5).flat_map(move |dy| (0..3).map(move |dz| [x + dx, y + dy, z + dz]))
             })
             .collect();
-        freed.discover(&whole_voxels(v, cells.clone(), Vec::new()));
+        freed.discover(&Discovery::whole_voxels(v, cells.clone(), Vec::new()));
         let states: Vec<StateId> = (0..400)
             .map(|_| (rng.next_u64() % freed.lattice().len() as u64) as StateId)
             .collect();
@@ -478,10 +477,10 @@ fn freed_voxels_leave_the_oracle_as_if_never_seen() {
             .copied()
             .filter(|c| !gone.contains(c))
             .collect();
-        let changes = freed.discover(&whole_voxels(v, Vec::new(), gone));
+        let changes = freed.discover(&Discovery::whole_voxels(v, Vec::new(), gone));
         assert!(changes.iter().all(|c| c.is_decrease()), "case {case}");
         unblocked += changes.len();
-        fresh.discover(&whole_voxels(v, kept, Vec::new()));
+        fresh.discover(&Discovery::whole_voxels(v, kept, Vec::new()));
         let mut compared = 0;
         for &s in &states {
             assert_eq!(
@@ -504,24 +503,4 @@ fn freed_voxels_leave_the_oracle_as_if_never_seen() {
         assert!(compared > 1000, "case {case}: {compared} edges");
     }
     assert!(unblocked > 0, "no edge was unblocked: nothing was checked");
-}
-
-/// A discovery of whole voxels (`cells` occupied, `freed` freed) of
-/// `voxel` edge: each occupied voxel is known as one point at its centre
-/// standing for a cube of the whole voxel.
-fn whole_voxels(voxel: f64, cells: Vec<[i32; 3]>, freed: Vec<[i32; 3]>) -> Discovery {
-    let points = cells
-        .iter()
-        .map(|&cell| SurfacePoint {
-            cell,
-            at: Vector::from_array(cell.map(|k| ((k as f64 + 0.5) * voxel) as f32)),
-        })
-        .collect();
-    Discovery::Voxels {
-        voxel,
-        cells,
-        freed,
-        points,
-        cover: 0.5 * voxel,
-    }
 }
