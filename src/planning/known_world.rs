@@ -3,8 +3,9 @@
 //! occupancy map freed again. It starts with no obstacles: the free-space assumption.
 //! Hidden obstacles never enter here except through a [`Discovery`].
 
-use super::patch::{covers, patch};
+use super::patch::{box_at, covers, yaw_of};
 use super::solids::{Solid, SolidSet};
+use super::tile::{VoxelPatch, cells_of, merge, tile_of};
 use crate::scene::{Obstacle, Table};
 use parry3d::math::Vector;
 use rustc_hash::FxHashMap as HashMap;
@@ -84,23 +85,26 @@ pub struct WorldChange {
     pub replaced: Vec<usize>,
 }
 
-/// One voxel the planner knows: the sensed points in it, and the solid
-/// around them.
+/// One voxel the planner knows: the sensed points in it, and the patch
+/// around them (which merging may join to others of its tile).
 #[derive(Debug, Clone)]
 struct KnownVoxel {
     points: Vec<Vector>,
-    solid: usize,
+    yaw: f32,
+    patch: Solid,
 }
 
 /// The table and the known obstacles.
 #[derive(Debug, Clone)]
 pub struct KnownWorld {
     solids: SolidSet,
-    /// The known voxels, so that new points grow a voxel's solid and a
+    /// The known voxels, so that new points grow a voxel's patch and a
     /// freed voxel takes it out.
     voxels: HashMap<[i32; 3], KnownVoxel>,
-    /// The voxel of each solid (none for whole boxes).
-    cells: Vec<Option<[i32; 3]>>,
+    /// The live solids of each tile of voxels (see [`tile`](super::tile)).
+    tiles: HashMap<[i32; 3], Vec<usize>>,
+    /// The voxels each solid stands for (none for whole boxes).
+    cells: Vec<Vec<[i32; 3]>>,
 }
 
 impl KnownWorld {
@@ -109,6 +113,7 @@ impl KnownWorld {
         Self {
             solids: SolidSet::new(table),
             voxels: HashMap::default(),
+            tiles: HashMap::default(),
             cells: Vec::new(),
         }
     }
@@ -135,31 +140,40 @@ impl KnownWorld {
             .map(|(_, s)| s)
     }
 
-    /// The voxel solid `i` is the surface patch of (none for a whole box).
+    /// The voxels solid `i` stands for (none for a whole box).
     pub fn voxels_of(&self, i: usize) -> &[[i32; 3]] {
-        self.cells[i].as_slice()
+        &self.cells[i]
     }
 
     /// Adds what a sensor found and takes out what it freed. A voxel is
-    /// known as the box around its points (see [`patch`]): new points
-    /// replace it by the box around them all, a freed voxel takes it out.
+    /// known by the box around its points (see
+    /// [`patch`](super::patch::patch)); the boxes of a
+    /// tile of voxels merge where they make one plate (see
+    /// [`tile`](super::tile)). A tile whose voxels gained points or were
+    /// freed has its boxes made again.
     pub fn add(&mut self, discovery: &Discovery) -> WorldChange {
         let first = self.solids.solids().len();
         let mut removed = Vec::new();
         let mut replaced = Vec::new();
         match discovery {
             Discovery::Voxels {
+                voxel,
                 freed,
                 points,
                 cover,
                 ..
             } => {
+                let cover = *cover as f32;
+                let mut touched: Vec<[i32; 3]> = Vec::new();
+                let mut touch = |cell: [i32; 3]| {
+                    let t = tile_of(cell);
+                    if !touched.contains(&t) {
+                        touched.push(t);
+                    }
+                };
                 for c in freed {
-                    if let Some(v) = self.voxels.remove(c)
-                        && self.solids.is_live(v.solid)
-                    {
-                        self.solids.remove(v.solid);
-                        removed.push(v.solid);
+                    if self.voxels.remove(c).is_some() {
+                        touch(*c);
                     }
                 }
                 // Each voxel's new points, in the order the voxels came.
@@ -171,15 +185,12 @@ impl KnownWorld {
                     }
                 }
                 for (cell, new_points) in grown {
-                    let index = self.solids.solids().len();
-                    let old = self.voxels.get(&cell).map(|v| v.solid);
-                    let v = self.voxels.entry(cell).or_insert(KnownVoxel {
-                        points: Vec::new(),
-                        solid: index,
-                    });
-                    v.points.extend(new_points);
-                    v.solid = index;
-                    let own = v.points.clone();
+                    let mut own = self
+                        .voxels
+                        .remove(&cell)
+                        .map(|v| v.points)
+                        .unwrap_or_default();
+                    own.extend(new_points);
                     let mut near = own.clone();
                     for axis in 0..3 {
                         for side in [-1, 1] {
@@ -190,24 +201,26 @@ impl KnownWorld {
                             }
                         }
                     }
-                    let solid = patch(&own, &near, *cover as f32);
-                    if let Some(old) = old {
-                        let covered = covers(&solid, &self.solids.solids()[old]);
-                        self.solids.remove(old);
-                        if covered {
-                            replaced.push(old);
-                        } else {
-                            removed.push(old);
-                        }
-                    }
-                    self.cells.push(Some(cell));
-                    self.solids.push(solid);
+                    let yaw = yaw_of(&own, &near);
+                    let patch = box_at(&own, yaw, cover);
+                    self.voxels.insert(
+                        cell,
+                        KnownVoxel {
+                            points: own,
+                            yaw,
+                            patch,
+                        },
+                    );
+                    touch(cell);
+                }
+                for t in touched {
+                    self.remake(t, cover, 0.5 * *voxel as f32, &mut removed, &mut replaced);
                 }
                 removed.sort_unstable();
                 replaced.sort_unstable();
             }
             Discovery::Box(o) => {
-                self.cells.push(None);
+                self.cells.push(Vec::new());
                 self.solids.push(Solid::from_obstacle(o));
             }
         }
@@ -217,4 +230,68 @@ impl KnownWorld {
             replaced,
         }
     }
+
+    /// Makes the boxes of `tile` again from its voxels' patches. A box
+    /// that comes out as it was keeps its index; one that an added box
+    /// covers is `replaced`, any other `removed`.
+    fn remake(
+        &mut self,
+        tile: [i32; 3],
+        cover: f32,
+        gap: f32,
+        removed: &mut Vec<usize>,
+        replaced: &mut Vec<usize>,
+    ) {
+        let patches: Vec<VoxelPatch> = cells_of(tile)
+            .filter_map(|cell| {
+                self.voxels.get(&cell).map(|v| VoxelPatch {
+                    cell,
+                    points: &v.points,
+                    yaw: v.yaw,
+                    solid: &v.patch,
+                })
+            })
+            .collect();
+        let plates = merge(&patches, cover, gap);
+        let old = self.tiles.remove(&tile).unwrap_or_default();
+        let mut kept = vec![false; old.len()];
+        let mut now = Vec::with_capacity(plates.len());
+        let first = self.solids.solids().len();
+        for plate in plates {
+            let same = old.iter().enumerate().position(|(k, &i)| {
+                !kept[k]
+                    && self.cells[i] == plate.cells
+                    && same_box(&self.solids.solids()[i], &plate.solid)
+            });
+            match same {
+                Some(k) => {
+                    kept[k] = true;
+                    now.push(old[k]);
+                }
+                None => {
+                    now.push(self.solids.solids().len());
+                    self.cells.push(plate.cells);
+                    self.solids.push(plate.solid);
+                }
+            }
+        }
+        for (&i, _) in old.iter().zip(&kept).filter(|(_, kept)| !**kept) {
+            let all = self.solids.solids();
+            let covered = (first..all.len()).any(|j| covers(&all[j], &all[i]));
+            self.solids.remove(i);
+            if covered {
+                replaced.push(i);
+            } else {
+                removed.push(i);
+            }
+        }
+        if !now.is_empty() {
+            self.tiles.insert(tile, now);
+        }
+    }
+}
+
+/// Whether two boxes are the same box.
+fn same_box(a: &Solid, b: &Solid) -> bool {
+    a.cuboid.half_extents == b.cuboid.half_extents && a.pose == b.pose
 }

@@ -20,6 +20,7 @@ mod queue;
 pub mod seed_rule;
 pub mod solids;
 pub mod sweep;
+pub mod tile;
 pub mod verify;
 
 pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};

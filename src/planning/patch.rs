@@ -19,6 +19,11 @@ use parry3d::math::{Pose, Rot3, Vector};
 /// the voxel can be smallest at another yaw, and stand out of the face.
 /// For noisy points any yaw is as good as another: the box holds them.
 pub fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
+    box_at(points, yaw_of(points, near), cover)
+}
+
+/// The yaw of [`patch`]: the one most nearest-neighbour lines run along.
+pub fn yaw_of(points: &[Vector], near: &[Vector]) -> f32 {
     const BINS: usize = 900;
     let quarter = std::f32::consts::FRAC_PI_2;
     let bin = |yaw: f32| ((yaw / quarter * BINS as f32) as usize).min(BINS - 1);
@@ -41,12 +46,15 @@ pub fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
     // split one direction's votes.
     let around = |k: usize| [(k + BINS - 1) % BINS, k, (k + 1) % BINS];
     let score = |k: usize| around(k).iter().map(|&j| votes[j] as u32).sum::<u32>();
-    let yaw = (0..BINS)
+    (0..BINS)
         .max_by_key(|&k| (score(k), std::cmp::Reverse(k)))
         .filter(|&k| score(k) > 0)
         .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
-        .unwrap_or(0.0);
-    // The points' extents in the frame turned by the yaw.
+        .unwrap_or(0.0)
+}
+
+/// The upright box at `yaw` around `points`, grown by `cover`.
+pub fn box_at(points: &[Vector], yaw: f32, cover: f32) -> Solid {
     let (s, c) = yaw.sin_cos();
     let mut lo = [f32::INFINITY; 3];
     let mut hi = [f32::NEG_INFINITY; 3];
