@@ -242,6 +242,7 @@ fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
         center: [mm(x), mm(y), 0.5 * size[2]],
         size,
         yaw_deg,
+        ..Obstacle::default()
     }
 }
 

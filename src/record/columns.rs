@@ -93,6 +93,7 @@ struct PointRows {
 #[derive(Debug, Default)]
 struct BoxBatchRows {
     times: Times,
+    fill: Option<FillMode>,
     lengths: Vec<usize>,
     centers: Vec<[f32; 3]>,
     half_sizes: Vec<[f32; 3]>,
@@ -213,11 +214,12 @@ impl Columns {
         r.strips.extend(strips);
     }
 
-    /// A batch of boxes of one colour at `entity` now (replacing its last
-    /// batch).
-    pub fn cuboid_batch(&mut self, entity: String, boxes: &[Cuboid]) {
+    /// A batch of boxes drawn with `fill` at `entity` now (replacing its
+    /// last batch; an empty one shows nothing).
+    pub fn cuboid_batch(&mut self, entity: String, boxes: &[Cuboid], fill: FillMode) {
         let r = self.box_batches.entry(entity).or_default();
         r.times.push(self.now);
+        r.fill = Some(fill);
         r.lengths.push(boxes.len());
         self.rows += 1 + boxes.len() / 64;
         for b in boxes {
@@ -277,7 +279,7 @@ impl Columns {
                 .columns(r.lengths);
             // The fill mode is one value per batch, not one per box.
             let per_row = Boxes3D::update_fields()
-                .with_many_fill_mode(vec![FillMode::Solid; rows])
+                .with_many_fill_mode(vec![r.fill.unwrap_or(FillMode::Solid); rows])
                 .columns_of_unit_batches();
             if let (Ok(instances), Ok(per_row)) = (instances, per_row) {
                 let _ = rec.send_columns(entity, r.times.columns(), instances.chain(per_row));

@@ -182,7 +182,7 @@ impl Inner {
         drop(known);
         self.push(|cols| {
             for (entity, boxes) in batches {
-                cols.cuboid_batch(entity, &boxes);
+                cols.cuboid_batch(entity, &boxes, FillMode::Solid);
             }
         });
     }
@@ -368,7 +368,9 @@ impl Recorder {
             );
         }
 
-        for (i, o) in obstacles.iter().enumerate() {
+        // A moving obstacle is drawn at every frame instead (see
+        // [`Recorder::moving_obstacle`]).
+        for (i, o) in obstacles.iter().enumerate().filter(|(_, o)| !o.is_moving()) {
             let half = o.size.map(|s| 0.5 * s);
             let _ = rec.log_static(
                 paths::hidden(i),
@@ -604,6 +606,34 @@ impl Recorder {
         });
     }
 
+    /// Hidden obstacle `i`, one that moves, appears or vanishes, at
+    /// `world/obstacles/hidden/<i>`: where it is now (centre, yaw in
+    /// radians), or nothing while it is not there.
+    pub fn moving_obstacle(
+        &self,
+        i: usize,
+        at: Option<(Point3<f64>, f64)>,
+        half_extents: [f64; 3],
+    ) {
+        let Some(inner) = &self.inner else { return };
+        let boxes: Vec<Cuboid> = at
+            .map(|(center, yaw)| Cuboid {
+                center: p3(&center),
+                half_size: f3(half_extents),
+                quaternion: yaw_quaternion(yaw),
+                color: style::HIDDEN,
+            })
+            .into_iter()
+            .collect();
+        inner.push(|cols| {
+            cols.cuboid_batch(
+                paths::hidden(i),
+                &boxes,
+                FillMode::TransparentFillMajorWireframe,
+            )
+        });
+    }
+
     /// Joint targets and actual angles (degrees) at
     /// `plots/joints/<joint>/{target,actual}`, and the tracking error (mm).
     pub fn joints(&self, target: Joints, actual: Joints, tracking_error_m: f64) {
@@ -716,7 +746,7 @@ impl Recorder {
         let (entity, boxes) = known.piece(known.starts.len() - 1);
         // Never hold a lock of ours while the columns may be sent.
         drop(known);
-        inner.push(|cols| cols.cuboid_batch(entity, &boxes));
+        inner.push(|cols| cols.cuboid_batch(entity, &boxes, FillMode::Solid));
     }
 
     /// The occupancy probability of known solids now, as `(index,
@@ -879,6 +909,7 @@ mod tests {
             center: [0.30, 0.36, 0.05],
             size: [0.06, 0.06, 0.10],
             yaw_deg: 30.0,
+            ..Obstacle::default()
         });
         let scene = &loaded.scene;
         let calibration = calibrate(&loaded).expect("the shipped scene calibrates");

@@ -8,7 +8,7 @@
 //! | `/` | `ViewCoordinates::RIGHT_HAND_Z_UP` (static) |
 //! | `world/table` | the table top (static), `world/table/markers` the calibration markers |
 //! | `world/task` | A and B where the scene says they are (static), `world/task/estimated` where the camera found them |
-//! | `world/obstacles/hidden/N` | hidden obstacle `N` of the run (the scene's, or the layout that replaced them), dim and transparent (static) |
+//! | `world/obstacles/hidden/N` | hidden obstacle `N` of the run (the scene's, or the layout that replaced them), dim and transparent (static; at every frame for one that moves, appears or vanishes, drawn where it is then and not at all while it is not there) |
 //! | `world/obstacles/known/N` | what the planner knows, in pieces of up to `KNOWN_PIECE` boxes; `N` is the index of the piece's first solid; each box coloured by its voxels' mean occupancy probability (pale yellow at the threshold, orange at the upper clamp, in steps: a piece is drawn again when a box's colour changes), a box freed by the occupancy map, or replaced by its voxel's grown patch, gone from then on |
 //! | `world/arm/base`, `world/arm/column`, `world/arm/upper_arm`, `world/arm/forearm`, `world/arm/tool` | the arm |
 //! | `world/body` | the carried body |

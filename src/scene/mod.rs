@@ -14,7 +14,7 @@ mod validate;
 pub use error::{FieldError, SceneError};
 pub use model::{
     ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMap, Planner,
-    PlannerKind, Scene, Sensor, SensorModel, Table, Task, TaskPoint,
+    PlannerKind, Scene, Sensor, SensorModel, Table, Task, TaskPoint, Waypoint,
 };
 pub use validate::{
     MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, imperfections_fit, layout_for,

@@ -2,7 +2,9 @@
 //! obstacles, reported to the planner as a [`Discovery`].
 //!
 //! This is the only code that reads the hidden obstacles on the planner's
-//! behalf, and it hands over only what the chosen model would perceive:
+//! behalf, and it hands over only what the chosen model would perceive, of
+//! the obstacles where they are at the time the executor set
+//! ([`Sensor::set_time`]; moving ones move, absent ones are not there):
 //! - `proximity`: obstacle surface within `range` of the arm (and body), as
 //!   voxels. Each obstacle's surface is sampled at half the voxel size;
 //!   every sample within range (plus half a voxel, so that the voxels cover
@@ -142,10 +144,15 @@ pub struct Sensor {
     voxel: f64,
     margin: f64,
     obstacles: Vec<Obstacle>,
-    /// The hidden obstacles as solids (the table is there for the type's
-    /// sake; sensing ignores it: the planner knows the table).
+    /// The hidden obstacles as solids where they are at the sensor's time,
+    /// the absent ones removed (the table is there for the type's sake;
+    /// sensing ignores it: the planner knows the table).
     truth: SolidSet,
-    /// Surface samples per obstacle, table frame.
+    /// The table, to build `truth` again when obstacles move.
+    table: Table,
+    /// The obstacles that move, appear or vanish.
+    moving: Vec<Tracked>,
+    /// Surface samples per obstacle, table frame, where it is now.
     samples: Vec<Vec<Vector>>,
     /// Per sample, whether an undisplaced return of it went to the map.
     held: Vec<Vec<bool>>,
@@ -163,6 +170,14 @@ pub struct Sensor {
     parts: Vec<Part>,
     imperfection: Imperfection,
     stats: SensingStats,
+}
+
+/// A hidden obstacle with a motion, and where `truth` has it.
+#[derive(Debug, Clone, Copy)]
+struct Tracked {
+    index: usize,
+    /// Its centre and yaw (degrees) in `truth`; `None` while it is absent.
+    pose: Option<([f64; 3], f64)>,
 }
 
 /// Most rays drawn per step: enough to see where the sensor looked.
@@ -205,13 +220,27 @@ impl Sensor {
         } else {
             Vec::new()
         };
-        Self {
+        // `truth` holds every obstacle where it starts (`center`, the first
+        // waypoint's for a path); `set_time(0)` takes out what is not
+        // there yet.
+        let moving = obstacles
+            .iter()
+            .enumerate()
+            .filter(|(_, o)| o.is_moving())
+            .map(|(index, o)| Tracked {
+                index,
+                pose: Some((o.center, o.yaw_deg)),
+            })
+            .collect();
+        let mut sensor = Self {
             model,
             range,
             voxel,
             margin,
             obstacles: obstacles.to_vec(),
             truth,
+            table: table.clone(),
+            moving,
             held: samples.iter().map(|s| vec![false; s.len()]).collect(),
             samples,
             revealed: vec![false; obstacles.len()],
@@ -223,7 +252,60 @@ impl Sensor {
             parts: Vec::new(),
             imperfection,
             stats: SensingStats::default(),
+        };
+        sensor.set_time(0.0);
+        sensor
+    }
+
+    /// Moves the hidden obstacles to where they are at simulated time `t`:
+    /// a moving one's solid and surface samples to its pose then, and one
+    /// not there then (not appeared yet, or vanished) out of every query.
+    /// Nothing is done when no obstacle moves, appears or vanishes, or
+    /// none changed since the last time: a static scene pays nothing.
+    pub fn set_time(&mut self, t: f64) {
+        let mut changed = false;
+        for m in &mut self.moving {
+            let now = self.obstacles[m.index].pose_at(t);
+            if now == m.pose {
+                continue;
+            }
+            changed = true;
+            if let Some((center, yaw_deg)) = now
+                && self.model == SensorModel::Proximity
+            {
+                let at = self.obstacles[m.index].still_at(center, yaw_deg);
+                self.samples[m.index] =
+                    surface_samples(&Solid::from_obstacle(&at), 0.5 * self.voxel);
+                // A held sample's voxel is hit whenever it is seen; moved,
+                // it may be in another voxel.
+                self.held[m.index] = vec![false; self.samples[m.index].len()];
+            }
+            m.pose = now;
         }
+        if !changed {
+            return;
+        }
+        // `SolidSet` keeps a solid where it was pushed: build it again
+        // (a BVH over the obstacles, once per reading while one moves).
+        let mut truth = SolidSet::new(&self.table);
+        let mut at = self.truth.solids().to_vec();
+        let mut absent = Vec::new();
+        for m in &self.moving {
+            match m.pose {
+                Some((center, yaw_deg)) => {
+                    let o = self.obstacles[m.index].still_at(center, yaw_deg);
+                    at[m.index] = Solid::from_obstacle(&o);
+                }
+                None => absent.push(m.index),
+            }
+        }
+        for solid in at {
+            truth.push(solid);
+        }
+        for i in absent {
+            truth.remove(i);
+        }
+        self.truth = truth;
     }
 
     /// The imperfections, when there are any.
@@ -279,7 +361,7 @@ impl Sensor {
     fn sense_objects(&mut self, arm_box: &Aabb) -> Reading {
         let mut reading = Reading::default();
         for (i, solid) in self.truth.solids().iter().enumerate() {
-            if self.revealed[i] || !arm_box.intersects(&solid.aabb) {
+            if self.revealed[i] || !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) {
                 continue;
             }
             let d = self
@@ -288,8 +370,14 @@ impl Sensor {
             if d <= self.range as f32 {
                 self.revealed[i] = true;
                 reading.rays.push(ray(&self.parts, solid.pose.translation));
-                // One box per step: the next step reports the next one.
-                reading.discovery = Some(Discovery::Box(self.obstacles[i].clone()));
+                // One box per step: the next step reports the next one. A
+                // moving one is reported standing where it is now.
+                let now = self.moving.iter().find(|m| m.index == i);
+                let seen = match now.and_then(|m| m.pose) {
+                    Some((center, yaw_deg)) => self.obstacles[i].still_at(center, yaw_deg),
+                    None => self.obstacles[i].clone(),
+                };
+                reading.discovery = Some(Discovery::Box(seen));
                 return reading;
             }
         }
@@ -324,7 +412,7 @@ impl Sensor {
             .collect();
         let noisy = imp.noise_std > 0.0;
         for (i, solid) in self.truth.solids().iter().enumerate() {
-            if !arm_box.intersects(&solid.aabb) {
+            if !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) {
                 continue;
             }
             for (j, &p) in self.samples[i].iter().enumerate() {

@@ -1,5 +1,6 @@
 //! The Rapier world of the twin: table, arm multibody with joint motors,
-//! the carried body and the hidden obstacles.
+//! the carried body and the hidden obstacles (fixed bodies, or kinematic
+//! ones driven along their paths when they move, appear or vanish).
 //!
 //! The arm is a multibody (reduced coordinates) rooted at a fixed base:
 //! yaw, shoulder and elbow joints, then a tool joint whose motor keeps the
@@ -130,6 +131,19 @@ impl EventHandler for CollisionWatch {
     fn handle_soft_body_tear_event(&self, _soft: &SoftBodySet, _event: &SoftBodyTearEvent) {}
 }
 
+/// An obstacle with a motion, as a kinematic body.
+struct MovingObstacle {
+    obstacle: Obstacle,
+    body: RigidBodyHandle,
+    collider: ColliderHandle,
+}
+
+/// Where `o`'s path puts it at simulated time `t`, as a pose.
+fn obstacle_pose(o: &Obstacle, t: f64) -> Pose {
+    let (center, yaw_deg) = o.placed_at(t);
+    crate::convert::yaw_pose(&Point3::from(center), yaw_deg.to_radians())
+}
+
 /// The twin's physical world.
 pub struct TwinWorld {
     world: PhysicsWorld,
@@ -145,6 +159,8 @@ pub struct TwinWorld {
     watched: Vec<(Watched, bool)>,
     collisions: Vec<Collision>,
     steps: u64,
+    /// The obstacles that move, appear or vanish (kinematic bodies).
+    moving: Vec<MovingObstacle>,
     /// The motors' stiffness: [`MOTOR_STIFFNESS`] times the scene's
     /// `arm.motor_stiffness_scale`.
     stiffness: f32,
@@ -166,16 +182,30 @@ impl TwinWorld {
         world.integration_parameters.dt = 1.0 / RATE_HZ;
 
         add_table(&mut world, &scene.table);
+        let mut moving = Vec::new();
         for o in obstacles {
             let h = o.size.map(|v| (0.5 * v) as f32);
-            world.insert(
-                RigidBodyBuilder::fixed()
-                    .translation(to_glam(&Point3::from(o.center)))
-                    .rotation(Vector::new(0.0, 0.0, o.yaw_deg.to_radians() as f32)),
-                ColliderBuilder::cuboid(h[0], h[1], h[2])
-                    .collision_groups(groups(OBSTACLE, LINK | COLUMN | BODY))
-                    .active_events(ActiveEvents::COLLISION_EVENTS),
+            let collider = ColliderBuilder::cuboid(h[0], h[1], h[2])
+                .collision_groups(groups(OBSTACLE, LINK | COLUMN | BODY))
+                .active_events(ActiveEvents::COLLISION_EVENTS);
+            if !o.is_moving() {
+                world.insert(
+                    RigidBodyBuilder::fixed()
+                        .translation(to_glam(&Point3::from(o.center)))
+                        .rotation(Vector::new(0.0, 0.0, o.yaw_deg.to_radians() as f32)),
+                    collider,
+                );
+                continue;
+            }
+            let (body, collider) = world.insert(
+                RigidBodyBuilder::kinematic_position_based().pose(obstacle_pose(o, 0.0)),
+                collider.enabled(o.is_present(0.0)),
             );
+            moving.push(MovingObstacle {
+                obstacle: o.clone(),
+                body,
+                collider,
+            });
         }
 
         let (multibody, links, tool) = add_arm(&mut world, geometry, home);
@@ -207,6 +237,7 @@ impl TwinWorld {
             watched: Vec::new(),
             collisions: Vec::new(),
             steps: 0,
+            moving,
             stiffness: MOTOR_STIFFNESS * scene.arm.motor_stiffness_scale as f32,
         }
     }
@@ -236,8 +267,28 @@ impl TwinWorld {
         }
     }
 
-    /// One physics step.
+    /// One physics step. Moving obstacles are driven to where they are
+    /// at the step's end, so that Rapier gives them the velocity of their
+    /// path and a touch is a contact like any other; one that is not
+    /// there then has its collider off (and still moves along, so that it
+    /// does not jump when it appears).
     pub fn step(&mut self) {
+        let end = (self.steps + 1) as f64 / RATE_HZ as f64;
+        for m in &self.moving {
+            if let Some(rb) = self.world.bodies.get_mut(m.body) {
+                rb.set_next_kinematic_position(obstacle_pose(&m.obstacle, end));
+            }
+            let present = m.obstacle.is_present(end);
+            // `get_mut` marks a collider changed: only when it does change.
+            let flips = self
+                .world
+                .colliders
+                .get(m.collider)
+                .is_some_and(|c| c.is_enabled() != present);
+            if flips && let Some(c) = self.world.colliders.get_mut(m.collider) {
+                c.set_enabled(present);
+            }
+        }
         self.world.step_with_events(&(), &self.events);
         self.steps += 1;
         if let Ok(mut started) = self.events.started.lock() {

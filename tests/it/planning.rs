@@ -63,6 +63,7 @@ fn random_box(rng: &mut Rng) -> Obstacle {
             rng.uniform(0.02, 0.25),
         ],
         yaw_deg: rng.uniform(-45.0, 45.0),
+        ..Obstacle::default()
     }
 }
 
@@ -227,6 +228,7 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
                     ],
                     size: [0.06, 0.06, 0.06],
                     yaw_deg: 0.0,
+                    ..Obstacle::default()
                 }))
             } else {
                 let v = 0.02;
@@ -258,6 +260,7 @@ fn every_edge_of_every_path_is_clear_when_checked_densely() {
             center: [mid.x, mid.y, mid.z],
             size: [0.06, 0.06, 0.06],
             yaw_deg: rng.uniform(0.0, 90.0),
+            ..Obstacle::default()
         }];
         boxes.extend((0..2).map(|_| random_box(&mut rng)));
         for b in &boxes {
@@ -323,6 +326,7 @@ fn a_goal_behind_a_wall_is_unreachable_in_bounded_time() {
         center: [0.6, 0.0, 0.5],
         size: [1.0, 0.02, 2.0],
         yaw_deg: 0.0,
+        ..Obstacle::default()
     }));
     let lattice = o.lattice().clone();
     let d = lattice.dims();
@@ -373,6 +377,7 @@ fn dstar_lite_restarts_when_a_repair_would_cost_more() {
             center: [p.x, p.y, p.z],
             size: [0.25, 0.25, 0.25],
             yaw_deg: 0.0,
+            ..Obstacle::default()
         }));
         dstar.update(&mut o, &changes);
         let repaired = dstar.plan(&mut o, start);

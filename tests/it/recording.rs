@@ -312,3 +312,71 @@ fn a_noisy_recording_shows_the_reported_samples_and_the_phantoms() {
         );
     }
 }
+
+/// A box that moves is drawn where it is at each frame, and not at all
+/// once it has vanished: a replay shows what the sensor saw and when.
+#[test]
+fn a_moving_box_is_recorded_where_it_is_and_gone_once_it_vanished() {
+    let Some(cli) = cli() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("slide.toml");
+    std::fs::write(
+        &layout,
+        "[[obstacles]]\nsize = [0.04, 0.16, 0.12]\n\
+         path = [{ t = 0.0, center = [0.20, 0.0, 0.06] }, { t = 3.0, center = [0.20, 0.13, 0.06] }]\n\
+         vanish = 5.0\n",
+    )
+    .unwrap();
+    let out = dir.path().join("slide.rrd");
+    let run = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", "scenes/seed.toml", "--obstacles"])
+        .arg(&layout)
+        .arg("--save")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // (sim_time, the box's y, if drawn) per row of the entity.
+    let mut rows: Vec<(f64, Option<f64>)> = Vec::new();
+    let mut inside = false;
+    for line in printed(&cli, &out, "-vvv").lines() {
+        if line.contains("entity_path:") {
+            inside = line.contains("/world/obstacles/hidden/0");
+        } else if inside && line.contains("row_") {
+            let cells: Vec<&str> = line.split('┆').map(str::trim).collect();
+            // ISO 8601 durations: `P0D` at the start, then `PT1.25S`.
+            let t: f64 = match cells[1] {
+                "P0D" => 0.0,
+                d => d
+                    .trim_start_matches("PT")
+                    .trim_end_matches('S')
+                    .parse()
+                    .unwrap(),
+            };
+            let centers = cells[3].trim_matches(['[', ']']);
+            let y = (!centers.is_empty())
+                .then(|| centers.split(',').nth(1).unwrap().trim().parse().unwrap());
+            rows.push((t, y));
+        }
+    }
+    assert!(rows.len() > 100, "{} rows", rows.len());
+    rows.sort_by(|a, b| a.0.total_cmp(&b.0));
+    for &(t, y) in &rows {
+        match y {
+            Some(y) => {
+                assert!(t < 5.0, "drawn at {t} s, after it vanished");
+                let want = 0.13 * (t / 3.0).min(1.0);
+                assert!(
+                    (y - want).abs() < 1e-4,
+                    "at {t} s drawn at y {y}, not {want}"
+                );
+            }
+            None => assert!(t >= 5.0, "not drawn at {t} s"),
+        }
+    }
+    assert!(rows.iter().any(|r| r.1.is_none()), "never gone");
+}

@@ -351,6 +351,7 @@ fn bench() -> Bench {
             center: [g.x + 0.07, g.y, g.z],
             size: [0.02, 0.08, 0.08],
             yaw_deg: 0.0,
+            ..Obstacle::default()
         },
     }
 }
@@ -635,6 +636,7 @@ fn the_perfect_sensors_known_surface_is_within_a_millimetre_of_the_true_one() {
             ],
             size,
             yaw_deg: rng.uniform(0.0, 90.0).round(),
+            ..Obstacle::default()
         };
         let truth = armtwin::planning::Solid::from_obstacle(&wall);
         let mut s = sensor(&b, std::slice::from_ref(&wall), Imperfection::none());

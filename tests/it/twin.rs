@@ -186,6 +186,7 @@ fn random_layout(rng: &mut Rng) -> Vec<Obstacle> {
                 center,
                 size,
                 yaw_deg: 0.0,
+                ..Obstacle::default()
             });
         }
     }
@@ -269,6 +270,7 @@ fn the_planner_knows_only_what_the_sensor_reported() {
         center: [0.42, 0.58, 0.02],
         size: [0.04, 0.02, 0.04],
         yaw_deg: 0.0,
+        ..Obstacle::default()
     });
     options.sensor = SensorModel::Contact;
     let contact = run_in_process(&loaded, &options);

@@ -206,6 +206,15 @@ impl Executor<'_> {
         let (center, yaw) = self.cell.world.body_pose();
         self.rec
             .body(center, yaw, self.cell.world.body_half_extents());
+        let now = self.cell.world.time();
+        for (i, o) in self.cell.options.obstacles.iter().enumerate() {
+            if o.is_moving() {
+                let at = o
+                    .pose_at(now)
+                    .map(|(c, yaw_deg)| (Point3::from(c), yaw_deg.to_radians()));
+                self.rec.moving_obstacle(i, at, o.size.map(|s| 0.5 * s));
+            }
+        }
         let error =
             (self.cell.arm.forward(actual) - self.cell.arm.forward(self.cell.target)).norm();
         self.rec.joints(self.cell.target, actual, error);

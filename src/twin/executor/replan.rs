@@ -205,6 +205,9 @@ impl Executor<'_> {
     /// changed. Returns whether anything new was found.
     pub(super) fn sense(&mut self, planner: &mut dyn Planner) -> bool {
         let q = self.cell.world.joints();
+        // Moving obstacles are seen where they are now (the contact
+        // sensor's checks until the next reading use the same time).
+        self.cell.sensor.set_time(self.cell.world.time());
         let reading = self.cell.sensor.sense(self.cell.oracle.geometry(), q);
         self.rec.sensor(&reading.rays);
         if self.rec.is_enabled() {

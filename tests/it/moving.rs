@@ -1,0 +1,355 @@
+//! Obstacles that move, appear and vanish (`path`, `appear`, `vanish`):
+//! the sensor sees them where they are at the simulated time, the physics
+//! drives them as kinematic bodies whose touch is a real contact, a run
+//! follows them, and bad motions are bad input.
+
+use crate::util::armtwin;
+use armtwin::kinematics::{Arm, Joints};
+use armtwin::planning::{ArmGeometry, Discovery};
+use armtwin::record::Recorder;
+use armtwin::scene::{self, LoadedScene, Obstacle, SensorModel, Waypoint};
+use armtwin::twin::sensor::Reading;
+use armtwin::twin::sensor_noise::Imperfection;
+use armtwin::twin::{self, RunOptions, Sensor, TwinWorld};
+use armtwin::vision;
+use std::collections::HashSet;
+use std::path::Path;
+
+const SEED: &str = include_str!("../../scenes/seed.toml");
+
+/// The seed arm at home.
+struct Bench {
+    scene: scene::Scene,
+    geometry: ArmGeometry,
+    home: Joints,
+    /// The gripper point at home.
+    gripper: [f64; 3],
+}
+
+fn bench() -> Bench {
+    let scene = scene::parse(SEED, "seed").unwrap();
+    let arm = Arm::from_spec(&scene.arm);
+    let home = Joints::from_degrees(scene.arm.home_deg);
+    let g = arm.forward(home);
+    Bench {
+        geometry: ArmGeometry::new(&arm, scene.arm.tool_length),
+        home,
+        gripper: [g.x, g.y, g.z],
+        scene,
+    }
+}
+
+/// A box that moves along `points` (time, centre), without a turn.
+fn mover(size: [f64; 3], points: &[(f64, [f64; 3])]) -> Obstacle {
+    let path: Vec<Waypoint> = points
+        .iter()
+        .map(|&(t, center)| Waypoint {
+            t,
+            center,
+            yaw_deg: 0.0,
+        })
+        .collect();
+    Obstacle {
+        center: path[0].center,
+        size,
+        path,
+        ..Obstacle::default()
+    }
+}
+
+fn sensor(b: &Bench, model: SensorModel, obstacles: &[Obstacle]) -> Sensor {
+    Sensor::new(
+        model,
+        0.1,
+        0.01,
+        0.01,
+        obstacles,
+        &b.scene.table,
+        Imperfection::none(),
+        &scene::OccupancyMap::default(),
+    )
+}
+
+fn voxels(reading: &Reading) -> (HashSet<[i32; 3]>, HashSet<[i32; 3]>) {
+    match &reading.discovery {
+        Some(Discovery::Voxels { cells, freed, .. }) => (
+            cells.iter().copied().collect(),
+            freed.iter().copied().collect(),
+        ),
+        None => Default::default(),
+        other => panic!("{other:?}"),
+    }
+}
+
+/// A wall slides in beside the resting arm's tool (0.3 m away at 0 s,
+/// 7 cm at 2 s) and vanishes at 3 s. The proximity sensor sees nothing
+/// while it is out of range, then exactly what it sees of the same wall
+/// standing there; once it has gone the sensor reports no new surface and
+/// the map frees what it held of it.
+#[test]
+fn the_proximity_sensor_sees_a_moving_wall_where_it_is_now() {
+    let b = bench();
+    let g = b.gripper;
+    let there = [g[0] + 0.07, g[1], g[2]];
+    let size = [0.02, 0.08, 0.08];
+    let mut wall = mover(
+        size,
+        &[(0.0, [there[0] + 0.3, there[1], there[2]]), (2.0, there)],
+    );
+    wall.vanish = Some(3.0);
+    let mut s = sensor(&b, SensorModel::Proximity, std::slice::from_ref(&wall));
+    for t in [0.0, 1.0] {
+        s.set_time(t);
+        let reading = s.sense(&b.geometry, b.home);
+        assert!(reading.discovery.is_none(), "at {t} s: out of range");
+    }
+    assert_eq!(s.discovered_obstacles(), 0);
+
+    s.set_time(2.0);
+    let (arrived, _) = voxels(&s.sense(&b.geometry, b.home));
+    let standing = Obstacle {
+        center: there,
+        size,
+        ..Obstacle::default()
+    };
+    let (expected, _) =
+        voxels(&sensor(&b, SensorModel::Proximity, &[standing]).sense(&b.geometry, b.home));
+    assert!(expected.len() > 20, "the standing wall is in range");
+    assert_eq!(arrived, expected, "seen where it is at 2 s");
+    assert_eq!(s.discovered_obstacles(), 1);
+
+    // Gone: nothing new, and the readings' misses free what was seen.
+    let mut freed = HashSet::new();
+    for k in 0..8 {
+        s.set_time(3.0 + 0.1 * k as f64);
+        let (cells, f) = voxels(&s.sense(&b.geometry, b.home));
+        assert!(cells.is_empty(), "a vanished wall reports {cells:?}");
+        freed.extend(f);
+    }
+    assert!(freed.is_subset(&arrived));
+    assert!(
+        freed.len() * 2 > arrived.len(),
+        "only {} of {} voxels freed",
+        freed.len(),
+        arrived.len()
+    );
+}
+
+/// The object sensor reports a moving box standing where it was seen,
+/// and one that has not appeared yet not at all.
+#[test]
+fn the_object_sensor_reports_a_moving_box_where_it_was_seen() {
+    let b = bench();
+    let g = b.gripper;
+    let there = [g[0] + 0.07, g[1], g[2]];
+    let size = [0.02, 0.08, 0.08];
+    let mut late = Obstacle {
+        center: there,
+        size,
+        ..Obstacle::default()
+    };
+    late.appear = Some(5.0);
+    let boxes = [
+        mover(
+            size,
+            &[(0.0, [there[0] + 0.3, there[1], there[2]]), (2.0, there)],
+        ),
+        late,
+    ];
+    let mut s = sensor(&b, SensorModel::Object, &boxes);
+    s.set_time(0.0);
+    assert!(s.sense(&b.geometry, b.home).discovery.is_none());
+    s.set_time(2.5);
+    match s.sense(&b.geometry, b.home).discovery {
+        Some(Discovery::Box(o)) => {
+            assert_eq!(o.center, there);
+            assert_eq!(o.size, size);
+            assert!(!o.is_moving(), "reported standing: {o:?}");
+        }
+        other => panic!("{other:?}"),
+    }
+    // The late box stands in range too, but is not there before 5 s.
+    assert!(s.sense(&b.geometry, b.home).discovery.is_none());
+    s.set_time(5.0);
+    assert!(matches!(
+        s.sense(&b.geometry, b.home).discovery,
+        Some(Discovery::Box(_))
+    ));
+    assert_eq!(s.discovered_obstacles(), 2);
+}
+
+/// What the resting arm went through: the collisions counted, and when
+/// it was first pushed off home (a joint more than 1e-4 rad off) and by
+/// how much at most (rad).
+struct Held {
+    collisions: Vec<twin::world::Collision>,
+    first_push_s: Option<f64>,
+    deviation: f64,
+}
+
+/// Steps the seed world with the arm held at home for `seconds`.
+fn hold_home(b: &Bench, obstacles: &[Obstacle], seconds: f64) -> Held {
+    let mut world = TwinWorld::new(&b.scene, &b.geometry, b.home, [0.08, 0.07], obstacles);
+    let still = Joints::new(0.0, 0.0, 0.0);
+    let mut held = Held {
+        collisions: Vec::new(),
+        first_push_s: None,
+        deviation: 0.0,
+    };
+    while world.time() < seconds {
+        world.set_targets(b.home, still);
+        world.step();
+        let q = world.joints();
+        let off = [
+            q.yaw - b.home.yaw,
+            q.shoulder - b.home.shoulder,
+            q.elbow - b.home.elbow,
+        ]
+        .map(f64::abs)
+        .into_iter()
+        .fold(0.0, f64::max);
+        if off > 1e-4 && held.first_push_s.is_none() {
+            held.first_push_s = Some(world.time());
+        }
+        held.deviation = held.deviation.max(off);
+    }
+    held.collisions = world.collisions().to_vec();
+    held
+}
+
+/// A box driven across the table at 25 cm/s through the forearm of the arm
+/// resting at home: a kinematic body, so it pushes the arm when it gets
+/// there and the touch is a contact counted like any other. The same box
+/// gone before it gets there, or appearing only after it has passed,
+/// touches nothing.
+#[test]
+fn a_kinematic_box_driven_through_the_resting_arm_is_a_contact() {
+    let b = bench();
+    let arm = Arm::from_spec(&b.scene.arm);
+    let g = b.gripper;
+    // The middle of the forearm, halfway from the elbow to the gripper:
+    // the elbow is the upper arm's length out from the shoulder at its
+    // 60 deg elevation, towards -y (the seed's base yaw).
+    let s = arm.shoulder();
+    let up = b.scene.arm.upper_arm;
+    let e60 = 60f64.to_radians();
+    let (ey, ez) = (s.y - up * e60.cos(), s.z + up * e60.sin());
+    let mid = [g[0], 0.5 * (ey + g[1]), 0.5 * (ez + g[2])];
+    let crossing = mover(
+        [0.04, 0.04, 0.04],
+        &[
+            (0.5, [0.45, mid[1], mid[2]]),
+            (2.5, [-0.05, mid[1], mid[2]]),
+        ],
+    );
+    let held = hold_home(&b, std::slice::from_ref(&crossing), 3.0);
+    // Its face reaches the forearm (x = 0.19, radius 2 cm; box half 2 cm)
+    // at 0.5 + (0.45 - 0.23) / 0.25 = 1.38 s.
+    let push = held.first_push_s.expect("the arm is pushed");
+    assert!((1.37..1.40).contains(&push), "first pushed at {push} s");
+    assert!(held.deviation > 0.01, "pushed only {} rad", held.deviation);
+    let first = held.collisions.first().expect("a contact is counted");
+    assert_eq!((first.ours, first.theirs), ("arm", "obstacle"));
+    // Counted while the box passes the forearm (its 4 cm and the link's
+    // 4 cm take 0.32 s); later than the first push, as for any contact:
+    // Rapier's contact recycling leaves a pair's reported separation, which
+    // the count reads, stale until the pair has moved a few centimetres.
+    assert!(
+        (push..1.70).contains(&first.time_s),
+        "counted at {} s",
+        first.time_s
+    );
+
+    let mut gone = crossing.clone();
+    gone.vanish = Some(1.0);
+    let held = hold_home(&b, &[gone], 3.0);
+    assert!(held.collisions.is_empty(), "{:?}", held.collisions);
+    assert_eq!(held.first_push_s, None);
+    let mut late = crossing;
+    late.appear = Some(2.0);
+    let held = hold_home(&b, &[late], 3.0);
+    assert!(held.collisions.is_empty(), "{:?}", held.collisions);
+    assert_eq!(held.first_push_s, None);
+}
+
+fn run(loaded: &LoadedScene, obstacles: Vec<Obstacle>) -> armtwin::report::RunReport {
+    let calibration = vision::calibrate(loaded).unwrap();
+    let mut options = RunOptions::from_scene(loaded);
+    options.obstacles = obstacles;
+    twin::prepare(loaded, &calibration, &options)
+        .expect("valid task")
+        .run(Recorder::disabled())
+}
+
+/// A whole run follows the obstacles' times: the seed wall appearing after
+/// the start is still found and gone around, and one that vanishes before
+/// the arm comes near is never seen, which makes the run the empty
+/// scene's.
+#[test]
+fn a_run_sees_the_seed_wall_only_while_it_is_there() {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let wall = loaded.scene.obstacles[0].clone();
+    let mut late = wall.clone();
+    late.appear = Some(0.5);
+    let r = run(&loaded, vec![late]);
+    assert!(r.reached, "{:?}", r.reason);
+    assert_eq!(r.collisions, 0, "{:?}", r.collision_log);
+    assert_eq!(r.discovered_obstacles, 1);
+
+    let mut early = wall;
+    early.vanish = Some(0.5);
+    let r = run(&loaded, vec![early]);
+    let empty = run(&loaded, Vec::new());
+    assert!(r.reached);
+    assert_eq!(r.discovered_obstacles, 0);
+    assert_eq!((r.steps, r.replans), (empty.steps, empty.replans));
+}
+
+/// Bad motions in a layout file: one line naming the file and the field,
+/// exit 2.
+#[test]
+fn bad_motions_are_bad_input_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "path = [{ t = 0.0, center = [0.1, 0.3, 0.04] }, { t = 2.0, center = [0.3, 0.3, 0.04] }, { t = 1.0, center = [0.3, 0.1, 0.04] }]",
+            "obstacles[0].path[2].t",
+        ),
+        (
+            "path = [{ t = -1.0, center = [0.1, 0.3, 0.04] }]",
+            "obstacles[0].path[0].t",
+        ),
+        (
+            "center = [0.1, 0.3, 0.04]\nappear = 3.0\nvanish = 2.0",
+            "obstacles[0].vanish",
+        ),
+        (
+            "path = [{ t = 0.0, center = [0.1, 0.3, 0.04] }, { t = 2.0, center = [0.9, 0.3, 0.04] }]",
+            "obstacles[0].path[1].center",
+        ),
+        (
+            "path = [{ t = 0.0, center = [0.1, nan, 0.04] }]",
+            "obstacles[0].path[0].center[1]",
+        ),
+    ];
+    for (k, (fields, field)) in cases.into_iter().enumerate() {
+        let file = dir.path().join(format!("bad{k}.toml"));
+        std::fs::write(
+            &file,
+            format!("[[obstacles]]\nsize = [0.04, 0.04, 0.08]\n{fields}\n"),
+        )
+        .unwrap();
+        let out = armtwin(&[
+            "run",
+            "scenes/seed.toml",
+            "--obstacles",
+            file.to_str().unwrap(),
+            "--no-record",
+        ]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{field}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        let want = format!("armtwin: {}: {field}: ", file.display());
+        assert!(stderr.starts_with(&want), "{stderr}");
+    }
+}
