@@ -330,6 +330,13 @@ pub struct RunReport {
     pub reason: Option<String>,
     /// Each counted collision: what touched what, when.
     pub collision_log: Vec<String>,
+    /// Contacts that began while the arm held still for an obstacle that
+    /// moves (a box that ran into it); not in `collisions`.
+    pub struck: u64,
+    /// Times the arm held still for an obstacle that moves to clear its way.
+    pub holds: u64,
+    /// Simulated time spent holding, seconds.
+    pub hold_time_s: f64,
     /// Largest distance between the planned and the physical gripper.
     pub max_tracking_error_m: f64,
     /// Clearances the collision oracle computed at lattice states.
@@ -499,6 +506,13 @@ impl fmt::Display for RunReport {
             self.collisions,
             self.max_tracking_error_m * 1e3
         )?;
+        if self.holds > 0 || self.struck > 0 {
+            writeln!(
+                f,
+                "  held still {} time(s), {:.1} s in all, for a box that moves; struck while holding {}",
+                self.holds, self.hold_time_s, self.struck
+            )?;
+        }
         if let (Some(map), Some(_)) = (&self.map, &self.sensing) {
             writeln!(
                 f,

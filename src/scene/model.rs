@@ -635,6 +635,16 @@ pub struct Planner {
     /// Distance the arm and body keep from everything known.
     #[serde(default = "default_margin")]
     pub margin: f64,
+    /// Longest the arm holds still in one motion, simulated seconds,
+    /// waiting for an obstacle that moves to clear the way, before the
+    /// run's verdict (only where an obstacle moves, appears or vanishes:
+    /// a still world does not change by waiting).
+    #[serde(default = "default_max_hold_s")]
+    pub max_hold_s: f64,
+}
+
+fn default_max_hold_s() -> f64 {
+    10.0
 }
 
 fn default_margin() -> f64 {
@@ -654,6 +664,7 @@ impl Default for Planner {
             algorithm: default_planner_kind(),
             max_expansions: default_max_expansions(),
             margin: default_margin(),
+            max_hold_s: default_max_hold_s(),
         }
     }
 }

@@ -74,6 +74,8 @@ const MAX_WAYPOINTS: usize = 10_000;
 const APPROACH: (f64, f64) = (0.005, 1.0);
 /// Safety margin, metres.
 const MARGIN: (f64, f64) = (0.001, 0.1);
+/// Longest hold in one motion, simulated seconds.
+const MAX_HOLD: (f64, f64) = (0.0, 600.0);
 /// Sensor range, metres.
 const RANGE: (f64, f64) = (0.01, 1.0);
 /// Sensor noise (standard deviation per axis), metres: beyond a voxel or
@@ -129,6 +131,12 @@ pub fn validate(scene: &Scene) -> Check {
         "m",
     )?;
     within("planner.margin", scene.planner.margin, MARGIN, "m")?;
+    within(
+        "planner.max_hold_s",
+        scene.planner.max_hold_s,
+        MAX_HOLD,
+        "s",
+    )?;
     sensor(&scene.sensor)?;
     map(&scene.map)?;
     if let Some(e) = sensor_samples_error(scene.sensor.voxel, &scene.obstacles) {

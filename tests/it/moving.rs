@@ -353,3 +353,65 @@ fn bad_motions_are_bad_input_naming_the_field() {
         assert!(stderr.starts_with(&want), "{stderr}");
     }
 }
+
+/// `scenes/crossing.toml`: the box crosses the transfer path; the arm
+/// holds still until it has passed and then places the body, touching
+/// nothing. With no time to hold (`planner.max_hold_s = 0`) the same run
+/// stops short: holding is what places it. A still world never holds.
+#[test]
+fn the_arm_holds_for_a_crossing_box_and_places_the_body() {
+    let mut loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
+    let crossing = loaded.scene.obstacles.clone();
+    let r = run(&loaded, crossing.clone());
+    assert!(r.reached, "{:?}", r.reason);
+    assert_eq!((r.collisions, r.struck), (0, 0), "{:?}", r.collision_log);
+    assert!(
+        r.holds >= 1 && r.hold_time_s >= 0.1,
+        "{} holds, {} s",
+        r.holds,
+        r.hold_time_s
+    );
+    assert!(r.hold_time_s <= loaded.scene.planner.max_hold_s * 3.0 + 1e-9);
+
+    loaded.scene.planner.max_hold_s = 0.0;
+    let r = run(&loaded, crossing);
+    assert!(!r.reached, "placed without holding");
+    assert_eq!(r.holds, 0);
+
+    let seed = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let r = run(&seed, seed.scene.obstacles.clone());
+    assert_eq!((r.holds, r.struck), (0, 0));
+    assert_eq!(r.hold_time_s.to_bits(), 0f64.to_bits());
+}
+
+/// A box that runs into the arm while it holds still is `struck`, not a
+/// collision: the arm did not move into it.
+#[test]
+fn a_box_running_into_the_held_arm_is_struck_not_a_collision() {
+    let loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
+    let mut from_a = loaded.scene.obstacles[0].clone();
+    from_a.path = vec![
+        Waypoint {
+            t: 1.0,
+            center: [0.269, 0.005, 0.06],
+            yaw_deg: 0.0,
+        },
+        Waypoint {
+            t: 7.0,
+            center: [0.121, 0.265, 0.06],
+            yaw_deg: 0.0,
+        },
+    ];
+    from_a.center = from_a.path[0].center;
+    let r = run(&loaded, vec![from_a]);
+    assert!(r.holds >= 1);
+    assert_eq!(r.collisions, 0, "{:?}", r.collision_log);
+    assert!(r.struck >= 1, "{:?}", r.collision_log);
+    assert!(
+        r.collision_log
+            .iter()
+            .any(|c| c.ends_with("(struck while holding)")),
+        "{:?}",
+        r.collision_log
+    );
+}

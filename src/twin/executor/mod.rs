@@ -90,6 +90,9 @@ enum Stop {
 const RECORD_EVERY: u64 = 4;
 /// Spacing of the inverse-kinematics samples of a vertical move.
 const VERTICAL_STEP: f64 = 0.005;
+/// How long the arm holds still before it senses and tries again, when an
+/// obstacle that moves is in its way: a box at 5 cm/s moves 5 mm.
+const HOLD_STEP: f64 = 0.1;
 
 /// A mission ready to run: everything checked that can be checked before
 /// the simulation starts, so that bad input fails before any output.
@@ -160,6 +163,9 @@ struct Cell<'a> {
     /// Whether events also go to stderr as they happen
     /// ([`RunOptions::trace`]).
     trace: bool,
+    /// Whether any hidden obstacle moves, appears or vanishes: only then
+    /// can holding still open a way.
+    changing: bool,
 }
 
 /// A mission running: the cell, what is recorded, what is counted.
@@ -222,6 +228,7 @@ impl<'a> Cell<'a> {
             max_accel: scene.arm.max_accel_deg_s2.to_radians(),
             target: home,
             trace: options.trace,
+            changing: options.obstacles.iter().any(|o| o.is_moving()),
         })
     }
 }
@@ -242,23 +249,47 @@ impl Executor<'_> {
         let home = self.cell.target;
         self.event("INFO", "phase: to A");
         let above_a = self.go_above(planner, "to A", self.cell.way.above_a)?;
-        let at_a = self.vertical("down to A", above_a, self.cell.way.at_a, TableRule::Include)?;
+        let at_a = self.vertical(
+            planner,
+            "down to A",
+            above_a,
+            self.cell.way.at_a,
+            TableRule::Include,
+        )?;
         self.settle(0.2);
         self.grasp()?;
         self.settle(0.2);
         let load = self.load();
         self.cell.oracle.set_load(Some(load));
-        self.vertical("lift at A", at_a, self.cell.way.above_a, TableRule::Ignore)?;
+        self.vertical(
+            planner,
+            "lift at A",
+            at_a,
+            self.cell.way.above_a,
+            TableRule::Ignore,
+        )?;
 
         self.event("INFO", "phase: to B");
         let above_b = self.go_above(planner, "to B", self.cell.way.above_b)?;
-        let at_b = self.vertical("down to B", above_b, self.cell.way.at_b, TableRule::Ignore)?;
+        let at_b = self.vertical(
+            planner,
+            "down to B",
+            above_b,
+            self.cell.way.at_b,
+            TableRule::Ignore,
+        )?;
         self.settle(0.3);
         self.cell.world.release();
         self.event("INFO", "release");
         self.settle(0.3);
         self.cell.oracle.set_load(None);
-        self.vertical("lift at B", at_b, self.cell.way.above_b, TableRule::Include)?;
+        self.vertical(
+            planner,
+            "lift at B",
+            at_b,
+            self.cell.way.above_b,
+            TableRule::Include,
+        )?;
 
         self.event("INFO", "phase: home");
         self.go_to(planner, "home", home)?;

@@ -3,6 +3,7 @@
 //! holding still, the grasp; and what each physics step measures and
 //! records.
 
+use super::replan::Hold;
 use super::{Executor, RECORD_EVERY, Stop, VERTICAL_STEP};
 use crate::kinematics::Joints;
 use crate::planning::{Goal, Lattice, Load, Planner, StateId, TableRule};
@@ -60,7 +61,7 @@ impl Executor<'_> {
         }
         let here = self.cell.target;
         let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
-        self.straight(phase, &[here, self.cell.lattice.joints(start)])?;
+        self.straight(planner, phase, &[here, self.cell.lattice.joints(start)])?;
         let goal = Goal::new(&self.cell.lattice, &goal_states);
         planner.retarget(goal.clone());
         let end = self.follow_plans(phase, start, &goal, planner)?;
@@ -69,7 +70,7 @@ impl Executor<'_> {
             .find(|(s, _)| *s == end)
             .map(|&(_, q)| q)
             .unwrap_or_else(|| self.cell.lattice.joints(end));
-        self.straight(phase, &[self.cell.lattice.joints(end), q])?;
+        self.straight(planner, phase, &[self.cell.lattice.joints(end), q])?;
         Ok(q)
     }
 
@@ -98,6 +99,7 @@ impl Executor<'_> {
     /// branch. Returns the final joints.
     pub(super) fn vertical(
         &mut self,
+        planner: &mut dyn Planner,
         phase: &'static str,
         from: Joints,
         to: Point3<f64>,
@@ -120,28 +122,46 @@ impl Executor<'_> {
             points.push(next);
             prev = next;
         }
-        for w in points.windows(2) {
-            if !self.cell.oracle.motion_free(w[0], w[1], table) {
-                self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
-                return Err(Stop::Blocked { phase });
-            }
-        }
+        self.clear_or_hold(planner, phase, &points, table)?;
         self.follow(&points);
         Ok(prev)
     }
 
     /// A checked straight joint move through `points`.
-    pub(super) fn straight(&mut self, phase: &'static str, points: &[Joints]) -> Result<(), Stop> {
-        for w in points.windows(2) {
-            if w[0].distance(w[1]) > 0.0
-                && !self.cell.oracle.motion_free(w[0], w[1], TableRule::Include)
-            {
+    pub(super) fn straight(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        points: &[Joints],
+    ) -> Result<(), Stop> {
+        self.clear_or_hold(planner, phase, points, TableRule::Include)?;
+        self.follow(points);
+        Ok(())
+    }
+
+    /// Returns once the move through `points` keeps the margin from all
+    /// that is known, holding still while an obstacle that moves may clear
+    /// it (see [`Executor::hold`]); blocked when it does not.
+    fn clear_or_hold(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: &'static str,
+        points: &[Joints],
+        table: TableRule,
+    ) -> Result<(), Stop> {
+        let mut held = Hold::default();
+        loop {
+            let clear = points.windows(2).all(|w| {
+                w[0].distance(w[1]) == 0.0 || self.cell.oracle.motion_free(w[0], w[1], table)
+            });
+            if clear {
+                return Ok(());
+            }
+            if !self.hold(planner, phase, &mut held) {
                 self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
                 return Err(Stop::Blocked { phase });
             }
         }
-        self.follow(points);
-        Ok(())
     }
 
     /// Follows `points` to the end without sensing.

@@ -1,7 +1,7 @@
 //! The replanning loop: plan, follow, sense, replan until the goal is
 //! reached or no path is left, and the words for why none is.
 
-use super::{Executor, Stop};
+use super::{Executor, HOLD_STEP, Stop};
 use crate::kinematics::Joints;
 use crate::planning::{self, Blocker, Goal, Outcome, Planner, StateId};
 use crate::report::{MotionReport, PlanReport};
@@ -26,6 +26,7 @@ impl Executor<'_> {
         let mut speed = 0.0;
         let mut heading: Option<(Joints, Joints)> = None;
         let mut first = true;
+        let mut held = Hold::default();
         self.cell.expanded_once.clear();
         // Sense where we stand before the first plan.
         if self.sense(planner) {
@@ -67,6 +68,13 @@ impl Executor<'_> {
                 .map(|&s| self.cell.lattice.gripper(s))
                 .collect();
             self.rec.expanded(&expanded);
+            if plan.outcome != Outcome::Found && self.hold(planner, phase, &mut held) {
+                motion.discoveries += 1;
+                speed = 0.0;
+                heading = None;
+                continue;
+            }
+            held.moving();
             if plan.outcome != Outcome::Found {
                 let gave_up = plan.outcome == Outcome::GaveUp;
                 let reason = self.why_no_path(current, goal, gave_up);
@@ -150,6 +158,30 @@ impl Executor<'_> {
         }
         self.stats.motions.push(motion);
         Ok(current)
+    }
+
+    /// Holds the arm still for [`HOLD_STEP`] and senses again, when an
+    /// obstacle that moves may clear the way and the motion's hold time
+    /// (`planner.max_hold_s`) is not used up; returns whether it held.
+    pub(super) fn hold(&mut self, planner: &mut dyn Planner, phase: &str, held: &mut Hold) -> bool {
+        let budget = self.cell.loaded.scene.planner.max_hold_s;
+        if !self.cell.changing || held.total + HOLD_STEP > budget + 1e-9 {
+            return false;
+        }
+        if !held.holding {
+            held.holding = true;
+            self.stats.holds += 1;
+            self.event(
+                "WARN",
+                &format!("{phase}: holding still: the way is blocked"),
+            );
+        }
+        let start = self.cell.world.time();
+        self.settle(HOLD_STEP);
+        held.total += HOLD_STEP;
+        self.stats.held.push((start, self.cell.world.time()));
+        self.sense(planner);
+        true
     }
 
     /// Why a plan from `start` to `goal` found no path, in words: a blocked
@@ -317,5 +349,19 @@ impl Executor<'_> {
         planner.contact(&mut self.cell.oracle, path[i + 1], &changed);
         self.stats.update_time += t.elapsed().as_secs_f64();
         true
+    }
+}
+
+/// A motion's holding so far: how long it held, and whether it holds now.
+#[derive(Debug, Default)]
+pub(super) struct Hold {
+    total: f64,
+    holding: bool,
+}
+
+impl Hold {
+    /// The arm moves again: a later hold is a new one.
+    pub(super) fn moving(&mut self) {
+        self.holding = false;
     }
 }

@@ -27,6 +27,10 @@ pub(super) struct RunStats {
     /// Lattice moves executed when the first reading with news reached
     /// the planner.
     pub first_news_step: Option<u64>,
+    /// Holds begun (see [`Executor::hold`]).
+    pub holds: u64,
+    /// The simulated time spans (start, end) the arm held still.
+    pub held: Vec<(f64, f64)>,
 }
 
 impl RunStats {
@@ -42,6 +46,8 @@ impl RunStats {
             update_time: 0.0,
             discover_time: 0.0,
             first_news_step: None,
+            holds: 0,
+            held: Vec::new(),
         }
     }
 }
@@ -93,7 +99,15 @@ impl Executor<'_> {
             .unwrap_or(self.cell.calibration.b.table);
         let bottom = center - Vector3::z() * self.cell.world.body_half_extents()[2];
         let placement = (bottom - Point3::new(b.x, b.y, 0.0)).norm();
-        let collisions = self.cell.world.collisions();
+        // A contact that began while the arm held still is a box that
+        // ran into it, not a move into a box.
+        let holding = |t: f64| self.stats.held.iter().any(|&(a, b)| (a..=b).contains(&t));
+        let (struck, collisions): (Vec<_>, Vec<_>) = self
+            .cell
+            .world
+            .collisions()
+            .iter()
+            .partition(|c| holding(c.time_s));
         let sum = |f: fn(&MotionReport) -> u64| self.stats.motions.iter().map(f).sum::<u64>();
         let verdict = if reached { "placed" } else { "not placed" };
         self.event(
@@ -124,10 +138,27 @@ impl Executor<'_> {
             path_length_m: self.stats.path_length,
             discovered_obstacles: self.cell.sensor.discovered_obstacles() as u64,
             collisions: collisions.len() as u64,
-            collision_log: collisions
+            collision_log: self
+                .cell
+                .world
+                .collisions()
                 .iter()
-                .map(|c| format!("{} touched {} at {:.3} s", c.ours, c.theirs, c.time_s))
+                .map(|c| {
+                    let how = if holding(c.time_s) {
+                        " (struck while holding)"
+                    } else {
+                        ""
+                    };
+                    format!("{} touched {} at {:.3} s{how}", c.ours, c.theirs, c.time_s)
+                })
                 .collect(),
+            struck: struck.len() as u64,
+            holds: self.stats.holds,
+            hold_time_s: self
+                .stats
+                .held
+                .iter()
+                .fold(0.0, |sum, (a, b)| sum + (b - a)),
             placement_error_m: reached.then_some(placement),
             calibration_error_m: self.cell.calibration.error_m(),
             sim_time_s: self.cell.world.time(),
