@@ -50,6 +50,7 @@ fn layouts(loaded: &LoadedScene) -> Vec<Vec<Obstacle>> {
         },
         clearance: 0.06,
         near_path: Some(0.04),
+        ..Shape::default()
     };
     (0..LAYOUTS)
         .map(|seed| generate(&site, 1, &shape, seed).expect("layout").obstacles)
@@ -368,6 +369,7 @@ fn target_table() {
         },
         clearance: 0.02,
         near_path: Some(0.08),
+        ..Shape::default()
     };
     println!(
         "\nlayouts with no path (two boxes, seeds {NO_PATH_SEEDS:?}), planning until the verdict:"

@@ -157,6 +157,8 @@ mod tests {
             replan_expansions: 0,
             expanded_states: 0,
             collisions: 0,
+            struck: 0,
+            holds: 0,
             discovered_obstacles: 0,
             obstacles: 2,
             path_length_m: 8.0,

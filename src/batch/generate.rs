@@ -28,6 +28,10 @@ use std::path::PathBuf;
 const DEFAULT_SCENE: &str = include_str!("../../scenes/seed.toml");
 /// Candidate boxes drawn per obstacle before `gen` gives up on it.
 const TRIES_PER_OBSTACLE: usize = 10_000;
+/// Candidate paths drawn per moving box before the layout is drawn again.
+const TRIES_PER_MOVER: usize = 1_000;
+/// Layouts drawn per seed before `gen` gives up on its moving boxes.
+const LAYOUTS_PER_SEED: usize = 100;
 
 /// Size and spacing of generated boxes (shared by `gen` and `sweep`).
 #[derive(Debug, Clone, PartialEq)]
@@ -41,6 +45,11 @@ pub struct Shape {
     /// straight line from A to B, where it is in the way, instead of
     /// anywhere on the table.
     pub near_path: Option<f64>,
+    /// Boxes, beyond the static ones, that cross the line from A to B (see
+    /// [`mover`]).
+    pub moving: usize,
+    /// The speeds of the moving boxes are drawn from this range, m/s.
+    pub speed: SpeedRange,
 }
 
 impl Default for Shape {
@@ -52,8 +61,50 @@ impl Default for Shape {
             },
             clearance: 0.03,
             near_path: None,
+            moving: 0,
+            speed: SpeedRange {
+                min: 0.01,
+                max: 0.05,
+            },
         }
     }
+}
+
+/// A range of speeds, m/s.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SpeedRange {
+    /// Slowest.
+    pub min: f64,
+    /// Fastest.
+    pub max: f64,
+}
+
+impl std::fmt::Display for SpeedRange {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        if self.min == self.max {
+            write!(f, "{}", self.min)
+        } else {
+            write!(f, "{}..{}", self.min, self.max)
+        }
+    }
+}
+
+/// Parses `--speed`: `MIN..MAX` or one value, m/s, each above 0 and at
+/// most 1 (a box faster than the arm is not a test of the planner).
+pub fn parse_speed(s: &str) -> Result<SpeedRange, String> {
+    let (lo, hi) = s.split_once("..").unwrap_or((s, s));
+    let num = |v: &str| {
+        v.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("`{s}` is not a speed range MIN..MAX (m/s)"))
+    };
+    let (min, max) = (num(lo)?, num(hi)?);
+    if !(min > 0.0 && max <= 1.0 && min <= max) {
+        return Err(format!(
+            "`{s}`: speeds must be above 0 and at most 1 m/s, MIN <= MAX"
+        ));
+    }
+    Ok(SpeedRange { min, max })
 }
 
 impl fmt::Display for Shape {
@@ -62,6 +113,9 @@ impl fmt::Display for Shape {
         write!(f, "--size {} --clearance {}", self.size, self.clearance)?;
         if let Some(d) = self.near_path {
             write!(f, " --near-path {d}")?;
+        }
+        if self.moving > 0 {
+            write!(f, " --moving {} --speed {}", self.moving, self.speed)?;
         }
         Ok(())
     }
@@ -189,28 +243,132 @@ impl Site {
 /// too full for that many boxes of that size at that clearance.
 pub fn generate(site: &Site, count: usize, shape: &Shape, seed: u64) -> Result<Layout, Error> {
     let mut rng = Rng::new(seed);
+    // Where the static boxes leave a moving one no way across, the whole
+    // layout is drawn again (from the same stream: still one per seed).
+    let attempts = if shape.moving == 0 {
+        1
+    } else {
+        LAYOUTS_PER_SEED
+    };
     let mut placed: Vec<Footprint> = Vec::with_capacity(count);
-    let mut obstacles = Vec::with_capacity(count);
-    for i in 0..count {
-        let found = (0..TRIES_PER_OBSTACLE).find_map(|_| {
-            let o = candidate(&mut rng, site, shape);
-            let f = Footprint::of(&o);
-            site.admits(&f, &placed, shape.clearance).then_some((o, f))
-        });
-        let Some((o, f)) = found else {
-            return Err(Error::flag(
-                "--obstacles",
-                format!(
-                    "could place only {i} of {count} boxes of {} m at clearance {} m on this table (seed {seed}); \
-                     ask for fewer or smaller boxes or a smaller --clearance",
-                    shape.size, shape.clearance
-                ),
-            ));
-        };
-        placed.push(f);
-        obstacles.push(o);
+    let mut obstacles = Vec::with_capacity(count + shape.moving);
+    let mut short = 0;
+    for _ in 0..attempts {
+        placed.clear();
+        obstacles.clear();
+        for i in 0..count {
+            let found = (0..TRIES_PER_OBSTACLE).find_map(|_| {
+                let o = candidate(&mut rng, site, shape);
+                let f = Footprint::of(&o);
+                site.admits(&f, &placed, shape.clearance).then_some((o, f))
+            });
+            let Some((o, f)) = found else {
+                return Err(Error::flag(
+                    "--obstacles",
+                    format!(
+                        "could place only {i} of {count} boxes of {} m at clearance {} m on this table (seed {seed}); \
+                         ask for fewer or smaller boxes or a smaller --clearance",
+                        shape.size, shape.clearance
+                    ),
+                ));
+            };
+            placed.push(f);
+            obstacles.push(o);
+        }
+        short = (0..shape.moving)
+            .find(|_| {
+                let found =
+                    (0..TRIES_PER_MOVER).find_map(|_| mover(&mut rng, site, shape, &placed));
+                found.map(|o| obstacles.push(o)).is_none()
+            })
+            .unwrap_or(shape.moving);
+        if short == shape.moving {
+            return Ok(Layout { obstacles });
+        }
     }
-    Ok(Layout { obstacles })
+    Err(Error::flag(
+        "--moving",
+        format!(
+            "could place only {short} of {} moving boxes of {} m at clearance {} m on this table beside {count} \
+             static ones (seed {seed}, {attempts} layouts tried); ask for fewer or smaller boxes or a smaller --clearance",
+            shape.moving, shape.size, shape.clearance
+        ),
+    ))
+}
+
+/// How far, in metres, a moving box travels on each side of the line
+/// from A to B: across the arm's way and out of it again.
+const CROSSING_HALF_LENGTH: f64 = 0.12;
+/// How close, in metres, a moving box may pass a static one: a box pushed
+/// past another, not through it. Less than the clearance, which on a
+/// short transfer would leave no room for a static box in the way and a
+/// box crossing it.
+const PASSING_GAP: f64 = 0.005;
+/// The times at which a moving box crosses the line from A to B are drawn
+/// from this range, seconds: the arm carries the body from about 2.5 s to
+/// 6 s in the shipped scenes, so some boxes meet it and some do not.
+const CROSSING_TIME: (f64, f64) = (1.0, 8.0);
+
+/// One box that crosses the line from A to B: square to it give or take
+/// 45 degrees, through a point drawn on its middle 70 %, at a drawn time
+/// and speed, on a straight path of [`CROSSING_HALF_LENGTH`] each side. Kept only if all along its path
+/// (checked every centimetre) it stays on the table, keeps the clearance
+/// from the column and from A and B, and passes the static boxes at
+/// [`PASSING_GAP`] or more.
+fn mover(rng: &mut Rng, site: &Site, shape: &Shape, placed: &[Footprint]) -> Option<Obstacle> {
+    let mm = |v: f64| (v * 1000.0).round() / 1000.0;
+    let size = shape.size;
+    let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
+    let size = [extent(), extent(), extent()];
+    let (a, b) = (site.task[0].center, site.task[1].center);
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let along = rng.uniform(0.15, 0.85);
+    // Square to the line, give or take 45 degrees, from either side.
+    let heading = dy.atan2(dx)
+        + std::f64::consts::FRAC_PI_2
+        + rng.uniform(-1.0, 1.0) * std::f64::consts::FRAC_PI_4
+        + if rng.uniform(0.0, 1.0) < 0.5 {
+            0.0
+        } else {
+            std::f64::consts::PI
+        };
+    let normal = [heading.cos(), heading.sin()];
+    let speed = rng.uniform(shape.speed.min, shape.speed.max);
+    let crossing = rng.uniform(CROSSING_TIME.0, CROSSING_TIME.1);
+    let yaw_deg = rng.uniform(0.0, 90.0).round();
+    let cross = [a[0] + along * dx, a[1] + along * dy];
+    let at = |d: f64| [mm(cross[0] + d * normal[0]), mm(cross[1] + d * normal[1])];
+    // Before the run starts it stands where its path is at 0 s.
+    let before = CROSSING_HALF_LENGTH.min(speed * crossing);
+    let (t0, t1) = (
+        crossing - before / speed,
+        crossing + CROSSING_HALF_LENGTH / speed,
+    );
+    let samples = ((before + CROSSING_HALF_LENGTH) / 0.01).ceil() as usize;
+    let clear = (0..=samples).all(|k| {
+        let d = -before + (before + CROSSING_HALF_LENGTH) * k as f64 / samples as f64;
+        let f = Footprint::new(at(d), [0.5 * size[0], 0.5 * size[1]], yaw_deg.to_radians());
+        site.admits(&f, &[], shape.clearance) && placed.iter().all(|o| f.distance(o) >= PASSING_GAP)
+    });
+    if !clear {
+        return None;
+    }
+    let z = 0.5 * size[2];
+    let (start, end) = (at(-before), at(CROSSING_HALF_LENGTH));
+    let waypoint = |t: f64, c: [f64; 2]| scene::Waypoint {
+        // `+ 0.0`: a time rounded to -0 is written as 0.
+        t: (t * 1000.0).round() / 1000.0 + 0.0,
+        center: [c[0], c[1], z],
+        yaw_deg,
+    };
+    let path = vec![waypoint(t0, start), waypoint(t1, end)];
+    Some(Obstacle {
+        center: path[0].center,
+        size,
+        yaw_deg,
+        path,
+        ..Obstacle::default()
+    })
 }
 
 /// One random box standing on the table, rounded to 1 mm and 1 degree:
@@ -304,9 +462,59 @@ mod tests {
             size: SizeRange { min: 0.2, max: 0.2 },
             clearance: 0.05,
             near_path: None,
+            ..Shape::default()
         };
         let e = generate(&site, 20, &shape, 1).unwrap_err();
         assert!(e.is_bad_input());
         assert!(e.to_string().starts_with("--obstacles: "), "{e}");
+    }
+
+    #[test]
+    fn moving_boxes_cross_the_line_from_a_to_b_at_the_speeds_asked() {
+        let loaded = default_scene();
+        let site = Site::of_scene(&loaded).unwrap();
+        let shape = Shape {
+            size: SizeRange {
+                min: 0.04,
+                max: 0.08,
+            },
+            clearance: 0.02,
+            near_path: Some(0.05),
+            moving: 1,
+            speed: SpeedRange {
+                min: 0.01,
+                max: 0.05,
+            },
+        };
+        let (a, b) = (site.task[0].center, site.task[1].center);
+        let side = |p: [f64; 3]| (p[0] - a[0]) * (b[1] - a[1]) - (p[1] - a[1]) * (b[0] - a[0]);
+        for seed in 0..40 {
+            let layout = generate(&site, 1, &shape, seed).unwrap();
+            assert_eq!(layout, generate(&site, 1, &shape, seed).unwrap());
+            assert_eq!(layout.obstacles.len(), 2);
+            assert!(!layout.obstacles[0].is_moving());
+            let m = &layout.obstacles[1];
+            let [p, q] = [&m.path[0], &m.path[1]];
+            assert_eq!(m.path.len(), 2);
+            assert!(
+                p.t >= 0.0 && q.t > p.t,
+                "seed {seed}: times {} {}",
+                p.t,
+                q.t
+            );
+            let d = (q.center[0] - p.center[0]).hypot(q.center[1] - p.center[1]);
+            let v = d / (q.t - p.t);
+            assert!((0.0099..=0.0501).contains(&v), "seed {seed}: {v} m/s");
+            // It crosses the line, between A and B.
+            assert!(
+                side(p.center) * side(q.center) < 0.0,
+                "seed {seed}: does not cross"
+            );
+            scene::layout_for(&loaded.scene, &layout.obstacles).unwrap();
+        }
+        assert!(parse_speed("-0.01..0.05").is_err());
+        assert!(parse_speed("0.05..0.01").is_err());
+        assert!(parse_speed("0").is_err());
+        assert_eq!(parse_speed("0.03").map(|s| s.max), Ok(0.03));
     }
 }

@@ -35,12 +35,23 @@ pub struct SweepSpec {
     /// Boxes stand within this distance of the line from A to B, if set.
     #[serde(default)]
     pub near_path: Option<f64>,
+    /// Moving boxes per layout, beyond `obstacles` (absent when none, so
+    /// shards written before them still merge).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub moving: usize,
+    /// The moving boxes' speeds, m/s (absent when none move).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub speed: Option<generate::SpeedRange>,
     /// The armtwin version that ran it (runs of other versions may differ).
     pub armtwin_version: String,
     /// The fields `--vary` drew per layout, in the order given (absent
     /// without `--vary`, so shards written before it still merge).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vary: Vec<super::vary::Vary>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// A sweep's result (`--json`, `--out`); also what `merge` reads and

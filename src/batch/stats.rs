@@ -53,6 +53,13 @@ pub struct RunRow {
     pub expanded_states: u64,
     /// Physics contacts with obstacles (must be 0).
     pub collisions: u64,
+    /// Contacts begun while the arm held still for a box that moves: the
+    /// box ran into it (absent when 0, as in every still world).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub struck: u64,
+    /// Times the arm held still for a box that moves (absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub holds: u64,
     /// Hidden boxes the sensor saw any of.
     pub discovered_obstacles: u64,
     /// Boxes in the layout.
@@ -73,6 +80,14 @@ pub struct RunRow {
     /// (absent without `--vary`, so older rows and files read the same).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub vary: BTreeMap<String, super::vary::Drawn>,
+}
+
+fn is_zero(n: &u64) -> bool {
+    *n == 0
+}
+
+fn is_zero_usize(n: &usize) -> bool {
+    *n == 0
 }
 
 /// p50 / p95 / max (and the mean) of one quantity over a planner's runs.
@@ -107,6 +122,13 @@ pub struct PlannerStats {
     pub collisions: u64,
     /// Runs with any contact.
     pub runs_with_collisions: usize,
+    /// Contacts begun while the arm held still, over all runs (absent
+    /// when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub struck: u64,
+    /// Runs in which the arm held still at least once (absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero_usize")]
+    pub runs_with_holds: usize,
     /// Lattice moves per run.
     pub steps: Option<Distribution<u64>>,
     /// Replans per run.
@@ -184,6 +206,8 @@ pub fn planner_stats(rows: &[RunRow], planners: &[PlannerKind]) -> Vec<PlannerSt
                 outcomes,
                 collisions: runs.iter().map(|r| r.collisions).sum(),
                 runs_with_collisions: runs.iter().filter(|r| r.collisions > 0).count(),
+                struck: runs.iter().map(|r| r.struck).sum(),
+                runs_with_holds: runs.iter().filter(|r| r.holds > 0).count(),
                 steps: of(|r| r.steps),
                 replans: of(|r| r.replans),
                 expansions: of(|r| r.expansions),

@@ -289,6 +289,8 @@ pub fn sweep(
         size: args.shape.size,
         clearance: args.shape.clearance,
         near_path: args.shape.near_path,
+        moving: args.shape.moving,
+        speed: (args.shape.moving > 0).then_some(args.shape.speed),
         armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
         vary: varies,
     };
@@ -315,6 +317,8 @@ fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -> RunRow {
         replan_expansions: 0,
         expanded_states: 0,
         collisions: 0,
+        struck: 0,
+        holds: 0,
         discovered_obstacles: 0,
         obstacles: options.obstacles.len() as u64,
         path_length_m: 0.0,
@@ -359,6 +363,8 @@ fn run_one(
             row.replan_expansions = r.replan_expansions;
             row.expanded_states = r.expanded_states;
             row.collisions = r.collisions;
+            row.struck = r.struck;
+            row.holds = r.holds;
             row.discovered_obstacles = r.discovered_obstacles;
             row.path_length_m = quantize(r.path_length_m);
             row.placement_error_m = r.placement_error_m.map(quantize);
@@ -400,7 +406,7 @@ impl fmt::Display for SweepResult {
             .map_or(String::new(), |sh| format!(", shard {sh}"));
         writeln!(
             f,
-            "sweep {}: {} layouts (seeds {}-{}{part}) of {} boxes {} m, clearance {} m{}; {} sensor",
+            "sweep {}: {} layouts (seeds {}-{}{part}) of {} boxes {} m, clearance {} m{}{}; {} sensor",
             s.scene,
             s.layouts,
             s.seed,
@@ -410,6 +416,10 @@ impl fmt::Display for SweepResult {
             s.clearance,
             s.near_path
                 .map_or(String::new(), |d| format!(", within {d} m of the line A-B")),
+            s.speed.map_or(String::new(), |v| format!(
+                ", and {} crossing that line at {v} m/s",
+                s.moving
+            )),
             s.sensor
         )?;
         let header = [
@@ -457,6 +467,13 @@ impl fmt::Display for SweepResult {
                 .collect();
             if !others.is_empty() {
                 writeln!(f, "{}: not placed: {}", p.planner, others.join(", "))?;
+            }
+            if p.runs_with_holds > 0 || p.struck > 0 {
+                writeln!(
+                    f,
+                    "{}: held still in {} runs, struck while holding {} time(s)",
+                    p.planner, p.runs_with_holds, p.struck
+                )?;
             }
         }
         f.write_str(&vary::rates_table(self))

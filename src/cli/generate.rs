@@ -1,7 +1,9 @@
 //! The flags of `armtwin gen`, and the box-shape flags it shares with
 //! `sweep`; the layouts themselves are [`crate::batch::generate`]'s.
 
-use crate::batch::generate::{self, Shape, Site, SizeRange, parse_clearance, parse_size};
+use crate::batch::generate::{
+    self, Shape, Site, SizeRange, SpeedRange, parse_clearance, parse_size, parse_speed,
+};
 use crate::error::Error;
 use crate::export::{check_writable, write_result};
 use crate::scene;
@@ -30,6 +32,21 @@ pub struct ShapeArgs {
     /// anywhere on the table.
     #[arg(long, value_name = "METRES", value_parser = parse_clearance)]
     pub near_path: Option<f64>,
+    /// Also this many boxes that move: each crosses the line from A to B,
+    /// square to it, at a drawn time (1-8 s) and speed (see README,
+    /// "Obstacles that move").
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub moving: usize,
+    /// The moving boxes' speeds are drawn from MIN..MAX m/s (a single
+    /// value: all the same).
+    #[arg(
+        long,
+        value_name = "MIN..MAX",
+        default_value = "0.01..0.05",
+        value_parser = parse_speed,
+        allow_hyphen_values = true
+    )]
+    pub speed: SpeedRange,
 }
 
 impl From<&ShapeArgs> for Shape {
@@ -38,6 +55,8 @@ impl From<&ShapeArgs> for Shape {
             size: args.size,
             clearance: args.clearance,
             near_path: args.near_path,
+            moving: args.moving,
+            speed: args.speed,
         }
     }
 }

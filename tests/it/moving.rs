@@ -415,3 +415,124 @@ fn a_box_running_into_the_held_arm_is_struck_not_a_collision() {
         r.collision_log
     );
 }
+
+/// `gen --moving` with a speed that is not one (negative, reversed, zero):
+/// one line naming `--speed`, exit 2, no file.
+#[test]
+fn a_bad_speed_is_bad_input_naming_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("layout.toml");
+    for speed in ["-0.01..0.05", "0.05..0.01", "0", "fast"] {
+        let r = armtwin(&[
+            "gen",
+            "--obstacles",
+            "1",
+            "--moving",
+            "1",
+            "--speed",
+            speed,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let stderr = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{speed}: {stderr}");
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.contains("--speed"), "{stderr}");
+        assert!(!out.exists(), "{speed}: a file was written");
+    }
+    // A good one writes a layout whose moving box `run` accepts.
+    let r = armtwin(&[
+        "gen",
+        "--obstacles",
+        "1",
+        "--near-path",
+        "0.05",
+        "--size",
+        "0.04..0.08",
+        "--clearance",
+        "0.02",
+        "--moving",
+        "1",
+        "--speed",
+        "0.05",
+        "--seed",
+        "21234",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = armtwin(&[
+        "run",
+        "scenes/seed.toml",
+        "--obstacles",
+        out.to_str().unwrap(),
+        "--no-record",
+        "--json",
+    ]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&r.stdout).unwrap();
+    assert_eq!(report["obstacles"], 2);
+    assert_eq!(report["collisions"], 0);
+}
+
+/// A sweep of layouts with a crossing box is the same run for run with
+/// one thread and two (simulated time decides when the box is where),
+/// holds included.
+#[test]
+fn a_moving_sweep_is_the_same_on_one_thread_and_two() {
+    let dir = tempfile::tempdir().unwrap();
+    let sweep = |jobs: &str| {
+        let out_file = dir.path().join(format!("jobs{jobs}.json"));
+        let out = armtwin(&[
+            "sweep",
+            "scenes/seed.toml",
+            "--layouts",
+            "6",
+            "--seed",
+            "21330",
+            "--obstacles",
+            "1",
+            "--near-path",
+            "0.05",
+            "--size",
+            "0.04..0.08",
+            "--clearance",
+            "0.02",
+            "--moving",
+            "1",
+            "--speed",
+            "0.01..0.05",
+            "--planner",
+            "mpaa,astar",
+            "--jobs",
+            jobs,
+            "--out",
+            out_file.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut result: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out_file).unwrap()).unwrap();
+        let rows = result["rows"].as_array_mut().unwrap();
+        for r in rows.iter_mut() {
+            let r = r.as_object_mut().unwrap();
+            r.remove("plan_time_s");
+            r.remove("wall_time_s");
+        }
+        rows.clone()
+    };
+    let one = sweep("1");
+    assert_eq!(one.len(), 12);
+    assert!(
+        one.iter().any(|r| r["holds"].as_u64().unwrap_or(0) > 0),
+        "no run held"
+    );
+    assert!(
+        one.iter()
+            .all(|r| r["obstacles"] == 2 && r["collisions"] == 0)
+    );
+    assert_eq!(one, sweep("2"));
+}

@@ -109,6 +109,7 @@ fn two_box_verdicts_are_confirmed() {
         },
         clearance: 0.02,
         near_path: Some(0.08),
+        ..Shape::default()
     };
     let verdicts = check_verdicts(2, shape, 10_140, 12);
     assert!(verdicts > 0, "some of these layouts leave no path");
