@@ -180,6 +180,11 @@ impl TwinWorld {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         world.integration_parameters.dt = 1.0 / RATE_HZ;
+        // Rapier reuses a pair's contacts until the pair has moved 5 cm
+        // relative to each other: the collision watch then reads a stale
+        // separation, and a box grazing the held arm went uncounted. Exact
+        // contacts every step cost 1.01x a sweep.
+        world.integration_parameters.contact_recycling = false;
 
         add_table(&mut world, &scene.table);
         let mut moving = Vec::new();
