@@ -48,6 +48,14 @@ pub enum Discovery {
     },
     /// A whole box.
     Box(Obstacle),
+    /// A whole box reported before (`was`, as it was reported) that has
+    /// moved: it stands at `now`, or is gone (`None`).
+    Moved {
+        /// The box as the planner knew it.
+        was: Obstacle,
+        /// Where it stands now.
+        now: Option<Obstacle>,
+    },
 }
 
 impl Discovery {
@@ -222,6 +230,22 @@ impl KnownWorld {
             Discovery::Box(o) => {
                 self.cells.push(Vec::new());
                 self.solids.push(Solid::from_obstacle(o));
+            }
+            Discovery::Moved { was, now } => {
+                let old = Solid::from_obstacle(was);
+                let known = (0..self.cells.len()).find(|&i| {
+                    self.cells[i].is_empty()
+                        && self.solids.is_live(i)
+                        && same_box(&self.solids.solids()[i], &old)
+                });
+                if let Some(i) = known {
+                    self.solids.remove(i);
+                    removed.push(i);
+                }
+                if let Some(o) = now {
+                    self.cells.push(Vec::new());
+                    self.solids.push(Solid::from_obstacle(o));
+                }
             }
         }
         WorldChange {

@@ -11,7 +11,9 @@
 //!   the surface within range) hits its voxel in the occupancy map
 //!   (`occupancy.rs`), and the planner hears of the voxels that became
 //!   occupied or were freed.
-//! - `object`: a whole box, once any of it comes within range.
+//! - `object`: a whole box, once any of it comes within range; one that
+//!   moves is reported again where it is now (or gone) whenever it or
+//!   what the planner knows of it is within range.
 //! - `contact` (the source's): whether the next lattice move would bring
 //!   the arm within the safety margin of an obstacle; the planner then
 //!   removes that state.
@@ -157,6 +159,9 @@ pub struct Sensor {
     /// Per sample, whether an undisplaced return of it went to the map.
     held: Vec<Vec<bool>>,
     revealed: Vec<bool>,
+    /// What the object model last reported of each box (`None`: not
+    /// yet, or gone), so that a moving one is reported again where it is.
+    told: Vec<Option<Obstacle>>,
     /// The evidence behind what the proximity sensor reports.
     map: OccupancyMap,
     /// The voxels hit in the reading being taken, with where the hit
@@ -244,6 +249,7 @@ impl Sensor {
             held: samples.iter().map(|s| vec![false; s.len()]).collect(),
             samples,
             revealed: vec![false; obstacles.len()],
+            told: vec![None; obstacles.len()],
             map: OccupancyMap::new(voxel, map),
             hits: Vec::new(),
             hit_cells: HashSet::default(),
@@ -360,6 +366,45 @@ impl Sensor {
 
     fn sense_objects(&mut self, arm_box: &Aabb) -> Reading {
         let mut reading = Reading::default();
+        // A box seen before that has moved is reported again, where it
+        // is now, once either where it is or where the planner thinks it
+        // is comes within range: the planner keeps no stale box where the
+        // sensor can see there is none.
+        let in_range = |parts: &[Part], o: &Obstacle| {
+            SolidSet::of(&[Solid::from_obstacle(o)]).clearance_to(
+                parts,
+                0..1,
+                self.range as f32 + 1.0,
+            ) <= self.range as f32
+        };
+        for m in &self.moving {
+            let i = m.index;
+            if !self.revealed[i] {
+                continue;
+            }
+            let now = m
+                .pose
+                .map(|(center, yaw_deg)| self.obstacles[i].still_at(center, yaw_deg));
+            let was = self.told[i].clone();
+            if now == was {
+                continue;
+            }
+            let seen = |o: &Option<Obstacle>| o.as_ref().is_some_and(|o| in_range(&self.parts, o));
+            if !seen(&now) && !seen(&was) {
+                continue;
+            }
+            if let Some(o) = &now {
+                reading
+                    .rays
+                    .push(ray(&self.parts, Solid::from_obstacle(o).pose.translation));
+            }
+            self.told[i] = now.clone();
+            reading.discovery = Some(match was {
+                Some(was) => Discovery::Moved { was, now },
+                None => Discovery::Box(now.expect("a change from nothing is a box")),
+            });
+            return reading;
+        }
         for (i, solid) in self.truth.solids().iter().enumerate() {
             if self.revealed[i] || !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) {
                 continue;
@@ -377,6 +422,7 @@ impl Sensor {
                     Some((center, yaw_deg)) => self.obstacles[i].still_at(center, yaw_deg),
                     None => self.obstacles[i].clone(),
                 };
+                self.told[i] = Some(seen.clone());
                 reading.discovery = Some(Discovery::Box(seen));
                 return reading;
             }

@@ -536,3 +536,62 @@ fn a_moving_sweep_is_the_same_on_one_thread_and_two() {
     );
     assert_eq!(one, sweep("2"));
 }
+
+/// The object sensor tells the planner when a box it reported moves on
+/// or vanishes, and the planner then knows it only where it is now.
+#[test]
+fn the_object_sensor_reports_a_box_moving_on_and_the_planner_forgets_where_it_was() {
+    let b = bench();
+    let g = b.gripper;
+    let there = [g[0] + 0.07, g[1], g[2]];
+    let on = [there[0] + 0.03, there[1], there[2]];
+    let size = [0.02, 0.08, 0.08];
+    let mut m = mover(
+        size,
+        &[
+            (0.0, [there[0] + 0.3, there[1], there[2]]),
+            (2.0, there),
+            (3.0, on),
+        ],
+    );
+    m.vanish = Some(4.0);
+    let mut s = sensor(&b, SensorModel::Object, std::slice::from_ref(&m));
+    let mut known = armtwin::planning::KnownWorld::new(&b.scene.table);
+    let mut read = |s: &mut Sensor, t: f64| {
+        s.set_time(t);
+        let d = s.sense(&b.geometry, b.home).discovery;
+        if let Some(d) = &d {
+            known.add(d);
+        }
+        (
+            d,
+            known
+                .live_solids()
+                .map(|k| k.pose.translation)
+                .collect::<Vec<_>>(),
+        )
+    };
+    let (d, _) = read(&mut s, 2.0);
+    assert!(matches!(d, Some(Discovery::Box(_))), "{d:?}");
+    // Standing still: nothing new.
+    assert!(read(&mut s, 2.0).0.is_none());
+    let (d, live) = read(&mut s, 3.0);
+    match d {
+        Some(Discovery::Moved {
+            was,
+            now: Some(now),
+        }) => {
+            assert_eq!(was.center, there);
+            assert_eq!(now.center, on);
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(live.len(), 1);
+    assert!((live[0].x as f64 - on[0]).abs() < 1e-6, "{live:?}");
+    let (d, live) = read(&mut s, 4.5);
+    assert!(
+        matches!(d, Some(Discovery::Moved { now: None, .. })),
+        "{d:?}"
+    );
+    assert!(live.is_empty(), "{live:?}");
+}
