@@ -316,10 +316,7 @@ const CROSSING_TIME: (f64, f64) = (1.0, 8.0);
 /// from the column and from A and B, and passes the static boxes at
 /// [`PASSING_GAP`] or more.
 fn mover(rng: &mut Rng, site: &Site, shape: &Shape, placed: &[Footprint]) -> Option<Obstacle> {
-    let mm = |v: f64| (v * 1000.0).round() / 1000.0;
-    let size = shape.size;
-    let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
-    let size = [extent(), extent(), extent()];
+    let size = extents(rng, shape.size);
     let (a, b) = (site.task[0].center, site.task[1].center);
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let along = rng.uniform(0.15, 0.85);
@@ -357,7 +354,7 @@ fn mover(rng: &mut Rng, site: &Site, shape: &Shape, placed: &[Footprint]) -> Opt
     let (start, end) = (at(-before), at(CROSSING_HALF_LENGTH));
     let waypoint = |t: f64, c: [f64; 2]| scene::Waypoint {
         // `+ 0.0`: a time rounded to -0 is written as 0.
-        t: (t * 1000.0).round() / 1000.0 + 0.0,
+        t: mm(t) + 0.0,
         center: [c[0], c[1], z],
         yaw_deg,
     };
@@ -371,13 +368,21 @@ fn mover(rng: &mut Rng, site: &Site, shape: &Shape, placed: &[Footprint]) -> Opt
     })
 }
 
+/// `v` rounded to a thousandth: 1 mm, or 1 ms for a time.
+fn mm(v: f64) -> f64 {
+    (v * 1000.0).round() / 1000.0
+}
+
+/// A box's three extents, each drawn from `size` and rounded to 1 mm.
+fn extents(rng: &mut Rng, size: SizeRange) -> [f64; 3] {
+    let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
+    [extent(), extent(), extent()]
+}
+
 /// One random box standing on the table, rounded to 1 mm and 1 degree:
 /// anywhere on the table, or near the line from A to B.
 fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
-    let mm = |v: f64| (v * 1000.0).round() / 1000.0;
-    let size = shape.size;
-    let mut extent = || mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
-    let size = [extent(), extent(), extent()];
+    let size = extents(rng, shape.size);
     let (x, y) = match shape.near_path {
         None => (
             rng.uniform(site.table_x[0], site.table_x[1]),

@@ -37,7 +37,7 @@ pub struct SweepSpec {
     pub near_path: Option<f64>,
     /// Moving boxes per layout, beyond `obstacles` (absent when none, so
     /// shards written before them still merge).
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "stats::is_zero")]
     pub moving: usize,
     /// The moving boxes' speeds, m/s (absent when none move).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -48,10 +48,6 @@ pub struct SweepSpec {
     /// without `--vary`, so shards written before it still merge).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vary: Vec<super::vary::Vary>,
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }
 
 /// A sweep's result (`--json`, `--out`); also what `merge` reads and

@@ -82,12 +82,10 @@ pub struct RunRow {
     pub vary: BTreeMap<String, super::vary::Drawn>,
 }
 
-fn is_zero(n: &u64) -> bool {
-    *n == 0
-}
-
-fn is_zero_usize(n: &usize) -> bool {
-    *n == 0
+/// Whether a count is 0: such counts are left out of rows and files, so
+/// that those of a still world read as they did before anything moved.
+pub(super) fn is_zero<T: Default + PartialEq>(n: &T) -> bool {
+    *n == T::default()
 }
 
 /// p50 / p95 / max (and the mean) of one quantity over a planner's runs.
@@ -127,7 +125,7 @@ pub struct PlannerStats {
     #[serde(default, skip_serializing_if = "is_zero")]
     pub struck: u64,
     /// Runs in which the arm held still at least once (absent when 0).
-    #[serde(default, skip_serializing_if = "is_zero_usize")]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub runs_with_holds: usize,
     /// Lattice moves per run.
     pub steps: Option<Distribution<u64>>,

@@ -269,49 +269,52 @@ impl Sensor {
     /// Nothing is done when no obstacle moves, appears or vanishes, or
     /// none changed since the last time: a static scene pays nothing.
     pub fn set_time(&mut self, t: f64) {
-        let mut changed = false;
+        let mut moved = Vec::new();
         for m in &mut self.moving {
             let now = self.obstacles[m.index].pose_at(t);
-            if now == m.pose {
-                continue;
+            if now != m.pose {
+                m.pose = now;
+                moved.push(m.index);
             }
-            changed = true;
-            if let Some((center, yaw_deg)) = now
-                && self.model == SensorModel::Proximity
-            {
-                let at = self.obstacles[m.index].still_at(center, yaw_deg);
-                self.samples[m.index] =
-                    surface_samples(&Solid::from_obstacle(&at), 0.5 * self.voxel);
-                // A held sample's voxel is hit whenever it is seen; moved,
-                // it may be in another voxel.
-                self.held[m.index] = vec![false; self.samples[m.index].len()];
-            }
-            m.pose = now;
         }
-        if !changed {
+        if moved.is_empty() {
             return;
         }
         // `SolidSet` keeps a solid where it was pushed: build it again
         // (a BVH over the obstacles, once per reading while one moves).
-        let mut truth = SolidSet::new(&self.table);
         let mut at = self.truth.solids().to_vec();
-        let mut absent = Vec::new();
-        for m in &self.moving {
-            match m.pose {
-                Some((center, yaw_deg)) => {
-                    let o = self.obstacles[m.index].still_at(center, yaw_deg);
-                    at[m.index] = Solid::from_obstacle(&o);
-                }
-                None => absent.push(m.index),
+        for i in moved {
+            let Some(o) = self.standing(i) else { continue };
+            at[i] = Solid::from_obstacle(&o);
+            if self.model == SensorModel::Proximity {
+                self.samples[i] = surface_samples(&at[i], 0.5 * self.voxel);
+                // A held sample's voxel is hit whenever it is seen; moved,
+                // it may be in another voxel.
+                self.held[i] = vec![false; self.samples[i].len()];
             }
         }
+        let mut truth = SolidSet::new(&self.table);
         for solid in at {
             truth.push(solid);
         }
-        for i in absent {
-            truth.remove(i);
+        for m in &self.moving {
+            if m.pose.is_none() {
+                truth.remove(m.index);
+            }
         }
         self.truth = truth;
+    }
+
+    /// Hidden obstacle `i` as it stands at the sensor's time (a moving
+    /// one as a box standing where it is now), or `None` while it is not
+    /// there.
+    fn standing(&self, i: usize) -> Option<Obstacle> {
+        match self.moving.iter().find(|m| m.index == i) {
+            Some(m) => m
+                .pose
+                .map(|(center, yaw_deg)| self.obstacles[i].still_at(center, yaw_deg)),
+            None => Some(self.obstacles[i].clone()),
+        }
     }
 
     /// The imperfections, when there are any.
@@ -382,9 +385,7 @@ impl Sensor {
             if !self.revealed[i] {
                 continue;
             }
-            let now = m
-                .pose
-                .map(|(center, yaw_deg)| self.obstacles[i].still_at(center, yaw_deg));
+            let now = self.standing(i);
             let was = self.told[i].clone();
             if now == was {
                 continue;
@@ -416,14 +417,11 @@ impl Sensor {
                 self.revealed[i] = true;
                 reading.rays.push(ray(&self.parts, solid.pose.translation));
                 // One box per step: the next step reports the next one. A
-                // moving one is reported standing where it is now.
-                let now = self.moving.iter().find(|m| m.index == i);
-                let seen = match now.and_then(|m| m.pose) {
-                    Some((center, yaw_deg)) => self.obstacles[i].still_at(center, yaw_deg),
-                    None => self.obstacles[i].clone(),
-                };
-                self.told[i] = Some(seen.clone());
-                reading.discovery = Some(Discovery::Box(seen));
+                // moving one is reported standing where it is now (a live
+                // one is there).
+                let seen = self.standing(i);
+                self.told[i] = seen.clone();
+                reading.discovery = seen.map(Discovery::Box);
                 return reading;
             }
         }

@@ -17,6 +17,21 @@ use std::path::Path;
 
 const SEED: &str = include_str!("../../scenes/seed.toml");
 
+/// The README's family of moving layouts (`gen` and `sweep` flags): one
+/// static box in the way and one crossing the line from A to B.
+const CROSSING: [&str; 10] = [
+    "--obstacles",
+    "1",
+    "--near-path",
+    "0.05",
+    "--size",
+    "0.04..0.08",
+    "--clearance",
+    "0.02",
+    "--moving",
+    "1",
+];
+
 /// The seed arm at home.
 struct Bench {
     scene: scene::Scene,
@@ -441,25 +456,14 @@ fn a_bad_speed_is_bad_input_naming_the_flag() {
         assert!(!out.exists(), "{speed}: a file was written");
     }
     // A good one writes a layout whose moving box `run` accepts.
-    let r = armtwin(&[
-        "gen",
-        "--obstacles",
-        "1",
-        "--near-path",
-        "0.05",
-        "--size",
-        "0.04..0.08",
-        "--clearance",
-        "0.02",
-        "--moving",
-        "1",
-        "--speed",
-        "0.05",
-        "--seed",
-        "21234",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let out_path = out.to_str().unwrap();
+    let gen_args = [
+        &["gen"][..],
+        &CROSSING[..],
+        &["--speed", "0.05", "--seed", "21234", "--out", out_path],
+    ]
+    .concat();
+    let r = armtwin(&gen_args);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let r = armtwin(&[
         "run",
@@ -483,32 +487,24 @@ fn a_moving_sweep_is_the_same_on_one_thread_and_two() {
     let dir = tempfile::tempdir().unwrap();
     let sweep = |jobs: &str| {
         let out_file = dir.path().join(format!("jobs{jobs}.json"));
-        let out = armtwin(&[
+        let head = [
             "sweep",
             "scenes/seed.toml",
             "--layouts",
             "6",
             "--seed",
             "21330",
-            "--obstacles",
-            "1",
-            "--near-path",
-            "0.05",
-            "--size",
-            "0.04..0.08",
-            "--clearance",
-            "0.02",
-            "--moving",
-            "1",
+        ];
+        let tail = [
             "--speed",
             "0.01..0.05",
             "--planner",
             "mpaa,astar",
             "--jobs",
             jobs,
-            "--out",
-            out_file.to_str().unwrap(),
-        ]);
+        ];
+        let out_path = out_file.to_str().unwrap();
+        let out = armtwin(&[&head[..], &CROSSING[..], &tail[..], &["--out", out_path]].concat());
         assert!(
             out.status.success(),
             "{}",

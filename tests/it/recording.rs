@@ -2,6 +2,7 @@
 //! crate's version, has the entity tree and timelines users replay, and
 //! shows the run's own hidden obstacles.
 
+use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
 
@@ -141,10 +142,10 @@ fn a_photo_scene_records_its_png_as_it_is() {
     );
 }
 
-/// The boxes a recording draws as hidden obstacles, read back with the
-/// real CLI: per entity `/world/obstacles/hidden/N`, its centre and half
-/// sizes.
-fn hidden_boxes(cli: &Path, rrd: &Path) -> Vec<([f64; 3], [f64; 3])> {
+/// The rows a recording draws hidden obstacles with, read back with the
+/// real CLI: per row of an entity `/world/obstacles/hidden/N`, its cells
+/// by column name (`sim_time`, `Boxes3D:centers`, `Boxes3D:half_sizes`, ...).
+fn hidden_rows(cli: &Path, rrd: &Path) -> Vec<HashMap<String, String>> {
     let text = printed(cli, rrd, "-vvv");
     let cells = |line: &str| -> Vec<String> {
         line.split('┆')
@@ -154,15 +155,7 @@ fn hidden_boxes(cli: &Path, rrd: &Path) -> Vec<([f64; 3], [f64; 3])> {
             })
             .collect()
     };
-    let numbers = |cell: &str| -> [f64; 3] {
-        let v: Vec<f64> = cell
-            .trim_matches(|c| c == '[' || c == ']')
-            .split(',')
-            .map(|x| x.trim().parse().unwrap())
-            .collect();
-        [v[0], v[1], v[2]]
-    };
-    let (mut boxes, mut in_hidden, mut columns) = (Vec::new(), false, Vec::new());
+    let (mut rows, mut in_hidden, mut columns) = (Vec::new(), false, Vec::new());
     for line in text.lines() {
         if line.contains("* entity_path: ") {
             in_hidden = line.contains("/world/obstacles/hidden/");
@@ -170,15 +163,47 @@ fn hidden_boxes(cli: &Path, rrd: &Path) -> Vec<([f64; 3], [f64; 3])> {
         } else if in_hidden && line.contains("Boxes3D:centers") && columns.is_empty() {
             columns = cells(line);
         } else if in_hidden && line.contains("row_") {
-            let values = cells(line);
-            let at = |name: &str| columns.iter().position(|c| c == name).unwrap();
-            boxes.push((
-                numbers(&values[at("Boxes3D:centers")]),
-                numbers(&values[at("Boxes3D:half_sizes")]),
-            ));
+            rows.push(columns.iter().cloned().zip(cells(line)).collect());
         }
     }
-    boxes
+    rows
+}
+
+/// The numbers of a cell that holds one vector, `[[x, y, z]]`; `None`
+/// for an empty batch, `[]`.
+fn vector(cell: &str) -> Option<[f64; 3]> {
+    let inner = cell.trim_matches(|c| c == '[' || c == ']');
+    let v: Vec<f64> = inner
+        .split(',')
+        .filter(|x| !x.trim().is_empty())
+        .map(|x| x.trim().parse().unwrap())
+        .collect();
+    (!v.is_empty()).then(|| [v[0], v[1], v[2]])
+}
+
+/// The boxes a recording draws as hidden obstacles: per row, its centre
+/// and half sizes.
+fn hidden_boxes(cli: &Path, rrd: &Path) -> Vec<([f64; 3], [f64; 3])> {
+    hidden_rows(cli, rrd)
+        .iter()
+        .map(|row| {
+            (
+                vector(&row["Boxes3D:centers"]).unwrap(),
+                vector(&row["Boxes3D:half_sizes"]).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// Runs `scenes/seed.toml` against `layout`, recording to `out`.
+fn record_layout(layout: &Path, out: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", "scenes/seed.toml", "--obstacles"])
+        .arg(layout)
+        .arg("--save")
+        .arg(out)
+        .output()
+        .unwrap()
 }
 
 /// A run with `--obstacles` records the layout's boxes as its hidden
@@ -195,13 +220,7 @@ fn a_layout_run_records_the_layout_boxes() {
         .unwrap();
     assert!(gen_.status.success());
     let out = dir.path().join("layout.rrd");
-    let run = Command::new(env!("CARGO_BIN_EXE_armtwin"))
-        .args(["run", "scenes/seed.toml", "--obstacles"])
-        .arg(&layout)
-        .arg("--save")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let run = record_layout(&layout, &out);
     assert!(matches!(run.status.code(), Some(0 | 1)));
     let want = armtwin::scene::load_layout(&layout).unwrap().obstacles;
     let got = hidden_boxes(&cli, &out);
@@ -328,28 +347,18 @@ fn a_moving_box_is_recorded_where_it_is_and_gone_once_it_vanished() {
     )
     .unwrap();
     let out = dir.path().join("slide.rrd");
-    let run = Command::new(env!("CARGO_BIN_EXE_armtwin"))
-        .args(["run", "scenes/seed.toml", "--obstacles"])
-        .arg(&layout)
-        .arg("--save")
-        .arg(&out)
-        .output()
-        .unwrap();
+    let run = record_layout(&layout, &out);
     assert!(
         run.status.success(),
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
     // (sim_time, the box's y, if drawn) per row of the entity.
-    let mut rows: Vec<(f64, Option<f64>)> = Vec::new();
-    let mut inside = false;
-    for line in printed(&cli, &out, "-vvv").lines() {
-        if line.contains("entity_path:") {
-            inside = line.contains("/world/obstacles/hidden/0");
-        } else if inside && line.contains("row_") {
-            let cells: Vec<&str> = line.split('┆').map(str::trim).collect();
+    let mut rows: Vec<(f64, Option<f64>)> = hidden_rows(&cli, &out)
+        .iter()
+        .map(|row| {
             // ISO 8601 durations: `P0D` at the start, then `PT1.25S`.
-            let t: f64 = match cells[1] {
+            let t = match row["sim_time"].as_str() {
                 "P0D" => 0.0,
                 d => d
                     .trim_start_matches("PT")
@@ -357,12 +366,9 @@ fn a_moving_box_is_recorded_where_it_is_and_gone_once_it_vanished() {
                     .parse()
                     .unwrap(),
             };
-            let centers = cells[3].trim_matches(['[', ']']);
-            let y = (!centers.is_empty())
-                .then(|| centers.split(',').nth(1).unwrap().trim().parse().unwrap());
-            rows.push((t, y));
-        }
-    }
+            (t, vector(&row["Boxes3D:centers"]).map(|c| c[1]))
+        })
+        .collect();
     assert!(rows.len() > 100, "{} rows", rows.len());
     rows.sort_by(|a, b| a.0.total_cmp(&b.0));
     for &(t, y) in &rows {

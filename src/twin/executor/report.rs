@@ -102,19 +102,16 @@ impl Executor<'_> {
         // A contact that began while the arm held still is a box that
         // ran into it, not a move into a box.
         let holding = |t: f64| self.stats.held.iter().any(|&(a, b)| (a..=b).contains(&t));
-        let (struck, collisions): (Vec<_>, Vec<_>) = self
-            .cell
-            .world
-            .collisions()
-            .iter()
-            .partition(|c| holding(c.time_s));
+        let contacts = self.cell.world.collisions();
+        let struck: Vec<bool> = contacts.iter().map(|c| holding(c.time_s)).collect();
+        let struck_count = struck.iter().filter(|&&s| s).count();
+        let collisions = contacts.len() - struck_count;
         let sum = |f: fn(&MotionReport) -> u64| self.stats.motions.iter().map(f).sum::<u64>();
         let verdict = if reached { "placed" } else { "not placed" };
         self.event(
             if reached { "INFO" } else { "ERROR" },
             &format!(
-                "verdict: {verdict} ({outcome_name}); {} collision(s); placement error {:.1} mm",
-                collisions.len(),
+                "verdict: {verdict} ({outcome_name}); {collisions} collision(s); placement error {:.1} mm",
                 placement * 1e3
             ),
         );
@@ -137,14 +134,12 @@ impl Executor<'_> {
                 + self.stats.update_time,
             path_length_m: self.stats.path_length,
             discovered_obstacles: self.cell.sensor.discovered_obstacles() as u64,
-            collisions: collisions.len() as u64,
-            collision_log: self
-                .cell
-                .world
-                .collisions()
+            collisions: collisions as u64,
+            collision_log: contacts
                 .iter()
-                .map(|c| {
-                    let how = if holding(c.time_s) {
+                .zip(&struck)
+                .map(|(c, &struck)| {
+                    let how = if struck {
                         " (struck while holding)"
                     } else {
                         ""
@@ -152,7 +147,7 @@ impl Executor<'_> {
                     format!("{} touched {} at {:.3} s{how}", c.ours, c.theirs, c.time_s)
                 })
                 .collect(),
-            struck: struck.len() as u64,
+            struck: struck_count as u64,
             holds: self.stats.holds,
             hold_time_s: self
                 .stats
