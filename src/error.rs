@@ -67,6 +67,18 @@ pub enum Error {
     /// A recording could not be opened.
     #[error("recording: {0}")]
     Recording(#[source] RecordError),
+    /// A batch was told to stop before it was done: what it finished is
+    /// kept (in `rows`, when it had a rows file), its outputs are not
+    /// written.
+    #[error("interrupted: {done} of {total} runs done{}", rows.as_ref().map_or(String::new(), |p| format!(", kept in {}", p.display())))]
+    Interrupted {
+        /// Runs with a row (earlier processes' included).
+        done: usize,
+        /// Runs in all.
+        total: usize,
+        /// The rows file that holds them.
+        rows: Option<PathBuf>,
+    },
 }
 
 impl Error {

@@ -8,12 +8,14 @@
 //! two executions share. Before merging it checks that the shards belong
 //! together: the same sweep (scene and its content, seed, layout count,
 //! planners, sensor, box parameters, version), each shard exactly once,
-//! none missing, and every (layout, planner) run exactly once.
+//! none missing (unless a partial merge is asked for), and every (layout,
+//! planner) run exactly once.
 
 use super::result::{SweepResult, SweepSpec};
+use super::shard::Shard;
 use crate::error::Error;
 use crate::scene::{FieldError, SceneError};
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Reads one shard result.
@@ -34,13 +36,19 @@ fn input(path: &Path, field: &str, message: String) -> Error {
 }
 
 /// Merges shard results (each with the file it came from, for errors).
-pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
+/// A set with shards missing is refused, naming them, unless
+/// `allow_partial`: then the result holds the shards given and names the
+/// missing ones in [`SweepResult::missing_shards`].
+pub fn merge(
+    parts: Vec<(PathBuf, SweepResult)>,
+    allow_partial: bool,
+) -> Result<SweepResult, Error> {
     let Some((first_path, first)) = parts.first() else {
         return Err(Error::Merge("no shard results given".into()));
     };
     let spec = first.sweep.clone();
     let count = first.shard.map_or(1, |s| s.count);
-    let mut seen = BTreeSet::new();
+    let mut seen: BTreeMap<usize, &Path> = BTreeMap::new();
     for (path, part) in &parts {
         if part.sweep != spec {
             let (field, mine, theirs) = difference(&part.sweep, &spec);
@@ -64,11 +72,14 @@ pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
                 ),
             ));
         }
-        if !seen.insert(shard.index) {
+        if let Some(other) = seen.insert(shard.index, path) {
             return Err(input(
                 path,
                 "shard",
-                format!("shard {shard} is given twice"),
+                format!(
+                    "is {shard}, and so is {}: the shards overlap",
+                    other.display()
+                ),
             ));
         }
         if let Some(row) = part.rows.iter().find(|r| !shard.owns(r.layout)) {
@@ -79,37 +90,57 @@ pub fn merge(parts: Vec<(PathBuf, SweepResult)>) -> Result<SweepResult, Error> {
             ));
         }
     }
-    let missing: Vec<String> = (1..=count)
-        .filter(|k| !seen.contains(k))
-        .map(|k| format!("{k}/{count}"))
+    let missing: Vec<Shard> = (1..=count)
+        .filter(|k| !seen.contains_key(k))
+        .map(|index| Shard { index, count })
         .collect();
-    if !missing.is_empty() {
+    if !missing.is_empty() && !allow_partial {
+        let names: Vec<String> = missing.iter().map(Shard::to_string).collect();
         return Err(Error::Merge(format!(
-            "missing shard {}: a merge needs every shard",
-            missing.join(", ")
+            "missing shard {}: a merge needs every shard (or --allow-partial, to merge those given)",
+            names.join(", ")
         )));
     }
     let scene_file = first.scene_file.clone();
-    let rows: Vec<_> = parts.into_iter().flat_map(|(_, p)| p.rows).collect();
-    let mut runs = BTreeSet::new();
-    for r in &rows {
-        if !runs.insert((r.layout, r.planner)) {
-            return Err(Error::Merge(format!(
-                "layout {} with {} appears twice",
-                r.layout, r.planner
-            )));
+    let mut runs: BTreeMap<_, &Path> = BTreeMap::new();
+    for (path, part) in &parts {
+        for r in &part.rows {
+            if let Some(other) = runs.insert((r.layout, r.planner), path) {
+                return Err(input(
+                    path,
+                    "rows",
+                    format!(
+                        "layout {} with {} is in {} too: the shards overlap",
+                        r.layout,
+                        r.planner,
+                        other.display()
+                    ),
+                ));
+            }
         }
     }
-    let expected = spec.layouts * spec.planners.len();
-    if rows.len() != expected {
+    let held = |shard: &Shard| (0..spec.layouts).filter(|&i| shard.owns(i)).count();
+    let layouts: usize = seen
+        .keys()
+        .map(|&index| held(&Shard { index, count }))
+        .sum();
+    let expected = layouts * spec.planners.len();
+    if runs.len() != expected {
         return Err(Error::Merge(format!(
-            "the shards hold {} runs, but the sweep has {expected} ({} layouts x {} planners)",
-            rows.len(),
-            spec.layouts,
+            "the shards hold {} runs, but {} has {expected} ({layouts} layouts x {} planners)",
+            runs.len(),
+            if missing.is_empty() {
+                "the sweep".to_string()
+            } else {
+                "the shards given".to_string()
+            },
             spec.planners.len()
         )));
     }
-    Ok(SweepResult::new(spec, None, scene_file, rows))
+    let rows: Vec<_> = parts.into_iter().flat_map(|(_, p)| p.rows).collect();
+    let mut merged = SweepResult::new(spec, None, scene_file, rows);
+    merged.missing_shards = missing;
+    Ok(merged)
 }
 
 /// The first field in which two specs differ, with both values.

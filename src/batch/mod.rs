@@ -15,6 +15,7 @@
 //! | [`generate`] | seeded random obstacle layouts that keep clear of the base, A and B |
 //! | [`shard`] | which share of a sweep this process runs (flag or batch-system variables) |
 //! | [`sweep`] | one scene against many generated layouts, per planner |
+//! | [`journal`] | a sweep's rows file: each run on disk as it finishes, for `--resume` |
 //! | [`stats`] | success rates and percentiles, recomputed from per-run rows |
 //! | [`merge`] | shard results back into one sweep |
 //! | [`csv`] | one CSV row per run |
@@ -27,6 +28,7 @@ pub mod baseline;
 pub mod check;
 pub mod csv;
 pub mod generate;
+pub mod journal;
 pub mod junit;
 pub mod merge;
 pub mod ompl;

@@ -65,6 +65,10 @@ pub struct SweepResult {
     pub stats: Vec<PlannerStats>,
     /// One row per (layout, planner), by layout then planner.
     pub rows: Vec<RunRow>,
+    /// The shards a partial merge (`merge --allow-partial`) went without:
+    /// their runs are not in `rows` (absent when none are missing).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub missing_shards: Vec<Shard>,
 }
 
 impl SweepResult {
@@ -84,6 +88,7 @@ impl SweepResult {
             scene_file,
             stats,
             rows,
+            missing_shards: Vec::new(),
         }
     }
 }

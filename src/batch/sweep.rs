@@ -8,6 +8,7 @@
 //! must be 0), else 0: unreachable layouts are data, not failures.
 
 use super::generate::{self, Shape, Site};
+use super::journal::{self, Header, Journal};
 use super::progress::Progress;
 pub use super::result::{SweepResult, SweepSpec};
 use super::shard::Shard;
@@ -21,8 +22,11 @@ use crate::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
 use crate::twin::{self, RunOptions};
 use crate::vision;
 use rayon::prelude::*;
+use std::collections::HashSet;
 use std::fmt::{self, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// What a sweep runs: the plain form of `armtwin sweep`'s flags.
@@ -54,6 +58,15 @@ pub struct SweepOptions {
     pub vary: Vec<String>,
     /// Print each run's event log to stderr ([`RunOptions::trace`]).
     pub trace: bool,
+    /// Append each finished run to this rows file (see [`journal`]).
+    pub rows: Option<PathBuf>,
+    /// Carry on from the runs the rows file holds (it must be of this
+    /// same sweep) instead of starting afresh.
+    pub resume: bool,
+    /// Set (by a signal handler, say) to stop taking new runs: the runs in
+    /// flight finish and are kept, and the sweep ends with
+    /// [`Error::Interrupted`].
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 /// One layout's varied scene: the values drawn and the scene they make
@@ -117,6 +130,7 @@ pub fn sweep(
         twin::prepare(&loaded, &calibration, &options_for(planner, &[]))?;
     }
     let varies = vary::resolve(&args.vary, &loaded.scene)?;
+
     // A drawn value the scene accepts may still be one a run refuses (a
     // sensor range too short for the margin): checked at the range's ends
     // too, so that it is one error naming the flag, not N rejected runs.
@@ -156,24 +170,71 @@ pub fn sweep(
     let recording_of = |dir: &Path, i: usize, planner: PlannerKind| {
         dir.join(format!("{}-{i}-{}.rrd", loaded.scene.name, planner.name()))
     };
-    // Drawn from the layout's seed alone, so any shard draws the same.
-    let varied: Vec<Option<Varied>> = layouts
-        .iter()
-        .map(|(_, seed, _)| {
-            (!varies.is_empty()).then(|| {
-                let values = vary::draw(&varies, *seed);
-                let scene = varied_scene(&loaded, &values).map_err(|e| e.to_string());
-                Varied { values, scene }
-            })
+    let spec = SweepSpec {
+        scene: loaded.scene.name.clone(),
+        scene_fingerprint: fingerprint(&bytes),
+        seed: args.seed,
+        layouts: args.layouts,
+        planners: planners.clone(),
+        sensor,
+        obstacles: args.obstacles,
+        size: args.shape.size,
+        clearance: args.shape.clearance,
+        near_path: args.shape.near_path,
+        moving: args.shape.moving,
+        speed: (args.shape.moving > 0).then_some(args.shape.speed),
+        armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
+        vary: varies.clone(),
+    };
+    let runs = layouts.len() * planners.len();
+    let journal = match &args.rows {
+        None => None,
+        Some(path) => {
+            let header = Header {
+                armtwin_rows: journal::FORMAT,
+                sweep: spec.clone(),
+                shard: (!shard.is_whole()).then_some(shard),
+                runs,
+                build: journal::build_id(),
+            };
+            let owns = |layout: usize, planner| {
+                layout < args.layouts && shard.owns(layout) && planners.contains(&planner)
+            };
+            let opened = Journal::open(path, &header, args.resume, owns)?;
+            if !opened.done.is_empty() || opened.dropped_partial {
+                progress.note(&format!(
+                    "sweep: resuming from {}: {} of {runs} runs done{}, {} to go",
+                    path.display(),
+                    opened.done.len(),
+                    if opened.dropped_partial {
+                        " (a half-written last row dropped: its run is done again)"
+                    } else {
+                        ""
+                    },
+                    runs - opened.done.len()
+                ));
+            }
+            Some(opened)
+        }
+    };
+    let (journal, mut rows) = match journal {
+        Some(opened) => (Some(opened.journal), opened.done),
+        None => (None, Vec::new()),
+    };
+    let done: HashSet<(usize, PlannerKind)> = rows.iter().map(|r| (r.layout, r.planner)).collect();
+    // Drawn from the layout's seed alone, so any shard draws the same;
+    // made when its run starts, so that a long sweep holds no more than
+    // its rows.
+    let varied_of = |seed: u64| {
+        (!varies.is_empty()).then(|| {
+            let values = vary::draw(&varies, seed);
+            let scene = varied_scene(&loaded, &values).map_err(|e| e.to_string());
+            Varied { values, scene }
         })
-        .collect();
+    };
     // The run of one layout: its varied scene, or the scene as it is.
-    let run_layout = |varied: &Option<Varied>,
-                      options: &RunOptions,
-                      i: usize,
-                      seed: u64,
-                      recording: Option<&Path>| {
-        let Some(v) = varied else {
+    let run_layout = |options: &RunOptions, i: usize, seed: u64, recording: Option<&Path>| {
+        let Some(v) = varied_of(seed) else {
             return run_one(&loaded, &calibration, options, i, seed, recording);
         };
         let mut row = match &v.scene {
@@ -186,31 +247,44 @@ pub fn sweep(
                 ..blank_row(options, i, seed)
             },
         };
-        row.vary = v.values.clone();
+        row.vary = v.values;
         row
     };
 
     let work: Vec<_> = layouts
         .iter()
-        .zip(&varied)
-        .flat_map(|((i, seed, layout), varied)| {
-            planners
-                .iter()
-                .map(move |&p| (*i, *seed, layout, varied, p))
-        })
+        .flat_map(|(i, seed, layout)| planners.iter().map(move |&p| (*i, *seed, layout, p)))
+        .filter(|(i, _, _, p)| !done.contains(&(*i, *p)))
         .collect();
+    let stopped = || {
+        args.stop
+            .as_ref()
+            .is_some_and(|s| s.load(Ordering::Relaxed))
+    };
+    let failed_write: Mutex<Option<Error>> = Mutex::new(None);
     let pool = thread_pool(args.jobs)?;
     progress.start("sweep", work.len() as u64);
     let started = Instant::now();
-    let rows: Vec<RunRow> = pool.install(|| {
+    let new_rows: Vec<RunRow> = pool.install(|| {
         work.into_par_iter()
-            .map(|(i, seed, layout, varied, planner)| {
+            .filter_map(|(i, seed, layout, planner)| {
+                // Once stopped, no new run starts; those in flight finish.
+                if stopped() || failed_write.lock().is_ok_and(|e| e.is_some()) {
+                    return None;
+                }
                 let options = options_for(planner, &layout.obstacles);
                 let recording = args
                     .record_dir
                     .as_ref()
                     .map(|dir| recording_of(dir, i, planner));
-                let row = run_layout(varied, &options, i, seed, recording.as_deref());
+                let row = run_layout(&options, i, seed, recording.as_deref());
+                if let Some(journal) = &journal
+                    && let Err(e) = journal.append(&row)
+                {
+                    let mut first = failed_write.lock().unwrap_or_else(|e| e.into_inner());
+                    first.get_or_insert(e);
+                    return None;
+                }
                 let mut verdict = row.outcome.to_string();
                 if row.collisions > 0 {
                     let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
@@ -230,15 +304,38 @@ pub fn sweep(
                     ));
                 }
                 progress.finished(&format!("layout {i} {}", row.planner), &verdict);
-                row
+                Some(row)
             })
             .collect()
     });
     progress.finish();
+    let ran = new_rows.len();
+    rows.extend(new_rows);
+    if let Some(e) = failed_write.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        if let Some(journal) = &journal {
+            journal.close("interrupted");
+        }
+        return Err(e);
+    }
+    if rows.len() < runs {
+        // Stopped: the rows are on disk, the outputs are not written.
+        if let Some(journal) = &journal {
+            journal.close("interrupted");
+        }
+        return Err(Error::Interrupted {
+            done: rows.len(),
+            total: runs,
+            rows: journal.as_ref().map(|j| j.path().to_path_buf()),
+        });
+    }
     progress.note(&format!(
-        "sweep: {} runs in {}",
-        rows.len(),
-        human_duration(started.elapsed().as_secs_f64())
+        "sweep: {ran} runs in {}{}",
+        human_duration(started.elapsed().as_secs_f64()),
+        if ran < rows.len() {
+            format!(" ({} more from the rows file)", rows.len() - ran)
+        } else {
+            String::new()
+        }
     ));
     if let Some(dir) = &args.record_failures {
         // Only the failures pay for a recording: each runs again with one.
@@ -248,15 +345,17 @@ pub fn sweep(
             .filter_map(|r| {
                 let k = layouts.iter().position(|(i, ..)| *i == r.layout)?;
                 let (_, seed, layout) = &layouts[k];
-                let planner = r.planner;
-                Some((r, *seed, layout, &varied[k], planner))
+                Some((r, *seed, layout, r.planner))
             })
             .collect();
         pool.install(|| {
-            failed.into_par_iter().for_each(|(row, seed, layout, varied, planner)| {
+            failed.into_par_iter().for_each(|(row, seed, layout, planner)| {
+                if stopped() {
+                    return;
+                }
                 let options = options_for(planner, &layout.obstacles);
                 let path = recording_of(dir, row.layout, planner);
-                let again = run_layout(varied, &options, row.layout, seed, Some(&path));
+                let again = run_layout(&options, row.layout, seed, Some(&path));
                 if let Some(e) = &again.error {
                     progress.note(&format!("sweep: layout {} ({}): {e}", row.layout, row.planner));
                 } else if (&again.outcome, again.steps, again.expansions)
@@ -278,22 +377,9 @@ pub fn sweep(
             })
         });
     }
-    let spec = SweepSpec {
-        scene: loaded.scene.name.clone(),
-        scene_fingerprint: fingerprint(&bytes),
-        seed: args.seed,
-        layouts: args.layouts,
-        planners: planners.clone(),
-        sensor,
-        obstacles: args.obstacles,
-        size: args.shape.size,
-        clearance: args.shape.clearance,
-        near_path: args.shape.near_path,
-        moving: args.shape.moving,
-        speed: (args.shape.moving > 0).then_some(args.shape.speed),
-        armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
-        vary: varies,
-    };
+    if let Some(journal) = &journal {
+        journal.close("finished");
+    }
     let shard = (!shard.is_whole()).then_some(shard);
     Ok(SweepResult::new(
         spec,

@@ -14,6 +14,10 @@ pub struct MergeArgs {
     /// `--json` output).
     #[arg(value_name = "SHARD.json", required = true)]
     pub shards: Vec<PathBuf>,
+    /// Merge the shards given even when some of the set are missing (they
+    /// are named, on stderr and in the result's `missing_shards`).
+    #[arg(long)]
+    pub allow_partial: bool,
     /// Where the merged result goes.
     #[command(flatten)]
     pub output: OutputArgs,
@@ -28,7 +32,20 @@ pub fn main(args: &MergeArgs) -> Result<u8, Error> {
         .iter()
         .map(|p| merge::read(p).map(|r| (p.clone(), r)))
         .collect::<Result<Vec<_>, Error>>()?;
-    let merged = merge::merge(parts)?;
+    let merged = merge::merge(parts, args.allow_partial)?;
+    if !merged.missing_shards.is_empty() {
+        let names: Vec<String> = merged
+            .missing_shards
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        eprintln!(
+            "merge: partial: without shard {} ({} runs merged of the sweep's {})",
+            names.join(", "),
+            merged.rows.len(),
+            merged.sweep.layouts * merged.sweep.planners.len()
+        );
+    }
     // Shards do not carry where and when they ran, so the log says where
     // and when they were merged.
     emit(&merged, &args.output, &Provenance::here_and_now())?;

@@ -8,6 +8,7 @@ pub mod calibrate;
 pub mod check;
 pub mod generate;
 pub mod ik;
+pub mod interrupt;
 pub mod merge;
 pub mod progress;
 pub mod record;

@@ -6,11 +6,13 @@
 //! what a log reader wants. So the choice is made once, from whether stderr
 //! is a terminal.
 
+use crate::batch::human_duration;
 use crate::batch::progress::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
 
 /// Shows the finished items of a batch on stderr; shared by the worker
 /// threads.
@@ -25,6 +27,7 @@ struct Batch {
     label: &'static str,
     total: u64,
     bar: Option<ProgressBar>,
+    started: Instant,
 }
 
 impl Batch {
@@ -34,7 +37,7 @@ impl Batch {
             let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
             // The template is a literal: it parses, or the tests fail.
             let style = ProgressStyle::with_template(
-                "{prefix} [{bar:30.cyan/blue}] {pos}/{len} {elapsed_precise} eta {eta} {msg}",
+                "{prefix} [{bar:30.cyan/blue}] {pos}/{len} {per_sec} {elapsed_precise} eta {eta} {msg}",
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> ");
@@ -42,7 +45,23 @@ impl Batch {
             bar.set_prefix(label);
             bar
         });
-        Self { label, total, bar }
+        Self {
+            label,
+            total,
+            bar,
+            started: Instant::now(),
+        }
+    }
+
+    /// `3.1 runs/s, 1 m 25 s left` after `done` items, for a log line.
+    fn pace(&self, done: u64) -> String {
+        let elapsed = self.started.elapsed().as_secs_f64();
+        if elapsed <= 0.0 {
+            return String::new();
+        }
+        let rate = done as f64 / elapsed;
+        let left = self.total.saturating_sub(done) as f64 / rate;
+        format!(", {rate:.2}/s, {} left", human_duration(left))
     }
 }
 
@@ -65,8 +84,10 @@ impl Progress for Terminal {
                 // One write per line so that parallel workers do not
                 // interleave within a line.
                 let line = format!(
-                    "{}: [{done}/{}] {what}: {verdict}\n",
-                    batch.label, batch.total
+                    "{}: [{done}/{}{}] {what}: {verdict}\n",
+                    batch.label,
+                    batch.total,
+                    batch.pace(done)
                 );
                 let _ = std::io::stderr().lock().write_all(line.as_bytes());
             }

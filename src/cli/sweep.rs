@@ -2,11 +2,12 @@
 //! the sweep itself is [`crate::batch::sweep`]'s.
 
 use super::generate::ShapeArgs;
+use super::interrupt::Interrupt;
 use super::progress::Terminal;
 use crate::batch::ompl::{self, Provenance};
 use crate::batch::shard::{self, Shard};
 use crate::batch::sweep::{self, SweepOptions, SweepResult};
-use crate::batch::{csv, parse_count, plot};
+use crate::batch::{csv, journal, parse_count, plot};
 use crate::error::Error;
 use crate::export::{check_writable, write_atomically, write_result};
 use crate::scene::{PlannerKind, SensorModel};
@@ -100,12 +101,35 @@ pub struct SweepArgs {
     /// a constant); each row carries the values drawn.
     #[arg(long = "vary", value_name = "FIELD=MIN..MAX")]
     pub vary: Vec<String>,
+    /// Append each finished run to FILE as it finishes (JSON Lines; by
+    /// default beside the first of --out, --csv, --ompl-log and --plot:
+    /// r.json -> r.rows.jsonl), so that a killed sweep keeps every run it
+    /// finished.
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub rows: Option<PathBuf>,
+    /// Carry on from the runs the rows file holds (the same sweep only):
+    /// run only those with no row yet. Without a rows file it starts
+    /// afresh, so a batch job can always pass it.
+    #[arg(long)]
+    pub resume: bool,
     /// Where the results go.
     #[command(flatten)]
     pub output: OutputArgs,
 }
 
 impl SweepArgs {
+    /// The rows file: `--rows`, else beside the first output file.
+    pub fn rows_file(&self) -> Option<PathBuf> {
+        let o = &self.output;
+        self.rows.clone().or_else(|| {
+            [&o.out, &o.csv, &o.ompl_log, &o.plot]
+                .into_iter()
+                .flatten()
+                .next()
+                .map(|p| journal::default_path(p))
+        })
+    }
+
     /// The library's options for these flags.
     pub fn options(&self) -> SweepOptions {
         SweepOptions {
@@ -121,6 +145,9 @@ impl SweepArgs {
             record_failures: self.record_failures.clone(),
             vary: self.vary.clone(),
             trace: super::trace(),
+            rows: self.rows_file(),
+            resume: self.resume,
+            stop: None,
         }
     }
 }
@@ -133,8 +160,39 @@ pub fn main(args: &SweepArgs) -> Result<u8, Error> {
         eprintln!("sweep: shard {shard} (from {source})");
     }
     args.output.check()?;
+    let rows = args.rows_file();
+    if let Some(path) = &rows {
+        check_writable("--rows", path)?;
+    } else if args.resume {
+        return Err(Error::flag(
+            "--resume",
+            "needs a rows file to carry on from: give --out (the rows go beside it) or --rows",
+        ));
+    }
     let provenance = Provenance::here_and_now();
-    let result = sweep::sweep(&args.options(), shard, &Terminal::default())?;
+    let interrupt = Interrupt::install()
+        .map_err(|e| Error::flag("sweep", format!("cannot watch for SIGINT and SIGTERM: {e}")))?;
+    let options = SweepOptions {
+        stop: Some(interrupt.flag()),
+        ..args.options()
+    };
+    let result = match sweep::sweep(&options, shard, &Terminal::default()) {
+        Ok(result) => result,
+        Err(Error::Interrupted { done, total, rows }) => {
+            let kept = rows.map_or_else(
+                || "not kept (no rows file: give --out or --rows to keep them)".to_string(),
+                |p| {
+                    format!(
+                        "kept in {}; carry on with the same command and --resume",
+                        p.display()
+                    )
+                },
+            );
+            eprintln!("sweep: interrupted: {done} of {total} runs done, {kept}");
+            return Ok(interrupt.exit_code());
+        }
+        Err(e) => return Err(e),
+    };
     emit(&result, &args.output, &provenance)?;
     Ok(exit_code(&result))
 }

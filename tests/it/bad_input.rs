@@ -487,7 +487,12 @@ fn batch_outputs_leave_only_themselves() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names, ["p.png", "r.csv", "r.json"]);
+    // The outputs, and the rows file (and its status) that a killed sweep
+    // would have resumed from: no hidden temporary file.
+    assert_eq!(
+        names,
+        ["p.png", "r.csv", "r.json", "r.rows.jsonl", "r.status.json"]
+    );
     let png = image::open(&plot).expect("the plot is a whole PNG");
     assert!(png.width() > 0);
 }

@@ -449,7 +449,7 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
         .arg(p("s1.json"))
         .arg(p("s1.json")));
     assert_eq!(code, 2);
-    assert!(err.contains("given twice"), "{err}");
+    assert!(err.contains("the shards overlap"), "{err}");
     let mut other: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(p("s1.json")).unwrap()).unwrap();
     other["sweep"]["seed"] = 11.into();

@@ -12,6 +12,7 @@ mod mutation;
 mod ompl;
 mod planning;
 mod recording;
+mod resume;
 mod scene_fuzz;
 mod sensing;
 mod twin;

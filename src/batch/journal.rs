@@ -1,0 +1,410 @@
+//! A sweep's rows file: every finished run appended as one line of JSON
+//! the moment it finishes, so that a sweep killed at any point keeps every
+//! run it finished, and `--resume` carries on from them.
+//!
+//! The file is JSON Lines. Its first line is a [`Header`]: what sweep
+//! (and shard) the rows belong to, and which build ran them; every other
+//! line is one [`RunRow`], in the order the runs finished. Each line is
+//! written with one `write` call, so a kill leaves at most the last line
+//! half written, and that line (no newline at its end, or not a row) is
+//! dropped when the file is opened again: its run is done again.
+//!
+//! Beside it, a small status file (see [`status_path`]) says how far the
+//! sweep has got, for a batch job that cannot see the terminal: runs done
+//! of the total, runs per second and the time left, rewritten whole at
+//! most once a second.
+
+use super::result::SweepSpec;
+use super::shard::Shard;
+use super::stats::RunRow;
+use crate::error::Error;
+use crate::scene::{FieldError, PlannerKind, SceneError};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
+use std::fs::File;
+use std::io::{Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+/// The rows file format's version, in every header.
+pub const FORMAT: u32 = 1;
+
+/// The first line of a rows file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Header {
+    /// [`FORMAT`]; also what marks the file as a rows file.
+    pub armtwin_rows: u32,
+    /// The sweep the rows belong to.
+    pub sweep: SweepSpec,
+    /// The shard (`null`: the whole sweep).
+    pub shard: Option<Shard>,
+    /// Runs of this shard in all (layouts it owns times planners).
+    pub runs: usize,
+    /// The build that ran them (see [`build_id`]): another build may give
+    /// other numbers, so its rows are not mixed with this one's.
+    pub build: String,
+}
+
+/// The rows file `path` is the default for: beside the first of the
+/// sweep's output files (`r.json` -> `r.rows.jsonl`).
+pub fn default_path(output: &Path) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map_or_else(|| "sweep".into(), |s| s.to_string_lossy().into_owned());
+    output.with_file_name(format!("{stem}.rows.jsonl"))
+}
+
+/// The status file beside rows file `rows` (`r.rows.jsonl` ->
+/// `r.status.json`).
+pub fn status_path(rows: &Path) -> PathBuf {
+    let name = rows
+        .file_name()
+        .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+    let stem = name
+        .strip_suffix(".rows.jsonl")
+        .or_else(|| name.strip_suffix(".jsonl"))
+        .unwrap_or(&name);
+    rows.with_file_name(format!("{stem}.status.json"))
+}
+
+/// This build's identity: the crate's version and a hash of the running
+/// executable, so that a rebuilt binary (even of the same version) is
+/// told apart from the one that wrote a file.
+pub fn build_id() -> String {
+    let version = env!("CARGO_PKG_VERSION");
+    let hash = std::env::current_exe()
+        .and_then(std::fs::read)
+        .map(|bytes| format!("{:016x}", word_hash(&bytes)))
+        .unwrap_or_else(|_| "unknown".into());
+    format!("{version}+{hash}")
+}
+
+/// FNV-1a over 8-byte words: a megabyte a millisecond, for an
+/// executable's tens of megabytes.
+fn word_hash(bytes: &[u8]) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut words = bytes.chunks_exact(8);
+    for w in &mut words {
+        h ^= u64::from_le_bytes(w.try_into().expect("8 bytes"));
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    for &b in words.remainder() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+/// How far a sweep has got, as the status file says it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Status {
+    /// `running`, `interrupted` or `finished`.
+    pub state: String,
+    /// Runs with a row (earlier processes' included).
+    pub done: usize,
+    /// Runs of the shard in all.
+    pub total: usize,
+    /// Runs per second this process has finished.
+    pub runs_per_second: f64,
+    /// Seconds left at that rate (`null` before the first run).
+    pub seconds_left: Option<f64>,
+}
+
+/// An open rows file, appended to by the sweep's workers.
+#[derive(Debug)]
+pub struct Journal {
+    path: PathBuf,
+    file: Mutex<File>,
+    progress: Mutex<Tally>,
+}
+
+/// What the status file is made from.
+#[derive(Debug)]
+struct Tally {
+    /// Rows on disk before this process began.
+    before: usize,
+    /// Rows this process wrote.
+    now: usize,
+    total: usize,
+    started: Instant,
+    written: Option<Instant>,
+}
+
+impl Tally {
+    fn status(&self, state: &str) -> Status {
+        let elapsed = self.started.elapsed().as_secs_f64();
+        let rate = if elapsed > 0.0 {
+            self.now as f64 / elapsed
+        } else {
+            0.0
+        };
+        let done = self.before + self.now;
+        Status {
+            state: state.into(),
+            done,
+            total: self.total,
+            runs_per_second: (rate * 1000.0).round() / 1000.0,
+            seconds_left: (rate > 0.0)
+                .then(|| ((self.total.saturating_sub(done)) as f64 / rate).round()),
+        }
+    }
+}
+
+/// What [`Journal::open`] found.
+#[derive(Debug)]
+pub struct Opened {
+    /// The file, ready for the runs still to do.
+    pub journal: Journal,
+    /// The rows already on disk (empty unless resuming), each run once.
+    pub done: Vec<RunRow>,
+    /// Whether a half-written last line was dropped.
+    pub dropped_partial: bool,
+}
+
+/// A bad rows file: its path and what is wrong (exit code 2).
+fn bad(path: &Path, field: &str, message: impl Into<String>) -> Error {
+    Error::Input(SceneError::new(path, FieldError::new(field, message)))
+}
+
+impl Journal {
+    /// Opens the rows file `path` for the sweep `header` describes.
+    ///
+    /// With `resume`, a file that holds rows of the same sweep, shard and
+    /// build gives them back and is appended to; one of another sweep is
+    /// refused, naming the first field that differs; no file starts the
+    /// sweep afresh. Without `resume`, a file of a finished sweep is
+    /// replaced, but one holding an unfinished sweep's rows is refused
+    /// rather than thrown away. A file that is not a rows file is never
+    /// overwritten. `owns` says which (layout, planner) runs are this
+    /// sweep's: a row of any other is refused.
+    pub fn open(
+        path: &Path,
+        header: &Header,
+        resume: bool,
+        owns: impl Fn(usize, PlannerKind) -> bool,
+    ) -> Result<Opened, Error> {
+        let existing = match std::fs::read(path) {
+            Ok(bytes) => Some(bytes),
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+            Err(e) => return Err(bad(path, "", format!("cannot read: {e}"))),
+        };
+        let Some(bytes) = existing else {
+            return Self::create(path, header);
+        };
+        let text = String::from_utf8_lossy(&bytes);
+        let mut lines = text.split_inclusive('\n');
+        let first = lines.next().unwrap_or("");
+        let theirs: Header = serde_json::from_str(first.trim_end()).map_err(|_| {
+            bad(
+                path,
+                "",
+                "exists and is not an armtwin sweep rows file: not overwritten (choose another --rows or remove it)",
+            )
+        })?;
+        // Complete lines that are rows; a half-written last one is dropped.
+        let mut rows = Vec::new();
+        let mut kept = first.len();
+        let mut dropped_partial = false;
+        let mut seen = BTreeSet::new();
+        let all: Vec<&str> = lines.collect();
+        for (k, line) in all.iter().enumerate() {
+            let last = k + 1 == all.len();
+            let row = line
+                .strip_suffix('\n')
+                .and_then(|l| serde_json::from_str::<RunRow>(l).ok());
+            match row {
+                Some(row) => {
+                    kept += line.len();
+                    if seen.insert((row.layout, row.planner)) {
+                        rows.push(row);
+                    }
+                }
+                None if last => dropped_partial = true,
+                None => {
+                    return Err(bad(
+                        path,
+                        &format!("line {}", k + 2),
+                        "is not a run's row: the file is damaged (remove it to start over)",
+                    ));
+                }
+            }
+        }
+        if !resume {
+            if rows.len() < theirs.runs {
+                return Err(bad(
+                    path,
+                    "",
+                    format!(
+                        "holds {} of {} runs of an unfinished sweep: add --resume to carry on with them, or remove the file to start over",
+                        rows.len(),
+                        theirs.runs
+                    ),
+                ));
+            }
+            return Self::create(path, header);
+        }
+        if let Some((field, ours, theirs)) = difference(header, &theirs) {
+            return Err(bad(
+                path,
+                &field,
+                format!(
+                    "is {theirs} there but {ours} in this sweep: --resume carries on the same sweep only (remove the file to start over)"
+                ),
+            ));
+        }
+        if let Some(row) = rows.iter().find(|r| !owns(r.layout, r.planner)) {
+            return Err(bad(
+                path,
+                "rows",
+                format!(
+                    "layout {} with {} is not a run of this sweep",
+                    row.layout, row.planner
+                ),
+            ));
+        }
+        let mut file = std::fs::OpenOptions::new()
+            .read(true)
+            .write(true)
+            .open(path)
+            .map_err(|e| bad(path, "", format!("cannot open: {e}")))?;
+        // Cut the half-written line, so that the next row starts a line.
+        let cut = |e: std::io::Error| bad(path, "", format!("cannot write: {e}"));
+        file.set_len(kept as u64).map_err(cut)?;
+        file.seek(std::io::SeekFrom::End(0)).map_err(cut)?;
+        let before = rows.len();
+        Ok(Opened {
+            journal: Journal::with_file(path, file, before, header.runs),
+            done: rows,
+            dropped_partial,
+        })
+    }
+
+    /// Writes a new file holding only `header`.
+    fn create(path: &Path, header: &Header) -> Result<Opened, Error> {
+        let fail = |e: std::io::Error| Error::Output {
+            path: path.to_path_buf(),
+            what: "cannot write",
+            source: Box::new(e),
+        };
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(fail)?;
+        }
+        let mut file = File::create(path).map_err(fail)?;
+        // Serialising our own plain structs cannot fail.
+        let line = serde_json::to_string(header).expect("header serialises") + "\n";
+        file.write_all(line.as_bytes()).map_err(fail)?;
+        Ok(Opened {
+            journal: Journal::with_file(path, file, 0, header.runs),
+            done: Vec::new(),
+            dropped_partial: false,
+        })
+    }
+
+    fn with_file(path: &Path, file: File, before: usize, total: usize) -> Self {
+        Journal {
+            path: path.to_path_buf(),
+            file: Mutex::new(file),
+            progress: Mutex::new(Tally {
+                before,
+                now: 0,
+                total,
+                started: Instant::now(),
+                written: None,
+            }),
+        }
+    }
+
+    /// The rows file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Appends one finished run, whole, with one write, and brings the
+    /// status file up to date (at most once a second).
+    pub fn append(&self, row: &RunRow) -> Result<(), Error> {
+        let line = serde_json::to_string(row).expect("row serialises") + "\n";
+        {
+            let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
+            file.write_all(line.as_bytes()).map_err(|e| Error::Write {
+                path: self.path.clone(),
+                source: Box::new(e),
+            })?;
+        }
+        let mut tally = self.progress.lock().unwrap_or_else(|e| e.into_inner());
+        tally.now += 1;
+        let due = tally
+            .written
+            .is_none_or(|at| at.elapsed() >= Duration::from_secs(1));
+        if due {
+            tally.written = Some(Instant::now());
+            let status = tally.status("running");
+            drop(tally);
+            self.write_status(&status);
+        }
+        Ok(())
+    }
+
+    /// Writes the status file as the sweep ends: `finished` or
+    /// `interrupted`.
+    pub fn close(&self, state: &str) -> Status {
+        let status = self
+            .progress
+            .lock()
+            .unwrap_or_else(|e| e.into_inner())
+            .status(state);
+        self.write_status(&status);
+        status
+    }
+
+    /// Best effort: the status is a convenience, and a sweep is not
+    /// stopped because it could not be written.
+    fn write_status(&self, status: &Status) {
+        let json = serde_json::to_string_pretty(status).expect("status serialises") + "\n";
+        let _ = crate::export::write_atomically(&status_path(&self.path), json);
+    }
+}
+
+/// The first field in which `ours` and `theirs` differ, with both values
+/// (as JSON), or `None` when they are the same sweep: the sweep's own
+/// fields first (what the user changed), then the shard, the build, and
+/// the run count that follows from them.
+fn difference(ours: &Header, theirs: &Header) -> Option<(String, String, String)> {
+    fn json<T: Serialize>(v: &T) -> serde_json::Value {
+        serde_json::to_value(v).unwrap_or_default()
+    }
+    let shard = |h: &Header| {
+        h.shard
+            .map_or("the whole sweep".to_string(), |s| format!("shard {s}"))
+    };
+    let sides = [
+        ("sweep", json(&ours.sweep), json(&theirs.sweep)),
+        ("shard", json(&shard(ours)), json(&shard(theirs))),
+        ("build", json(&ours.build), json(&theirs.build)),
+        ("runs", json(&ours.runs), json(&theirs.runs)),
+        (
+            "armtwin_rows",
+            json(&ours.armtwin_rows),
+            json(&theirs.armtwin_rows),
+        ),
+    ];
+    for (name, a, b) in sides {
+        if a == b {
+            continue;
+        }
+        if let (Some(fa), Some(fb)) = (a.as_object(), b.as_object()) {
+            let keys: BTreeSet<&String> = fa.keys().chain(fb.keys()).collect();
+            for k in keys {
+                let (va, vb) = (fa.get(k), fb.get(k));
+                if va != vb {
+                    let show = |v: Option<&serde_json::Value>| {
+                        v.map_or("absent".into(), |v| v.to_string())
+                    };
+                    return Some((format!("{name}.{k}"), show(va), show(vb)));
+                }
+            }
+        }
+        return Some((name.to_string(), a.to_string(), b.to_string()));
+    }
+    None
+}
