@@ -102,6 +102,15 @@ impl Serialize for Decimal {
 /// break. Rows of a `sweep --vary` gain a column `vary.FIELD` per varied
 /// field after [`COLUMNS`], in the order of the field paths.
 pub fn rows(rows: &[RunRow]) -> String {
+    let mut bytes = Vec::new();
+    // Writing into memory cannot fail.
+    write_rows(rows, &mut bytes).expect("CSV into memory");
+    String::from_utf8(bytes).expect("CSV of UTF-8 text is UTF-8")
+}
+
+/// [`rows`], written to `to` a row at a time (a long sweep's CSV is tens
+/// of megabytes, not worth holding whole).
+pub fn write_rows(rows: &[RunRow], to: &mut impl std::io::Write) -> std::io::Result<()> {
     let writer = || {
         csv::WriterBuilder::new()
             .has_headers(false)
@@ -118,7 +127,7 @@ pub fn rows(rows: &[RunRow]) -> String {
     let mut header: Vec<String> = COLUMNS.iter().map(|c| c.to_string()).collect();
     header.extend(varied.iter().map(|f| format!("vary.{f}")));
     out.write_record(&header).expect("CSV into memory");
-    let mut bytes = out.into_inner().expect("CSV into memory");
+    to.write_all(&out.into_inner().expect("CSV into memory"))?;
     for r in rows {
         // Each row on its own writer, so that the varied cells (plain
         // numbers, never quoted) can follow serde's fields on its line.
@@ -135,9 +144,9 @@ pub fn rows(rows: &[RunRow]) -> String {
             }
             line.push(b'\n');
         }
-        bytes.extend_from_slice(&line);
+        to.write_all(&line)?;
     }
-    String::from_utf8(bytes).expect("CSV of UTF-8 text is UTF-8")
+    Ok(())
 }
 
 #[cfg(test)]

@@ -22,7 +22,7 @@ use crate::scene::{FieldError, PlannerKind, SceneError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::fs::File;
-use std::io::{Seek, Write};
+use std::io::{BufRead, BufReader, Read, Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -74,26 +74,43 @@ pub fn status_path(rows: &Path) -> PathBuf {
 pub fn build_id() -> String {
     let version = env!("CARGO_PKG_VERSION");
     let hash = std::env::current_exe()
-        .and_then(std::fs::read)
-        .map(|bytes| format!("{:016x}", word_hash(&bytes)))
+        .and_then(|exe| file_hash(&exe))
+        .map(|h| format!("{h:016x}"))
         .unwrap_or_else(|_| "unknown".into());
     format!("{version}+{hash}")
 }
 
-/// FNV-1a over 8-byte words: a megabyte a millisecond, for an
-/// executable's tens of megabytes.
-fn word_hash(bytes: &[u8]) -> u64 {
+/// FNV-1a over the file's 8-byte words, read a megabyte at a time (an
+/// executable is tens of them: a sweep should not hold it in memory).
+fn file_hash(path: &Path) -> std::io::Result<u64> {
+    let mut file = File::open(path)?;
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut words = bytes.chunks_exact(8);
-    for w in &mut words {
-        h ^= u64::from_le_bytes(w.try_into().expect("8 bytes"));
+    let mut mix = |word: u64| {
+        h ^= word;
         h = h.wrapping_mul(0x0100_0000_01b3);
+    };
+    let mut buf = vec![0u8; 1 << 20];
+    loop {
+        // Fill the buffer whole (short reads happen), so that words fall on
+        // the same boundaries whatever the reads return.
+        let mut filled = 0;
+        while filled < buf.len() {
+            match file.read(&mut buf[filled..])? {
+                0 => break,
+                n => filled += n,
+            }
+        }
+        let mut words = buf[..filled].chunks_exact(8);
+        for w in &mut words {
+            mix(u64::from_le_bytes(w.try_into().expect("8 bytes")));
+        }
+        for &b in words.remainder() {
+            mix(u64::from(b));
+        }
+        if filled < buf.len() {
+            return Ok(h);
+        }
     }
-    for &b in words.remainder() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
 }
 
 /// How far a sweep has got, as the status file says it.
@@ -184,35 +201,40 @@ impl Journal {
         resume: bool,
         owns: impl Fn(usize, PlannerKind) -> bool,
     ) -> Result<Opened, Error> {
-        let existing = match std::fs::read(path) {
-            Ok(bytes) => Some(bytes),
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
+        let file = match File::open(path) {
+            Ok(file) => file,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                return Self::create(path, header);
+            }
             Err(e) => return Err(bad(path, "", format!("cannot read: {e}"))),
         };
-        let Some(bytes) = existing else {
-            return Self::create(path, header);
-        };
-        let text = String::from_utf8_lossy(&bytes);
-        let mut lines = text.split_inclusive('\n');
-        let first = lines.next().unwrap_or("");
-        let theirs: Header = serde_json::from_str(first.trim_end()).map_err(|_| {
+        let unreadable = |e: std::io::Error| bad(path, "", format!("cannot read: {e}"));
+        let mut reader = BufReader::new(file);
+        let mut line = Vec::new();
+        reader.read_until(b'\n', &mut line).map_err(unreadable)?;
+        let theirs: Header = serde_json::from_slice(line.trim_ascii_end()).map_err(|_| {
             bad(
                 path,
                 "",
                 "exists and is not an armtwin sweep rows file: not overwritten (choose another --rows or remove it)",
             )
         })?;
-        // Complete lines that are rows; a half-written last one is dropped.
+        // Whole lines that are rows, read one at a time (a long sweep's
+        // file is tens of megabytes); a half-written last one is dropped.
         let mut rows = Vec::new();
-        let mut kept = first.len();
+        let mut kept = line.len();
         let mut dropped_partial = false;
         let mut seen = BTreeSet::new();
-        let all: Vec<&str> = lines.collect();
-        for (k, line) in all.iter().enumerate() {
-            let last = k + 1 == all.len();
+        let mut number = 1;
+        loop {
+            line.clear();
+            if reader.read_until(b'\n', &mut line).map_err(unreadable)? == 0 {
+                break;
+            }
+            number += 1;
             let row = line
-                .strip_suffix('\n')
-                .and_then(|l| serde_json::from_str::<RunRow>(l).ok());
+                .strip_suffix(b"\n")
+                .and_then(|l| serde_json::from_slice::<RunRow>(l).ok());
             match row {
                 Some(row) => {
                     kept += line.len();
@@ -220,11 +242,12 @@ impl Journal {
                         rows.push(row);
                     }
                 }
-                None if last => dropped_partial = true,
+                // Only the last line lacks its newline.
+                None if !line.ends_with(b"\n") => dropped_partial = true,
                 None => {
                     return Err(bad(
                         path,
-                        &format!("line {}", k + 2),
+                        &format!("line {number}"),
                         "is not a run's row: the file is damaged (remove it to start over)",
                     ));
                 }
@@ -407,4 +430,39 @@ fn difference(ours: &Header, theirs: &Header) -> Option<(String, String, String)
         return Some((name.to_string(), a.to_string(), b.to_string()));
     }
     None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_rows_and_status_files_go_beside_the_output() {
+        assert_eq!(
+            default_path(Path::new("out/r.json")),
+            Path::new("out/r.rows.jsonl")
+        );
+        assert_eq!(
+            status_path(Path::new("out/r.rows.jsonl")),
+            Path::new("out/r.status.json")
+        );
+        assert_eq!(
+            status_path(Path::new("mine.jsonl")),
+            Path::new("mine.status.json")
+        );
+    }
+
+    #[test]
+    fn a_rebuilt_file_hashes_differently_and_the_same_file_alike() {
+        let dir = tempfile::tempdir().unwrap();
+        let a = dir.path().join("a");
+        // Longer than one read, so that the words cross the buffer's end.
+        let mut bytes: Vec<u8> = (0..(3 << 20) + 5).map(|i| (i * 7 % 251) as u8).collect();
+        std::fs::write(&a, &bytes).unwrap();
+        let first = file_hash(&a).unwrap();
+        assert_eq!(file_hash(&a).unwrap(), first);
+        bytes[(2 << 20) + 3] ^= 1;
+        std::fs::write(&a, &bytes).unwrap();
+        assert_ne!(file_hash(&a).unwrap(), first);
+    }
 }

@@ -146,14 +146,18 @@ pub fn sweep(
         }
     }
     let site = Site::of_scene(&loaded)?;
-    let owned: Vec<usize> = (0..args.layouts).filter(|&i| shard.owns(i)).collect();
-    let layouts = owned
-        .iter()
-        .map(|&i| {
-            let seed = args.seed.wrapping_add(i as u64);
-            generate::generate(&site, args.obstacles, &args.shape, seed).map(|l| (i, seed, l))
-        })
-        .collect::<Result<Vec<_>, Error>>()?;
+    let layouts: Vec<(usize, u64)> = (0..args.layouts)
+        .filter(|&i| shard.owns(i))
+        .map(|i| (i, args.seed.wrapping_add(i as u64)))
+        .collect();
+    // Every layout is drawn once before any run, so that a table too full
+    // for the boxes is one error before the sweep, not a failure halfway;
+    // each run draws its own again (from its seed alone: the same boxes),
+    // so that a long sweep holds no layouts, only its rows.
+    let layout_of = |seed: u64| generate::generate(&site, args.obstacles, &args.shape, seed);
+    for &(_, seed) in &layouts {
+        layout_of(seed)?;
+    }
     for (flag, dir) in [
         ("--record-dir", &args.record_dir),
         ("--record-failures", &args.record_failures),
@@ -232,19 +236,31 @@ pub fn sweep(
             Varied { values, scene }
         })
     };
-    // The run of one layout: its varied scene, or the scene as it is.
-    let run_layout = |options: &RunOptions, i: usize, seed: u64, recording: Option<&Path>| {
+    // The run of one layout with one planner: its boxes and varied scene
+    // (or the scene as it is).
+    let run_layout = |planner: PlannerKind, i: usize, seed: u64, recording: Option<&Path>| {
+        let obstacles = match layout_of(seed) {
+            Ok(layout) => layout.obstacles,
+            Err(e) => {
+                let options = options_for(planner, &[]);
+                return RunRow {
+                    error: Some(e.to_string()),
+                    ..blank_row(&options, i, seed)
+                };
+            }
+        };
+        let options = options_for(planner, &obstacles);
         let Some(v) = varied_of(seed) else {
-            return run_one(&loaded, &calibration, options, i, seed, recording);
+            return run_one(&loaded, &calibration, &options, i, seed, recording);
         };
         let mut row = match &v.scene {
             Ok((scene, own)) => {
                 let calibration = own.as_ref().unwrap_or(&calibration);
-                run_one(scene, calibration, options, i, seed, recording)
+                run_one(scene, calibration, &options, i, seed, recording)
             }
             Err(e) => RunRow {
                 error: Some(e.clone()),
-                ..blank_row(options, i, seed)
+                ..blank_row(&options, i, seed)
             },
         };
         row.vary = v.values;
@@ -253,8 +269,8 @@ pub fn sweep(
 
     let work: Vec<_> = layouts
         .iter()
-        .flat_map(|(i, seed, layout)| planners.iter().map(move |&p| (*i, *seed, layout, p)))
-        .filter(|(i, _, _, p)| !done.contains(&(*i, *p)))
+        .flat_map(|&(i, seed)| planners.iter().map(move |&p| (i, seed, p)))
+        .filter(|(i, _, p)| !done.contains(&(*i, *p)))
         .collect();
     let stopped = || {
         args.stop
@@ -267,17 +283,16 @@ pub fn sweep(
     let started = Instant::now();
     let new_rows: Vec<RunRow> = pool.install(|| {
         work.into_par_iter()
-            .filter_map(|(i, seed, layout, planner)| {
+            .filter_map(|(i, seed, planner)| {
                 // Once stopped, no new run starts; those in flight finish.
                 if stopped() || failed_write.lock().is_ok_and(|e| e.is_some()) {
                     return None;
                 }
-                let options = options_for(planner, &layout.obstacles);
                 let recording = args
                     .record_dir
                     .as_ref()
                     .map(|dir| recording_of(dir, i, planner));
-                let row = run_layout(&options, i, seed, recording.as_deref());
+                let row = run_layout(planner, i, seed, recording.as_deref());
                 if let Some(journal) = &journal
                     && let Err(e) = journal.append(&row)
                 {
@@ -342,20 +357,14 @@ pub fn sweep(
         let failed: Vec<_> = rows
             .iter()
             .filter(|r| r.error.is_none() && (!r.reached || r.collisions > 0))
-            .filter_map(|r| {
-                let k = layouts.iter().position(|(i, ..)| *i == r.layout)?;
-                let (_, seed, layout) = &layouts[k];
-                Some((r, *seed, layout, r.planner))
-            })
             .collect();
         pool.install(|| {
-            failed.into_par_iter().for_each(|(row, seed, layout, planner)| {
+            failed.into_par_iter().for_each(|row| {
                 if stopped() {
                     return;
                 }
-                let options = options_for(planner, &layout.obstacles);
-                let path = recording_of(dir, row.layout, planner);
-                let again = run_layout(&options, row.layout, seed, Some(&path));
+                let path = recording_of(dir, row.layout, row.planner);
+                let again = run_layout(row.planner, row.layout, row.layout_seed, Some(&path));
                 if let Some(e) = &again.error {
                     progress.note(&format!("sweep: layout {} ({}): {e}", row.layout, row.planner));
                 } else if (&again.outcome, again.steps, again.expansions)

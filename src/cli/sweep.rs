@@ -9,7 +9,7 @@ use crate::batch::shard::{self, Shard};
 use crate::batch::sweep::{self, SweepOptions, SweepResult};
 use crate::batch::{csv, journal, parse_count, plot};
 use crate::error::Error;
-use crate::export::{check_writable, write_atomically, write_result};
+use crate::export::{check_writable, write_atomically, write_result_with};
 use crate::scene::{PlannerKind, SensorModel};
 use std::path::PathBuf;
 
@@ -210,14 +210,17 @@ pub fn emit(
     output: &OutputArgs,
     provenance: &Provenance,
 ) -> Result<(), Error> {
-    // Serialising our own plain structs cannot fail.
-    let json = serde_json::to_string_pretty(result).expect("result serialises");
+    // Written as they are made: a long sweep's result is tens of megabytes.
+    let pretty = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
+        serde_json::to_writer_pretty(&mut *w, result)?;
+        w.write_all(b"\n")
+    };
     if let Some(path) = &output.out {
-        write_result(path, format!("{json}\n"))?;
+        write_result_with(path, pretty)?;
         eprintln!("result: {}", path.display());
     }
     if let Some(path) = &output.csv {
-        write_result(path, csv::rows(&result.rows))?;
+        write_result_with(path, |w| csv::write_rows(&result.rows, &mut &mut *w))?;
         eprintln!("csv: {}", path.display());
     }
     if let Some(path) = &output.plot {
@@ -231,7 +234,8 @@ pub fn emit(
         eprintln!("ompl log: {}", path.display());
     }
     if output.json {
-        println!("{json}");
+        // A closed pipe is the reader's choice (as for `run --json`).
+        let _ = pretty(&mut std::io::BufWriter::new(std::io::stdout().lock()));
     } else {
         print!("{result}");
     }

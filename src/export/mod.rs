@@ -110,8 +110,31 @@ enum Failure {
     File(std::io::Error),
 }
 
+/// [`write_result`] for contents made as they are written: `write` gets
+/// the (buffered) file, so that a long sweep's result is never held whole.
+pub fn write_result_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Error> {
+    write_whole_with(path, write).map_err(|failure| Error::Write {
+        path: path.to_path_buf(),
+        source: match failure {
+            Failure::Folder(e) => format!("cannot create its folder: {e}").into(),
+            Failure::File(e) => Box::new(e),
+        },
+    })
+}
+
 /// The atomic write.
 fn write_whole(path: &Path, contents: &[u8]) -> Result<(), Failure> {
+    write_whole_with(path, |f| f.write_all(contents))
+}
+
+/// The atomic write, of what `write` writes.
+fn write_whole_with(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), Failure> {
     if path.file_name().is_none() {
         return Err(Failure::File(std::io::ErrorKind::InvalidInput.into()));
     }
@@ -121,9 +144,13 @@ fn write_whole(path: &Path, contents: &[u8]) -> Result<(), Failure> {
         .write(true)
         .create_new(true)
         .open(&temp)
-        .and_then(|mut f| {
-            f.write_all(contents)?;
-            f.sync_all()
+        .and_then(|f| {
+            let mut buffered = std::io::BufWriter::new(f);
+            write(&mut buffered)?;
+            buffered
+                .into_inner()
+                .map_err(std::io::IntoInnerError::into_error)?
+                .sync_all()
         })
         .and_then(|()| std::fs::rename(&temp, path));
     written.map_err(|e| {
