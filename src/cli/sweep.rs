@@ -108,8 +108,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "FILE.jsonl")]
     pub rows: Option<PathBuf>,
     /// Carry on from the runs the rows file holds (the same sweep only):
-    /// run only those with no row yet. Without a rows file it starts
-    /// afresh, so a batch job can always pass it.
+    /// run only those with no row yet. While the rows file does not exist
+    /// yet it starts afresh, so a batch job can always pass it.
     #[arg(long)]
     pub resume: bool,
     /// Where the results go.
