@@ -22,7 +22,7 @@ use crate::scene::{FieldError, PlannerKind, SceneError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read, Seek, Write};
+use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -179,6 +179,13 @@ pub struct Opened {
     pub dropped_partial: bool,
 }
 
+/// `path` opened for appending: every write lands at the file's end, in
+/// one piece, even if another process (a misconfigured second job on the
+/// same output) writes to it too.
+fn append_to(path: &Path) -> std::io::Result<File> {
+    std::fs::OpenOptions::new().append(true).open(path)
+}
+
 /// A bad rows file: its path and what is wrong (exit code 2).
 fn bad(path: &Path, field: &str, message: impl Into<String>) -> Error {
     Error::Input(SceneError::new(path, FieldError::new(field, message)))
@@ -286,15 +293,14 @@ impl Journal {
                 ),
             ));
         }
-        let mut file = std::fs::OpenOptions::new()
-            .read(true)
-            .write(true)
-            .open(path)
-            .map_err(|e| bad(path, "", format!("cannot open: {e}")))?;
         // Cut the half-written line, so that the next row starts a line.
         let cut = |e: std::io::Error| bad(path, "", format!("cannot write: {e}"));
-        file.set_len(kept as u64).map_err(cut)?;
-        file.seek(std::io::SeekFrom::End(0)).map_err(cut)?;
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open(path)
+            .and_then(|f| f.set_len(kept as u64))
+            .map_err(cut)?;
+        let file = append_to(path).map_err(cut)?;
         let before = rows.len();
         Ok(Opened {
             journal: Journal::with_file(path, file, before, header.runs),
@@ -313,10 +319,10 @@ impl Journal {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(fail)?;
         }
-        let mut file = File::create(path).map_err(fail)?;
         // Serialising our own plain structs cannot fail.
         let line = serde_json::to_string(header).expect("header serialises") + "\n";
-        file.write_all(line.as_bytes()).map_err(fail)?;
+        std::fs::write(path, line).map_err(fail)?;
+        let file = append_to(path).map_err(fail)?;
         Ok(Opened {
             journal: Journal::with_file(path, file, 0, header.runs),
             done: Vec::new(),
