@@ -119,7 +119,57 @@ impl Plan {
     }
 }
 
-/// A planner over a lattice: A*, D* Lite or the seed rule.
+/// A planner over a lattice: A*, D* Lite, MPAA* or the seed rule.
+///
+/// # The contract
+///
+/// What the twin does with a planner, one motion at a time (home to above
+/// A, down to A, and so on; `src/twin/executor/replan.rs`):
+/// 1. [`retarget`](Planner::retarget) with the motion's goal (every goal
+///    state of the inverse kinematics), then a reading of the sensor from
+///    where the arm stands.
+/// 2. [`plan`](Planner::plan) from the state the arm stands at, with an
+///    oracle that holds everything the sensor has reported so far.
+/// 3. The arm follows the path move by move, reading the sensor after
+///    each move. A reading that changes what the oracle knows ends the
+///    move there: [`update`](Planner::update) with the changed edges, then
+///    `plan` again from the state reached (a replan). The contact sensor
+///    instead checks each move before it is made; a touch removes the next
+///    state and calls [`contact`](Planner::contact) before the replan.
+/// 4. A plan that finds no path ends the run, unless an obstacle that
+///    moves may clear the way: then the arm holds still, the sensor reads
+///    again and `plan` is called again (for at most `planner.max_hold_s`).
+/// 5. The motion ends when the arm stands at a goal state. A plan that
+///    ends short of the goal (the seed rule's climb) is planned on from
+///    where it ended.
+///
+/// What a planner must do in return:
+/// - `plan` returns [`Outcome::Found`] with a path from `start` to a goal
+///   state, both inclusive, whose consecutive states are lattice
+///   neighbours joined by edges the oracle reports free
+///   ([`CollisionOracle::edge_cost`] finite), and `cost` their summed
+///   cost; a path of one state when `start` is a goal state. It returns
+///   [`Outcome::Unreachable`] only when no such path exists in what the
+///   oracle knows (`run --verify` checks every such verdict with an
+///   exhaustive search, [`connectivity`]), and [`Outcome::GaveUp`] when
+///   its own expansion limit stopped it first. `expansions` counts the
+///   states it expanded, and [`expanded`](Planner::expanded) lists them.
+/// - `update` receives the edges a discovery changed, among those any
+///   search asked the oracle about: blocked ones (`new_cost` infinite)
+///   first, then freed ones (`old_cost` infinite, when the occupancy map
+///   forgets a voxel; see [`EdgeChange::is_decrease`]). Costs only change
+///   through these calls, so a planner that keeps earlier searches (D*
+///   Lite, MPAA*) must bring them up to date here, decreases included,
+///   before the next `plan`. An edge no search asked about is not
+///   reported: its cost is whatever the oracle answers when asked.
+/// - `contact` is `update` for a state the contact sensor removed.
+/// - `retarget` drops whatever was learned about the previous goal.
+/// - The same calls in the same order give the same plans: runs, and so
+///   sweeps, are deterministic (no wall clock, no unseeded randomness).
+///
+/// An optimal planner ([`Astar`], [`DstarLite`], [`Mpaa`]) also returns a
+/// cheapest path in what the oracle knows; the tests check these against
+/// Dijkstra and against A* from scratch across replans.
 pub trait Planner {
     /// Which planner it is.
     fn kind(&self) -> PlannerKind;
