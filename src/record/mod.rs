@@ -26,7 +26,6 @@ use rerun::{
     Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, SeriesLines,
     SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
-use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -65,9 +64,10 @@ pub fn default_path(scene_name: &str) -> std::path::PathBuf {
 
 /// Why a recording file could not be opened. The message names the path,
 /// so that it can be shown to the user as it is.
-#[derive(Debug)]
+#[derive(Debug, thiserror::Error)]
 pub enum RecordError {
     /// The folder the file goes in could not be created.
+    #[error("{}: cannot create the folder: {source}", dir.display())]
     CreateFolder {
         /// The folder.
         dir: PathBuf,
@@ -75,38 +75,13 @@ pub enum RecordError {
         source: std::io::Error,
     },
     /// The file could not be opened for writing.
+    #[error("{}: cannot write the recording: {source}", path.display())]
     Save {
         /// The file.
         path: PathBuf,
         /// What Rerun said.
         source: rerun::RecordingStreamError,
     },
-}
-
-impl fmt::Display for RecordError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            Self::CreateFolder { dir, source } => {
-                write!(f, "{}: cannot create the folder: {source}", dir.display())
-            }
-            Self::Save { path, source } => {
-                write!(
-                    f,
-                    "{}: cannot write the recording: {source}",
-                    path.display()
-                )
-            }
-        }
-    }
-}
-
-impl std::error::Error for RecordError {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            Self::CreateFolder { source, .. } => Some(source),
-            Self::Save { source, .. } => Some(source),
-        }
-    }
 }
 
 /// The builder of armtwin's own streams: its application id (so that the

@@ -3,8 +3,6 @@
 //! Used to synthesise camera images of the simulated table and to know the
 //! ground truth that the vision pipeline should recover from them.
 
-use std::fmt;
-
 use nalgebra::{Matrix3, Point2, Point3, Rotation3, Vector3};
 
 /// Largest accepted image side, in pixels; larger values are almost surely a
@@ -31,18 +29,26 @@ pub struct PinholeCamera {
 }
 
 /// Why camera parameters were rejected.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum CameraError {
     /// A coordinate of the position or target is NaN or infinite.
+    #[error("camera position and look-at point must be finite numbers")]
     NonFinite,
     /// The camera sits on the point it looks at, so it has no direction.
+    #[error(
+        "camera position and look-at point are the same, so the viewing direction is undefined"
+    )]
     LooksAtItself,
     /// The focal length is not a positive finite number of pixels.
+    #[error("camera focal length must be a positive number of pixels, got {focal_px}")]
     BadFocalLength {
         /// The rejected value.
         focal_px: f64,
     },
     /// The image is empty or unreasonably large.
+    #[error(
+        "camera image size {width}x{height} is not usable; each side must be 1 to {MAX_IMAGE_SIDE} pixels and the total at most {MAX_PIXELS} pixels"
+    )]
     BadImageSize {
         /// Requested width in pixels.
         width: u32,
@@ -50,33 +56,6 @@ pub enum CameraError {
         height: u32,
     },
 }
-
-impl fmt::Display for CameraError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::NonFinite => write!(
-                f,
-                "camera position and look-at point must be finite numbers"
-            ),
-            Self::LooksAtItself => write!(
-                f,
-                "camera position and look-at point are the same, so the viewing \
-                 direction is undefined"
-            ),
-            Self::BadFocalLength { focal_px } => write!(
-                f,
-                "camera focal length must be a positive number of pixels, got {focal_px}"
-            ),
-            Self::BadImageSize { width, height } => write!(
-                f,
-                "camera image size {width}x{height} is not usable; each side must be \
-                 1 to {MAX_IMAGE_SIDE} pixels and the total at most {MAX_PIXELS} pixels"
-            ),
-        }
-    }
-}
-
-impl std::error::Error for CameraError {}
 
 impl PinholeCamera {
     /// A camera at `position` looking at `look_at` (table frame, metres),

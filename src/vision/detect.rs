@@ -6,8 +6,6 @@
 //! fraction of the pixel the marker covers, and weighting pixel centres by it
 //! gives a centroid accurate to a small fraction of a pixel.
 
-use std::fmt;
-
 use image::RgbImage;
 use nalgebra::Point2;
 
@@ -41,9 +39,10 @@ const WEIGHT_RANGE: (f64, f64) = (-0.25, 1.25);
 ///
 /// `index` is the 0-based position in the requested colours; messages print
 /// it 1-based.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 pub enum DetectError {
     /// No blob of the colour is in the image.
+    #[error("colour {} ({}) was not found in the image", .index + 1, hex(*.color))]
     NotFound {
         /// Which requested colour.
         index: usize,
@@ -51,6 +50,11 @@ pub enum DetectError {
         color: [u8; 3],
     },
     /// The colour forms several separate blobs, so the marker is ambiguous.
+    #[error(
+        "colour {} ({}) appears as {count} separate blobs in the image; expected exactly one",
+        .index + 1,
+        hex(*.color)
+    )]
     Ambiguous {
         /// Which requested colour.
         index: usize,
@@ -60,6 +64,12 @@ pub enum DetectError {
         count: usize,
     },
     /// The colour is too close to the surround to be told apart from it.
+    #[error(
+        "colour {} ({}) is too close to the surrounding colour {} to be detected",
+        .index + 1,
+        hex(*.color),
+        hex(*.surround)
+    )]
     IndistinctColor {
         /// Which requested colour.
         index: usize,
@@ -86,43 +96,6 @@ impl DetectError {
 fn hex(c: [u8; 3]) -> String {
     format!("#{:02x}{:02x}{:02x}", c[0], c[1], c[2])
 }
-
-impl fmt::Display for DetectError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            Self::NotFound { index, color } => write!(
-                f,
-                "colour {} ({}) was not found in the image",
-                index + 1,
-                hex(color)
-            ),
-            Self::Ambiguous {
-                index,
-                color,
-                count,
-            } => write!(
-                f,
-                "colour {} ({}) appears as {count} separate blobs in the image; \
-                 expected exactly one",
-                index + 1,
-                hex(color)
-            ),
-            Self::IndistinctColor {
-                index,
-                color,
-                surround,
-            } => write!(
-                f,
-                "colour {} ({}) is too close to the surrounding colour {} to be detected",
-                index + 1,
-                hex(color),
-                hex(surround)
-            ),
-        }
-    }
-}
-
-impl std::error::Error for DetectError {}
 
 /// Sub-pixel centre of the single blob of each colour in `colors`, found on
 /// a background of colour `surround`.

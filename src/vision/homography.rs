@@ -4,8 +4,6 @@
 //! table fix a homography; every other pixel on the table plane can then be
 //! converted to metres without knowing anything else about the camera.
 
-use std::fmt;
-
 use nalgebra::{DMatrix, Matrix3, Point2, Vector3};
 
 /// Two points closer than this, relative to the spread of their point set,
@@ -40,14 +38,16 @@ pub struct Homography {
 ///
 /// Index fields are 0-based positions in the input slices; the messages print
 /// them 1-based, as the marker numbers a user sees.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub enum HomographyError {
     /// Fewer than the four pairs that fix the eight degrees of freedom.
+    #[error("need at least 4 marker pairs, got {got}")]
     TooFewPoints {
         /// How many pairs were given.
         got: usize,
     },
     /// The image and table lists differ in length, so pairs cannot be formed.
+    #[error("got {image} image positions but {table} table positions; every marker needs both")]
     LengthMismatch {
         /// Number of image positions.
         image: usize,
@@ -55,11 +55,19 @@ pub enum HomographyError {
         table: usize,
     },
     /// A coordinate is NaN or infinite.
+    #[error("marker {} has a coordinate that is not a finite number", .index + 1)]
     NonFinite {
         /// The offending pair.
         index: usize,
     },
     /// Two markers share a position, so they add no information.
+    #[error(
+        "markers {} and {} have the same {} position {}",
+        .first + 1,
+        .second + 1,
+        set(*.in_image),
+        position(*.in_image, .at)
+    )]
     Repeated {
         /// The earlier of the two pairs.
         first: usize,
@@ -71,6 +79,13 @@ pub enum HomographyError {
         at: Point2<f64>,
     },
     /// With exactly four pairs, three of them lie on one line.
+    #[error(
+        "markers {}, {} and {} lie on one line in the {}; no three of the 4 markers may be collinear",
+        .a + 1,
+        .b + 1,
+        .c + 1,
+        set(*.in_image)
+    )]
     Collinear {
         /// First marker of the collinear triple.
         a: usize,
@@ -82,95 +97,49 @@ pub enum HomographyError {
         in_image: bool,
     },
     /// The pairs admit more than one homography (e.g. all but one on a line).
+    #[error(
+        "the marker positions do not determine a homography (are all but one of them on a line?); spread the markers over the table"
+    )]
     RankDeficient,
     /// The fitted matrix is not invertible.
+    #[error(
+        "the fitted homography is singular (not invertible); the markers do not span the table plane"
+    )]
     Singular,
     /// The fitted map sends a marker to infinity, which no camera view does.
+    #[error(
+        "the fitted homography sends marker {} to infinity, so the image and table positions cannot come from one camera view; check the marker order",
+        .index + 1
+    )]
     AtInfinity {
         /// The marker mapped to infinity.
         index: usize,
     },
     /// The fitted map puts markers on both sides of its horizon line, which
     /// happens when the image and table lists are in different orders.
+    #[error(
+        "the marker pairs cannot come from one camera view: marker {} would lie beyond the horizon; check that the markers are listed in the same order in the image and on the table",
+        .index + 1
+    )]
     Folded {
         /// A marker on the minority side of the horizon.
         index: usize,
     },
 }
 
-impl fmt::Display for HomographyError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let set = |in_image: bool| if in_image { "image" } else { "table" };
-        match *self {
-            Self::TooFewPoints { got } => {
-                write!(f, "need at least 4 marker pairs, got {got}")
-            }
-            Self::LengthMismatch { image, table } => write!(
-                f,
-                "got {image} image positions but {table} table positions; \
-                 every marker needs both"
-            ),
-            Self::NonFinite { index } => write!(
-                f,
-                "marker {} has a coordinate that is not a finite number",
-                index + 1
-            ),
-            Self::Repeated {
-                first,
-                second,
-                in_image,
-                at,
-            } => {
-                write!(
-                    f,
-                    "markers {} and {} have the same {} position ",
-                    first + 1,
-                    second + 1,
-                    set(in_image)
-                )?;
-                if in_image {
-                    write!(f, "({:.1}, {:.1})", at.x, at.y)
-                } else {
-                    write!(f, "({:.4}, {:.4}) m", at.x, at.y)
-                }
-            }
-            Self::Collinear { a, b, c, in_image } => write!(
-                f,
-                "markers {}, {} and {} lie on one line in the {}; \
-                 no three of the 4 markers may be collinear",
-                a + 1,
-                b + 1,
-                c + 1,
-                set(in_image)
-            ),
-            Self::RankDeficient => write!(
-                f,
-                "the marker positions do not determine a homography \
-                 (are all but one of them on a line?); spread the markers over the table"
-            ),
-            Self::Singular => write!(
-                f,
-                "the fitted homography is singular (not invertible); \
-                 the markers do not span the table plane"
-            ),
-            Self::AtInfinity { index } => write!(
-                f,
-                "the fitted homography sends marker {} to infinity, so the image and \
-                 table positions cannot come from one camera view; check the marker order",
-                index + 1
-            ),
-            Self::Folded { index } => write!(
-                f,
-                "the marker pairs cannot come from one camera view: marker {} would lie \
-                 beyond the horizon; check that the markers are listed in the same order \
-                 in the image and on the table",
-                index + 1
-            ),
-        }
-    }
+/// Which point set a clash is in.
+fn set(in_image: bool) -> &'static str {
+    if in_image { "image" } else { "table" }
 }
 
-impl std::error::Error for HomographyError {}
+/// A shared position, in pixels or metres.
+fn position(in_image: bool, at: &Point2<f64>) -> String {
+    if in_image {
+        format!("({:.1}, {:.1})", at.x, at.y)
+    } else {
+        format!("({:.4}, {:.4}) m", at.x, at.y)
+    }
+}
 
 impl Homography {
     /// Fits the homography taking `image[i]` (pixels) to `table[i]` (metres)
