@@ -16,8 +16,8 @@
 use armtwin::batch::generate::{Shape, Site, SizeRange, generate};
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{
-    ArmGeometry, Astar, CollisionOracle, Discovery, Goal, KnownWorld, Lattice, Part, Planner,
-    StateId, TableRule,
+    ArmGeometry, Astar, CollisionOracle, Discovery, FreeSpaceTables, Goal, KnownWorld, Lattice,
+    Part, Planner, StateId, TableRule, TablesStats,
 };
 use armtwin::record::Recorder;
 use armtwin::report::{RunOutcome, RunReport};
@@ -64,7 +64,28 @@ fn run(
     sensor: SensorModel,
     obstacles: &[Obstacle],
 ) -> Option<RunReport> {
+    run_with(
+        loaded,
+        calibration,
+        planner,
+        sensor,
+        obstacles,
+        &FreeSpaceTables::new(),
+    )
+}
+
+/// [`run`] drawing on `tables` for its free-space heuristic (a sweep
+/// shares one set between its runs).
+fn run_with(
+    loaded: &LoadedScene,
+    calibration: &Calibration,
+    planner: PlannerKind,
+    sensor: SensorModel,
+    obstacles: &[Obstacle],
+    tables: &FreeSpaceTables,
+) -> Option<RunReport> {
     let mut options = RunOptions::from_scene(loaded);
+    options.free_space = tables.clone();
     options.planner = planner;
     options.sensor = sensor;
     options.obstacles = obstacles.to_vec();
@@ -295,6 +316,8 @@ fn target_table() {
         PlannerKind::Mpaa,
     ];
     let (loaded, calibration) = load("seed");
+    let mut no_table = loaded.clone();
+    no_table.scene.planner.free_space_heuristic = Some(false);
     let site = Site::of_scene(&loaded).expect("the seed scene is a site");
     let one = Shape {
         size: SizeRange {
@@ -304,6 +327,31 @@ fn target_table() {
         near_path: Some(0.05),
         ..Shape::default()
     };
+    /// One column of the comparison: a planner, how it gets its free-space
+    /// tables, and what they cost.
+    struct Variant {
+        name: &'static str,
+        planner: PlannerKind,
+        /// The scene without the table (`free_space_heuristic = false`).
+        bare: bool,
+        /// One set of tables for the whole sweep, else one per run.
+        shared: bool,
+        tables: TablesStats,
+    }
+    let variant = |name, planner, bare, shared| Variant {
+        name,
+        planner,
+        bare,
+        shared,
+        tables: TablesStats::default(),
+    };
+    let mut variants = [
+        variant("astar", PlannerKind::Astar, false, true),
+        variant("dstar-lite", PlannerKind::DstarLite, false, true),
+        variant("mpaa", PlannerKind::Mpaa, false, true),
+        variant("mpaa, run", PlannerKind::Mpaa, false, false),
+        variant("mpaa, bound", PlannerKind::Mpaa, true, true),
+    ];
     #[derive(Default, Clone)]
     struct Sum {
         runs: u64,
@@ -313,12 +361,30 @@ fn target_table() {
         expansions: u64,
         plan_s: f64,
     }
-    let mut sums = vec![Sum::default(); planners.len()];
+    let mut sums = vec![Sum::default(); variants.len()];
+    let shared: Vec<FreeSpaceTables> = variants.iter().map(|_| FreeSpaceTables::new()).collect();
     for seed in 0..TARGET_LAYOUTS {
         let obstacles = generate(&site, 1, &one, seed).expect("layout").obstacles;
-        let reports: Vec<Option<RunReport>> = planners
-            .iter()
-            .map(|&p| run(&loaded, &calibration, p, SensorModel::Proximity, &obstacles))
+        let reports: Vec<Option<RunReport>> = variants
+            .iter_mut()
+            .zip(&shared)
+            .map(|(v, tables)| {
+                let scene = if v.bare { &no_table } else { &loaded };
+                let own = FreeSpaceTables::new();
+                let tables = if v.shared { tables } else { &own };
+                let r = run_with(
+                    scene,
+                    &calibration,
+                    v.planner,
+                    SensorModel::Proximity,
+                    &obstacles,
+                    tables,
+                );
+                if !v.shared {
+                    v.tables = v.tables + own.stats();
+                }
+                r
+            })
             .collect();
         let astar_placed = reports[0].as_ref().is_some_and(|r| r.reached);
         for (sum, r) in sums.iter_mut().zip(&reports) {
@@ -332,11 +398,16 @@ fn target_table() {
             sum.plan_s += r.plan_time_s;
         }
     }
+    for (v, tables) in variants.iter_mut().zip(&shared) {
+        if v.shared {
+            v.tables = tables.stats();
+        }
+    }
     println!(
         "\nproximity sensor (10 cm), {TARGET_LAYOUTS} layouts of one box near the path, whole runs summed:"
     );
     println!(
-        "{:>10} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7} {:>8} {:>7}",
+        "{:>12} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7} {:>8} {:>7} | {:>6} {:>9} {:>8} {:>8}",
         "planner",
         "runs",
         "placed",
@@ -345,22 +416,39 @@ fn target_table() {
         "expansions",
         "of A*",
         "plan s",
-        "of A*"
+        "of A*",
+        "tables",
+        "table exp",
+        "table s",
+        "table MB"
     );
-    for (p, sum) in planners.iter().zip(&sums) {
+    for (v, sum) in variants.iter().zip(&sums) {
+        // A table's work is part of the plan time (it is searched inside
+        // the plans that ask), and its expansions are counted with the
+        // runs' here, so that the ratios to A* include it.
+        let expansions = sum.expansions + v.tables.cost.expansions;
         println!(
-            "{:>10} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7.3} {:>8.3} {:>7.3}",
-            p.name(),
+            "{:>12} {:>5} {:>6} {:>22} {:>10} {:>10} {:>7.3} {:>8.3} {:>7.3} | {:>6} {:>9} {:>8.3} {:>8.1}",
+            v.name,
             sum.runs,
             sum.placed,
             sum.false_unreachable,
             sum.collisions,
-            sum.expansions,
-            sum.expansions as f64 / sums[0].expansions as f64,
+            expansions,
+            expansions as f64 / sums[0].expansions as f64,
             sum.plan_s,
-            sum.plan_s / sums[0].plan_s
+            sum.plan_s / sums[0].plan_s,
+            v.tables.tables,
+            v.tables.cost.expansions,
+            v.tables.cost.time_s,
+            v.tables.cost.bytes as f64 / 1e6
         );
     }
+    println!(
+        "(mpaa: the free-space tables made once for the sweep; mpaa, run: made by each run \
+         for itself, as a single `run` does; mpaa, bound: without them, the straight-line \
+         bound alone. Expansions and plan time include the tables'.)"
+    );
 
     let two = Shape {
         size: SizeRange {

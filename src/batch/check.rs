@@ -17,6 +17,7 @@ use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool};
 use crate::error::Error;
+use crate::planning::FreeSpaceTables;
 use crate::record::Recorder;
 use crate::report::RunReport;
 use crate::scene::{self, LoadedScene, SceneError};
@@ -215,6 +216,8 @@ pub fn check(
     }
 
     let pool = thread_pool(jobs)?;
+    // Scenes with the same arm, table and goals share their tables.
+    let tables = FreeSpaceTables::new();
     progress.start("check", files.len() as u64);
     let work: Vec<_> = files.iter().zip(loaded).zip(recordings).collect();
     let scenes: Vec<SceneOutcome> = pool.install(|| {
@@ -222,14 +225,14 @@ pub fn check(
             .map(|((file, loaded), recording)| {
                 let outcome = match (record, recording) {
                     (Record::Failures(_), Some(path)) => {
-                        let first = check_one(file, &loaded, None, trace);
+                        let first = check_one(file, &loaded, None, trace, &tables);
                         if failed(&first) {
-                            record_again(file, &loaded, first, path, trace)
+                            record_again(file, &loaded, first, path, trace, &tables)
                         } else {
                             first
                         }
                     }
-                    (_, recording) => check_one(file, &loaded, recording, trace),
+                    (_, recording) => check_one(file, &loaded, recording, trace, &tables),
                 };
                 let mut verdict = outcome.verdict.word().to_string();
                 if let Some(first) = outcome.reasons.first() {
@@ -264,8 +267,9 @@ fn record_again(
     first: SceneOutcome,
     path: PathBuf,
     trace: bool,
+    tables: &FreeSpaceTables,
 ) -> SceneOutcome {
-    let mut again = check_one(file, loaded, Some(path), trace);
+    let mut again = check_one(file, loaded, Some(path), trace, tables);
     let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
     if again.verdict != first.verdict || steps(&again) != steps(&first) {
         again.verdict = Verdict::Fail;
@@ -320,6 +324,7 @@ fn check_one(
     loaded: &Result<LoadedScene, SceneError>,
     recording: Option<PathBuf>,
     trace: bool,
+    tables: &FreeSpaceTables,
 ) -> SceneOutcome {
     let started = Instant::now();
     let stem = file.file_stem().map_or_else(
@@ -344,7 +349,7 @@ fn check_one(
         }
         Ok(loaded) => {
             outcome.name = loaded.scene.name.clone();
-            judge(loaded, recording, trace, &mut outcome);
+            judge(loaded, recording, trace, tables, &mut outcome);
         }
     }
     outcome.wall_time_s = started.elapsed().as_secs_f64();
@@ -356,11 +361,13 @@ fn judge(
     loaded: &LoadedScene,
     recording: Option<PathBuf>,
     trace: bool,
+    tables: &FreeSpaceTables,
     outcome: &mut SceneOutcome,
 ) {
     let expect = &loaded.scene.expect;
     let options = RunOptions {
         trace,
+        free_space: tables.clone(),
         ..RunOptions::from_scene(loaded)
     };
     // The mission borrows the calibration, so it runs inside this match.

@@ -16,6 +16,7 @@ use super::stats::{self, RunRow, quantize};
 use super::vary::{self, Values};
 use super::{human_duration, thread_pool};
 use crate::error::Error;
+use crate::planning::FreeSpaceTables;
 use crate::record::Recorder;
 use crate::report::RunOutcome;
 use crate::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
@@ -115,6 +116,9 @@ pub fn sweep(
         dedup(&args.planners)
     };
     let sensor = args.sensor.unwrap_or(loaded.scene.sensor.model);
+    // Every layout has the scene's arm, table and goals: the free-space
+    // tables are made once for all of them.
+    let tables = FreeSpaceTables::new();
     // A run of the sweep: the scene's settings, this planner and sensor,
     // these boxes.
     let options_for = |planner: PlannerKind, obstacles: &[Obstacle]| RunOptions {
@@ -122,6 +126,7 @@ pub fn sweep(
         sensor,
         obstacles: obstacles.to_vec(),
         trace: args.trace,
+        free_space: tables.clone(),
         ..RunOptions::from_scene(&loaded)
     };
     // What does not depend on the layout is checked once, so that a scene

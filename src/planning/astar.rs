@@ -28,7 +28,7 @@ impl Target for Goal {
         self.contains(s)
     }
     fn heuristic(&self, lattice: &Lattice, s: StateId) -> f64 {
-        Goal::heuristic(self, lattice, s)
+        self.cost_to_go(lattice, s)
     }
 }
 
@@ -114,8 +114,13 @@ impl Astar {
                 }
                 let tentative = gs + c;
                 if tentative < self.nodes.g(n) {
-                    self.nodes.set(n, tentative, s);
                     let h = target.heuristic(lattice, n);
+                    // Only the free-space table is ever infinite: the
+                    // table alone keeps `n` from the goal.
+                    if h.is_infinite() {
+                        continue;
+                    }
+                    self.nodes.set(n, tentative, s);
                     self.open.push(n, (tentative + h, h));
                 }
             }

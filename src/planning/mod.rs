@@ -10,6 +10,7 @@ pub mod astar;
 mod dense;
 pub mod dstar_lite;
 pub mod footprint;
+pub mod free_space;
 pub mod known_world;
 pub mod lattice;
 pub mod mpaa;
@@ -28,6 +29,7 @@ pub use astar::Astar;
 pub use dense::StateSet;
 pub use dstar_lite::DstarLite;
 pub use footprint::Footprint;
+pub use free_space::{CostToGo, FreeSpaceTables, TableStats, TablesStats};
 pub use known_world::{Discovery, KnownWorld, SurfacePoint, WorldChange};
 pub use lattice::{Lattice, Probe, StateId};
 pub use mpaa::Mpaa;
@@ -37,14 +39,17 @@ pub use solids::{Solid, SolidSet, TableRule};
 pub use verify::{Connectivity, connectivity};
 
 use crate::scene::PlannerKind;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 /// The goal of a motion: any of several lattice states (one per inverse
-/// kinematics solution), with the heuristic that goes with them.
+/// kinematics solution), with the heuristics that go with them.
 #[derive(Debug, Clone, Default)]
 pub struct Goal {
     states: Vec<StateId>,
     probes: Vec<Probe>,
+    /// The free-space cost-to-go, when the motion has one.
+    free_space: Option<Arc<Mutex<CostToGo>>>,
 }
 
 impl Goal {
@@ -54,7 +59,24 @@ impl Goal {
         states.sort_unstable();
         states.dedup();
         let probes = states.iter().map(|&s| lattice.probe(s)).collect();
-        Self { states, probes }
+        Self {
+            states,
+            probes,
+            free_space: None,
+        }
+    }
+
+    /// The same goal with `table`, its free-space cost-to-go (made for
+    /// these goal states), as [`Goal::cost_to_go`].
+    #[must_use]
+    pub fn with_free_space(mut self, table: Arc<Mutex<CostToGo>>) -> Self {
+        self.free_space = Some(table);
+        self
+    }
+
+    /// Whether the goal has a free-space cost-to-go.
+    pub fn has_free_space(&self) -> bool {
+        self.free_space.is_some()
     }
 
     /// The goal states.
@@ -75,6 +97,20 @@ impl Goal {
             .iter()
             .map(|g| lattice.bound(&p, g))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The best heuristic the goal has: its free-space cost-to-go where it
+    /// has one (exact in free space; infinite where the table alone cuts
+    /// `s` off), else [`Goal::heuristic`]. Admissible and consistent on
+    /// every free edge in any world that holds the table.
+    pub fn cost_to_go(&self, lattice: &Lattice, s: StateId) -> f64 {
+        let bound = self.heuristic(lattice, s);
+        match &self.free_space {
+            // Never below the bound: rounding in the table's sums must not
+            // make it the weaker of the two.
+            Some(table) => free_space::lock(table).cost(s).max(bound),
+            None => bound,
+        }
     }
 }
 

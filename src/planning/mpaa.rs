@@ -96,8 +96,9 @@ pub struct Mpaa {
     /// Per-state bookkeeping of the current search (as A*'s).
     nodes: Nodes,
     open: Heap,
-    /// Each state's heuristic in this motion: the lattice's bound, raised
-    /// by what earlier searches learned; infinite where not yet computed
+    /// Each state's heuristic in this motion: the goal's (the free-space
+    /// cost-to-go, else the lattice's bound), raised by what earlier
+    /// searches learned; infinite where not yet computed
     /// (kept, since the bound against several goal states is the cost of
     /// every push).
     h: Costs,
@@ -134,16 +135,21 @@ impl Mpaa {
         }
     }
 
-    /// The heuristic: the lattice's bound, raised by what was learned.
+    /// The heuristic: the goal's, raised by what was learned.
     fn h(&mut self, s: StateId) -> f64 {
         let known = self.h.get(s as usize);
         if known.is_finite() {
             return known;
         }
-        let base = self.goal.heuristic(&self.lattice, s);
+        let base = self.goal.cost_to_go(&self.lattice, s);
         self.h.set(s as usize, base);
         self.touch(s);
         base
+    }
+
+    /// The goal's own heuristic at `s`, before anything was learned.
+    fn base(&self, s: StateId) -> f64 {
+        self.goal.cost_to_go(&self.lattice, s)
     }
 
     fn next_of(&self, s: StateId) -> Option<StateId> {
@@ -205,10 +211,13 @@ impl Mpaa {
     /// freed edge `(u, v)` with `h(u) > c(u, v) + h(v)`, a Dijkstra-like
     /// pass in order of `h` carries the lower values back to every state
     /// whose `h` now exceeds an edge plus its neighbour's. Only states with
-    /// a learned value can exceed: the lattice's bound is consistent on
-    /// its own, and no value is lowered below it. An edge known blocked
-    /// constrains nothing; any other is taken at its free-space cost, which
-    /// is at most its real one.
+    /// a learned value can exceed: the goal's own heuristic is consistent,
+    /// and no value is lowered below it. (The free-space cost-to-go is
+    /// consistent on the edges the table leaves free, the only ones a path
+    /// can take; on an edge the table blocks it may exceed, and keeping
+    /// it there loses nothing.) An edge known blocked constrains nothing;
+    /// any other is taken at its free-space cost, which is at most its
+    /// real one.
     fn restore_consistency(&mut self, oracle: &CollisionOracle, changes: &[EdgeChange]) {
         let mut open = Heap::default();
         for c in changes.iter().filter(|c| c.is_decrease()) {
@@ -216,7 +225,7 @@ impl Mpaa {
                 if self.goal.contains(u) {
                     continue;
                 }
-                let via = c.new_cost + self.h(v);
+                let via = (c.new_cost + self.h(v)).max(self.base(u));
                 if self.h(u) > via + COST_TIE {
                     self.h.set(u as usize, via);
                     open.push(u, (via, 0.0));
@@ -239,7 +248,7 @@ impl Mpaa {
                 if oracle.edge_known_blocked(u, dir) {
                     continue;
                 }
-                let via = cost + hu;
+                let via = (cost + hu).max(self.base(p));
                 if learned > via + COST_TIE {
                     self.h.set(p as usize, via);
                     open.push(p, (via, 0.0));
@@ -317,8 +326,12 @@ impl Mpaa {
                 }
                 let tentative = gs + cost;
                 if tentative < self.nodes.g(n) {
-                    self.nodes.set(n, tentative, s);
                     let h = self.h(n);
+                    // The table alone keeps `n` from the goal.
+                    if h.is_infinite() {
+                        continue;
+                    }
+                    self.nodes.set(n, tentative, s);
                     self.open.push(n, (tentative + h, h));
                 }
             }

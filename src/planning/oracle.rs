@@ -157,6 +157,11 @@ impl CollisionOracle {
         &self.caches[self.active].geometry
     }
 
+    /// The arm's geometry without a load.
+    pub fn empty_geometry(&self) -> ArmGeometry {
+        self.caches[0].geometry.with_load(None)
+    }
+
     /// The safety margin.
     pub fn margin(&self) -> f64 {
         self.margin as f64

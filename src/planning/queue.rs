@@ -153,6 +153,18 @@ impl Heap {
     pub fn clear(&mut self) {
         self.heap.clear();
     }
+
+    /// The smallest key's first part, or infinity when empty.
+    pub fn peek_key(&self) -> f64 {
+        self.heap
+            .peek()
+            .map_or(f64::INFINITY, |Reverse((f, _, _))| f64::from_bits(*f))
+    }
+
+    /// Entries in it (stale ones included).
+    pub fn len(&self) -> usize {
+        self.heap.len()
+    }
 }
 
 #[cfg(test)]

@@ -641,6 +641,23 @@ pub struct Planner {
     /// a still world does not change by waiting).
     #[serde(default = "default_max_hold_s")]
     pub max_hold_s: f64,
+    /// Whether the planner's first search is guided by the free-space
+    /// cost-to-go (exact with nothing but the table in the way) rather
+    /// than the straight-line bound; unset: for `mpaa` and not for the
+    /// others (`astar` is the baseline; `dstar-lite` searches from the
+    /// goal, so a cost to the goal cannot guide it; `seed` climbs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_space_heuristic: Option<bool>,
+}
+
+impl Planner {
+    /// Whether [`Planner::free_space_heuristic`] is on for `kind`.
+    pub fn uses_free_space(&self, kind: PlannerKind) -> bool {
+        let can = matches!(kind, PlannerKind::Mpaa | PlannerKind::Astar);
+        can && self
+            .free_space_heuristic
+            .unwrap_or(kind == PlannerKind::Mpaa)
+    }
 }
 
 fn default_max_hold_s() -> f64 {
@@ -665,6 +682,7 @@ impl Default for Planner {
             max_expansions: default_max_expansions(),
             margin: default_margin(),
             max_hold_s: default_max_hold_s(),
+            free_space_heuristic: None,
         }
     }
 }

@@ -5,8 +5,8 @@
 
 use armtwin::kinematics::{Arm, JointLimits, Joints};
 use armtwin::planning::{
-    ArmGeometry, Astar, CollisionOracle, Discovery, DstarLite, Goal, KnownWorld, Lattice, Load,
-    Mpaa, Outcome, Planner, StateId, path_cost,
+    ArmGeometry, Astar, CollisionOracle, Discovery, DstarLite, FreeSpaceTables, Goal, KnownWorld,
+    Lattice, Load, Mpaa, Outcome, Planner, StateId, path_cost,
 };
 use armtwin::rng::Rng;
 use armtwin::scene::{Obstacle, Table};
@@ -67,6 +67,20 @@ fn random_box(rng: &mut Rng) -> Obstacle {
     }
 }
 
+/// `goal` with its free-space table, searched towards `focus`, for the
+/// oracle's arm (empty-handed, as the twin makes them).
+fn with_table(o: &CollisionOracle, goal: Goal, focus: StateId) -> Goal {
+    let table = FreeSpaceTables::new().table(
+        o.lattice(),
+        &o.empty_geometry(),
+        &table(),
+        o.margin(),
+        goal.states(),
+        focus,
+    );
+    goal.with_free_space(table)
+}
+
 /// A random free state.
 fn free_state(o: &mut CollisionOracle, rng: &mut Rng) -> StateId {
     loop {
@@ -116,9 +130,15 @@ fn astar_dstar_lite_and_mpaa_are_optimal_against_dijkstra() {
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
         let mut dstar = DstarLite::new(&lattice, goal.clone(), u64::MAX);
         let mut mpaa = Mpaa::new(&lattice, goal.clone(), u64::MAX);
+        // Both planners that take the free-space table, with it.
+        let tabled = with_table(&o, goal.clone(), start);
+        let mut astar_t = Astar::new(&lattice, tabled.clone(), u64::MAX);
+        let mut mpaa_t = Mpaa::new(&lattice, tabled, u64::MAX);
         let a = astar.plan(&mut o, start);
         let d = dstar.plan(&mut o, start);
         let m = mpaa.plan(&mut o, start);
+        let at = astar_t.plan(&mut o, start);
+        let mt = mpaa_t.plan(&mut o, start);
         match reference {
             Some(c) => {
                 compared += 1;
@@ -139,7 +159,15 @@ fn astar_dstar_lite_and_mpaa_are_optimal_against_dijkstra() {
                     "case {case}: MPAA* {} vs Dijkstra {c}",
                     m.cost
                 );
-                for p in [&d, &m] {
+                for (name, p) in [("A* with the table", &at), ("MPAA* with the table", &mt)] {
+                    assert_eq!(p.outcome, Outcome::Found, "case {case}: {name}");
+                    assert!(
+                        (p.cost - c).abs() < 1e-6,
+                        "case {case}: {name} {} vs Dijkstra {c}",
+                        p.cost
+                    );
+                }
+                for p in [&d, &m, &at, &mt] {
                     assert!((path_cost(&mut o, &p.path) - p.cost).abs() < 1e-9);
                     assert_eq!(p.path.first(), Some(&start));
                     assert!(goal.contains(*p.path.last().unwrap()));
@@ -149,6 +177,8 @@ fn astar_dstar_lite_and_mpaa_are_optimal_against_dijkstra() {
                 assert_eq!(a.outcome, Outcome::Unreachable, "case {case}");
                 assert_eq!(d.outcome, Outcome::Unreachable, "case {case}");
                 assert_eq!(m.outcome, Outcome::Unreachable, "case {case}");
+                assert_eq!(at.outcome, Outcome::Unreachable, "case {case}");
+                assert_eq!(mt.outcome, Outcome::Unreachable, "case {case}");
             }
         }
     }
@@ -161,11 +191,10 @@ fn astar_dstar_lite_and_mpaa_are_optimal_against_dijkstra() {
 #[test]
 fn dstar_lite_repairs_match_astar_from_scratch() {
     let lattice = oracle(false).lattice().clone();
-    incremental_replans_match_astar_from_scratch(&mut DstarLite::new(
-        &lattice,
-        Goal::default(),
-        u64::MAX,
-    ));
+    incremental_replans_match_astar_from_scratch(
+        &mut DstarLite::new(&lattice, Goal::default(), u64::MAX),
+        false,
+    );
 }
 
 /// MPAA*'s learned heuristic and kept paths give what A* from scratch
@@ -173,14 +202,24 @@ fn dstar_lite_repairs_match_astar_from_scratch() {
 #[test]
 fn mpaa_replans_match_astar_from_scratch() {
     let lattice = oracle(false).lattice().clone();
-    incremental_replans_match_astar_from_scratch(&mut Mpaa::new(
-        &lattice,
-        Goal::default(),
-        u64::MAX,
-    ));
+    incremental_replans_match_astar_from_scratch(
+        &mut Mpaa::new(&lattice, Goal::default(), u64::MAX),
+        false,
+    );
 }
 
-fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
+/// The same with the free-space table as MPAA*'s heuristic: costs rise
+/// and fall (freed voxels) under a heuristic that is exact in free space.
+#[test]
+fn mpaa_with_the_free_space_table_replans_as_astar_from_scratch() {
+    let lattice = oracle(false).lattice().clone();
+    incremental_replans_match_astar_from_scratch(
+        &mut Mpaa::new(&lattice, Goal::default(), u64::MAX),
+        true,
+    );
+}
+
+fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner, free_space: bool) {
     let mut rng = Rng::new(23);
     // One planner for all cases, as a run keeps one for all its motions:
     // what it searched for the last goal must not leak into the next.
@@ -190,7 +229,11 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner) {
         let g = free_state(&mut o, &mut rng);
         let goal = Goal::new(o.lattice(), &[g]);
         let lattice = o.lattice().clone();
-        dstar.retarget(goal.clone());
+        if free_space {
+            dstar.retarget(with_table(&o, goal.clone(), start));
+        } else {
+            dstar.retarget(goal.clone());
+        }
         let mut astar = Astar::new(&lattice, goal.clone(), u64::MAX);
         let mut current = start;
         // Voxels known so far, some of which a later step frees again.
@@ -508,4 +551,83 @@ fn freed_voxels_leave_the_oracle_as_if_never_seen() {
         assert!(compared > 1000, "case {case}: {compared} edges");
     }
     assert!(unblocked > 0, "no edge was unblocked: nothing was checked");
+}
+
+/// The free-space table against Dijkstra on the table-only lattice: exact
+/// where a search from the focus can need it (`f = cost + bound to the
+/// focus` within 1.5 times the focus's cost), a lower bound everywhere,
+/// consistent on every free edge, and the same whatever order it is asked
+/// in (so a sweep's threads may share it).
+#[test]
+fn the_free_space_table_is_exact_near_the_way_and_a_consistent_bound_beyond() {
+    let mut rng = Rng::new(5);
+    let mut o = oracle(false);
+    let lattice = o.lattice().clone();
+    let n = lattice.len() as StateId;
+    let mut exact_checked = 0;
+    for case in 0..4 {
+        let focus = free_state(&mut o, &mut rng);
+        let g = free_state(&mut o, &mut rng);
+        let goal = Goal::new(&lattice, &[g]);
+        let mut buf = Vec::new();
+        let reference = pathfinding::prelude::dijkstra_all(&g, |&s| {
+            lattice.neighbors(s, &mut buf);
+            buf.iter()
+                .filter_map(|&t| {
+                    let c = o.edge_cost(s, t);
+                    c.is_finite().then(|| (t, (c * 1e12).round() as u64))
+                })
+                .collect::<Vec<_>>()
+        });
+        let truth = |s: StateId| match reference.get(&s) {
+            _ if s == g => 0.0,
+            Some(&(_, c)) => c as f64 * 1e-12,
+            None => f64::INFINITY,
+        };
+        let Some(limit) = reference.get(&focus).map(|&(_, c)| 1.5 * c as f64 * 1e-12) else {
+            continue;
+        };
+        let forward = with_table(&o, goal.clone(), focus);
+        let backward = with_table(&o, goal.clone(), focus);
+        let values: Vec<f64> = (0..n).map(|s| forward.cost_to_go(&lattice, s)).collect();
+        for s in (0..n).rev() {
+            assert_eq!(
+                backward.cost_to_go(&lattice, s).to_bits(),
+                values[s as usize].to_bits(),
+                "case {case}: state {s} answered differently when asked in another order"
+            );
+        }
+        for s in 0..n {
+            if !o.state_free(s) {
+                continue;
+            }
+            let (t, d) = (values[s as usize], truth(s));
+            assert!(
+                t <= d + 1e-9,
+                "case {case}: state {s}: {t} above the free cost {d}"
+            );
+            if d + lattice.cost_lower_bound(s, focus) < limit - 1e-9 {
+                assert!(
+                    (t - d).abs() < 1e-9,
+                    "case {case}: state {s}: {t} not exact ({d})"
+                );
+                exact_checked += 1;
+            }
+            lattice.neighbors(s, &mut buf);
+            for &u in &buf {
+                let c = o.edge_cost(s, u);
+                if c.is_finite() {
+                    let tu = values[u as usize];
+                    assert!(
+                        t <= c + tu + 1e-9,
+                        "case {case}: edge {s}-{u}: {t} > {c} + {tu}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        exact_checked > 100,
+        "only {exact_checked} states checked exact"
+    );
 }

@@ -54,6 +54,10 @@ pub struct RunOptions {
     /// Print the event log to stderr as it happens (the command line's
     /// `ARMTWIN_TRACE`).
     pub trace: bool,
+    /// The free-space cost-to-go tables the planner's heuristic draws on
+    /// (`planner.free_space_heuristic`): share one set between the runs of
+    /// a sweep that have the same scene, and each table is made once.
+    pub free_space: planning::FreeSpaceTables,
 }
 
 impl RunOptions {
@@ -67,6 +71,7 @@ impl RunOptions {
             obstacles_file: None,
             verify_verdicts: false,
             trace: false,
+            free_space: planning::FreeSpaceTables::new(),
         }
     }
 }

@@ -62,7 +62,7 @@ impl Executor<'_> {
         let here = self.cell.target;
         let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
         self.straight(planner, phase, &[here, self.cell.lattice.joints(start)])?;
-        let goal = Goal::new(&self.cell.lattice, &goal_states);
+        let goal = self.goal(&goal_states, start);
         planner.retarget(goal.clone());
         let end = self.follow_plans(phase, start, &goal, planner)?;
         let q = exact
@@ -72,6 +72,29 @@ impl Executor<'_> {
             .unwrap_or_else(|| self.cell.lattice.joints(end));
         self.straight(planner, phase, &[self.cell.lattice.joints(end), q])?;
         Ok(q)
+    }
+
+    /// The goal of a motion from `start` to any of `states`, with its
+    /// free-space cost-to-go if the planner uses one. The table is made for
+    /// the empty arm even while it carries the body: a cost with less arm
+    /// in the way is still a lower bound, and the body's pose in the
+    /// gripper differs from run to run, which would make a table per run.
+    fn goal(&self, states: &[StateId], start: StateId) -> Goal {
+        let lattice = &self.cell.lattice;
+        let goal = Goal::new(lattice, states);
+        let scene = &self.cell.loaded.scene;
+        if !scene.planner.uses_free_space(self.cell.options.planner) {
+            return goal;
+        }
+        let table = self.cell.options.free_space.table(
+            lattice,
+            &self.cell.oracle.empty_geometry(),
+            &scene.table,
+            scene.planner.margin,
+            goal.states(),
+            start,
+        );
+        goal.with_free_space(table)
     }
 
     /// The lattice state next to `q` that the arm can reach from `q` in a
