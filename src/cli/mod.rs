@@ -27,6 +27,19 @@ pub fn trace() -> bool {
     std::env::var_os("ARMTWIN_TRACE").is_some()
 }
 
+/// The free-space tables of a single run: kept on disk between runs
+/// (README, "run"), in `ARMTWIN_CACHE` if set (`off`: nowhere), else in
+/// the user's cache folder.
+pub fn free_space_tables() -> crate::planning::FreeSpaceTables {
+    use crate::planning::FreeSpaceTables;
+    let dir = match std::env::var_os("ARMTWIN_CACHE") {
+        Some(v) if v == "off" => None,
+        Some(v) if !v.is_empty() => Some(std::path::PathBuf::from(v)),
+        _ => FreeSpaceTables::default_cache_dir(),
+    };
+    dir.map_or_else(FreeSpaceTables::new, FreeSpaceTables::with_disk_cache)
+}
+
 /// Prints a report to stdout, as JSON or as text. A closed pipe
 /// (`armtwin run ... | head`) is the reader's choice, not an error worth a
 /// panic.

@@ -40,6 +40,7 @@ pub fn main(args: &RunArgs) -> Result<u8, CommandError> {
     let loaded = scene::load(&args.scene)?;
     let mut options = RunOptions::from_scene(&loaded);
     options.trace = super::trace();
+    options.free_space = super::free_space_tables();
     options.planner = args.planner.unwrap_or(options.planner);
     options.sensor = args.sensor.unwrap_or(options.sensor);
     options.verify_verdicts = args.verify;
@@ -51,6 +52,8 @@ pub fn main(args: &RunArgs) -> Result<u8, CommandError> {
     let mission = twin::prepare(&loaded, &calibration, &options)?;
     let (recorder, path) = args.record.open(&loaded.scene.name)?;
     let mut report = mission.run(recorder);
+    // A cache: a table that cannot be written is searched again next time.
+    let _ = options.free_space.save();
     report.recording = path.map(|p| p.display().to_string());
     super::print(&report, args.json);
     if let Some(p) = &report.recording {

@@ -197,6 +197,11 @@ impl StateSet {
         self.members.len()
     }
 
+    /// The states it holds, in the order they came.
+    pub fn members(&self) -> &[u32] {
+        &self.members
+    }
+
     /// Whether it holds no state.
     pub fn is_empty(&self) -> bool {
         self.members.is_empty()

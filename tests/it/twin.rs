@@ -230,31 +230,84 @@ fn twenty_random_layouts_without_a_collision() {
     assert!(placed >= 15, "only {placed} of 20 layouts placed");
 }
 
+/// A run report with every wall-clock field nulled.
+fn without_times(mut v: Value) -> Value {
+    for k in [
+        "plan_time_s",
+        "wall_time_s",
+        "update_time_s",
+        "discover_time_s",
+    ] {
+        v[k] = Value::Null;
+    }
+    for m in v["motions"].as_array_mut().unwrap() {
+        m["plan_time_s"] = Value::Null;
+        for p in m["plans"].as_array_mut().unwrap() {
+            p["time_s"] = Value::Null;
+        }
+    }
+    v
+}
+
 #[test]
 fn the_same_scene_gives_the_same_run() {
     let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
     let options = RunOptions::from_scene(&loaded);
-    let strip = |r: RunReport| {
-        let mut v = serde_json::to_value(r).unwrap();
-        for k in [
-            "plan_time_s",
-            "wall_time_s",
-            "update_time_s",
-            "discover_time_s",
-        ] {
-            v[k] = Value::Null;
-        }
-        for m in v["motions"].as_array_mut().unwrap() {
-            m["plan_time_s"] = Value::Null;
-            for p in m["plans"].as_array_mut().unwrap() {
-                p["time_s"] = Value::Null;
-            }
-        }
-        v
-    };
+    let strip = |r: RunReport| without_times(serde_json::to_value(r).unwrap());
     let first = strip(run_in_process(&loaded, &options));
     let second = strip(run_in_process(&loaded, &options));
     assert_eq!(first, second);
+}
+
+/// `run` keeps its free-space tables on disk (`ARMTWIN_CACHE`): the run
+/// that writes them, the runs that read them and a run without them give
+/// the same report, and a damaged table file is searched again and
+/// written whole.
+#[test]
+fn free_space_tables_kept_on_disk_give_the_same_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run_with = |cache: &std::ffi::OsStr| {
+        let out = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+            .args(["run", "scenes/seed.toml", "--no-record", "--json"])
+            .env("ARMTWIN_CACHE", cache)
+            .output()
+            .expect("the armtwin binary runs");
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        without_times(serde_json::from_slice(&out.stdout).unwrap())
+    };
+    let tables = || -> Vec<(std::path::PathBuf, u64)> {
+        let mut t: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| (p.clone(), std::fs::metadata(&p).unwrap().len()))
+            .collect();
+        t.sort();
+        t
+    };
+    let without = run_with("off".as_ref());
+    let writing = run_with(dir.path().as_os_str());
+    let written = tables();
+    // One per motion on the lattice: to A, to B, home.
+    assert_eq!(written.len(), 3, "{written:?}");
+    assert!(
+        written
+            .iter()
+            .all(|(p, _)| p.extension().is_some_and(|e| e == "table"))
+    );
+    let reading = run_with(dir.path().as_os_str());
+    assert_eq!(writing, without);
+    assert_eq!(reading, without);
+    assert_eq!(tables(), written, "reading rewrites nothing");
+    let (damaged, len) = &written[0];
+    let bytes = std::fs::read(damaged).unwrap();
+    std::fs::write(damaged, &bytes[..bytes.len() / 2]).unwrap();
+    assert_eq!(run_with(dir.path().as_os_str()), without);
+    assert_eq!(std::fs::metadata(damaged).unwrap().len(), *len);
 }
 
 /// The contact sensor reports states, never solids: if hidden obstacles

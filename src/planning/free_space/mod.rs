@@ -22,6 +22,8 @@
 //! changes an answer, only how much of the search has been done: a table
 //! shared by runs on several threads gives each run the same answers.
 
+mod disk;
+
 use super::arm_shape::ArmGeometry;
 use super::dense::{Costs, StateSet};
 use super::known_world::KnownWorld;
@@ -29,6 +31,7 @@ use super::lattice::{Lattice, Probe, StateId};
 use super::oracle::CollisionOracle;
 use super::queue::Heap;
 use crate::scene;
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Instant;
 
@@ -132,17 +135,64 @@ impl CostToGo {
         stats
     }
 
+    /// Searches everything the table is exact for, so that no question
+    /// needs a search any more (before it is written to disk).
+    pub fn complete(&mut self) {
+        let t = Instant::now();
+        self.find_limit();
+        let limit = self.limit;
+        self.search(|t| t.open.peek_key() > limit);
+        self.stats.time_s += t.elapsed().as_secs_f64();
+    }
+
+    /// The limit and every state closed with its cost, by state.
+    fn exact_states(&self) -> (f64, Vec<(StateId, f64)>) {
+        let mut states: Vec<(StateId, f64)> = self
+            .closed
+            .members()
+            .iter()
+            .map(|&s| (s, self.g.get(s as usize)))
+            .collect();
+        states.sort_unstable_by_key(|&(s, _)| s);
+        (self.limit, states)
+    }
+
+    /// Takes the limit and closed states of a whole table written earlier
+    /// into this new one; false (and nothing taken) if they cannot be one.
+    fn restore(&mut self, limit: f64, states: &[(StateId, f64)]) -> bool {
+        let n = self.lattice.len();
+        let valid = |&(s, g): &(StateId, f64)| (s as usize) < n && g >= 0.0;
+        if self.started || limit.is_nan() || !states.iter().all(valid) {
+            return false;
+        }
+        for &(s, g) in states {
+            self.g.set(s as usize, g);
+            self.closed.insert(s);
+        }
+        self.started = true;
+        self.limit = limit;
+        true
+    }
+
+    /// Searches until the focus is closed, and sets the limit from its cost.
+    fn find_limit(&mut self) {
+        if !self.limit.is_nan() {
+            return;
+        }
+        let focus = self.focus;
+        self.search(|t| t.closed.contains(focus));
+        self.limit = if self.closed.contains(focus) {
+            SPREAD * self.g.get(focus as usize)
+        } else {
+            // The goal's whole component is closed, and the focus is not
+            // in it: every cost not closed is infinite.
+            f64::INFINITY
+        };
+    }
+
     fn decide(&mut self, s: StateId) -> f64 {
         if self.limit.is_nan() {
-            let focus = self.focus;
-            self.search(|t| t.closed.contains(focus));
-            self.limit = if self.closed.contains(focus) {
-                SPREAD * self.g.get(focus as usize)
-            } else {
-                // The goal's whole component is closed, and the focus is
-                // not in it: every cost not closed is infinite.
-                f64::INFINITY
-            };
+            self.find_limit();
             if self.closed.contains(s) {
                 return self.g.get(s as usize);
             }
@@ -246,6 +296,8 @@ struct Entry {
     table: Arc<Mutex<CostToGo>>,
     /// When it was last handed out, in hand-outs, for eviction.
     used: u64,
+    /// Whether the disk holds it whole (it was read from there, or saved).
+    on_disk: bool,
 }
 
 /// The free-space tables of a run or a sweep: one per (arm, lattice,
@@ -259,6 +311,9 @@ pub struct FreeSpaceTables {
 #[derive(Debug, Default)]
 struct Tables {
     entries: Vec<Entry>,
+    /// The folder tables are read from and saved to, with the build they
+    /// are keyed by.
+    disk: Option<(PathBuf, String)>,
     handed_out: u64,
     /// Costs of tables evicted, so that totals stay whole.
     evicted: TableStats,
@@ -283,6 +338,45 @@ impl FreeSpaceTables {
     /// No tables yet.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// No tables yet; each is read from `dir` if this build saved it
+    /// there, and [`FreeSpaceTables::save`] writes the others.
+    #[must_use]
+    pub fn with_disk_cache(dir: PathBuf) -> Self {
+        let tables = Tables {
+            disk: Some((dir, disk::build_id())),
+            ..Tables::default()
+        };
+        Self {
+            inner: Arc::new(Mutex::new(tables)),
+        }
+    }
+
+    /// The folder a user's tools keep caches in (`$XDG_CACHE_HOME`, else
+    /// `~/.cache`), for [`FreeSpaceTables::with_disk_cache`].
+    pub fn default_cache_dir() -> Option<PathBuf> {
+        disk::default_dir()
+    }
+
+    /// Writes every table not yet on disk, each searched whole first (as
+    /// far as it is exact), to the folder of
+    /// [`FreeSpaceTables::with_disk_cache`]; returns how many. Without a
+    /// folder, writes nothing.
+    pub fn save(&self) -> std::io::Result<usize> {
+        let mut tables = lock(&self.inner);
+        let Some((dir, build)) = tables.disk.clone() else {
+            return Ok(0);
+        };
+        let mut saved = 0;
+        for e in tables.entries.iter_mut().filter(|e| !e.on_disk) {
+            let mut table = lock(&e.table);
+            table.complete();
+            disk::write(&dir, &key(&build, &e.statics, &e.goal, e.focus), &table)?;
+            e.on_disk = true;
+            saved += 1;
+        }
+        Ok(saved)
     }
 
     /// The table for `goal` and `focus` on `lattice` for the arm
@@ -326,20 +420,19 @@ impl FreeSpaceTables {
             tables.evicted = tables.evicted + stats;
             tables.evictions += 1;
         }
-        let made = Arc::new(Mutex::new(CostToGo::new(
-            lattice,
-            geometry.clone(),
-            table,
-            margin,
-            &goal,
-            focus,
-        )));
+        let mut made = CostToGo::new(lattice, geometry.clone(), table, margin, &goal, focus);
+        let on_disk = tables.disk.as_ref().is_some_and(|(dir, build)| {
+            disk::read(dir, &key(build, &statics, &goal, focus))
+                .is_some_and(|(limit, states)| made.restore(limit, &states))
+        });
+        let made = Arc::new(Mutex::new(made));
         tables.entries.push(Entry {
             statics,
             goal,
             focus,
             table: made.clone(),
             used: now,
+            on_disk,
         });
         made
     }
@@ -378,6 +471,11 @@ impl std::ops::Add for TablesStats {
             cost: self.cost + b.cost,
         }
     }
+}
+
+/// A table's key on disk: the build, and all it depends on.
+fn key(build: &str, statics: &Statics, goal: &[StateId], focus: StateId) -> String {
+    format!("{build} {statics:?} goal {goal:?} focus {focus} spread {SPREAD}")
 }
 
 /// Locks `m`; a panic elsewhere while it was held leaves a table that is
