@@ -199,7 +199,12 @@ impl Plan {
 ///   before the next `plan`. An edge no search asked about is not
 ///   reported: its cost is whatever the oracle answers when asked.
 /// - `contact` is `update` for a state the contact sensor removed.
-/// - `retarget` drops whatever was learned about the previous goal.
+/// - `retarget` drops whatever was learned about the previous goal. The
+///   goal it gets carries the motion's heuristics: [`Goal::heuristic`],
+///   and [`Goal::cost_to_go`], the free-space cost-to-go where the run
+///   gave the goal one (`planner.free_space_heuristic`), else the same.
+///   Both are admissible and consistent on every free edge, whatever the
+///   sensor finds or the occupancy map forgets.
 /// - The same calls in the same order give the same plans: runs, and so
 ///   sweeps, are deterministic (no wall clock, no unseeded randomness).
 ///
