@@ -3,7 +3,6 @@
 //! business ([`crate::cli::CommandError::exit_code`]); the library only
 //! says which are the input's fault ([`Error::is_bad_input`]).
 
-use crate::record::RecordError;
 use crate::scene::SceneError;
 use std::path::PathBuf;
 
@@ -99,4 +98,26 @@ impl Error {
             Error::Input(_) | Error::Flag { .. } | Error::Merge(_) | Error::Output { .. }
         )
     }
+}
+
+/// Why a recording file could not be opened. The message names the path,
+/// so that it can be shown to the user as it is.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The folder the file goes in could not be created.
+    #[error("{}: cannot create the folder: {source}", dir.display())]
+    CreateFolder {
+        /// The folder.
+        dir: PathBuf,
+        /// What the file system said.
+        source: std::io::Error,
+    },
+    /// The file could not be opened for writing.
+    #[error("{}: cannot write the recording: {source}", path.display())]
+    Save {
+        /// The file.
+        path: PathBuf,
+        /// What Rerun said.
+        source: rerun::RecordingStreamError,
+    },
 }

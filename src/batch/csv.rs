@@ -172,6 +172,7 @@ mod tests {
             obstacles: 2,
             path_length_m: 8.0,
             placement_error_m: None,
+            max_tracking_error_m: None,
             sim_time_s: 1e-7,
             plan_time_s: 0.5,
             wall_time_s: 0.0,

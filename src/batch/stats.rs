@@ -68,6 +68,10 @@ pub struct RunRow {
     pub path_length_m: f64,
     /// The body's final distance from B, when placed.
     pub placement_error_m: Option<f64>,
+    /// Largest distance between the planned and the physical gripper over
+    /// the run (absent for a run that could not start).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_tracking_error_m: Option<f64>,
     /// Simulated time.
     pub sim_time_s: f64,
     /// Planning wall time (varies from run to run).

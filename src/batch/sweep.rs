@@ -423,6 +423,7 @@ fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -> RunRow {
         obstacles: options.obstacles.len() as u64,
         path_length_m: 0.0,
         placement_error_m: None,
+        max_tracking_error_m: None,
         sim_time_s: 0.0,
         plan_time_s: 0.0,
         wall_time_s: 0.0,
@@ -468,6 +469,7 @@ fn run_one(
             row.discovered_obstacles = r.discovered_obstacles;
             row.path_length_m = quantize(r.path_length_m);
             row.placement_error_m = r.placement_error_m.map(quantize);
+            row.max_tracking_error_m = Some(quantize(r.max_tracking_error_m));
             row.sim_time_s = quantize(r.sim_time_s);
             row.plan_time_s = quantize(r.plan_time_s);
             row.wall_time_s = quantize(r.wall_time_s);

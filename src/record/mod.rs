@@ -26,7 +26,7 @@ use rerun::{
     Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, SeriesLines,
     SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
@@ -62,27 +62,7 @@ pub fn default_path(scene_name: &str) -> std::path::PathBuf {
     std::path::Path::new(RUNS_DIR).join(format!("{name}.rrd"))
 }
 
-/// Why a recording file could not be opened. The message names the path,
-/// so that it can be shown to the user as it is.
-#[derive(Debug, thiserror::Error)]
-pub enum RecordError {
-    /// The folder the file goes in could not be created.
-    #[error("{}: cannot create the folder: {source}", dir.display())]
-    CreateFolder {
-        /// The folder.
-        dir: PathBuf,
-        /// What the file system said.
-        source: std::io::Error,
-    },
-    /// The file could not be opened for writing.
-    #[error("{}: cannot write the recording: {source}", path.display())]
-    Save {
-        /// The file.
-        path: PathBuf,
-        /// What Rerun said.
-        source: rerun::RecordingStreamError,
-    },
-}
+pub use crate::error::RecordError;
 
 /// The builder of armtwin's own streams: its application id (so that the
 /// layout applies) and the recording's name as the viewer lists it.

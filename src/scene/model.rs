@@ -41,6 +41,9 @@ pub struct Scene {
     /// The planner.
     #[serde(default)]
     pub planner: Planner,
+    /// How the physics world is integrated.
+    #[serde(default)]
+    pub physics: Physics,
     /// What a run of this scene must achieve (`armtwin check`).
     #[serde(default)]
     pub expect: Expect,
@@ -619,6 +622,38 @@ impl PlannerKind {
 impl std::fmt::Display for PlannerKind {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+/// How Rapier integrates the twin's world at each 240 Hz step: fewer
+/// iterations are faster and follow the motors' targets less closely
+/// (README, "Scene files").
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    /// Solver iterations per step (Rapier's substeps: the multibody is
+    /// brought up to date at each).
+    #[serde(default = "default_solver_iterations")]
+    pub solver_iterations: usize,
+    /// Projected Gauss-Seidel passes within each solver iteration.
+    #[serde(default = "default_pgs_iterations")]
+    pub pgs_iterations: usize,
+}
+
+fn default_solver_iterations() -> usize {
+    4
+}
+
+fn default_pgs_iterations() -> usize {
+    1
+}
+
+impl Default for Physics {
+    fn default() -> Self {
+        Self {
+            solver_iterations: default_solver_iterations(),
+            pgs_iterations: default_pgs_iterations(),
+        }
     }
 }
 

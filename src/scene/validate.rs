@@ -62,6 +62,8 @@ const BODY_FRICTION: (f64, f64) = (0.0, 2.0);
 /// centimetres, above 4 the motors near the stability limit of 240 Hz
 /// steps.
 const STIFFNESS_SCALE: (f64, f64) = (0.1, 4.0);
+/// Most solver or Gauss-Seidel iterations per physics step.
+const MAX_ITERATIONS: usize = 16;
 /// Each extent of an obstacle, metres.
 const OBSTACLE_SIZE: (f64, f64) = (0.001, 5.0);
 /// Times of a motion (waypoints, appear, vanish), simulated seconds: a
@@ -139,6 +141,17 @@ pub fn validate(scene: &Scene) -> Check {
     )?;
     sensor(&scene.sensor)?;
     map(&scene.map)?;
+    for (field, n) in [
+        ("physics.solver_iterations", scene.physics.solver_iterations),
+        ("physics.pgs_iterations", scene.physics.pgs_iterations),
+    ] {
+        if !(1..=MAX_ITERATIONS).contains(&n) {
+            return Err(FieldError::new(
+                field,
+                format!("must be between 1 and {MAX_ITERATIONS}, got {n}"),
+            ));
+        }
+    }
     if let Some(e) = sensor_samples_error(scene.sensor.voxel, &scene.obstacles) {
         return Err(FieldError::new(
             "sensor.voxel",

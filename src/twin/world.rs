@@ -185,6 +185,8 @@ impl TwinWorld {
         // separation, and a box grazing the held arm went uncounted. Exact
         // contacts every step cost 1.01x a sweep.
         world.integration_parameters.contact_recycling = false;
+        world.integration_parameters.num_solver_iterations = scene.physics.solver_iterations;
+        world.integration_parameters.num_internal_pgs_iterations = scene.physics.pgs_iterations;
 
         add_table(&mut world, &scene.table);
         let mut moving = Vec::new();

@@ -387,6 +387,16 @@ fn every_numeric_field_has_a_range() {
             "[expect]\nmax_placement_error_m = 5.0\n",
             "expect.max_placement_error_m",
         ),
+        (
+            "[planner]\n",
+            "[physics]\nsolver_iterations = 0\n\n[planner]\n",
+            "physics.solver_iterations",
+        ),
+        (
+            "[planner]\n",
+            "[physics]\npgs_iterations = 17\n\n[planner]\n",
+            "physics.pgs_iterations",
+        ),
     ] {
         let line = check_run(&seed_with(from, to), &format!("{field}:"));
         assert!(line.contains("must be between"), "{line}");

@@ -4,12 +4,13 @@
 //! A table is written whole (every state it is exact for, up to its
 //! limit), so that a table read back answers every question without a
 //! search. Its file is named by a hash of what it depends on (the arm,
-//! lattice, table, margin, goal and focus) and of the build that wrote it
-//! (the version, and the size and modification time of the executable):
-//! a table is the output of the oracle's code, so any other build makes
-//! its own rather than trust one it cannot check. The file's first line
-//! holds that key in full, and a file whose key or length is not what is
-//! expected is ignored (and replaced): it is a cache, never an input.
+//! lattice, table, margin, goal and focus), and its first lines hold the
+//! build that wrote it (the version, and the size and modification time
+//! of the executable) and that key in full. A table is the output of the
+//! oracle's code, so a file of another build is not trusted: it is
+//! replaced, which also keeps one file per key however many builds come
+//! and go. A file whose build, key or length is not what is expected is
+//! ignored (and replaced): it is a cache, never an input.
 
 use super::CostToGo;
 use std::io::Write as _;
@@ -42,11 +43,11 @@ pub fn path(dir: &Path, key: &str) -> PathBuf {
     dir.join(format!("{:016x}.table", fnv(key.as_bytes())))
 }
 
-/// The limit and the exact states of the table with `key` in `dir`, if a
-/// whole one is there.
-pub fn read(dir: &Path, key: &str) -> Option<(f64, Vec<(u32, f64)>)> {
+/// The limit and the exact states of the table with `key` that `build`
+/// wrote in `dir`, if a whole one is there.
+pub fn read(dir: &Path, build: &str, key: &str) -> Option<(f64, Vec<(u32, f64)>)> {
     let bytes = std::fs::read(path(dir, key)).ok()?;
-    let head = format!("{MAGIC}\n{key}\n");
+    let head = header(build, key);
     let body = bytes.strip_prefix(head.as_bytes())?;
     let (limit, body) = body.split_first_chunk::<8>()?;
     let (count, body) = body.split_first_chunk::<8>()?;
@@ -67,12 +68,13 @@ pub fn read(dir: &Path, key: &str) -> Option<(f64, Vec<(u32, f64)>)> {
     Some((f64::from_le_bytes(*limit), states))
 }
 
-/// Writes `table` (whole) under `key` in `dir`: into a temporary file
-/// renamed into place, so that a reader never sees half of one.
-pub fn write(dir: &Path, key: &str, table: &CostToGo) -> std::io::Result<()> {
+/// Writes `table` (whole) under `key` in `dir`, as written by `build`:
+/// into a temporary file renamed into place, so that a reader never sees
+/// half of one.
+pub fn write(dir: &Path, build: &str, key: &str, table: &CostToGo) -> std::io::Result<()> {
     std::fs::create_dir_all(dir)?;
     let (limit, states) = table.exact_states();
-    let mut bytes = format!("{MAGIC}\n{key}\n").into_bytes();
+    let mut bytes = header(build, key).into_bytes();
     bytes.extend_from_slice(&limit.to_le_bytes());
     bytes.extend_from_slice(&(states.len() as u64).to_le_bytes());
     for (s, g) in states {
@@ -87,6 +89,11 @@ pub fn write(dir: &Path, key: &str, table: &CostToGo) -> std::io::Result<()> {
     std::fs::rename(&tmp, &target).inspect_err(|_| {
         let _ = std::fs::remove_file(&tmp);
     })
+}
+
+/// The lines before a table's numbers.
+fn header(build: &str, key: &str) -> String {
+    format!("{MAGIC}\n{build}\n{key}\n")
 }
 
 /// FNV-1a, 64 bits: a file name, not a check (the key inside is that).

@@ -372,7 +372,7 @@ impl FreeSpaceTables {
         for e in tables.entries.iter_mut().filter(|e| !e.on_disk) {
             let mut table = lock(&e.table);
             table.complete();
-            disk::write(&dir, &key(&build, &e.statics, &e.goal, e.focus), &table)?;
+            disk::write(&dir, &build, &key(&e.statics, &e.goal, e.focus), &table)?;
             e.on_disk = true;
             saved += 1;
         }
@@ -422,7 +422,7 @@ impl FreeSpaceTables {
         }
         let mut made = CostToGo::new(lattice, geometry.clone(), table, margin, &goal, focus);
         let on_disk = tables.disk.as_ref().is_some_and(|(dir, build)| {
-            disk::read(dir, &key(build, &statics, &goal, focus))
+            disk::read(dir, build, &key(&statics, &goal, focus))
                 .is_some_and(|(limit, states)| made.restore(limit, &states))
         });
         let made = Arc::new(Mutex::new(made));
@@ -473,9 +473,9 @@ impl std::ops::Add for TablesStats {
     }
 }
 
-/// A table's key on disk: the build, and all it depends on.
-fn key(build: &str, statics: &Statics, goal: &[StateId], focus: StateId) -> String {
-    format!("{build} {statics:?} goal {goal:?} focus {focus} spread {SPREAD}")
+/// A table's key on disk: all it depends on.
+fn key(statics: &Statics, goal: &[StateId], focus: StateId) -> String {
+    format!("{statics:?} goal {goal:?} focus {focus} spread {SPREAD}")
 }
 
 /// Locks `m`; a panic elsewhere while it was held leaves a table that is
