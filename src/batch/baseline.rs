@@ -13,13 +13,13 @@
 //! as the reverse.
 
 use super::check::{CheckSummary, SceneOutcome, Verdict};
+pub use super::comparison::{BaselineSummary, Change, NotRun, SceneComparison};
 use crate::error::Error;
 use crate::report::RunOutcome;
 use crate::scene::{FieldError, SceneError};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::fmt;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// What the file says at the top, for a reader who finds it in a repo.
 const HEADER: &str = "\
@@ -112,67 +112,6 @@ pub struct SceneNumbers {
     /// The calibration's error at A or B, metres.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub calibration_error_m: Option<f64>,
-}
-
-/// One number that moved beyond its tolerance.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Change {
-    /// The field, as the baseline file spells it.
-    pub field: &'static str,
-    /// Its value in the baseline (`none`: the baseline has none).
-    pub was: String,
-    /// Its value now (`none`: this run has none).
-    pub now: String,
-    /// The tolerance it moved beyond (`None` for the outcome, which has
-    /// none).
-    pub tolerance: Option<String>,
-}
-
-impl fmt::Display for Change {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: was {}, now {}", self.field, self.was, self.now)?;
-        if let Some(t) = &self.tolerance {
-            write!(f, " (tolerance {t})")?;
-        }
-        Ok(())
-    }
-}
-
-/// How one scene of the run compares with the baseline.
-#[derive(Debug, Clone, PartialEq, Default, Serialize)]
-pub struct SceneComparison {
-    /// The scene is not in the baseline: reported, not failed.
-    pub new: bool,
-    /// What got worse: each fails the scene.
-    pub regressions: Vec<Change>,
-    /// What got better: reported only.
-    pub improvements: Vec<Change>,
-}
-
-/// A scene the baseline has and this run does not.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct NotRun {
-    /// Its key in the baseline.
-    pub name: String,
-    /// Its file, as the baseline says.
-    pub file: String,
-}
-
-/// The whole run against the baseline (the per-scene part is in each
-/// [`SceneOutcome::baseline`]).
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct BaselineSummary {
-    /// The baseline file.
-    pub file: PathBuf,
-    /// Scenes with a regression.
-    pub regressed: usize,
-    /// Scenes with an improvement.
-    pub improved: usize,
-    /// Scenes not in the baseline.
-    pub new: usize,
-    /// Scenes in the baseline that this run did not have: reported, not
-    /// failed (a run of a subset of the scenes is legitimate).
-    pub not_run: Vec<NotRun>,
 }
 
 /// The key of each scene of `scenes`: its name, with `-2`, `-3`, ... for

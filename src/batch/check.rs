@@ -12,7 +12,7 @@
 //! `expect.error = "FIELD"`: it passes when the run is rejected as bad input
 //! naming that field (or a field inside it) and fails otherwise.
 
-use super::baseline::{BaselineSummary, SceneComparison};
+use super::comparison::{BaselineSummary, SceneComparison};
 use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool};

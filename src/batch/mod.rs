@@ -25,8 +25,11 @@
 //! | [`progress`] | what a batch tells its caller as it runs (the command layer shows it) |
 
 pub mod baseline;
+pub mod bins;
 pub mod check;
+pub mod comparison;
 pub mod csv;
+pub mod exact;
 pub mod generate;
 pub mod journal;
 pub mod junit;

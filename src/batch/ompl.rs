@@ -14,8 +14,9 @@
 //! followed by `"; "` (it splits on that), and `nan`, `inf` or nothing for
 //! a value that does not exist (it stores those as NULL).
 
+use super::exact::quantize;
 use super::result::SweepResult;
-use super::stats::{RunRow, quantize};
+use super::stats::RunRow;
 use crate::report::RunOutcome;
 use crate::scene::PlannerKind;
 use std::fmt::Write as _;

@@ -8,9 +8,10 @@
 //! `fonts/LICENSE-DejaVu.txt`): plotters' own font loading needs
 //! fontconfig and FreeType on the machine, which a CI runner may lack.
 
+use super::bins;
 use super::result::SweepResult;
 use super::stats::RunRow;
-use super::vary::{self, Vary};
+use super::vary::Vary;
 use crate::error::Error;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
@@ -200,7 +201,7 @@ where
         .draw()?;
     for (k, &planner) in result.sweep.planners.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
-        let points: Vec<(f32, f32, f32)> = vary::planner_bins(result, vary, planner)
+        let points: Vec<(f32, f32, f32)> = bins::planner_bins(result, vary, planner)
             .iter()
             .filter(|b| b.runs > 0)
             .map(|b| {

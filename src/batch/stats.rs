@@ -8,21 +8,11 @@
 //! are taken over all runs of a planner, reached or not, so that every
 //! planner is measured on exactly the same layouts.
 
+use super::exact::quantize;
 use crate::report::RunOutcome;
 use crate::scene::PlannerKind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-
-/// Steps per unit of the decimal numbers in rows (1 nm, 1 ns). Rounding
-/// to them keeps every number short enough that JSON parsing (one exact
-/// division by a power of ten) gives back exactly the double that was
-/// written, which is what makes `merge` exact.
-const PER_UNIT: f64 = 1e9;
-
-/// `x` rounded to 1 / [`PER_UNIT`]: the double nearest `k / 10^9`.
-pub fn quantize(x: f64) -> f64 {
-    (x * PER_UNIT).round() / PER_UNIT
-}
 
 /// One run of a sweep: a layout against a planner.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -233,14 +223,5 @@ mod tests {
         assert!(distribution_u64(vec![]).is_none());
         let d = distribution_u64(vec![4, 1, 3, 2]).unwrap();
         assert_eq!((d.p50, d.p95), (2, 4));
-    }
-
-    #[test]
-    fn quantized_numbers_survive_json() {
-        for x in [0.000_197_360_121_012, 1.002_911_712_345, 8.5, 0.1 + 0.2] {
-            let q = quantize(x);
-            let back: f64 = serde_json::from_str(&serde_json::to_string(&q).unwrap()).unwrap();
-            assert_eq!(back.to_bits(), q.to_bits(), "{x}");
-        }
     }
 }

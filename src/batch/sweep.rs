@@ -7,12 +7,14 @@
 //! other. The exit code is 1 when any run touched an obstacle (collisions
 //! must be 0), else 0: unreachable layouts are data, not failures.
 
+use super::bins;
+use super::exact::quantize;
 use super::generate::{self, Shape, Site};
 use super::journal::{self, Header, Journal};
 use super::progress::Progress;
 pub use super::result::{SweepResult, SweepSpec};
 use super::shard::Shard;
-use super::stats::{self, RunRow, quantize};
+use super::stats::{self, RunRow};
 use super::vary::{self, Values};
 use super::{human_duration, thread_pool};
 use crate::error::Error;
@@ -578,7 +580,7 @@ impl fmt::Display for SweepResult {
                 )?;
             }
         }
-        f.write_str(&vary::rates_table(self))
+        f.write_str(&bins::rates_table(self))
     }
 }
 

@@ -4,12 +4,14 @@
 
 pub mod executor;
 pub mod occupancy;
+mod options;
 mod preflight;
 pub mod sensor;
 pub mod sensor_noise;
 pub mod trajectory;
 pub mod world;
 
-pub use executor::{Mission, RunOptions, prepare};
+pub use executor::{Mission, prepare};
+pub use options::RunOptions;
 pub use sensor::Sensor;
 pub use world::TwinWorld;

@@ -13,7 +13,7 @@ use crate::scene::{FieldError, LoadedScene, SceneError, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::{Point3, Vector3};
 
-use super::executor::RunOptions;
+use super::options::RunOptions;
 
 /// Gap left between the suction cup and the body's top when grasping, and
 /// between the body and the table when releasing.

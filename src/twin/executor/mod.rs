@@ -20,6 +20,7 @@ mod report;
 
 use report::RunStats;
 
+use super::options::RunOptions;
 use super::preflight::{self, Waypoints};
 use super::sensor::{Reading, Sensor};
 use super::sensor_noise::{DelayLine, Imperfection};
@@ -31,50 +32,9 @@ use crate::planning::{
 };
 use crate::record::Recorder;
 use crate::report::RunReport;
-use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
+use crate::scene::LoadedScene;
 use crate::vision::Calibration;
 use std::time::Instant;
-
-/// What to run: the scene's settings, possibly overridden on the command
-/// line.
-#[derive(Debug, Clone)]
-pub struct RunOptions {
-    /// The planning algorithm.
-    pub planner: PlannerKind,
-    /// The sensor model.
-    pub sensor: SensorModel,
-    /// The hidden obstacles.
-    pub obstacles: Vec<Obstacle>,
-    /// The layout file they came from, when not the scene (for errors).
-    pub obstacles_file: Option<std::path::PathBuf>,
-    /// Check every "no path" verdict with an independent exhaustive search
-    /// on the same knowledge (slow where the lattice is open on both sides;
-    /// for regression suites and tests).
-    pub verify_verdicts: bool,
-    /// Print the event log to stderr as it happens (the command line's
-    /// `ARMTWIN_TRACE`).
-    pub trace: bool,
-    /// The free-space cost-to-go tables the planner's heuristic draws on
-    /// (`planner.free_space_heuristic`): share one set between the runs of
-    /// a sweep that have the same scene, and each table is made once.
-    pub free_space: planning::FreeSpaceTables,
-}
-
-impl RunOptions {
-    /// The scene's own settings.
-    pub fn from_scene(loaded: &LoadedScene) -> Self {
-        let s = &loaded.scene;
-        Self {
-            planner: s.planner.algorithm,
-            sensor: s.sensor.model,
-            obstacles: s.obstacles.clone(),
-            obstacles_file: None,
-            verify_verdicts: false,
-            trace: false,
-            free_space: planning::FreeSpaceTables::new(),
-        }
-    }
-}
 
 /// Why a mission stopped short.
 #[derive(Debug, Clone, PartialEq)]
