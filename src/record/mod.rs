@@ -6,11 +6,21 @@
 //! `src/record/paths.rs`, the only file that spells entity paths; the
 //! timelines are `step` (lattice moves executed) and `sim_time` (seconds).
 //! Logging errors are ignored: a viewer that goes away must not end a run.
+//!
+//! Here: the recorder and what it logs as the run goes. Where a stream
+//! goes is `stream.rs`; what is logged once, at the start (the scene, the
+//! camera and its calibration), `scene.rs`; the viewer's layout
+//! `blueprint.rs`; colours and sizes `style.rs`.
 
 mod blueprint;
 mod columns;
 mod paths;
+mod scene;
+mod stream;
 pub(crate) mod style;
+
+pub use crate::error::RecordError;
+pub use stream::{APPLICATION_ID, RUNS_DIR, default_path, file_stream, stream_builder};
 
 use crate::kinematics::Joints;
 use crate::planning::arm_shape::PartShape;
@@ -23,17 +33,14 @@ use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
 use rerun::{
     Boxes3D, Clear, Cylinders3D, EncodedImage, FillMode, Image, LineStrips3D, Pinhole, Points2D,
-    Points3D, Quaternion, Radius, RecordingStream, RecordingStreamBuilder, SeriesLines,
-    SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
+    Points3D, Quaternion, Radius, RecordingStream, SeriesLines, SeriesPoints, TextLog,
+    TextLogLevel, Transform3D, ViewCoordinates,
 };
 use std::path::Path;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-/// Rerun application id of armtwin's own recordings. The viewer applies a
-/// recording's layout by application id, so every run shares one.
-pub const APPLICATION_ID: &str = "armtwin";
 /// Above this many expanded states, `expanded` logs a deterministic subsample.
 pub const MAX_EXPANDED_POINTS: usize = 50_000;
 /// The trail is logged in pieces of at most this many points, each piece a
@@ -47,45 +54,6 @@ pub const KNOWN_PIECE: usize = 512;
 
 /// Trail points closer than this to the previous one are not added (m).
 const TRAIL_MIN_STEP: f32 = 5e-4;
-
-/// Folder of the default recordings (`runs/<scene name>.rrd`), for `run`
-/// and `check` alike.
-pub const RUNS_DIR: &str = "runs";
-
-/// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
-pub fn default_path(scene_name: &str) -> std::path::PathBuf {
-    let name = if scene_name.trim().is_empty() {
-        "recording"
-    } else {
-        scene_name
-    };
-    std::path::Path::new(RUNS_DIR).join(format!("{name}.rrd"))
-}
-
-pub use crate::error::RecordError;
-
-/// The builder of armtwin's own streams: its application id (so that the
-/// layout applies) and the recording's name as the viewer lists it.
-pub fn stream_builder(name: &str) -> RecordingStreamBuilder {
-    RecordingStreamBuilder::new(APPLICATION_ID).recording_name(name)
-}
-
-/// A stream into the `.rrd` file at `path`, named `name`; the file's folder
-/// is created if needed, so that `runs/` need not exist beforehand.
-pub fn file_stream(path: &Path, name: &str) -> Result<RecordingStream, RecordError> {
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(|source| RecordError::CreateFolder {
-            dir: dir.to_path_buf(),
-            source,
-        })?;
-    }
-    stream_builder(name)
-        .save(path)
-        .map_err(|source| RecordError::Save {
-            path: path.to_path_buf(),
-            source,
-        })
-}
 
 /// Writes a run to Rerun. A disabled recorder holds nothing: every method
 /// returns at once.
@@ -265,230 +233,6 @@ impl Recorder {
                 columns.set_time(step, sim_time_s);
             }
         }
-    }
-
-    /// Once at the start: coordinates, table, the run's hidden obstacles
-    /// (the scene's, or the layout that replaced them), A and B,
-    /// calibration markers, the arm base and the default blueprint.
-    pub fn scene(&self, scene: &Scene, obstacles: &[Obstacle]) {
-        let Some(inner) = &self.inner else { return };
-        // The run may log from another thread than the one that made the
-        // recorder, and what is logged without a time becomes static.
-        self.set_time(0, 0.0);
-        let rec = &inner.rec;
-        blueprint::send(rec, scene, obstacles);
-        let _ = rec.log_static(paths::ROOT, &ViewCoordinates::RIGHT_HAND_Z_UP());
-
-        let t = &scene.table;
-        let center = [
-            0.5 * (t.x[0] + t.x[1]),
-            0.5 * (t.y[0] + t.y[1]),
-            -0.5 * t.thickness,
-        ];
-        let half = [
-            0.5 * (t.x[1] - t.x[0]),
-            0.5 * (t.y[1] - t.y[0]),
-            0.5 * t.thickness,
-        ];
-        let _ = rec.log_static(
-            paths::TABLE,
-            &Boxes3D::from_centers_and_half_sizes([f3(center)], [f3(half)])
-                .with_colors([style::TABLE])
-                .with_fill_mode(FillMode::Solid),
-        );
-        let markers = &scene.camera.markers;
-        let _ = rec.log_static(
-            paths::TABLE_MARKERS,
-            &Points3D::new(markers.iter().map(|m| on_table(m.table)))
-                .with_radii([style::TABLE_MARKER_RADIUS])
-                .with_colors((0..markers.len()).map(style::marker_color))
-                .with_labels((1..=markers.len()).map(|i| format!("M{i}")))
-                .with_show_labels(false),
-        );
-
-        let (a, b) = (scene.task.a.table, scene.task.b.table);
-        let (points, labels, colors): (Vec<_>, Vec<_>, Vec<_>) =
-            [(a, "A", POINT_A_COLOR), (b, "B", POINT_B_COLOR)]
-                .into_iter()
-                .filter_map(|(p, l, c)| p.map(|p| (on_table(p), l, style::rgb(c))))
-                .collect();
-        if !points.is_empty() {
-            let _ = rec.log_static(
-                paths::TASK,
-                &Points3D::new(points)
-                    .with_radii([style::TASK_RADIUS])
-                    .with_colors(colors)
-                    .with_labels(labels)
-                    .with_show_labels(true),
-            );
-        }
-
-        // A moving obstacle is drawn at every frame instead (see
-        // [`Recorder::moving_obstacle`]).
-        for (i, o) in obstacles.iter().enumerate().filter(|(_, o)| !o.is_moving()) {
-            let half = o.size.map(|s| 0.5 * s);
-            let _ = rec.log_static(
-                paths::hidden(i),
-                &Boxes3D::from_centers_and_half_sizes([f3(o.center)], [f3(half)])
-                    .with_quaternions([yaw_quaternion(o.yaw_deg.to_radians())])
-                    .with_colors([style::HIDDEN])
-                    .with_fill_mode(FillMode::TransparentFillMajorWireframe)
-                    .with_labels([format!("hidden {i}")])
-                    .with_show_labels(false),
-            );
-        }
-
-        // The base: a flat disc under the column.
-        let r = (3.0 * scene.arm.link_radius).max(0.03) as f32;
-        let base = scene.arm.base;
-        let _ = rec.log_static(
-            paths::ARM_BASE,
-            &Cylinders3D::from_lengths_and_radii([0.02f32], [r])
-                .with_centers([[base[0] as f32, base[1] as f32, base[2] as f32 + 0.01]])
-                .with_colors([style::ARM_BASE])
-                .with_fill_mode(FillMode::Solid),
-        );
-
-        self.series_styles();
-    }
-
-    /// Names and colours of the scalar series (static).
-    fn series_styles(&self) {
-        let Some(inner) = &self.inner else { return };
-        let rec = &inner.rec;
-        // The expanded states and the sensor rays change at every plan and
-        // step and go out in columns (see `columns.rs`); their looks do not.
-        let _ = rec.log_static(
-            paths::EXPANDED,
-            &Points3D::update_fields()
-                .with_radii([style::EXPANDED_RADIUS])
-                .with_colors([style::EXPANDED]),
-        );
-        let _ = rec.log_static(
-            paths::SENSOR,
-            &LineStrips3D::update_fields()
-                .with_radii([style::SENSOR_RADIUS])
-                .with_colors([style::SENSOR]),
-        );
-        for (j, name) in JOINT_NAMES.iter().enumerate() {
-            let _ = rec.log_static(
-                paths::joint(name, "actual"),
-                &SeriesLines::new()
-                    .with_names([format!("{name} actual")])
-                    .with_colors([style::rgb(style::JOINTS[j])])
-                    .with_widths([style::JOINT_ACTUAL_WIDTH]),
-            );
-            let _ = rec.log_static(
-                paths::joint(name, "target"),
-                &SeriesLines::new()
-                    .with_names([format!("{name} target")])
-                    .with_colors([style::pale(style::JOINTS[j])])
-                    .with_widths([style::JOINT_TARGET_WIDTH]),
-            );
-        }
-        let _ = rec.log_static(
-            paths::TRACKING_ERROR,
-            &SeriesLines::new()
-                .with_names(["tracking error (mm)"])
-                .with_colors([style::TRACKING])
-                .with_widths([style::TRACKING_WIDTH]),
-        );
-        let _ = rec.log_static(
-            paths::EXPANSIONS,
-            &SeriesPoints::new()
-                .with_names(["expansions per plan"])
-                .with_colors([style::EXPANSIONS])
-                .with_marker_sizes([style::EXPANSIONS_MARKER_SIZE]),
-        );
-    }
-
-    /// The camera: pinhole and pose at `world/camera` with its image and the
-    /// detected pixels; without a camera model the image and pixels go to
-    /// the 2D entity `camera/image`. The reprojection error is an event.
-    pub fn calibration(&self, calibration: &Calibration) {
-        let Some(inner) = &self.inner else { return };
-        let rec = &inner.rec;
-        let image_path = if let Some(camera) = &calibration.camera {
-            let p = camera.position();
-            let q = UnitQuaternion::from_rotation_matrix(&camera.rotation());
-            let c = q.coords; // i, j, k, w
-            let _ = rec.log_static(
-                paths::CAMERA,
-                &Transform3D::from_translation_rotation(
-                    [p.x as f32, p.y as f32, p.z as f32],
-                    Quaternion::from_xyzw([c.x as f32, c.y as f32, c.z as f32, c.w as f32]),
-                ),
-            );
-            let f = camera.focal_px() as f32;
-            let _ = rec.log_static(
-                paths::CAMERA,
-                &Pinhole::from_focal_length_and_resolution(
-                    [f, f],
-                    [camera.width() as f32, camera.height() as f32],
-                )
-                .with_camera_xyz(rerun::components::ViewCoordinates::RDF)
-                .with_image_plane_distance(style::IMAGE_PLANE_M)
-                .with_color(style::CAMERA),
-            );
-            paths::CAMERA_IMAGE
-        } else {
-            paths::IMAGE_2D
-        };
-        if let Some(image) = &calibration.image {
-            let _ = match png_file(&calibration.source, image) {
-                // The file as it is: half the size of its pixels, and
-                // nothing to encode.
-                Some(png) => rec.log_static(image_path, &png),
-                None => rec.log_static(
-                    image_path,
-                    &Image::from_rgb24(image.as_raw().clone(), [image.width(), image.height()]),
-                ),
-            };
-        }
-        let markers = &calibration.marker_pixels;
-        let _ = rec.log_static(
-            paths::image_markers(image_path),
-            &Points2D::new(markers.iter().map(pixel))
-                .with_radii([Radius::new_ui_points(style::PIXEL_RADIUS_UI)])
-                .with_colors([style::PIXEL])
-                .with_labels((1..=markers.len()).map(|i| format!("M{i}")))
-                .with_show_labels(true),
-        );
-        let _ = rec.log_static(
-            paths::image_task(image_path),
-            &Points2D::new([pixel(&calibration.a.pixel), pixel(&calibration.b.pixel)])
-                .with_radii([Radius::new_ui_points(style::PIXEL_RADIUS_UI + 1.0)])
-                .with_colors([style::rgb(POINT_A_COLOR), style::rgb(POINT_B_COLOR)])
-                .with_labels(["A", "B"])
-                .with_show_labels(true),
-        );
-
-        // Where the camera puts A and B on the table; labelled only when
-        // the scene gives no truth to label.
-        let est = [calibration.a.table, calibration.b.table].map(|p| on_table([p.x, p.y]));
-        let mut estimated = Points3D::new(est)
-            .with_radii([style::ESTIMATE_RADIUS])
-            .with_colors([style::ESTIMATE]);
-        if calibration.a.truth.is_none() || calibration.b.truth.is_none() {
-            estimated = estimated
-                .with_labels(["A (camera)", "B (camera)"])
-                .with_show_labels(true);
-        }
-        let _ = rec.log_static(paths::TASK_ESTIMATED, &estimated);
-
-        let mut text = format!(
-            "calibration: rms reprojection error {:.3} mm over {} markers",
-            calibration.rms_reprojection_m * 1e3,
-            markers.len()
-        );
-        if let Some(e) = calibration.error_m() {
-            text.push_str(&format!("; A/B error {:.3} mm", e * 1e3));
-        }
-        self.event("INFO", &text);
-        // The static part of the recording is complete (the run logs it
-        // first): hand it to the sink now, so that it is encoded while the
-        // run goes on, not in the wait at the end.
-        let _ = rec.flush_async();
     }
 
     /// The arm's solid parts now, as capsules at `world/arm/<kind>`; the
@@ -792,24 +536,6 @@ impl Recorder {
     }
 }
 
-/// The camera image file the markers were found in, as it is, when it is
-/// a PNG of the image's size (the viewer decodes it to the pixels the
-/// markers were found in; the file is the one `calibrate` just read). A
-/// JPEG is logged by its pixels instead: an orientation tag could turn it
-/// in a viewer, away from where the markers were found.
-fn png_file(source: &PixelSource, image: &image::RgbImage) -> Option<EncodedImage> {
-    let PixelSource::Image(path) = source else {
-        return None;
-    };
-    let bytes = std::fs::read(path).ok()?;
-    let reader = image::ImageReader::with_format(
-        std::io::Cursor::new(bytes.as_slice()),
-        image::ImageFormat::Png,
-    );
-    let size = reader.into_dimensions().ok()?;
-    (size == image.dimensions()).then(|| EncodedImage::from_file_contents(bytes))
-}
-
 /// The joints in plot order.
 const JOINT_NAMES: [&str; 3] = ["yaw", "shoulder", "elbow"];
 
@@ -837,237 +563,4 @@ fn yaw_quaternion(yaw: f64) -> Quaternion {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::kinematics::Arm;
-    use crate::planning::ArmGeometry;
-    use crate::scene::Obstacle;
-    use crate::vision::calibrate;
-    use parry3d::math::Pose;
-    use parry3d::shape::{Cuboid, Shape};
-    use std::process::Command;
-
-    fn lerp(a: Joints, b: Joints, t: f64) -> Joints {
-        Joints {
-            yaw: a.yaw + t * (b.yaw - a.yaw),
-            shoulder: a.shoulder + t * (b.shoulder - a.shoulder),
-            elbow: a.elbow + t * (b.elbow - a.elbow),
-        }
-    }
-
-    /// A short synthetic mission on the shipped `rendered` scene, calling
-    /// every method.
-    fn write_synthetic(path: &Path) {
-        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/rendered.toml");
-        let mut loaded = crate::scene::load(&file).expect("the shipped scene loads");
-        loaded.scene.obstacles.push(Obstacle {
-            center: [0.30, 0.36, 0.05],
-            size: [0.06, 0.06, 0.10],
-            yaw_deg: 30.0,
-            ..Obstacle::default()
-        });
-        let scene = &loaded.scene;
-        let calibration = calibrate(&loaded).expect("the shipped scene calibrates");
-
-        let rec = Recorder::to_file(path).expect("can record into the temp dir");
-        assert!(rec.is_enabled());
-        rec.scene(scene, &scene.obstacles);
-        rec.calibration(&calibration);
-        rec.event("INFO", "phase: to A");
-
-        let arm = Arm::from_spec(&scene.arm);
-        let geometry = ArmGeometry::new(&arm, 0.05);
-        let home = Joints::from_degrees(scene.arm.home_deg);
-        let a = scene.task.a.table.expect("A is given");
-        let above_a = Point3::new(a[0], a[1], 0.04 + 0.05 + 0.04);
-        let goal = arm
-            .inverse(above_a)
-            .solutions
-            .into_iter()
-            .find(|q| q.shoulder > 0.0)
-            .expect("A is reachable");
-
-        let n = 60;
-        let plan: Vec<Point3<f64>> = (0..=n)
-            .map(|i| arm.forward(lerp(home, goal, i as f64 / n as f64)))
-            .collect();
-        rec.plan(&plan);
-        // Many expanded states (above the subsampling threshold).
-        let expanded: Vec<Point3<f64>> = (0..60_000)
-            .map(|i| {
-                let t = i as f64 / 60_000.0;
-                let q = lerp(home, goal, t);
-                let mut p = arm.forward(q);
-                p.z += 0.03 * (t * 200.0).sin();
-                p
-            })
-            .collect();
-        rec.expanded(&expanded);
-        rec.event("INFO", "plan: cost 0.412 m, 60000 expansions");
-
-        let obstacle = &scene.obstacles[0];
-        let mut parts = Vec::new();
-        let mut known_count = 0;
-        for i in 0..=n {
-            let t = i as f64 / n as f64;
-            rec.set_time(i as u64, 0.05 * i as f64);
-            let target = lerp(home, goal, t);
-            let actual = lerp(home, goal, (t - 0.01).max(0.0));
-            geometry.parts(actual, &mut parts);
-            rec.arm(&parts);
-            rec.joints(target, actual, 0.001 * (1.0 - t));
-            let grip = arm.forward(actual);
-            rec.trail(grip);
-            rec.body(
-                Point3::new(a[0], a[1], 0.02),
-                0.2,
-                scene.body.size.map(|s| 0.5 * s),
-            );
-            if i % 20 == 10 {
-                // A few voxels of the hidden obstacle's face become known;
-                // the last discovery is big enough to start a new piece.
-                let voxel = 0.01f32;
-                let count = if i + 20 > n { KNOWN_PIECE } else { 20 };
-                let solids: Vec<KnownSolid> = (0..count)
-                    .map(|k| {
-                        let c = Vector::new(
-                            (obstacle.center[0] - 0.5 * obstacle.size[0]) as f32,
-                            obstacle.center[1] as f32 - 0.05 + voxel * (k % 10) as f32,
-                            0.01 + voxel * (k / 10 + known_count / 20) as f32,
-                        );
-                        let cuboid = Cuboid::new(Vector::splat(0.5 * voxel));
-                        let pose = Pose::from_translation(c);
-                        let aabb = cuboid.compute_aabb(&pose);
-                        KnownSolid { cuboid, pose, aabb }
-                    })
-                    .collect();
-                rec.known(known_count, &solids, &vec![0.7; solids.len()]);
-                known_count += solids.len();
-                let c = &obstacle.center;
-                rec.sensor(&[(grip, Point3::new(c[0] - 0.03, c[1], c[2]))]);
-                rec.event("WARN", "obstacle found: 20 voxels; replanning");
-            } else {
-                rec.sensor(&[]);
-            }
-        }
-        rec.event("INFO", "grasp");
-        rec.event("ERROR", "verdict: synthetic run (not a real mission)");
-        rec.finish();
-    }
-
-    #[test]
-    fn synthetic_recording_loads_in_the_rerun_cli() {
-        let dir = tempfile::tempdir().unwrap();
-        let file = dir.path().join("synthetic.rrd");
-        write_synthetic(&file);
-        assert!(std::fs::metadata(&file).unwrap().len() > 0);
-        if let Some(keep) = std::env::var_os("ARMTWIN_KEEP_RRD") {
-            std::fs::copy(&file, keep).unwrap();
-        }
-
-        let Some(cli) = crate::cli::record::rerun_cli() else {
-            let msg = format!(
-                "the `rerun` CLI was not found (neither $RERUN_VENV/bin/rerun nor on PATH); \
-                 install it with `pip install rerun-sdk=={}`",
-                rerun::build_info().version
-            );
-            if std::env::var_os("CI").is_some() {
-                panic!("{msg}");
-            }
-            eprintln!("note: skipping the Rerun CLI check: {msg}");
-            return;
-        };
-        let verify = Command::new(&cli)
-            .args(["rrd", "verify"])
-            .arg(&file)
-            .output()
-            .unwrap();
-        assert!(
-            verify.status.success(),
-            "rerun rrd verify failed:\n{}\n{}",
-            String::from_utf8_lossy(&verify.stdout),
-            String::from_utf8_lossy(&verify.stderr)
-        );
-        let print = Command::new(&cli)
-            // `-vv`: chunk headers, which name the timelines (index columns).
-            .args(["rrd", "print", "-vv"])
-            .arg(&file)
-            .output()
-            .unwrap();
-        assert!(print.status.success(), "rerun rrd print failed");
-        let out = String::from_utf8_lossy(&print.stdout);
-        for needle in [
-            "world/table",
-            "world/task",
-            "world/arm/column",
-            "world/arm/upper_arm",
-            "world/arm/forearm",
-            "world/arm/tool",
-            "world/body",
-            "world/obstacles/hidden/0",
-            "world/obstacles/hidden/1",
-            "world/obstacles/known/0",
-            // The big last discovery (see `write_synthetic`) starts a piece.
-            "world/obstacles/known/40",
-            "world/plan",
-            "world/trail",
-            "world/sensor",
-            "world/camera",
-            "world/camera/image",
-            "planner/expanded",
-            "plots/joints/yaw/target",
-            "plots/joints/elbow/actual",
-            "plots/tracking_error_mm",
-            "plots/expansions",
-            "events",
-            "index_name: step",
-            "index_name: sim_time",
-        ] {
-            assert!(
-                out.contains(needle),
-                "`rerun rrd print -vv` does not mention {needle}; it begins:\n{}",
-                out.chars().take(4000).collect::<String>()
-            );
-        }
-        // The second discovery extends the first piece: no entity of its own.
-        assert!(
-            !out.contains("world/obstacles/known/20 "),
-            "the second discovery made an entity of its own"
-        );
-    }
-
-    #[test]
-    fn disabled_recorder_accepts_everything() {
-        let rec = Recorder::disabled();
-        assert!(!rec.is_enabled());
-        rec.set_time(3, 0.5);
-        rec.event("INFO", "nothing");
-        rec.trail(Point3::origin());
-        rec.plan(&[Point3::origin(), Point3::new(1.0, 0.0, 0.0)]);
-        rec.expanded(&[Point3::origin()]);
-        rec.sensor(&[]);
-        rec.known(0, &[], &[]);
-        rec.freed(&[0]);
-        rec.arm(&[]);
-        rec.finish();
-    }
-
-    #[test]
-    fn unwritable_file_is_an_error() {
-        let dir = tempfile::tempdir().unwrap();
-        // A folder where the file should be.
-        let err = Recorder::to_file(dir.path()).unwrap_err();
-        assert!(matches!(err, RecordError::Save { .. }), "{err:?}");
-        let text = err.to_string();
-        assert!(text.contains(&dir.path().display().to_string()), "{text}");
-    }
-
-    #[test]
-    fn expanded_is_subsampled_deterministically() {
-        let n = 120_001usize;
-        let stride = n.div_ceil(MAX_EXPANDED_POINTS).max(1);
-        let kept = (0..n).step_by(stride).count();
-        assert!(kept <= MAX_EXPANDED_POINTS && kept > MAX_EXPANDED_POINTS / 2);
-        assert_eq!(10usize.div_ceil(MAX_EXPANDED_POINTS).max(1), 1);
-    }
-}
+mod tests;
