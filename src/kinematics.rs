@@ -34,6 +34,7 @@ pub struct Joints {
 
 impl Joints {
     /// Joints from radians.
+    #[must_use]
     pub const fn new(yaw: f64, shoulder: f64, elbow: f64) -> Self {
         Self {
             yaw,
@@ -48,6 +49,7 @@ impl Joints {
     }
 
     /// Joints from `[yaw, shoulder, elbow]` in radians.
+    #[must_use]
     pub const fn from_array(q: [f64; 3]) -> Self {
         Self::new(q[0], q[1], q[2])
     }
@@ -232,6 +234,7 @@ const REACH_TOL: f64 = 1e-9;
 
 impl Arm {
     /// The arm a scene describes (degrees become radians).
+    #[must_use]
     pub fn from_spec(spec: &ArmSpec) -> Self {
         let limits = |r: [f64; 2]| [r[0].to_radians(), r[1].to_radians()];
         let (y, s, e) = (

@@ -43,6 +43,7 @@ pub struct CalibrationReport {
 
 impl CalibrationReport {
     /// The report of `calibration` of scene `scene`.
+    #[must_use]
     pub fn new(scene: &str, c: &Calibration) -> Self {
         let source = match c.source {
             PixelSource::Given => "given",
@@ -123,6 +124,7 @@ pub struct IkReport {
 
 impl IkReport {
     /// The report of `solutions` for `target`.
+    #[must_use]
     pub fn new(target: [f64; 3], solutions: &IkSolutions) -> Self {
         Self {
             target,
@@ -220,6 +222,7 @@ pub struct MotionReport {
 
 impl MotionReport {
     /// An empty report for `phase`.
+    #[must_use]
     pub fn new(phase: &str) -> Self {
         Self {
             phase: phase.to_string(),

@@ -15,6 +15,7 @@ pub struct Rng {
 
 impl Rng {
     /// A generator whose whole sequence is fixed by `seed`.
+    #[must_use]
     pub fn new(seed: u64) -> Self {
         Self { state: seed }
     }
@@ -23,6 +24,7 @@ impl Rng {
     /// in turn. A draw keyed by what it is about (a reading's index, a
     /// sample's index) is the same whatever else was drawn before it or on
     /// another thread, which a generator advanced in run order is not.
+    #[must_use]
     pub fn keyed(seed: u64, keys: &[u64]) -> Self {
         let mut h = Rng::new(seed).next_u64();
         for &k in keys {

@@ -134,6 +134,7 @@ fn keys(scenes: &[SceneOutcome]) -> Vec<String> {
 
 impl Baseline {
     /// The numbers of `summary`, with the default tolerances.
+    #[must_use]
     pub fn of(summary: &CheckSummary) -> Self {
         let scenes = summary
             .scenes

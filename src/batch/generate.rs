@@ -166,6 +166,7 @@ pub fn parse_clearance(s: &str) -> Result<f64, String> {
 }
 
 /// The built-in site: the shipped seed scene as compiled in.
+#[must_use]
 pub fn default_scene() -> LoadedScene {
     let scene = scene::parse(DEFAULT_SCENE, "seed").expect("the shipped seed scene is valid");
     LoadedScene {

@@ -48,6 +48,7 @@ pub struct Header {
 
 /// The rows file `path` is the default for: beside the first of the
 /// sweep's output files (`r.json` -> `r.rows.jsonl`).
+#[must_use]
 pub fn default_path(output: &Path) -> PathBuf {
     let stem = output
         .file_stem()

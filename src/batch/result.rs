@@ -73,6 +73,7 @@ pub struct SweepResult {
 
 impl SweepResult {
     /// A result over `rows`, sorted and with its statistics computed.
+    #[must_use]
     pub fn new(
         sweep: SweepSpec,
         shard: Option<Shard>,

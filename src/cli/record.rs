@@ -91,6 +91,7 @@ pub enum SinkError {
 
 impl RecordArgs {
     /// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
+    #[must_use]
     pub fn default_path(scene_name: &str) -> PathBuf {
         record::default_path(scene_name)
     }

@@ -24,6 +24,7 @@ pub struct Load {
 
 impl Load {
     /// A body of `half_extents` held centred below the tool tip, touching it.
+    #[must_use]
     pub fn centred(half_extents: [f64; 3]) -> Self {
         Self {
             half_extents,
@@ -127,6 +128,7 @@ pub struct ArmGeometry {
 
 impl ArmGeometry {
     /// The geometry of `arm` with a tool of `tool_length`, empty-handed.
+    #[must_use]
     pub fn new(arm: &Arm, tool_length: f64) -> Self {
         Self {
             arm: arm.clone(),
@@ -137,6 +139,7 @@ impl ArmGeometry {
     }
 
     /// The same arm carrying `load`.
+    #[must_use]
     pub fn with_load(&self, load: Option<Load>) -> Self {
         Self {
             load,

@@ -51,6 +51,7 @@ pub struct Astar {
 
 impl Astar {
     /// A planner towards `goal` on `lattice`.
+    #[must_use]
     pub fn new(lattice: &Lattice, goal: Goal, max_expansions: u64) -> Self {
         let n = lattice.len();
         Self {

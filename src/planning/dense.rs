@@ -167,6 +167,7 @@ pub struct StateSet {
 
 impl StateSet {
     /// An empty set over `n` states.
+    #[must_use]
     pub fn new(n: usize) -> Self {
         Self {
             bits: Zeroed::new(n.div_ceil(64)),

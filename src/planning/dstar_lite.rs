@@ -50,6 +50,7 @@ const RESTART_SHARE: f64 = 0.5;
 
 impl DstarLite {
     /// A planner towards `goal` on `lattice`.
+    #[must_use]
     pub fn new(lattice: &Lattice, goal: Goal, max_expansions: u64) -> Self {
         let n = lattice.len();
         Self {

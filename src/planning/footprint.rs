@@ -19,6 +19,7 @@ pub struct Footprint {
 impl Footprint {
     /// A rectangle at `center` with half extents `half`, turned by `yaw`
     /// radians.
+    #[must_use]
     pub fn new(center: [f64; 2], half: [f64; 2], yaw: f64) -> Self {
         let (s, c) = yaw.sin_cos();
         Self {
@@ -40,6 +41,7 @@ impl Footprint {
     }
 
     /// The footprint of an obstacle.
+    #[must_use]
     pub fn of(o: &Obstacle) -> Self {
         Self::new(
             [o.center[0], o.center[1]],

@@ -117,6 +117,7 @@ pub struct KnownWorld {
 
 impl KnownWorld {
     /// A world with the table and no obstacles.
+    #[must_use]
     pub fn new(table: &Table) -> Self {
         Self {
             solids: SolidSet::new(table),

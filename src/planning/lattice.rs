@@ -59,6 +59,7 @@ pub struct Lattice {
 impl Lattice {
     /// The lattice of `arm` with joint steps `step` (radians): each joint
     /// takes the values `min + k * step` up to its upper limit.
+    #[must_use]
     pub fn new(arm: &Arm, step: [f64; 3]) -> Self {
         let min = arm.limits.min;
         let dims: [usize; 3] = std::array::from_fn(|i| {

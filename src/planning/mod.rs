@@ -54,6 +54,7 @@ pub struct Goal {
 
 impl Goal {
     /// A goal made of `states` (duplicates are dropped).
+    #[must_use]
     pub fn new(lattice: &Lattice, states: &[StateId]) -> Self {
         let mut states = states.to_vec();
         states.sort_unstable();

@@ -126,6 +126,7 @@ pub struct CollisionOracle {
 impl CollisionOracle {
     /// An oracle for `lattice` in `world`, keeping `margin` metres between
     /// the arm and everything it knows of.
+    #[must_use]
     pub fn new(lattice: Lattice, geometry: ArmGeometry, world: KnownWorld, margin: f64) -> Self {
         let margin = margin as f32;
         let cache = Cache::new(geometry, &lattice, margin);

@@ -63,6 +63,7 @@ pub struct SeedRule {
 
 impl SeedRule {
     /// A planner towards `goal` on `lattice`.
+    #[must_use]
     pub fn new(lattice: &Lattice, goal: Goal, max_expansions: u64) -> Self {
         Self {
             astar: Astar::new(lattice, goal, max_expansions),

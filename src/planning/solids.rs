@@ -28,6 +28,7 @@ pub struct Solid {
 
 impl Solid {
     /// A box of half extents `half` at `pose`.
+    #[must_use]
     pub fn new(half: Vector, pose: Pose) -> Self {
         let cuboid = Cuboid::new(half);
         let aabb = cuboid.compute_aabb(&pose);
@@ -35,6 +36,7 @@ impl Solid {
     }
 
     /// The solid of an obstacle of the layout format.
+    #[must_use]
     pub fn from_obstacle(o: &Obstacle) -> Self {
         let h = o.size.map(|v| (0.5 * v) as f32);
         Self::new(
@@ -80,6 +82,7 @@ pub struct SolidSet {
 
 impl SolidSet {
     /// The table alone.
+    #[must_use]
     pub fn new(table: &Table) -> Self {
         Self {
             table: Some(Solid::table(table)),
@@ -90,6 +93,7 @@ impl SolidSet {
     }
 
     /// Just `solids`, no table: to check motions against a few new solids.
+    #[must_use]
     pub fn of(solids: &[Solid]) -> Self {
         let mut set = Self {
             table: None,

@@ -152,6 +152,7 @@ struct Trail {
 
 impl Recorder {
     /// A recorder that records nothing and costs nothing.
+    #[must_use]
     pub fn disabled() -> Self {
         Self { inner: None }
     }
@@ -165,6 +166,7 @@ impl Recorder {
     /// whatever id the caller chose. [`Recorder::finish`] (which
     /// `Mission::run` calls) waits until the sink has taken everything;
     /// see [`Recorder::with_flush_timeout`] for sinks that may stall.
+    #[must_use]
     pub fn new(stream: RecordingStream) -> Self {
         // Only our own timelines: a wall-clock one would only confuse.
         stream.set_log_time_enabled(false);
@@ -194,6 +196,7 @@ impl Recorder {
 
     /// Bounds how long [`Recorder::finish`] waits for the sink: a live
     /// viewer that stops reading must not hold up the end of a run.
+    #[must_use]
     pub fn with_flush_timeout(mut self, timeout: Duration) -> Self {
         if let Some(inner) = &mut self.inner {
             inner.flush_timeout = Some(timeout);

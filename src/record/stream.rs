@@ -14,6 +14,7 @@ pub const APPLICATION_ID: &str = "armtwin";
 pub const RUNS_DIR: &str = "runs";
 
 /// The default recording file of scene `scene_name`: `runs/<name>.rrd`.
+#[must_use]
 pub fn default_path(scene_name: &str) -> std::path::PathBuf {
     let name = if scene_name.trim().is_empty() {
         "recording"

@@ -45,6 +45,7 @@ pub struct SceneError {
 
 impl SceneError {
     /// An error in `file`.
+    #[must_use]
     pub fn new(file: &Path, error: FieldError) -> Self {
         Self {
             file: file.to_path_buf(),

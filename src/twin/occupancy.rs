@@ -195,6 +195,7 @@ pub struct OccupancyMap {
 
 impl OccupancyMap {
     /// An empty map of `voxel` edge length with the scene's parameters.
+    #[must_use]
     pub fn new(voxel: f64, spec: &scene::OccupancyMap) -> Self {
         Self {
             voxel,

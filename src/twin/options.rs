@@ -31,6 +31,7 @@ pub struct RunOptions {
 
 impl RunOptions {
     /// The scene's own settings.
+    #[must_use]
     pub fn from_scene(loaded: &LoadedScene) -> Self {
         let s = &loaded.scene;
         Self {

@@ -201,6 +201,7 @@ impl Sensor {
     /// `imperfection` (which only the proximity model may have: scene
     /// validation and the run's preflight reject it elsewhere), whose
     /// proximity readings pass through an occupancy map of `map`.
+    #[must_use]
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: SensorModel,

@@ -50,6 +50,7 @@ pub struct Imperfection {
 
 impl Imperfection {
     /// The scene's `[sensor]` imperfections.
+    #[must_use]
     pub fn of(sensor: &scene::Sensor) -> Self {
         Self {
             noise_std: sensor.noise_std,
@@ -163,6 +164,7 @@ pub struct DelayLine<T> {
 
 impl<T> DelayLine<T> {
     /// A line that delivers `latency` lattice moves late.
+    #[must_use]
     pub fn new(latency: u32) -> Self {
         Self {
             latency: latency.into(),

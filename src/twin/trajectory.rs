@@ -25,6 +25,7 @@ pub struct Follower {
 
 impl Follower {
     /// A follower starting at the first point of `points` with speed `v0`.
+    #[must_use]
     pub fn new(points: &[Joints], max_speed: f64, max_accel: f64, v0: f64) -> Self {
         let mut at = vec![0.0];
         for w in points.windows(2) {

@@ -170,6 +170,7 @@ impl TwinWorld {
     /// Builds the world of `scene`: the arm at joints `home`, the body
     /// resting on the table centred at `body_at` (table x, y), and the
     /// hidden `obstacles`.
+    #[must_use]
     pub fn new(
         scene: &Scene,
         geometry: &ArmGeometry,

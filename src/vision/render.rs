@@ -44,6 +44,7 @@ pub struct TableDrawing {
 
 impl TableDrawing {
     /// An empty table in the default colours.
+    #[must_use]
     pub fn new(table_min: Point2<f64>, table_max: Point2<f64>) -> Self {
         Self {
             table_min,

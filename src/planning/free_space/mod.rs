@@ -83,6 +83,7 @@ pub struct TableStats {
 impl CostToGo {
     /// The cost-to-go towards `goal` (lattice states) for the arm
     /// `geometry` keeping `margin` from `table`, searched towards `focus`.
+    #[must_use]
     pub fn new(
         lattice: &Lattice,
         geometry: ArmGeometry,
@@ -336,6 +337,7 @@ pub struct TablesStats {
 
 impl FreeSpaceTables {
     /// No tables yet.
+    #[must_use]
     pub fn new() -> Self {
         Self::default()
     }
@@ -355,6 +357,7 @@ impl FreeSpaceTables {
 
     /// The folder a user's tools keep caches in (`$XDG_CACHE_HOME`, else
     /// `~/.cache`), for [`FreeSpaceTables::with_disk_cache`].
+    #[must_use]
     pub fn default_cache_dir() -> Option<PathBuf> {
         disk::default_dir()
     }
