@@ -195,11 +195,93 @@ pub struct PlanReport {
     pub confirmed: Option<bool>,
 }
 
+/// A phase of the mission, as reports and the event log spell it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub enum Phase {
+    /// Home to above A, on the lattice.
+    #[serde(rename = "to A")]
+    ToA,
+    /// Straight down from above A.
+    #[serde(rename = "down to A")]
+    DownToA,
+    /// Taking the body with the suction cup.
+    #[serde(rename = "grasp")]
+    Grasp,
+    /// Straight up from A with the body.
+    #[serde(rename = "lift at A")]
+    LiftAtA,
+    /// Above A to above B, on the lattice.
+    #[serde(rename = "to B")]
+    ToB,
+    /// Straight down to B.
+    #[serde(rename = "down to B")]
+    DownToB,
+    /// Straight up from B, the body left there.
+    #[serde(rename = "lift at B")]
+    LiftAtB,
+    /// Above B back home, on the lattice.
+    #[serde(rename = "home")]
+    Home,
+}
+
+impl Phase {
+    /// Its name in reports (`to A`, `down to A`, ...).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::ToA => "to A",
+            Phase::DownToA => "down to A",
+            Phase::Grasp => "grasp",
+            Phase::LiftAtA => "lift at A",
+            Phase::ToB => "to B",
+            Phase::DownToB => "down to B",
+            Phase::LiftAtB => "lift at B",
+            Phase::Home => "home",
+        }
+    }
+}
+
+impl fmt::Display for Phase {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How much an entry of the event log matters (the recording's text log
+/// levels).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Level {
+    /// What happened, as planned.
+    Info,
+    /// Something found in the way, a hold, a replan that did not find.
+    Warn,
+    /// The run ended without placing the body.
+    Error,
+}
+
+impl Level {
+    /// Its name as the event log writes it (`INFO`, `WARN`, `ERROR`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Level::Info => "INFO",
+            Level::Warn => "WARN",
+            Level::Error => "ERROR",
+        }
+    }
+}
+
+impl fmt::Display for Level {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Statistics of one lattice motion (home -> A, A -> B, B -> home).
 #[derive(Debug, Clone, Serialize)]
 pub struct MotionReport {
     /// Which motion.
-    pub phase: String,
+    pub phase: Phase,
     /// Lattice moves executed.
     pub steps: u64,
     /// Plans after the first.
@@ -223,9 +305,9 @@ pub struct MotionReport {
 impl MotionReport {
     /// An empty report for `phase`.
     #[must_use]
-    pub fn new(phase: &str) -> Self {
+    pub fn new(phase: Phase) -> Self {
         Self {
-            phase: phase.to_string(),
+            phase,
             steps: 0,
             replans: 0,
             expansions: 0,
@@ -327,7 +409,7 @@ pub struct RunReport {
     /// How it ended.
     pub outcome: RunOutcome,
     /// The phase that failed, if any.
-    pub failed_phase: Option<String>,
+    pub failed_phase: Option<Phase>,
     /// Why it failed, in words (what blocks the start or the goal, or that
     /// no path joins them); null when placed.
     pub reason: Option<String>,
@@ -488,7 +570,7 @@ impl fmt::Display for RunReport {
             writeln!(
                 f,
                 "  {}: {reason}",
-                self.failed_phase.as_deref().unwrap_or("run")
+                self.failed_phase.map_or("run", Phase::name)
             )?;
         }
         writeln!(

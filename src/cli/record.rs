@@ -294,7 +294,7 @@ mod tests {
         };
         let (rec, path) = args.open("s").unwrap();
         assert_eq!(path.as_deref(), Some(file.as_path()));
-        rec.event("INFO", "hello");
+        rec.event(crate::report::Level::Info, "hello");
         rec.finish();
         assert!(file.is_file());
     }

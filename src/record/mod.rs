@@ -26,6 +26,7 @@ use crate::kinematics::Joints;
 use crate::planning::arm_shape::PartShape;
 use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
+use crate::report::Level;
 use crate::scene::{Obstacle, Scene};
 use crate::vision::{Calibration, POINT_A_COLOR, POINT_B_COLOR, PixelSource};
 use columns::{Capsule, Columns, Cuboid};
@@ -529,12 +530,12 @@ impl Recorder {
         inner.push(|cols| cols.strip_batch(paths::SENSOR.to_string(), strips));
     }
 
-    /// A text log entry at `events`; `level` is "INFO", "WARN" or "ERROR".
-    pub fn event(&self, level: &str, text: &str) {
+    /// A text log entry at `events`.
+    pub fn event(&self, level: Level, text: &str) {
         let Some(inner) = &self.inner else { return };
         let _ = inner.rec.log(
             paths::EVENTS,
-            &TextLog::new(text).with_level(TextLogLevel::from(level)),
+            &TextLog::new(text).with_level(TextLogLevel::from(level.name())),
         );
     }
 }

@@ -222,7 +222,7 @@ impl Recorder {
         if let Some(e) = calibration.error_m() {
             text.push_str(&format!("; A/B error {:.3} mm", e * 1e3));
         }
-        self.event("INFO", &text);
+        self.event(Level::Info, &text);
         // The static part of the recording is complete (the run logs it
         // first): hand it to the sink now, so that it is encoded while the
         // run goes on, not in the wait at the end.

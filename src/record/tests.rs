@@ -35,7 +35,7 @@ fn write_synthetic(path: &Path) {
     assert!(rec.is_enabled());
     rec.scene(scene, &scene.obstacles);
     rec.calibration(&calibration);
-    rec.event("INFO", "phase: to A");
+    rec.event(Level::Info, "phase: to A");
 
     let arm = Arm::from_spec(&scene.arm);
     let geometry = ArmGeometry::new(&arm, 0.05);
@@ -65,7 +65,7 @@ fn write_synthetic(path: &Path) {
         })
         .collect();
     rec.expanded(&expanded);
-    rec.event("INFO", "plan: cost 0.412 m, 60000 expansions");
+    rec.event(Level::Info, "plan: cost 0.412 m, 60000 expansions");
 
     let obstacle = &scene.obstacles[0];
     let mut parts = Vec::new();
@@ -107,13 +107,13 @@ fn write_synthetic(path: &Path) {
             known_count += solids.len();
             let c = &obstacle.center;
             rec.sensor(&[(grip, Point3::new(c[0] - 0.03, c[1], c[2]))]);
-            rec.event("WARN", "obstacle found: 20 voxels; replanning");
+            rec.event(Level::Warn, "obstacle found: 20 voxels; replanning");
         } else {
             rec.sensor(&[]);
         }
     }
-    rec.event("INFO", "grasp");
-    rec.event("ERROR", "verdict: synthetic run (not a real mission)");
+    rec.event(Level::Info, "grasp");
+    rec.event(Level::Error, "verdict: synthetic run (not a real mission)");
     rec.finish();
 }
 
@@ -203,7 +203,7 @@ fn disabled_recorder_accepts_everything() {
     let rec = Recorder::disabled();
     assert!(!rec.is_enabled());
     rec.set_time(3, 0.5);
-    rec.event("INFO", "nothing");
+    rec.event(Level::Info, "nothing");
     rec.trail(Point3::origin());
     rec.plan(&[Point3::origin(), Point3::new(1.0, 0.0, 0.0)]);
     rec.expanded(&[Point3::origin()]);

@@ -31,7 +31,7 @@ use crate::planning::{
     self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Planner, StateSet, TableRule,
 };
 use crate::record::Recorder;
-use crate::report::RunReport;
+use crate::report::{Level, Phase, RunReport};
 use crate::scene::LoadedScene;
 use crate::vision::Calibration;
 use std::time::Instant;
@@ -41,12 +41,12 @@ use std::time::Instant;
 enum Stop {
     /// No path exists in what the planner knows (or the search gave up).
     Unreachable {
-        phase: &'static str,
+        phase: Phase,
         gave_up: bool,
         reason: String,
     },
     /// A move off the lattice is blocked by what the sensor found.
-    Blocked { phase: &'static str },
+    Blocked { phase: Phase },
     /// The suction cup found no body where the camera said it was.
     GraspFailed { distance_m: f64 },
 }
@@ -205,18 +205,18 @@ impl Executor<'_> {
             .scene(&self.cell.loaded.scene, &self.cell.options.obstacles);
         self.rec.calibration(self.cell.calibration);
         self.record(true);
-        self.event("INFO", "phase: settle at home");
+        self.event(Level::Info, "phase: settle at home");
         self.cell
             .world
             .set_targets(self.cell.target, Joints::new(0.0, 0.0, 0.0));
         self.settle(0.25);
 
         let home = self.cell.target;
-        self.event("INFO", "phase: to A");
-        let above_a = self.go_above(planner, "to A", self.cell.way.above_a)?;
+        self.event(Level::Info, "phase: to A");
+        let above_a = self.go_above(planner, Phase::ToA, self.cell.way.above_a)?;
         let at_a = self.vertical(
             planner,
-            "down to A",
+            Phase::DownToA,
             above_a,
             self.cell.way.at_a,
             TableRule::Include,
@@ -228,41 +228,41 @@ impl Executor<'_> {
         self.cell.oracle.set_load(Some(load));
         self.vertical(
             planner,
-            "lift at A",
+            Phase::LiftAtA,
             at_a,
             self.cell.way.above_a,
             TableRule::Ignore,
         )?;
 
-        self.event("INFO", "phase: to B");
-        let above_b = self.go_above(planner, "to B", self.cell.way.above_b)?;
+        self.event(Level::Info, "phase: to B");
+        let above_b = self.go_above(planner, Phase::ToB, self.cell.way.above_b)?;
         let at_b = self.vertical(
             planner,
-            "down to B",
+            Phase::DownToB,
             above_b,
             self.cell.way.at_b,
             TableRule::Ignore,
         )?;
         self.settle(0.3);
         self.cell.world.release();
-        self.event("INFO", "release");
+        self.event(Level::Info, "release");
         self.settle(0.3);
         self.cell.oracle.set_load(None);
         self.vertical(
             planner,
-            "lift at B",
+            Phase::LiftAtB,
             at_b,
             self.cell.way.above_b,
             TableRule::Include,
         )?;
 
-        self.event("INFO", "phase: home");
-        self.go_to(planner, "home", home)?;
+        self.event(Level::Info, "phase: home");
+        self.go_to(planner, Phase::Home, home)?;
         self.settle(0.5);
         Ok(())
     }
 
-    fn event(&self, level: &str, text: &str) {
+    fn event(&self, level: Level, text: &str) {
         if self.cell.trace {
             eprintln!("[{:8.3} s] {level:5} {text}", self.cell.world.time());
         }

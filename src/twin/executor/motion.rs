@@ -7,6 +7,7 @@ use super::replan::Hold;
 use super::{Executor, RECORD_EVERY, Stop, VERTICAL_STEP};
 use crate::kinematics::Joints;
 use crate::planning::{Goal, Lattice, Load, Planner, StateId, TableRule};
+use crate::report::{Level, Phase};
 use crate::twin::trajectory::Follower;
 use crate::twin::world::RATE_HZ;
 use nalgebra::{Point3, Vector3};
@@ -17,7 +18,7 @@ impl Executor<'_> {
     pub(super) fn go_above(
         &mut self,
         planner: &mut dyn Planner,
-        phase: &'static str,
+        phase: Phase,
         point: Point3<f64>,
     ) -> Result<Joints, Stop> {
         let solutions = self.cell.arm.inverse(point).solutions;
@@ -28,7 +29,7 @@ impl Executor<'_> {
     pub(super) fn go_to(
         &mut self,
         planner: &mut dyn Planner,
-        phase: &'static str,
+        phase: Phase,
         q: Joints,
     ) -> Result<Joints, Stop> {
         self.reach(planner, phase, &[q])
@@ -39,7 +40,7 @@ impl Executor<'_> {
     pub(super) fn reach(
         &mut self,
         planner: &mut dyn Planner,
-        phase: &'static str,
+        phase: Phase,
         targets: &[Joints],
     ) -> Result<Joints, Stop> {
         let mut goal_states = Vec::new();
@@ -123,7 +124,7 @@ impl Executor<'_> {
     pub(super) fn vertical(
         &mut self,
         planner: &mut dyn Planner,
-        phase: &'static str,
+        phase: Phase,
         from: Joints,
         to: Point3<f64>,
         table: TableRule,
@@ -154,7 +155,7 @@ impl Executor<'_> {
     pub(super) fn straight(
         &mut self,
         planner: &mut dyn Planner,
-        phase: &'static str,
+        phase: Phase,
         points: &[Joints],
     ) -> Result<(), Stop> {
         self.clear_or_hold(planner, phase, points, TableRule::Include)?;
@@ -168,7 +169,7 @@ impl Executor<'_> {
     fn clear_or_hold(
         &mut self,
         planner: &mut dyn Planner,
-        phase: &'static str,
+        phase: Phase,
         points: &[Joints],
         table: TableRule,
     ) -> Result<(), Stop> {
@@ -181,7 +182,10 @@ impl Executor<'_> {
                 return Ok(());
             }
             if !self.hold(planner, phase, &mut held) {
-                self.event("WARN", &format!("{phase}: blocked by a known obstacle"));
+                self.event(
+                    Level::Warn,
+                    &format!("{phase}: blocked by a known obstacle"),
+                );
                 return Err(Stop::Blocked { phase });
             }
         }
@@ -273,7 +277,7 @@ impl Executor<'_> {
         let distance = (tip - top).norm() - geometry.tool_radius;
         if distance > 0.01 {
             self.event(
-                "ERROR",
+                Level::Error,
                 &format!(
                     "grasp failed: the body is {:.1} mm from the suction cup",
                     distance * 1e3
@@ -284,7 +288,7 @@ impl Executor<'_> {
             });
         }
         self.cell.world.grasp();
-        self.event("INFO", "grasp");
+        self.event(Level::Info, "grasp");
         Ok(())
     }
 

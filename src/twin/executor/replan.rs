@@ -4,7 +4,7 @@
 use super::{Executor, HOLD_STEP, Stop};
 use crate::kinematics::Joints;
 use crate::planning::{self, Blocker, Goal, Outcome, Planner, StateId};
-use crate::report::{MotionReport, PlanReport};
+use crate::report::{Level, MotionReport, Phase, PlanReport};
 use crate::scene::SensorModel;
 use crate::twin::sensor::Reading;
 use crate::twin::trajectory::{self, Follower};
@@ -15,7 +15,7 @@ impl Executor<'_> {
     /// Plans, follows and replans towards `goal` until it is reached.
     pub(super) fn follow_plans(
         &mut self,
-        phase: &'static str,
+        phase: Phase,
         start: StateId,
         goal: &Goal,
         planner: &mut dyn Planner,
@@ -79,7 +79,7 @@ impl Executor<'_> {
                 let gave_up = plan.outcome == Outcome::GaveUp;
                 let reason = self.why_no_path(current, goal, gave_up);
                 self.event(
-                    "ERROR",
+                    Level::Error,
                     &format!(
                         "{phase}: {} after {} expansions: {reason}",
                         if gave_up {
@@ -98,7 +98,7 @@ impl Executor<'_> {
                 });
             }
             self.event(
-                "INFO",
+                Level::Info,
                 &format!(
                     "{phase}: plan of {} moves, cost {:.3}, {} expansions",
                     plan.path.len() - 1,
@@ -163,7 +163,12 @@ impl Executor<'_> {
     /// Holds the arm still for [`HOLD_STEP`] and senses again, when an
     /// obstacle that moves may clear the way and the motion's hold time
     /// (`planner.max_hold_s`) is not used up; returns whether it held.
-    pub(super) fn hold(&mut self, planner: &mut dyn Planner, phase: &str, held: &mut Hold) -> bool {
+    pub(super) fn hold(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: Phase,
+        held: &mut Hold,
+    ) -> bool {
         let budget = self.cell.loaded.scene.planner.max_hold_s;
         if !self.cell.changing || held.total + HOLD_STEP > budget + 1e-9 {
             return false;
@@ -172,7 +177,7 @@ impl Executor<'_> {
             held.holding = true;
             self.stats.holds += 1;
             self.event(
-                "WARN",
+                Level::Warn,
                 &format!("{phase}: holding still: the way is blocked"),
             );
         }
@@ -281,7 +286,7 @@ impl Executor<'_> {
         let freed = changed.iter().filter(|c| c.is_decrease()).count();
         if world.removed.is_empty() {
             self.event(
-                "WARN",
+                Level::Warn,
                 &format!(
                     "obstacle found: {} new solid(s), {} planned edge(s) blocked",
                     solids.len(),
@@ -290,7 +295,7 @@ impl Executor<'_> {
             );
         } else {
             self.event(
-                "WARN",
+                Level::Warn,
                 &format!(
                     "map changed: {} solid(s) freed, {} new solid(s), {} planned edge(s) blocked, {} unblocked",
                     world.removed.len(),
@@ -342,7 +347,7 @@ impl Executor<'_> {
         let p = self.cell.lattice.gripper(path[i + 1]);
         self.rec.sensor(&[(self.cell.lattice.gripper(path[i]), p)]);
         self.event(
-            "WARN",
+            Level::Warn,
             &format!("contact ahead: state {} removed", path[i + 1]),
         );
         let t = Instant::now();

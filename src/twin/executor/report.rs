@@ -1,7 +1,7 @@
 //! The run's statistics turned into its report, in one place.
 
 use super::{Executor, Stop};
-use crate::report::{MapReport, MotionReport, RunOutcome, RunReport, SensingReport};
+use crate::report::{Level, MapReport, MotionReport, Phase, RunOutcome, RunReport, SensingReport};
 use crate::scene::SensorModel;
 use nalgebra::{Point3, Vector3};
 
@@ -68,13 +68,13 @@ impl Executor<'_> {
                 } else {
                     RunOutcome::Unreachable
                 },
-                Some(phase.to_string()),
+                Some(*phase),
                 Some(reason.clone()),
             ),
             Err(Stop::Blocked { phase }) => (
                 false,
                 RunOutcome::Blocked,
-                Some(phase.to_string()),
+                Some(*phase),
                 Some(
                     "a straight move off the lattice (onto it, off it, down or up) comes within the margin of a known obstacle"
                         .to_string(),
@@ -83,7 +83,7 @@ impl Executor<'_> {
             Err(Stop::GraspFailed { distance_m }) => (
                 false,
                 RunOutcome::GraspFailed,
-                Some("grasp".into()),
+                Some(Phase::Grasp),
                 Some(format!(
                     "the body is {:.1} mm from the suction cup",
                     distance_m * 1e3
@@ -109,7 +109,7 @@ impl Executor<'_> {
         let sum = |f: fn(&MotionReport) -> u64| self.stats.motions.iter().map(f).sum::<u64>();
         let verdict = if reached { "placed" } else { "not placed" };
         self.event(
-            if reached { "INFO" } else { "ERROR" },
+            if reached { Level::Info } else { Level::Error },
             &format!(
                 "verdict: {verdict} ({outcome_name}); {collisions} collision(s); placement error {:.1} mm",
                 placement * 1e3
