@@ -1,6 +1,6 @@
 //! Why a library call could not do its job. Which of these the command
 //! line reports with exit code 2 and which with 1 is the command layer's
-//! business ([`crate::cli::CommandError::exit_code`]); the library only
+//! business (`CommandError::exit_code` in the binary's `src/cli/`); the library only
 //! says which are the input's fault ([`Error::is_bad_input`]).
 
 use crate::scene::SceneError;

@@ -11,7 +11,8 @@
 //! twin moves the arm in a Rapier world; [`record`] streams every step to
 //! Rerun and [`report`] says what happened; [`export`] writes the scene's
 //! arm in other tools' formats (URDF). [`batch`] runs many scenes or
-//! layouts at once; [`cli`] is what the command line's flags mean.
+//! layouts at once. The `armtwin` binary's command line (`src/cli/`, not
+//! part of the library) parses flags and calls these.
 //!
 //! `docs/design.md` describes the architecture: the data flow, which file
 //! answers which question, and the contracts the README documents.
@@ -19,7 +20,6 @@
 #![warn(missing_docs)]
 
 pub mod batch;
-pub mod cli;
 pub mod convert;
 pub mod error;
 pub mod export;

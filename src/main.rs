@@ -1,8 +1,10 @@
 //! The `armtwin` command line: parses the flags and hands each command to
 //! its module in `src/cli/`, which calls the library and prints.
 
-use armtwin::cli::{self, CommandError};
+mod cli;
+
 use clap::{Parser, Subcommand};
+use cli::CommandError;
 use std::process::ExitCode;
 
 /// A physics-simulated digital twin of a three-link pick-and-place arm.

@@ -115,7 +115,8 @@ pub struct CheckSummary {
 
 impl CheckSummary {
     /// The summary of `scenes`, counted, which took `wall_time_s`.
-    pub(crate) fn new(scenes: Vec<SceneOutcome>, wall_time_s: f64) -> Self {
+    #[must_use]
+    pub fn new(scenes: Vec<SceneOutcome>, wall_time_s: f64) -> Self {
         let mut summary = Self {
             passed: 0,
             failed: 0,

@@ -4,7 +4,7 @@
 //! Every command here is a thin layer over the single-run library
 //! ([`crate::twin`]): a run is deterministic, so a batch is just many runs
 //! in parallel plus bookkeeping. Each command's flags and what it prints
-//! are the command layer's ([`crate::cli`]); `docs/design.md` shows where
+//! are the command layer's (the binary's `src/cli/`); `docs/design.md` shows where
 //! this fits. The pieces:
 //!
 //! | module | what |

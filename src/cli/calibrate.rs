@@ -1,13 +1,13 @@
 //! `armtwin calibrate` (where the camera puts A and B) and `armtwin
 //! render` (the image it would see); the vision itself is
-//! [`crate::vision`]'s.
+//! [`armtwin::vision`]'s.
 
 use super::CommandError;
-use crate::error::Error;
-use crate::export::{self, check_writable, write_atomically};
-use crate::report::CalibrationReport;
-use crate::scene;
-use crate::vision;
+use armtwin::error::Error;
+use armtwin::export::{self, check_writable, write_atomically};
+use armtwin::report::CalibrationReport;
+use armtwin::scene;
+use armtwin::vision;
 use std::path::PathBuf;
 
 /// The flags of `armtwin calibrate`.

@@ -1,12 +1,12 @@
 //! The flags of `armtwin check` and what it prints; the checking itself
-//! is [`crate::batch::check`]'s.
+//! is [`armtwin::batch::check`]'s.
 
 use super::progress::Terminal;
-use crate::batch::baseline::{self, Baseline};
-use crate::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
-use crate::batch::parse_count;
-use crate::error::Error;
-use crate::export::{check_writable, write_atomically, write_result};
+use armtwin::batch::baseline::{self, Baseline};
+use armtwin::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
+use armtwin::batch::parse_count;
+use armtwin::error::Error;
+use armtwin::export::{check_writable, write_atomically, write_result};
 use std::path::PathBuf;
 
 /// The flags of `armtwin check`.
@@ -164,7 +164,7 @@ pub fn exit_code(summary: &CheckSummary) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::batch::check::SceneOutcome;
+    use armtwin::batch::check::SceneOutcome;
 
     #[test]
     fn bad_input_outranks_failure_in_the_exit_code() {

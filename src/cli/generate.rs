@@ -1,12 +1,12 @@
 //! The flags of `armtwin gen`, and the box-shape flags it shares with
-//! `sweep`; the layouts themselves are [`crate::batch::generate`]'s.
+//! `sweep`; the layouts themselves are [`armtwin::batch::generate`]'s.
 
-use crate::batch::generate::{
+use armtwin::batch::generate::{
     self, Shape, Site, SizeRange, SpeedRange, parse_clearance, parse_size, parse_speed,
 };
-use crate::error::Error;
-use crate::export::{check_writable, write_result};
-use crate::scene;
+use armtwin::error::Error;
+use armtwin::export::{check_writable, write_result};
+use armtwin::scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

@@ -1,11 +1,11 @@
 //! `armtwin ik`: every joint configuration that puts the gripper at a
-//! point; the kinematics is [`crate::kinematics`]'s.
+//! point; the kinematics is [`armtwin::kinematics`]'s.
 
 use super::CommandError;
 use super::values::parse_point;
-use crate::kinematics::Arm;
-use crate::report::IkReport;
-use crate::scene::{self, FieldError, SceneError};
+use armtwin::kinematics::Arm;
+use armtwin::report::IkReport;
+use armtwin::scene::{self, FieldError, SceneError};
 use std::path::PathBuf;
 
 /// The flags of `armtwin ik`.

@@ -1,10 +1,10 @@
 //! The flags of `armtwin merge`; the merge itself is
-//! [`crate::batch::merge`]'s.
+//! [`armtwin::batch::merge`]'s.
 
 use super::sweep::{OutputArgs, emit};
-use crate::batch::merge;
-use crate::batch::ompl::Provenance;
-use crate::error::Error;
+use armtwin::batch::merge;
+use armtwin::batch::ompl::Provenance;
+use armtwin::error::Error;
 use std::path::PathBuf;
 
 /// The flags of `armtwin merge`.

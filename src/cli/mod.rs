@@ -2,7 +2,7 @@
 //! library's own types, and what each command prints. No module outside
 //! this one (and `main.rs`) knows of clap; a program that uses armtwin as
 //! a library builds the option structs itself and makes its own
-//! [`rerun::RecordingStream`] for [`crate::record::Recorder::new`].
+//! [`rerun::RecordingStream`] for [`armtwin::record::Recorder::new`].
 
 pub mod calibrate;
 pub mod check;
@@ -17,8 +17,8 @@ pub mod sweep;
 pub mod urdf;
 pub mod values;
 
-use crate::error::Error;
-use crate::scene::SceneError;
+use armtwin::error::Error;
+use armtwin::scene::SceneError;
 use record::SinkError;
 
 /// Whether runs print their event log to stderr as it happens: the
@@ -30,8 +30,8 @@ pub fn trace() -> bool {
 /// The free-space tables of a single run: kept on disk between runs
 /// (README, "run"), in `ARMTWIN_CACHE` if set (`off`: nowhere), else in
 /// the user's cache folder.
-pub fn free_space_tables() -> crate::planning::FreeSpaceTables {
-    use crate::planning::FreeSpaceTables;
+pub fn free_space_tables() -> armtwin::planning::FreeSpaceTables {
+    use armtwin::planning::FreeSpaceTables;
     let dir = match std::env::var_os("ARMTWIN_CACHE") {
         Some(v) if v == "off" => None,
         Some(v) if !v.is_empty() => Some(std::path::PathBuf::from(v)),

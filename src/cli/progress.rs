@@ -6,8 +6,8 @@
 //! what a log reader wants. So the choice is made once, from whether stderr
 //! is a terminal.
 
-use crate::batch::human_duration;
-use crate::batch::progress::Progress;
+use armtwin::batch::human_duration;
+use armtwin::batch::progress::Progress;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::OnceLock;

@@ -3,15 +3,14 @@
 //! choose a [`RecordingStream`]; what is recorded is [`Recorder`]'s
 //! business.
 
-use crate::record::{self, RecordError, Recorder};
+use armtwin::record::{self, RecordError, Recorder};
 use rerun::RecordingStream;
 use std::net::{TcpStream, ToSocketAddrs};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Duration;
 
 /// Default URL of `--connect` (Rerun's own default).
 pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
-pub use crate::record::RUNS_DIR;
 /// How long a run waits at its end for a live viewer to take the data: a
 /// viewer that stops reading must not keep the process alive.
 const NETWORK_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
@@ -196,25 +195,10 @@ fn viewer_listens(url: &str) -> Result<(), SinkError> {
     Err(no_viewer(last))
 }
 
-/// The `rerun` program that checks recordings (`rerun rrd verify`):
-/// `$RERUN_VENV/bin/rerun` when set (what `.ci/run` installs), else the
-/// first `rerun` on `PATH`.
-pub fn rerun_cli() -> Option<PathBuf> {
-    if let Some(venv) = std::env::var_os("RERUN_VENV") {
-        let p = Path::new(&venv).join("bin").join("rerun");
-        if p.is_file() {
-            return Some(p);
-        }
-    }
-    let path = std::env::var_os("PATH")?;
-    std::env::split_paths(&path)
-        .map(|d| d.join("rerun"))
-        .find(|p| p.is_file())
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::Path;
 
     #[test]
     fn flags_choose_one_sink() {
@@ -294,7 +278,7 @@ mod tests {
         };
         let (rec, path) = args.open("s").unwrap();
         assert_eq!(path.as_deref(), Some(file.as_path()));
-        rec.event(crate::report::Level::Info, "hello");
+        rec.event(armtwin::report::Level::Info, "hello");
         rec.finish();
         assert!(file.is_file());
     }

@@ -1,11 +1,12 @@
 //! The flags of `armtwin run` and what it prints; the run itself is
-//! [`crate::twin`]'s.
+//! [`armtwin::twin`]'s.
 
 use super::CommandError;
 use super::record::RecordArgs;
-use crate::scene::{self, PlannerKind, SensorModel};
-use crate::twin::{self, RunOptions};
-use crate::vision;
+use super::values::{PlannerArg, SensorArg};
+use armtwin::scene;
+use armtwin::twin::{self, RunOptions};
+use armtwin::vision;
 use std::path::PathBuf;
 
 /// The flags of `armtwin run`.
@@ -15,10 +16,10 @@ pub struct RunArgs {
     pub scene: PathBuf,
     /// The planner (default: the scene's).
     #[arg(long, value_enum)]
-    pub planner: Option<PlannerKind>,
+    pub planner: Option<PlannerArg>,
     /// The sensor model (default: the scene's).
     #[arg(long, value_enum)]
-    pub sensor: Option<SensorModel>,
+    pub sensor: Option<SensorArg>,
     /// An obstacle layout file that replaces the scene's obstacles.
     #[arg(long, value_name = "LAYOUT.toml")]
     pub obstacles: Option<PathBuf>,
@@ -41,8 +42,8 @@ pub fn main(args: &RunArgs) -> Result<u8, CommandError> {
     let mut options = RunOptions::from_scene(&loaded);
     options.trace = super::trace();
     options.free_space = super::free_space_tables();
-    options.planner = args.planner.unwrap_or(options.planner);
-    options.sensor = args.sensor.unwrap_or(options.sensor);
+    options.planner = args.planner.map_or(options.planner, |p| p.0);
+    options.sensor = args.sensor.map_or(options.sensor, |s| s.0);
     options.verify_verdicts = args.verify;
     if let Some(layout) = &args.obstacles {
         options.obstacles = scene::load_layout(layout)?.obstacles;

@@ -1,16 +1,16 @@
 //! The flags of `armtwin sweep` and where its results (and `merge`'s) go;
-//! the sweep itself is [`crate::batch::sweep`]'s.
+//! the sweep itself is [`armtwin::batch::sweep`]'s.
 
 use super::generate::ShapeArgs;
 use super::interrupt::Interrupt;
 use super::progress::Terminal;
-use crate::batch::ompl::{self, Provenance};
-use crate::batch::shard::{self, Shard};
-use crate::batch::sweep::{self, SweepOptions, SweepResult};
-use crate::batch::{csv, journal, parse_count, plot};
-use crate::error::Error;
-use crate::export::{check_writable, write_atomically, write_result_with};
-use crate::scene::{PlannerKind, SensorModel};
+use super::values::{PlannerArg, SensorArg};
+use armtwin::batch::ompl::{self, Provenance};
+use armtwin::batch::shard::{self, Shard};
+use armtwin::batch::sweep::{self, SweepOptions, SweepResult};
+use armtwin::batch::{csv, journal, parse_count, plot};
+use armtwin::error::Error;
+use armtwin::export::{check_writable, write_atomically, write_result_with};
 use std::path::PathBuf;
 
 /// Where the results of a sweep (or a merge) go.
@@ -67,10 +67,10 @@ pub struct SweepArgs {
     /// Planners to compare, repeated or comma-separated (default: the
     /// scene's).
     #[arg(long = "planner", value_name = "P", value_enum, value_delimiter = ',')]
-    pub planners: Vec<PlannerKind>,
+    pub planners: Vec<PlannerArg>,
     /// The sensor model (default: the scene's).
     #[arg(long, value_enum)]
-    pub sensor: Option<SensorModel>,
+    pub sensor: Option<SensorArg>,
     /// Boxes per layout.
     #[arg(long, value_name = "N", default_value_t = 3)]
     pub obstacles: usize,
@@ -136,8 +136,8 @@ impl SweepArgs {
             scene: self.scene.clone(),
             layouts: self.layouts,
             seed: self.seed,
-            planners: self.planners.clone(),
-            sensor: self.sensor,
+            planners: self.planners.iter().map(|p| p.0).collect(),
+            sensor: self.sensor.map(|s| s.0),
             obstacles: self.obstacles,
             shape: (&self.shape).into(),
             jobs: self.jobs,

@@ -1,9 +1,9 @@
 //! `armtwin urdf SCENE [--out FILE] [--with-scene]`: the scene's arm as a
-//! URDF robot description ([`crate::export::urdf`]).
+//! URDF robot description ([`armtwin::export::urdf`]).
 
-use crate::error::Error;
-use crate::export::{self, urdf};
-use crate::scene;
+use armtwin::error::Error;
+use armtwin::export::{self, urdf};
+use armtwin::scene;
 use std::io::Write;
 use std::path::PathBuf;
 

@@ -3,17 +3,38 @@
 //! [`SensorModel::name`] (the same spelling as scene files and reports),
 //! and only the `--help` descriptions live here.
 
-use crate::scene::{PlannerKind, SensorModel};
+use armtwin::scene::{PlannerKind, SensorModel};
 use clap::ValueEnum;
 use clap::builder::PossibleValue;
 
-impl ValueEnum for PlannerKind {
+/// A planner as a flag's value (`--planner mpaa`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PlannerArg(pub PlannerKind);
+
+/// A sensor model as a flag's value (`--sensor contact`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SensorArg(pub SensorModel);
+
+const PLANNERS: [PlannerArg; 4] = [
+    PlannerArg(PlannerKind::Mpaa),
+    PlannerArg(PlannerKind::DstarLite),
+    PlannerArg(PlannerKind::Astar),
+    PlannerArg(PlannerKind::Seed),
+];
+
+const SENSORS: [SensorArg; 3] = [
+    SensorArg(SensorModel::Contact),
+    SensorArg(SensorModel::Proximity),
+    SensorArg(SensorModel::Object),
+];
+
+impl ValueEnum for PlannerArg {
     fn value_variants<'a>() -> &'a [Self] {
-        &PlannerKind::ALL
+        &PLANNERS
     }
 
     fn to_possible_value(&self) -> Option<PossibleValue> {
-        let help = match self {
+        let help = match self.0 {
             PlannerKind::Mpaa => {
                 "Multipath Adaptive A*: forward A* that keeps what earlier searches learned \
                  (heuristic and paths), with lazy edge checks"
@@ -22,22 +43,22 @@ impl ValueEnum for PlannerKind {
             PlannerKind::Astar => "A* from scratch at every replan (the source's method)",
             PlannerKind::Seed => "The source's \"up and over\" modification",
         };
-        Some(PossibleValue::new(self.name()).help(help))
+        Some(PossibleValue::new(self.0.name()).help(help))
     }
 }
 
-impl ValueEnum for SensorModel {
+impl ValueEnum for SensorArg {
     fn value_variants<'a>() -> &'a [Self] {
-        &SensorModel::ALL
+        &SENSORS
     }
 
     fn to_possible_value(&self) -> Option<PossibleValue> {
-        let help = match self {
+        let help = match self.0 {
             SensorModel::Contact => "The source's: whether the next state would touch an obstacle",
             SensorModel::Proximity => "Surfaces within range, as voxels",
             SensorModel::Object => "A whole box once any of it is within range",
         };
-        Some(PossibleValue::new(self.name()).help(help))
+        Some(PossibleValue::new(self.0.name()).help(help))
     }
 }
 
@@ -66,10 +87,12 @@ mod tests {
     /// spell every planner and sensor the same way.
     #[test]
     fn one_spelling_per_name() {
+        assert_eq!(PLANNERS.map(|p| p.0), PlannerKind::ALL);
+        assert_eq!(SENSORS.map(|s| s.0), SensorModel::ALL);
         for kind in PlannerKind::ALL {
             let name = kind.name();
             assert_eq!(serde_json::to_string(&kind).unwrap(), format!("\"{name}\""));
-            assert_eq!(PlannerKind::from_str(name, false), Ok(kind));
+            assert_eq!(PlannerArg::from_str(name, false), Ok(PlannerArg(kind)));
         }
         for model in SensorModel::ALL {
             let name = model.name();
@@ -77,7 +100,7 @@ mod tests {
                 serde_json::to_string(&model).unwrap(),
                 format!("\"{name}\"")
             );
-            assert_eq!(SensorModel::from_str(name, false), Ok(model));
+            assert_eq!(SensorArg::from_str(name, false), Ok(SensorArg(model)));
         }
     }
 }

@@ -75,3 +75,19 @@ pub fn without_timing(path: &std::path::Path) -> serde_json::Value {
     strip(&mut v);
     v
 }
+
+/// The `rerun` program that checks recordings (`rerun rrd verify`):
+/// `$RERUN_VENV/bin/rerun` when set (what `.ci/run` installs), else the
+/// first `rerun` on `PATH`.
+pub fn rerun_cli() -> Option<std::path::PathBuf> {
+    if let Some(venv) = std::env::var_os("RERUN_VENV") {
+        let p = std::path::Path::new(&venv).join("bin").join("rerun");
+        if p.is_file() {
+            return Some(p);
+        }
+    }
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join("rerun"))
+        .find(|p| p.is_file())
+}
