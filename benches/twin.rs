@@ -3,9 +3,13 @@
 //! headless and recording, with the recording's overhead; what a recording
 //! costs before it records a frame, against what the Rerun SDK alone costs
 //! for a file of as many chunks; and the seed scene with the default
-//! planner before and after MPAA* took over from D* Lite.
+//! planner before and after MPAA* took over from D* Lite; and, with
+//! `ARMTWIN_REFERENCE` set to another build's `armtwin` (e.g. one built in
+//! a worktree of an earlier commit), the seed scene's real-time factor of
+//! that build beside this one's, whole processes alternating.
 //!
 //!     cargo bench --bench twin
+//!     ARMTWIN_REFERENCE=../old/target/release/armtwin cargo bench --bench twin -- zzz
 
 use armtwin::record::Recorder;
 use armtwin::report::RunReport;
@@ -198,7 +202,60 @@ fn planner_real_time_factors() {
     }
 }
 
+/// Whole-process pairs behind the reference comparison.
+const REFERENCE_PAIRS: usize = 15;
+
+/// The seed scene headless, this build's `armtwin` against the one at
+/// `ARMTWIN_REFERENCE`, alternating whole processes: each build's median
+/// real-time factor (the run's simulated over its own wall time, from
+/// `run --json`) and whole-process wall time, and this build's speed-up
+/// as the median of the pairs' ratios.
+fn reference_build() {
+    let Some(reference) = std::env::var_os("ARMTWIN_REFERENCE") else {
+        println!("reference build: set ARMTWIN_REFERENCE to another build's armtwin to compare");
+        return;
+    };
+    let ours = env!("CARGO_BIN_EXE_armtwin");
+    let cache = tempfile::tempdir().expect("temp dir");
+    let once = |exe: &std::ffi::OsStr| -> (f64, f64) {
+        let t = Instant::now();
+        let out = std::process::Command::new(exe)
+            .args(["run", "scenes/seed.toml", "--no-record", "--json"])
+            .env("ARMTWIN_CACHE", cache.path())
+            .output()
+            .expect("the build runs");
+        let wall = t.elapsed().as_secs_f64();
+        let r: serde_json::Value = serde_json::from_slice(&out.stdout).expect("a JSON report");
+        let rtf = r["sim_time_s"].as_f64().unwrap() / r["wall_time_s"].as_f64().unwrap();
+        (rtf, wall)
+    };
+    // A first run of each: the page cache, and this build's table cache.
+    once(ours.as_ref());
+    once(&reference);
+    let (mut ref_rtf, mut our_rtf, mut ref_wall, mut our_wall, mut speedup) =
+        (vec![], vec![], vec![], vec![], vec![]);
+    for _ in 0..REFERENCE_PAIRS {
+        let (rr, rw) = once(&reference);
+        let (or, ow) = once(ours.as_ref());
+        ref_rtf.push(rr);
+        our_rtf.push(or);
+        ref_wall.push(rw);
+        our_wall.push(ow);
+        speedup.push(rw / ow);
+    }
+    println!(
+        "reference build: seed headless, {REFERENCE_PAIRS} alternating pairs: real-time factor {:.1}x (reference) against {:.1}x (this build); \
+         whole process {:.0} ms against {:.0} ms; this build {:.2}x as fast (median of the pairs' ratios)",
+        median(&mut ref_rtf),
+        median(&mut our_rtf),
+        1e3 * median(&mut ref_wall),
+        1e3 * median(&mut our_wall),
+        median(&mut speedup)
+    );
+}
+
 fn bench(c: &mut Criterion) {
+    reference_build();
     real_time_factors();
     recording_floor();
     planner_real_time_factors();
