@@ -4,6 +4,17 @@
 //! tests of our own) draws from this generator so that the same seed gives the
 //! same bytes on every machine and every version of our dependencies.
 
+/// FNV-1a, 64 bits, of `bytes`: the one hash armtwin names things by (a
+/// scene file's fingerprint, the key of a `--vary` field's draws, a cached
+/// free-space table's file). Fully specified, like [`Rng`], so that the
+/// names never change with a dependency.
+#[must_use]
+pub fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
 /// SplitMix64: tiny, fast, and fully specified, so results never change with
 /// a dependency upgrade. Hand-written rather than taken from `rand`, whose
 /// generators and distributions may change their output between versions,

@@ -494,12 +494,7 @@ fn dedup(planners: &[PlannerKind]) -> Vec<PlannerKind> {
 /// FNV-1a, 64 bits, as hex: stable across versions and machines (unlike
 /// std's hasher), and plenty to tell two scene files apart.
 pub fn fingerprint(bytes: &[u8]) -> String {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    format!("{h:016x}")
+    format!("{:016x}", crate::rng::fnv1a(bytes))
 }
 
 impl fmt::Display for SweepResult {

@@ -199,12 +199,7 @@ fn draw_one(v: &Vary, layout_seed: u64) -> Drawn {
 /// FNV-1a of the path: stable across versions and machines, so a field's
 /// draws never depend on what else is varied.
 fn path_key(path: &str) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for &b in path.as_bytes() {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    }
-    h
+    crate::rng::fnv1a(path.as_bytes())
 }
 
 /// `scene` with `values` set at their paths, validated as a scene file is.

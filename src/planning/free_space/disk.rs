@@ -38,9 +38,10 @@ pub fn build_id() -> String {
     format!("{version}+{stamp}")
 }
 
-/// Where the table with `key` lives in `dir`.
+/// Where the table with `key` lives in `dir`: named by the key's hash, a
+/// name and not a check (the key inside the file is that).
 pub fn path(dir: &Path, key: &str) -> PathBuf {
-    dir.join(format!("{:016x}.table", fnv(key.as_bytes())))
+    dir.join(format!("{:016x}.table", crate::rng::fnv1a(key.as_bytes())))
 }
 
 /// The limit and the exact states of the table with `key` that `build`
@@ -94,13 +95,6 @@ pub fn write(dir: &Path, build: &str, key: &str, table: &CostToGo) -> std::io::R
 /// The lines before a table's numbers.
 fn header(build: &str, key: &str) -> String {
     format!("{MAGIC}\n{build}\n{key}\n")
-}
-
-/// FNV-1a, 64 bits: a file name, not a check (the key inside is that).
-fn fnv(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// The cache folder a user's tools would use: `$XDG_CACHE_HOME/armtwin`,
