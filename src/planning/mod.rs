@@ -75,11 +75,6 @@ impl Goal {
         self
     }
 
-    /// Whether the goal has a free-space cost-to-go.
-    pub fn has_free_space(&self) -> bool {
-        self.free_space.is_some()
-    }
-
     /// The goal states.
     pub fn states(&self) -> &[StateId] {
         &self.states

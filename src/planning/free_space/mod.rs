@@ -24,6 +24,7 @@
 
 mod disk;
 
+use super::Goal;
 use super::arm_shape::ArmGeometry;
 use super::dense::{Costs, StateSet};
 use super::known_world::KnownWorld;
@@ -49,8 +50,8 @@ pub const SPREAD: f64 = 1.5;
 #[derive(Debug)]
 pub struct CostToGo {
     lattice: Lattice,
-    goal: Vec<StateId>,
-    goal_probes: Vec<Probe>,
+    /// The goal states (and their bound, [`Goal::heuristic`]).
+    goal: Goal,
     focus: StateId,
     focus_probe: Probe,
     /// `F`: how far the search goes; NaN until the focus is closed.
@@ -81,8 +82,8 @@ pub struct TableStats {
 }
 
 impl CostToGo {
-    /// The cost-to-go towards `goal` (lattice states) for the arm
-    /// `geometry` keeping `margin` from `table`, searched towards `focus`.
+    /// The cost-to-go towards the states of `goal` for the arm `geometry`
+    /// keeping `margin` from `table`, searched towards `focus`.
     #[must_use]
     pub fn new(
         lattice: &Lattice,
@@ -93,13 +94,9 @@ impl CostToGo {
         focus: StateId,
     ) -> Self {
         let n = lattice.len();
-        let mut goal = goal.to_vec();
-        goal.sort_unstable();
-        goal.dedup();
         Self {
             lattice: lattice.clone(),
-            goal_probes: goal.iter().map(|&g| lattice.probe(g)).collect(),
-            goal,
+            goal: Goal::new(lattice, goal),
             focus,
             focus_probe: lattice.probe(focus),
             limit: f64::NAN,
@@ -201,16 +198,12 @@ impl CostToGo {
         if self.limit.is_infinite() {
             return f64::INFINITY;
         }
-        let p = self.lattice.probe(s);
-        let b = self.lattice.bound(&p, &self.focus_probe);
+        let b = self
+            .lattice
+            .bound(&self.lattice.probe(s), &self.focus_probe);
         let beyond = (self.limit - b).max(0.0);
-        let to_goal = self
-            .goal_probes
-            .iter()
-            .map(|g| self.lattice.bound(&p, g))
-            .fold(f64::INFINITY, f64::min);
         // Its `f` is at least this: past the limit without a search.
-        if to_goal + b > self.limit {
+        if self.goal.heuristic(&self.lattice, s) + b > self.limit {
             return beyond;
         }
         let limit = self.limit;
@@ -226,11 +219,13 @@ impl CostToGo {
     fn search(&mut self, done: impl Fn(&Self) -> bool) {
         if !self.started {
             self.started = true;
-            for k in 0..self.goal.len() {
-                let gs = self.goal[k];
+            for k in 0..self.goal.states().len() {
+                let gs = self.goal.states()[k];
                 if self.oracle.state_free(gs) {
                     self.g.set(gs as usize, 0.0);
-                    let h = self.lattice.bound(&self.goal_probes[k], &self.focus_probe);
+                    let h = self
+                        .lattice
+                        .bound(&self.lattice.probe(gs), &self.focus_probe);
                     self.open.push(gs, (h, h));
                 }
             }
