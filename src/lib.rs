@@ -15,7 +15,7 @@
 //! part of the library) parses flags and calls these.
 //!
 //! `docs/design.md` describes the architecture: the data flow, which file
-//! answers which question, and the contracts the README documents.
+//! answers which question, and the contracts the README and `docs/` document.
 
 #![warn(missing_docs)]
 

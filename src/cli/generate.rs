@@ -33,8 +33,8 @@ pub struct ShapeArgs {
     #[arg(long, value_name = "METRES", value_parser = parse_clearance)]
     pub near_path: Option<f64>,
     /// Also this many boxes that move: each crosses the line from A to B,
-    /// square to it, at a drawn time (1-8 s) and speed (see README,
-    /// "Obstacles that move").
+    /// square to it, at a drawn time (1-8 s) and speed (see
+    /// docs/scenes.md, "Generated boxes that move").
     #[arg(long, value_name = "N", default_value_t = 0)]
     pub moving: usize,
     /// The moving boxes' speeds are drawn from MIN..MAX m/s (a single

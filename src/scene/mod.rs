@@ -3,8 +3,8 @@
 //!
 //! A scene describes one set-up: table, arm, camera and calibration
 //! markers, the task (A and B), the carried body, the hidden obstacles, the
-//! sensor, the planner and what a run must achieve. See the README for the
-//! format; [`model`] documents every field.
+//! sensor, the planner and what a run must achieve. See docs/scenes.md for
+//! the format; [`model`] documents every field.
 
 mod error;
 mod model;

@@ -627,7 +627,7 @@ impl std::fmt::Display for PlannerKind {
 
 /// How Rapier integrates the twin's world at each 240 Hz step: fewer
 /// iterations are faster and follow the motors' targets less closely
-/// (README, "Scene files").
+/// (docs/scenes.md, "Sections and fields").
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Physics {

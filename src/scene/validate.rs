@@ -7,7 +7,7 @@
 //! the physics' masses and inertias well conditioned, speeds keep the
 //! simulated time short, steps keep the lattice in memory, the voxel keeps
 //! the sensor's samples and readings few, the resolution keeps rendering
-//! cheap. The README's "Scene files" table lists them all.
+//! cheap. docs/scenes.md, "Sections and fields", lists them all.
 
 use super::error::FieldError;
 use super::model::{

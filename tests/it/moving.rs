@@ -17,7 +17,7 @@ use std::path::Path;
 
 const SEED: &str = include_str!("../../scenes/seed.toml");
 
-/// The README's family of moving layouts (`gen` and `sweep` flags): one
+/// The family of moving layouts in docs/benchmarks.md ("Obstacles that move") (`gen` and `sweep` flags): one
 /// static box in the way and one crossing the line from A to B.
 const CROSSING: [&str; 10] = [
     "--obstacles",

@@ -613,7 +613,8 @@ fn box_distance(p: Vector, h: Vector, pose: &parry3d::math::Pose) -> f32 {
     (local.abs() - h).max(Vector::ZERO).length()
 }
 
-/// The perfect sensor's known surface is as precise as the README says:
+/// The perfect sensor's known surface is as precise as docs/scenes.md
+/// ("What the planner knows of a surface") says:
 /// over boxes of every yaw beside the arm, no known solid stands more than
 /// 1.1 mm proud of the true box, and wherever the surface was sensed
 /// around it, a point the known solids leave `margin` of room is at least

@@ -9,7 +9,7 @@
 //! [`Follower`](crate::twin::trajectory::Follower)); the tracking error
 //! between the planned and the physical gripper is measured throughout.
 //!
-//! Here: the options, the checks and building before a run ([`prepare`]),
+//! Here: the checks and building before a run ([`prepare`]),
 //! and the mission's phases. The motion primitives are in `motion.rs`, the
 //! plan-follow-sense-replan loop in `replan.rs`, the counts and the report
 //! made of them in `report.rs`.
