@@ -625,7 +625,7 @@ impl std::fmt::Display for PlannerKind {
     }
 }
 
-/// How Rapier integrates the twin's world at each 240 Hz step: fewer
+/// How Rapier integrates the twin's world at each step: fewer steps and
 /// iterations are faster and follow the motors' targets less closely
 /// (docs/scenes.md, "Sections and fields").
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -638,6 +638,15 @@ pub struct Physics {
     /// Projected Gauss-Seidel passes within each solver iteration.
     #[serde(default = "default_pgs_iterations")]
     pub pgs_iterations: usize,
+    /// Physics steps per simulated second. The executor moves the motors'
+    /// targets, checks for contacts and measures the tracking once per
+    /// step, so a lower rate is faster and lags the plan more.
+    #[serde(default = "default_rate_hz")]
+    pub rate_hz: u32,
+}
+
+fn default_rate_hz() -> u32 {
+    240
 }
 
 fn default_solver_iterations() -> usize {
@@ -653,6 +662,7 @@ impl Default for Physics {
         Self {
             solver_iterations: default_solver_iterations(),
             pgs_iterations: default_pgs_iterations(),
+            rate_hz: default_rate_hz(),
         }
     }
 }

@@ -64,6 +64,11 @@ const BODY_FRICTION: (f64, f64) = (0.0, 2.0);
 const STIFFNESS_SCALE: (f64, f64) = (0.1, 4.0);
 /// Most solver or Gauss-Seidel iterations per physics step.
 const MAX_ITERATIONS: usize = 16;
+/// Physics steps per simulated second: below 60 the recording's 60 frames
+/// a second would skip steps' worth of motion and the motors' lag grows
+/// past the margin; above 960 a run costs four times today's for no
+/// measured gain in fidelity.
+const RATE_HZ: (u32, u32) = (60, 960);
 /// Each extent of an obstacle, metres.
 const OBSTACLE_SIZE: (f64, f64) = (0.001, 5.0);
 /// Times of a motion (waypoints, appear, vanish), simulated seconds: a
@@ -151,6 +156,16 @@ pub fn validate(scene: &Scene) -> Check {
                 format!("must be between 1 and {MAX_ITERATIONS}, got {n}"),
             ));
         }
+    }
+    let rate = scene.physics.rate_hz;
+    if !(RATE_HZ.0..=RATE_HZ.1).contains(&rate) {
+        return Err(FieldError::new(
+            "physics.rate_hz",
+            format!(
+                "must be between {} and {} Hz, got {rate}",
+                RATE_HZ.0, RATE_HZ.1
+            ),
+        ));
     }
     if let Some(e) = sensor_samples_error(scene.sensor.voxel, &scene.obstacles) {
         return Err(FieldError::new(

@@ -17,8 +17,6 @@ use nalgebra::{Point3, Vector3};
 use rapier3d::prelude::*;
 use std::sync::Mutex;
 
-/// Physics steps per simulated second.
-pub const RATE_HZ: f32 = 240.0;
 /// Motor stiffness (acceleration-based motors: per unit inertia), with
 /// critical damping and velocity feed-forward. At 1e5 this arm lagged up
 /// to about 4 mm at the corners of the seed scene's path; 4e5 keeps the
@@ -164,6 +162,8 @@ pub struct TwinWorld {
     /// The motors' stiffness: [`MOTOR_STIFFNESS`] times the scene's
     /// `arm.motor_stiffness_scale`.
     stiffness: f32,
+    /// Physics steps per simulated second (the scene's `physics.rate_hz`).
+    rate_hz: u32,
 }
 
 impl TwinWorld {
@@ -180,7 +180,8 @@ impl TwinWorld {
     ) -> Self {
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
-        world.integration_parameters.dt = 1.0 / RATE_HZ;
+        let rate_hz = scene.physics.rate_hz;
+        world.integration_parameters.dt = 1.0 / rate_hz as f32;
         // Rapier reuses a pair's contacts until the pair has moved 5 cm
         // relative to each other: the collision watch then reads a stale
         // separation, and a box grazing the held arm went uncounted. Exact
@@ -247,6 +248,7 @@ impl TwinWorld {
             steps: 0,
             moving,
             stiffness: MOTOR_STIFFNESS * scene.arm.motor_stiffness_scale as f32,
+            rate_hz,
         }
     }
 
@@ -281,7 +283,7 @@ impl TwinWorld {
     /// there then has its collider off (and still moves along, so that it
     /// does not jump when it appears).
     pub fn step(&mut self) {
-        let end = (self.steps + 1) as f64 / RATE_HZ as f64;
+        let end = (self.steps + 1) as f64 / f64::from(self.rate_hz);
         for m in &self.moving {
             if let Some(rb) = self.world.bodies.get_mut(m.body) {
                 rb.set_next_kinematic_position(obstacle_pose(&m.obstacle, end));
@@ -329,7 +331,17 @@ impl TwinWorld {
 
     /// Simulated time so far, seconds.
     pub fn time(&self) -> f64 {
-        self.steps as f64 / RATE_HZ as f64
+        self.steps as f64 / f64::from(self.rate_hz)
+    }
+
+    /// The length of one physics step, simulated seconds.
+    pub fn dt(&self) -> f64 {
+        1.0 / f64::from(self.rate_hz)
+    }
+
+    /// Physics steps per simulated second.
+    pub fn rate_hz(&self) -> u32 {
+        self.rate_hz
     }
 
     /// The arm's actual joint angles (yaw, shoulder, elbow).

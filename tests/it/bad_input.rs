@@ -397,6 +397,11 @@ fn every_numeric_field_has_a_range() {
             "[physics]\npgs_iterations = 17\n\n[planner]\n",
             "physics.pgs_iterations",
         ),
+        (
+            "[planner]\n",
+            "[physics]\nrate_hz = 30\n\n[planner]\n",
+            "physics.rate_hz",
+        ),
     ] {
         let line = check_run(&seed_with(from, to), &format!("{field}:"));
         assert!(line.contains("must be between"), "{line}");

@@ -51,8 +51,14 @@ enum Stop {
     GraspFailed { distance_m: f64 },
 }
 
-/// Record every this many physics steps (60 Hz at 240 Hz physics).
-const RECORD_EVERY: u64 = 4;
+/// Recorded frames per simulated second: smooth to the eye, and a fixed
+/// share of a run whatever the physics' rate.
+const RECORD_HZ: u32 = 60;
+
+/// Record every this many physics steps at `rate_hz` (every 4th at 240 Hz).
+fn record_every(rate_hz: u32) -> u64 {
+    u64::from((rate_hz / RECORD_HZ).max(1))
+}
 /// Spacing of the inverse-kinematics samples of a vertical move.
 const VERTICAL_STEP: f64 = 0.005;
 /// How long the arm holds still before it senses and tries again, when an

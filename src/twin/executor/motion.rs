@@ -4,12 +4,11 @@
 //! records.
 
 use super::replan::Hold;
-use super::{Executor, RECORD_EVERY, Stop, VERTICAL_STEP};
+use super::{Executor, Stop, VERTICAL_STEP, record_every};
 use crate::kinematics::Joints;
 use crate::planning::{Goal, Lattice, Load, Planner, StateId, TableRule};
 use crate::report::{Level, Phase};
 use crate::twin::trajectory::Follower;
-use crate::twin::world::RATE_HZ;
 use nalgebra::{Point3, Vector3};
 
 impl Executor<'_> {
@@ -201,8 +200,7 @@ impl Executor<'_> {
 
     /// One physics step along `f`; returns whether a vertex was reached.
     pub(super) fn tick(&mut self, f: &mut Follower) -> bool {
-        let dt = 1.0 / RATE_HZ as f64;
-        let (q, qdot, hit) = f.advance(dt);
+        let (q, qdot, hit) = f.advance(self.cell.world.dt());
         self.cell.target = q;
         self.cell.world.set_targets(q, qdot);
         self.cell.world.step();
@@ -216,7 +214,7 @@ impl Executor<'_> {
         self.cell
             .world
             .set_targets(self.cell.target, Joints::new(0.0, 0.0, 0.0));
-        let n = (seconds * RATE_HZ as f64).round() as u64;
+        let n = (seconds * f64::from(self.cell.world.rate_hz())).round() as u64;
         for _ in 0..n {
             self.cell.world.step();
             self.stats.ticks += 1;
@@ -232,7 +230,11 @@ impl Executor<'_> {
         self.stats.max_tracking = self.stats.max_tracking.max(error);
         self.stats.path_length += (gripper - self.stats.last_gripper).norm();
         self.stats.last_gripper = gripper;
-        if self.stats.ticks.is_multiple_of(RECORD_EVERY) {
+        if self
+            .stats
+            .ticks
+            .is_multiple_of(record_every(self.cell.world.rate_hz()))
+        {
             self.record(false);
         }
     }
