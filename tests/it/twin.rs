@@ -337,3 +337,39 @@ fn the_planner_knows_only_what_the_sensor_reported() {
     assert_eq!(object.known_solids, 1);
     assert!(object.reached);
 }
+
+/// The fast setting docs/benchmarks.md ("What the physics costs") offers,
+/// half the physics rate with three times stiffer motors, keeps the
+/// fidelity the twin promises on the seed and wall scenes: the same
+/// outcome and lattice steps as the default, the gripper within 2 mm of
+/// its target, the body within 0.5 mm of B, no collision, and as long a
+/// run in simulated time.
+#[test]
+fn half_rate_with_stiffer_motors_keeps_the_fidelity() {
+    for name in ["seed", "wall"] {
+        let loaded = scene::load(Path::new(&format!("scenes/{name}.toml"))).unwrap();
+        let default = run_in_process(&loaded, &RunOptions::from_scene(&loaded));
+        let mut fast = loaded.clone();
+        fast.scene.physics.rate_hz = 120;
+        fast.scene.arm.motor_stiffness_scale = 3.0;
+        let report = run_in_process(&fast, &RunOptions::from_scene(&fast));
+        assert_eq!(report.outcome, default.outcome, "{name}");
+        assert_eq!(report.steps, default.steps, "{name}");
+        assert_eq!(report.collisions, 0, "{name}");
+        assert!(
+            report.max_tracking_error_m < 0.002,
+            "{name}: tracking error {} m",
+            report.max_tracking_error_m
+        );
+        let placed = report.placement_error_m.expect("placed");
+        assert!(placed <= 0.0005, "{name}: placement error {placed} m");
+        // Simulated time is counted in steps: at half the rate, a step is
+        // twice as long, and the run as long within a few steps.
+        assert!(
+            (report.sim_time_s - default.sim_time_s).abs() < 0.1,
+            "{name}: {} s against {} s",
+            report.sim_time_s,
+            default.sim_time_s
+        );
+    }
+}
