@@ -13,17 +13,20 @@ pub enum Error {
     /// reach): bad input.
     #[error(transparent)]
     Input(#[from] SceneError),
-    /// A flag's value, or the environment variable that stands in for a
-    /// flag (`JOB_COMPLETION_INDEX`, ...), is unusable: bad input. Shown as
-    /// `FLAG: message`, so that the one line names what to fix, as a scene
-    /// error names its field.
-    #[error("{flag}: {message}")]
-    Flag {
-        /// The flag (`--layouts`) or variable, as the user spells it.
-        flag: String,
+    /// A batch setting the caller gave is unusable: bad input. Shown as
+    /// `setting: message`, so that the one line names what to fix, as a
+    /// scene error names its field (the command line shows the flag).
+    #[error("{setting}: {message}")]
+    Setting {
+        /// Which setting.
+        setting: Setting,
         /// What is wrong with it.
         message: String,
     },
+    /// The table has no room for the boxes a layout asks for: bad input
+    /// (fewer, smaller or closer boxes would fit).
+    #[error("{}: {}", .0.setting(), .0)]
+    Crowded(Crowded),
     /// Shard results that are each readable but together are not one
     /// whole sweep (one missing, a run twice): bad input.
     #[error("merge: {0}")]
@@ -81,10 +84,10 @@ pub enum Error {
 }
 
 impl Error {
-    /// A bad value of `flag` (or of the environment variable `flag`).
-    pub fn flag(flag: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Flag {
-            flag: flag.into(),
+    /// A bad value of `setting`.
+    pub fn setting(setting: Setting, message: impl Into<String>) -> Self {
+        Error::Setting {
+            setting,
             message: message.into(),
         }
     }
@@ -95,7 +98,11 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::Input(_) | Error::Flag { .. } | Error::Merge(_) | Error::Output { .. }
+            Error::Input(_)
+                | Error::Setting { .. }
+                | Error::Crowded(_)
+                | Error::Merge(_)
+                | Error::Output { .. }
         )
     }
 }
@@ -120,4 +127,111 @@ pub enum RecordError {
         /// What Rerun said.
         source: rerun::RecordingStreamError,
     },
+}
+
+/// A setting of a batch job ([`crate::batch::sweep::SweepOptions`],
+/// [`crate::batch::check`], [`crate::batch::generate::Shape`]) that an
+/// error can name. Shown as the option's own name (`layouts`); the command
+/// line names its flag instead.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Setting {
+    /// How many layouts a sweep runs.
+    Layouts,
+    /// How many static boxes a layout has.
+    Obstacles,
+    /// How many boxes of a layout move.
+    Moving,
+    /// The gap kept between boxes.
+    Clearance,
+    /// The scene fields a sweep draws anew for every layout.
+    Vary,
+    /// The folder every run's recording goes in.
+    RecordDir,
+    /// The folder the failed runs' recordings go in.
+    RecordFailures,
+}
+
+impl Setting {
+    /// Its name in the library's options.
+    #[must_use]
+    pub const fn name(self) -> &'static str {
+        match self {
+            Setting::Layouts => "layouts",
+            Setting::Obstacles => "obstacles",
+            Setting::Moving => "moving",
+            Setting::Clearance => "clearance",
+            Setting::Vary => "vary",
+            Setting::RecordDir => "record_dir",
+            Setting::RecordFailures => "record_failures",
+        }
+    }
+}
+
+impl std::fmt::Display for Setting {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How far a layout got before the table was full. Its [`Display`] names
+/// settings by [`Setting::name`]; [`Crowded::describe`] lets a caller
+/// spell them its own way (the command line: as flags).
+///
+/// [`Display`]: std::fmt::Display
+#[derive(Debug, Clone, PartialEq)]
+pub struct Crowded {
+    /// Boxes placed before no place was left.
+    pub placed: usize,
+    /// Boxes asked for.
+    pub wanted: usize,
+    /// Their extents (`MIN..MAX`, metres), as given.
+    pub size: String,
+    /// The gap kept between boxes, metres.
+    pub clearance: f64,
+    /// The layout's seed.
+    pub seed: u64,
+    /// For moving boxes: the static ones placed beside them, and how many
+    /// layouts were tried; `None` for the static boxes themselves.
+    pub moving: Option<(usize, usize)>,
+}
+
+impl Crowded {
+    /// Which setting asked for too much.
+    #[must_use]
+    pub fn setting(&self) -> Setting {
+        if self.moving.is_some() {
+            Setting::Moving
+        } else {
+            Setting::Obstacles
+        }
+    }
+
+    /// The message, naming the clearance setting as `clearance` says.
+    #[must_use]
+    pub fn describe(&self, clearance: &str) -> String {
+        let Crowded {
+            placed,
+            wanted,
+            size,
+            clearance: gap,
+            seed,
+            moving,
+        } = self;
+        match moving {
+            None => format!(
+                "could place only {placed} of {wanted} boxes of {size} m at clearance {gap} m on this table (seed {seed}); \
+                 ask for fewer or smaller boxes or a smaller {clearance}"
+            ),
+            Some((beside, attempts)) => format!(
+                "could place only {placed} of {wanted} moving boxes of {size} m at clearance {gap} m on this table beside {beside} \
+                 static ones (seed {seed}, {attempts} layouts tried); ask for fewer or smaller boxes or a smaller {clearance}"
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for Crowded {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.describe(Setting::Clearance.name()))
+    }
 }

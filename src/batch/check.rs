@@ -16,7 +16,7 @@ use super::comparison::{BaselineSummary, SceneComparison};
 use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool};
-use crate::error::Error;
+use crate::error::{Error, Setting};
 use crate::planning::FreeSpaceTables;
 use crate::record::Recorder;
 use crate::report::RunReport;
@@ -201,16 +201,16 @@ pub fn check(
         files.iter().map(|f| scene::load(f)).collect();
     let recordings = recording_paths(&loaded, record);
     let folder = match record {
-        Record::Into(Some(dir)) => Some(("--record-dir", dir)),
-        Record::Failures(dir) => Some(("--record-failures", dir)),
+        Record::Into(Some(dir)) => Some((Setting::RecordDir, dir)),
+        Record::Failures(dir) => Some((Setting::RecordFailures, dir)),
         _ => None,
     };
-    if let Some((flag, dir)) = folder {
+    if let Some((setting, dir)) = folder {
         // A folder that cannot be made is one clear error, not a failure
         // of every scene.
         std::fs::create_dir_all(dir).map_err(|e| {
-            Error::flag(
-                flag,
+            Error::setting(
+                setting,
                 format!("{}: cannot create the folder: {e}", dir.display()),
             )
         })?;

@@ -15,7 +15,7 @@
 //! circle getting in the way. Numbers are rounded (1 mm, 1 degree) before
 //! they are checked, so what the file says is what was checked.
 
-use crate::error::Error;
+use crate::error::{Crowded, Error};
 use crate::planning::Footprint;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
@@ -264,14 +264,14 @@ pub fn generate(site: &Site, count: usize, shape: &Shape, seed: u64) -> Result<L
                 site.admits(&f, &placed, shape.clearance).then_some((o, f))
             });
             let Some((o, f)) = found else {
-                return Err(Error::flag(
-                    "--obstacles",
-                    format!(
-                        "could place only {i} of {count} boxes of {} m at clearance {} m on this table (seed {seed}); \
-                         ask for fewer or smaller boxes or a smaller --clearance",
-                        shape.size, shape.clearance
-                    ),
-                ));
+                return Err(Error::Crowded(Crowded {
+                    placed: i,
+                    wanted: count,
+                    size: shape.size.to_string(),
+                    clearance: shape.clearance,
+                    seed,
+                    moving: None,
+                }));
             };
             placed.push(f);
             obstacles.push(o);
@@ -287,14 +287,14 @@ pub fn generate(site: &Site, count: usize, shape: &Shape, seed: u64) -> Result<L
             return Ok(Layout { obstacles });
         }
     }
-    Err(Error::flag(
-        "--moving",
-        format!(
-            "could place only {short} of {} moving boxes of {} m at clearance {} m on this table beside {count} \
-             static ones (seed {seed}, {attempts} layouts tried); ask for fewer or smaller boxes or a smaller --clearance",
-            shape.moving, shape.size, shape.clearance
-        ),
-    ))
+    Err(Error::Crowded(Crowded {
+        placed: short,
+        wanted: shape.moving,
+        size: shape.size.to_string(),
+        clearance: shape.clearance,
+        seed,
+        moving: Some((count, attempts)),
+    }))
 }
 
 /// How far, in metres, a moving box travels on each side of the line
@@ -472,7 +472,7 @@ mod tests {
         };
         let e = generate(&site, 20, &shape, 1).unwrap_err();
         assert!(e.is_bad_input());
-        assert!(e.to_string().starts_with("--obstacles: "), "{e}");
+        assert!(e.to_string().starts_with("obstacles: "), "{e}");
     }
 
     #[test]

@@ -17,7 +17,7 @@ use super::shard::Shard;
 use super::stats::{self, RunRow};
 use super::vary::{self, Values};
 use super::{human_duration, thread_pool};
-use crate::error::Error;
+use crate::error::{Error, Setting};
 use crate::planning::FreeSpaceTables;
 use crate::record::Recorder;
 use crate::report::RunOutcome;
@@ -107,7 +107,7 @@ pub fn sweep(
     progress: &dyn Progress,
 ) -> Result<SweepResult, Error> {
     if args.layouts == 0 {
-        return Err(Error::flag("--layouts", "must be at least 1"));
+        return Err(Error::setting(Setting::Layouts, "must be at least 1"));
     }
     let bytes = std::fs::read(&args.scene).unwrap_or_default();
     let loaded = scene::load(&args.scene)?;
@@ -144,7 +144,7 @@ pub fn sweep(
     for v in &varies {
         for end in [v.min, v.max] {
             let values = Values::from([(v.field.clone(), end)]);
-            let bad = |e: Error| Error::flag("--vary", format!("{v}: at {end}: {e}"));
+            let bad = |e: Error| Error::setting(Setting::Vary, format!("{v}: at {end}: {e}"));
             let (scene, own) = varied_scene(&loaded, &values).map_err(bad)?;
             let calibration = own.as_ref().unwrap_or(&calibration);
             for &planner in &planners {
@@ -165,14 +165,14 @@ pub fn sweep(
     for &(_, seed) in &layouts {
         layout_of(seed)?;
     }
-    for (flag, dir) in [
-        ("--record-dir", &args.record_dir),
-        ("--record-failures", &args.record_failures),
+    for (setting, dir) in [
+        (Setting::RecordDir, &args.record_dir),
+        (Setting::RecordFailures, &args.record_failures),
     ] {
         if let Some(dir) = dir {
             std::fs::create_dir_all(dir).map_err(|e| {
-                Error::flag(
-                    flag,
+                Error::setting(
+                    setting,
                     format!("{}: cannot create the folder: {e}", dir.display()),
                 )
             })?;

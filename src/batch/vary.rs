@@ -17,7 +17,7 @@
 //! with any `--jobs` and any sharding.
 
 use super::exact::quantize;
-use crate::error::Error;
+use crate::error::{Error, Setting};
 use crate::rng::Rng;
 use crate::scene::{self, FieldError, Scene};
 use serde::{Deserialize, Serialize};
@@ -85,18 +85,15 @@ impl fmt::Display for Vary {
 /// The values drawn for one layout, by field path.
 pub type Values = BTreeMap<String, Drawn>;
 
-/// The flag, for errors.
-const FLAG: &str = "--vary";
-
 /// Parses and checks the `--vary` specs against `scene`: each names a
 /// numeric field once, with an ordered range whose ends both pass the
-/// scene's validation. Every error is one line naming `--vary` and the
+/// scene's validation. Every error is one line naming the setting and the
 /// field (bad input).
 pub fn resolve(specs: &[String], scene: &Scene) -> Result<Vec<Vary>, Error> {
     let base = to_json(scene);
     let mut out: Vec<Vary> = Vec::new();
     for spec in specs {
-        let bad = |m: String| Error::flag(FLAG, m);
+        let bad = |m: String| Error::setting(Setting::Vary, m);
         let (field, range) = spec.split_once('=').ok_or_else(|| {
             bad(format!(
                 "expected FIELD=MIN..MAX (e.g. sensor.dropout=0..0.5), got {spec:?}"
@@ -365,7 +362,7 @@ mod tests {
             ("=0..1", "the field is missing"),
         ] {
             let e = resolve(&specs(&[spec]), &scene()).unwrap_err().to_string();
-            assert!(e.starts_with("--vary: "), "{spec}: {e}");
+            assert!(e.starts_with("vary: "), "{spec}: {e}");
             assert!(e.contains(says), "{spec}: {e}");
             assert_eq!(e.lines().count(), 1, "{spec}: {e}");
         }

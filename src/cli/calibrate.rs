@@ -4,7 +4,7 @@
 
 use super::CommandError;
 use armtwin::error::Error;
-use armtwin::export::{self, check_writable, write_atomically};
+use armtwin::export::{self, write_atomically};
 use armtwin::report::CalibrationReport;
 use armtwin::scene;
 use armtwin::vision;
@@ -43,7 +43,7 @@ pub struct RenderArgs {
 /// `armtwin render`: writes the scene's synthetic camera image, whole or
 /// not at all, and prints its path.
 pub fn render(args: &RenderArgs) -> Result<u8, CommandError> {
-    check_writable("--out", &args.out)?;
+    super::writable("--out", &args.out)?;
     let loaded = scene::load(&args.scene)?;
     let image = vision::render_scene(&loaded)?;
     let png = export::png(&image).map_err(|e| Error::Write {

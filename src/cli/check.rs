@@ -5,8 +5,7 @@ use super::progress::Terminal;
 use armtwin::batch::baseline::{self, Baseline};
 use armtwin::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
 use armtwin::batch::parse_count;
-use armtwin::error::Error;
-use armtwin::export::{check_writable, write_atomically, write_result};
+use armtwin::export::{write_atomically, write_result};
 use std::path::PathBuf;
 
 /// The flags of `armtwin check`.
@@ -63,7 +62,7 @@ impl CheckArgs {
 
 /// `armtwin check`: runs, prints, writes the JUnit file; returns the exit
 /// code.
-pub fn main(args: &CheckArgs) -> Result<u8, Error> {
+pub fn main(args: &CheckArgs) -> Result<u8, super::CommandError> {
     let paths = if args.paths.is_empty() {
         vec![PathBuf::from(DEFAULT_SCENES_DIR)]
     } else {
@@ -76,7 +75,7 @@ pub fn main(args: &CheckArgs) -> Result<u8, Error> {
         ("--save-baseline", &args.save_baseline),
     ] {
         if let Some(path) = path {
-            check_writable(flag, path)?;
+            super::writable(flag, path)?;
         }
     }
     let baseline = match &args.baseline {

@@ -4,8 +4,7 @@
 use armtwin::batch::generate::{
     self, Shape, Site, SizeRange, SpeedRange, parse_clearance, parse_size, parse_speed,
 };
-use armtwin::error::Error;
-use armtwin::export::{check_writable, write_result};
+use armtwin::export::write_result;
 use armtwin::scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
@@ -83,9 +82,9 @@ pub struct GenArgs {
 }
 
 /// `armtwin gen`: writes the layout; returns the exit code.
-pub fn main(args: &GenArgs) -> Result<u8, Error> {
+pub fn main(args: &GenArgs) -> Result<u8, super::CommandError> {
     if let Some(path) = &args.out {
-        check_writable("--out", path)?;
+        super::writable("--out", path)?;
     }
     let loaded = match &args.scene {
         Some(path) => scene::load(path)?,

@@ -25,7 +25,7 @@ pub struct MergeArgs {
 
 /// `armtwin merge`: reads, checks and merges the shards, writes the
 /// outputs; returns the exit code (as `sweep`'s).
-pub fn main(args: &MergeArgs) -> Result<u8, Error> {
+pub fn main(args: &MergeArgs) -> Result<u8, super::CommandError> {
     args.output.check()?;
     let parts = args
         .shards

@@ -13,11 +13,12 @@ pub mod merge;
 pub mod progress;
 pub mod record;
 pub mod run;
+pub mod shard;
 pub mod sweep;
 pub mod urdf;
 pub mod values;
 
-use armtwin::error::Error;
+use armtwin::error::{Error, Setting};
 use armtwin::scene::SceneError;
 use record::SinkError;
 
@@ -57,16 +58,60 @@ pub fn print<T: serde::Serialize + std::fmt::Display>(report: &T, json: bool) {
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
-/// Why a command failed: the library could not do the job, or the
-/// recording flags name no usable sink.
+/// Why a command failed: the library could not do the job, a flag's
+/// value is unusable, or the recording flags name no usable sink.
 #[derive(Debug, thiserror::Error)]
 pub enum CommandError {
-    /// What the library said.
-    #[error(transparent)]
+    /// What the library said, with the settings it names spelt as flags.
+    #[error("{}", describe(.0))]
     Library(#[from] Error),
+    /// A flag's value, or the environment variable that stands in for a
+    /// flag (`JOB_COMPLETION_INDEX`, ...), is unusable: bad input. Shown
+    /// as `FLAG: message`, so that the one line names what to fix, as a
+    /// scene error names its field.
+    #[error("{flag}: {message}")]
+    Flag {
+        /// The flag (`--layouts`) or variable, as the user spells it.
+        flag: &'static str,
+        /// What is wrong with it.
+        message: String,
+    },
     /// What the recording flags got wrong.
     #[error(transparent)]
     Sink(#[from] SinkError),
+}
+
+/// The flag that gives `setting`.
+pub fn flag_of(setting: Setting) -> &'static str {
+    match setting {
+        Setting::Layouts => "--layouts",
+        Setting::Obstacles => "--obstacles",
+        Setting::Moving => "--moving",
+        Setting::Clearance => "--clearance",
+        Setting::Vary => "--vary",
+        Setting::RecordDir => "--record-dir",
+        Setting::RecordFailures => "--record-failures",
+    }
+}
+
+/// A library error as the command line shows it: a setting by its flag.
+fn describe(e: &Error) -> String {
+    match e {
+        Error::Setting { setting, message } => format!("{}: {message}", flag_of(*setting)),
+        Error::Crowded(c) => format!(
+            "{}: {}",
+            flag_of(c.setting()),
+            c.describe(flag_of(Setting::Clearance))
+        ),
+        e => e.to_string(),
+    }
+}
+
+/// Checks, before a batch starts, that `path`, the value of `flag`, can
+/// be written ([`armtwin::export::check_writable`]); a path that cannot
+/// is a bad flag.
+pub fn writable(flag: &'static str, path: &std::path::Path) -> Result<(), CommandError> {
+    armtwin::export::check_writable(path).map_err(|e| CommandError::flag(flag, e))
 }
 
 impl From<SceneError> for CommandError {
@@ -76,13 +121,21 @@ impl From<SceneError> for CommandError {
 }
 
 impl CommandError {
+    /// A bad value of `flag` (or of the environment variable `flag`).
+    pub fn flag(flag: &'static str, message: impl std::fmt::Display) -> Self {
+        CommandError::Flag {
+            flag,
+            message: message.to_string(),
+        }
+    }
+
     /// The process exit code (README, "Exit codes"): 2 when the input is
     /// at fault (a file, a flag, the recording flags), 1 when good input
     /// could not be finished (an output that cannot be written).
     pub fn exit_code(&self) -> u8 {
         match self {
             CommandError::Library(e) if !e.is_bad_input() => 1,
-            CommandError::Library(_) | CommandError::Sink(_) => 2,
+            CommandError::Library(_) | CommandError::Flag { .. } | CommandError::Sink(_) => 2,
         }
     }
 }

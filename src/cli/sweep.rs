@@ -1,6 +1,7 @@
 //! The flags of `armtwin sweep` and where its results (and `merge`'s) go;
 //! the sweep itself is [`armtwin::batch::sweep`]'s.
 
+use super::CommandError;
 use super::generate::ShapeArgs;
 use super::interrupt::Interrupt;
 use super::progress::Terminal;
@@ -10,7 +11,7 @@ use armtwin::batch::shard::{self, Shard};
 use armtwin::batch::sweep::{self, SweepOptions, SweepResult};
 use armtwin::batch::{csv, journal, parse_count, plot};
 use armtwin::error::Error;
-use armtwin::export::{check_writable, write_atomically, write_result_with};
+use armtwin::export::{write_atomically, write_result_with};
 use std::path::PathBuf;
 
 /// Where the results of a sweep (or a merge) go.
@@ -38,7 +39,7 @@ pub struct OutputArgs {
 impl OutputArgs {
     /// Checks that every output file can be written, before the work
     /// (README, "Exit codes"): a mistyped path costs one line, not a sweep.
-    pub fn check(&self) -> Result<(), Error> {
+    pub fn check(&self) -> Result<(), CommandError> {
         for (flag, path) in [
             ("--out", &self.out),
             ("--csv", &self.csv),
@@ -46,7 +47,7 @@ impl OutputArgs {
             ("--ompl-log", &self.ompl_log),
         ] {
             if let Some(path) = path {
-                check_writable(flag, path)?;
+                super::writable(flag, path)?;
             }
         }
         Ok(())
@@ -154,24 +155,26 @@ impl SweepArgs {
 
 /// `armtwin sweep`: runs the shard, writes the outputs; returns the exit
 /// code.
-pub fn main(args: &SweepArgs) -> Result<u8, Error> {
-    let (shard, source) = shard::resolve(args.shard, args.shards, |v| std::env::var(v).ok())?;
+pub fn main(args: &SweepArgs) -> Result<u8, CommandError> {
+    let (shard, source) =
+        super::shard::resolve(args.shard, args.shards, |v| std::env::var(v).ok())?;
     if !shard.is_whole() {
         eprintln!("sweep: shard {shard} (from {source})");
     }
     args.output.check()?;
     let rows = args.rows_file();
     if let Some(path) = &rows {
-        check_writable("--rows", path)?;
+        super::writable("--rows", path)?;
     } else if args.resume {
-        return Err(Error::flag(
+        return Err(CommandError::flag(
             "--resume",
             "needs a rows file to carry on from: give --out (the rows go beside it) or --rows",
         ));
     }
     let provenance = Provenance::here_and_now();
-    let interrupt = Interrupt::install()
-        .map_err(|e| Error::flag("sweep", format!("cannot watch for SIGINT and SIGTERM: {e}")))?;
+    let interrupt = Interrupt::install().map_err(|e| {
+        CommandError::flag("sweep", format!("cannot watch for SIGINT and SIGTERM: {e}"))
+    })?;
     let options = SweepOptions {
         stop: Some(interrupt.flag()),
         ..args.options()
@@ -191,7 +194,7 @@ pub fn main(args: &SweepArgs) -> Result<u8, Error> {
             eprintln!("sweep: interrupted: {done} of {total} runs done, {kept}");
             return Ok(interrupt.exit_code());
         }
-        Err(e) => return Err(e),
+        Err(e) => return Err(e.into()),
     };
     emit(&result, &args.output, &provenance)?;
     Ok(exit_code(&result))

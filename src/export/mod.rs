@@ -58,13 +58,15 @@ pub fn png(image: &image::RgbImage) -> Result<Vec<u8>, image::ImageError> {
     Ok(png.into_inner())
 }
 
-/// Checks, before a batch starts, that `path` (the value of `flag`) can
-/// be written: its folder is made if needed, and a file can be created
-/// there. A path that cannot is a bad flag (exit code 2), found before a
-/// long sweep is spent rather than after.
-pub fn check_writable(flag: &str, path: &Path) -> Result<(), Error> {
-    let bad = |what: &str, e: &dyn std::fmt::Display| {
-        Error::flag(flag, format!("{}: {what}: {e}", path.display()))
+/// Checks, before a batch starts, that `path` can be written: its folder
+/// is made if needed, and a file can be created there. A path that cannot
+/// is bad input ([`Error::Output`]), found before a long sweep is spent
+/// rather than after.
+pub fn check_writable(path: &Path) -> Result<(), Error> {
+    let bad = |what: &'static str, e: &dyn std::fmt::Display| Error::Output {
+        path: path.to_path_buf(),
+        what,
+        source: e.to_string().into(),
     };
     if path.file_name().is_none() || path.is_dir() {
         return Err(bad("cannot write", &"it is a folder, not a file"));
@@ -164,16 +166,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn a_path_that_cannot_be_written_is_the_flags_fault_before_the_work_and_the_jobs_after() {
+    fn a_path_that_cannot_be_written_is_the_inputs_fault_before_the_work_and_the_jobs_after() {
         let dir = tempfile::tempdir().unwrap();
         let file = dir.path().join("a-file");
         std::fs::write(&file, "not a folder").unwrap();
         let under = file.join("out.json");
 
-        let before = check_writable("--out", &under).unwrap_err();
+        let before = check_writable(&under).unwrap_err();
         assert!(before.is_bad_input(), "{before}");
         let text = before.to_string();
-        assert!(text.starts_with("--out: ") && text.contains(&under.display().to_string()));
+        assert!(text.starts_with(&format!("{}: cannot create its folder: ", under.display())));
 
         assert!(write_atomically(&under, "x").unwrap_err().is_bad_input());
         let after = write_result(&under, "x").unwrap_err();
@@ -189,14 +191,14 @@ mod tests {
         assert_eq!(text.matches("cannot write").count(), 1, "{text}");
 
         // A folder is not a file.
-        assert!(check_writable("--csv", dir.path()).is_err());
+        assert!(check_writable(dir.path()).is_err());
     }
 
     #[test]
     fn a_writable_path_is_checked_without_a_trace_and_written_whole() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("new/folder/out.csv");
-        check_writable("--csv", &path).unwrap();
+        check_writable(&path).unwrap();
         assert!(!path.exists(), "the check writes no file");
         write_result(&path, "a,b\n").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "a,b\n");
