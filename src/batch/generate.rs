@@ -89,22 +89,44 @@ impl std::fmt::Display for SpeedRange {
     }
 }
 
-/// Parses `--speed`: `MIN..MAX` or one value, m/s, each above 0 and at
-/// most 1 (a box faster than the arm is not a test of the planner).
-pub fn parse_speed(s: &str) -> Result<SpeedRange, String> {
-    let (lo, hi) = s.split_once("..").unwrap_or((s, s));
-    let num = |v: &str| {
-        v.trim()
-            .parse::<f64>()
-            .map_err(|_| format!("`{s}` is not a speed range MIN..MAX (m/s)"))
-    };
-    let (min, max) = (num(lo)?, num(hi)?);
-    if !(min > 0.0 && max <= 1.0 && min <= max) {
-        return Err(format!(
-            "`{s}`: speeds must be above 0 and at most 1 m/s, MIN <= MAX"
-        ));
+impl std::str::FromStr for SpeedRange {
+    type Err = RangeError;
+
+    /// `MIN..MAX` or one value, m/s, each above 0 and at most 1 (a box
+    /// faster than the arm is not a test of the planner).
+    fn from_str(s: &str) -> Result<Self, RangeError> {
+        let (lo, hi) = s.split_once("..").unwrap_or((s, s));
+        let num = |v: &str| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| RangeError::NotASpeed(s.to_string()))
+        };
+        let (min, max) = (num(lo)?, num(hi)?);
+        if !(min > 0.0 && max <= 1.0 && min <= max) {
+            return Err(RangeError::SpeedOutOfRange(s.to_string()));
+        }
+        Ok(SpeedRange { min, max })
     }
-    Ok(SpeedRange { min, max })
+}
+
+/// Why a range of sizes or speeds cannot be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RangeError {
+    /// Not `MIN..MAX` (or one value) in metres.
+    #[error("expected MIN..MAX in metres, e.g. 0.03..0.12, got {0:?}")]
+    NotASize(String),
+    /// A size of 0 or less.
+    #[error("MIN must be > 0, got {0}")]
+    SizeNotPositive(f64),
+    /// MIN above MAX.
+    #[error("MIN must be <= MAX, got {0}..{1}")]
+    SizeEmpty(f64, f64),
+    /// Not `MIN..MAX` (or one value) in m/s.
+    #[error("`{0}` is not a speed range MIN..MAX (m/s)")]
+    NotASpeed(String),
+    /// A speed of 0 or less, above 1 m/s, or MIN above MAX.
+    #[error("`{0}`: speeds must be above 0 and at most 1 m/s, MIN <= MAX")]
+    SpeedOutOfRange(String),
 }
 
 impl fmt::Display for Shape {
@@ -136,32 +158,28 @@ impl std::fmt::Display for SizeRange {
     }
 }
 
-/// Parses `MIN..MAX` (or one value) for `--size`.
-pub fn parse_size(s: &str) -> Result<SizeRange, String> {
-    let bad = || format!("expected MIN..MAX in metres, e.g. 0.03..0.12, got {s:?}");
-    let (lo, hi) = match s.split_once("..") {
-        Some((lo, hi)) => (lo, hi),
-        None => (s, s),
-    };
-    let lo: f64 = lo.trim().parse().map_err(|_| bad())?;
-    let hi: f64 = hi.trim().parse().map_err(|_| bad())?;
-    if !lo.is_finite() || !hi.is_finite() {
-        return Err(bad());
-    }
-    if lo <= 0.0 {
-        return Err(format!("MIN must be > 0, got {lo}"));
-    }
-    if lo > hi {
-        return Err(format!("MIN must be <= MAX, got {lo}..{hi}"));
-    }
-    Ok(SizeRange { min: lo, max: hi })
-}
+impl std::str::FromStr for SizeRange {
+    type Err = RangeError;
 
-/// Parses `--clearance`: a finite distance >= 0.
-pub fn parse_clearance(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("expected a distance >= 0 in metres, got {s:?}")),
+    /// `MIN..MAX` (or one value), metres, `0 < MIN <= MAX`.
+    fn from_str(s: &str) -> Result<Self, RangeError> {
+        let bad = || RangeError::NotASize(s.to_string());
+        let (lo, hi) = match s.split_once("..") {
+            Some((lo, hi)) => (lo, hi),
+            None => (s, s),
+        };
+        let lo: f64 = lo.trim().parse().map_err(|_| bad())?;
+        let hi: f64 = hi.trim().parse().map_err(|_| bad())?;
+        if !lo.is_finite() || !hi.is_finite() {
+            return Err(bad());
+        }
+        if lo <= 0.0 {
+            return Err(RangeError::SizeNotPositive(lo));
+        }
+        if lo > hi {
+            return Err(RangeError::SizeEmpty(lo, hi));
+        }
+        Ok(SizeRange { min: lo, max: hi })
     }
 }
 
@@ -413,21 +431,21 @@ fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::str::FromStr;
 
     #[test]
     fn size_flags() {
         assert_eq!(
-            parse_size("0.02..0.1"),
+            SizeRange::from_str("0.02..0.1"),
             Ok(SizeRange {
                 min: 0.02,
                 max: 0.1
             })
         );
-        assert_eq!(parse_size("0.05").map(|s| s.max), Ok(0.05));
-        assert!(parse_size("0.1..0.02").is_err());
-        assert!(parse_size("0..0.1").is_err());
-        assert!(parse_size("a..b").is_err());
-        assert!(parse_clearance("-1").is_err());
+        assert_eq!(SizeRange::from_str("0.05").map(|s| s.max), Ok(0.05));
+        assert!(SizeRange::from_str("0.1..0.02").is_err());
+        assert!(SizeRange::from_str("0..0.1").is_err());
+        assert!(SizeRange::from_str("a..b").is_err());
     }
 
     #[test]
@@ -518,9 +536,9 @@ mod tests {
             );
             scene::layout_for(&loaded.scene, &layout.obstacles).unwrap();
         }
-        assert!(parse_speed("-0.01..0.05").is_err());
-        assert!(parse_speed("0.05..0.01").is_err());
-        assert!(parse_speed("0").is_err());
-        assert_eq!(parse_speed("0.03").map(|s| s.max), Ok(0.03));
+        assert!(SpeedRange::from_str("-0.01..0.05").is_err());
+        assert!(SpeedRange::from_str("0.05..0.01").is_err());
+        assert!(SpeedRange::from_str("0").is_err());
+        assert_eq!(SpeedRange::from_str("0.03").map(|s| s.max), Ok(0.03));
     }
 }

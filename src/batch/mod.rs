@@ -62,16 +62,6 @@ pub fn default_jobs() -> usize {
     std::thread::available_parallelism().map_or(1, usize::from)
 }
 
-/// Parses a count that must be positive (`--jobs`, `--shards`): 0 jobs
-/// would never finish and 0 shards would hold nothing.
-pub fn parse_count(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(0) => Err("must be at least 1".into()),
-        Ok(n) => Ok(n),
-        Err(_) => Err(format!("expected a whole number >= 1, got {s:?}")),
-    }
-}
-
 /// A plain text table for a terminal: no borders, two spaces between
 /// columns, the columns in `right` aligned right and the others left, and
 /// no trailing blanks (so a long last cell pushes nothing after it).

@@ -59,6 +59,9 @@ pub enum ShardError {
     /// A sweep split into no shards.
     #[error("the shard count must be at least 1")]
     NoShards,
+    /// Not `K/N` with `1 <= K <= N`.
+    #[error("expected K/N with 1 <= K <= N, e.g. 2/8, got {0:?}")]
+    NotKOfN(String),
     /// A shard past the last one.
     #[error("shard {shard} is beyond the shard count {count}")]
     Beyond {
@@ -75,16 +78,20 @@ impl fmt::Display for Shard {
     }
 }
 
-/// Parses `--shard K/N` (K from 1).
-pub fn parse_shard(s: &str) -> Result<Shard, String> {
-    let bad = || format!("expected K/N with 1 <= K <= N, e.g. 2/8, got {s:?}");
-    let (k, n) = s.split_once('/').ok_or_else(bad)?;
-    let k: u64 = k.trim().parse().map_err(|_| bad())?;
-    let n: u64 = n.trim().parse().map_err(|_| bad())?;
-    if k == 0 || k > n {
-        return Err(bad());
+impl std::str::FromStr for Shard {
+    type Err = ShardError;
+
+    /// `K/N` with `1 <= K <= N` (K from 1).
+    fn from_str(s: &str) -> Result<Self, ShardError> {
+        let bad = || ShardError::NotKOfN(s.to_string());
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let k: u64 = k.trim().parse().map_err(|_| bad())?;
+        let n: u64 = n.trim().parse().map_err(|_| bad())?;
+        if k == 0 || k > n {
+            return Err(bad());
+        }
+        Shard::new(k - 1, n)
     }
-    Shard::new(k - 1, n).map_err(|e| e.to_string())
 }
 
 #[cfg(test)]
@@ -93,9 +100,9 @@ mod tests {
 
     #[test]
     fn parses_k_of_n() {
-        assert_eq!(parse_shard("2/3"), Ok(Shard { index: 2, count: 3 }));
+        assert_eq!("2/3".parse(), Ok(Shard { index: 2, count: 3 }));
         for bad in ["0/3", "4/3", "1/0", "x", "1/", "-1/2"] {
-            assert!(parse_shard(bad).is_err(), "{bad}");
+            assert!(bad.parse::<Shard>().is_err(), "{bad}");
         }
     }
 

@@ -2,9 +2,9 @@
 //! is [`armtwin::batch::check`]'s.
 
 use super::progress::Terminal;
+use super::values::parse_count;
 use armtwin::batch::baseline::{self, Baseline};
 use armtwin::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
-use armtwin::batch::parse_count;
 use armtwin::export::{write_atomically, write_result};
 use std::path::PathBuf;
 

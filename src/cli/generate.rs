@@ -1,20 +1,20 @@
 //! The flags of `armtwin gen`, and the box-shape flags it shares with
 //! `sweep`; the layouts themselves are [`armtwin::batch::generate`]'s.
 
-use armtwin::batch::generate::{
-    self, Shape, Site, SizeRange, SpeedRange, parse_clearance, parse_size, parse_speed,
-};
+use super::values::parse_clearance;
+use armtwin::batch::generate::{self, Shape, Site, SizeRange, SpeedRange};
 use armtwin::export::write_result;
 use armtwin::scene;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::str::FromStr;
 
 /// Size and spacing of generated boxes (shared by `gen` and `sweep`).
 #[derive(clap::Args, Debug, Clone, PartialEq)]
 pub struct ShapeArgs {
     /// Each box's extents along x, y and z are drawn from MIN..MAX metres
     /// (a single value: all the same).
-    #[arg(long, value_name = "MIN..MAX", default_value = "0.03..0.12", value_parser = parse_size)]
+    #[arg(long, value_name = "MIN..MAX", default_value = "0.03..0.12", value_parser = SizeRange::from_str)]
     pub size: SizeRange,
     /// Gap in metres that every box keeps, seen from above, from the base
     /// column, from the body at A and at B, and from every other box.
@@ -42,7 +42,7 @@ pub struct ShapeArgs {
         long,
         value_name = "MIN..MAX",
         default_value = "0.01..0.05",
-        value_parser = parse_speed,
+        value_parser = SpeedRange::from_str,
         allow_hyphen_values = true
     )]
     pub speed: SpeedRange,

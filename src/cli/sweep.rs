@@ -5,14 +5,16 @@ use super::CommandError;
 use super::generate::ShapeArgs;
 use super::interrupt::Interrupt;
 use super::progress::Terminal;
+use super::values::parse_count;
 use super::values::{PlannerArg, SensorArg};
 use armtwin::batch::ompl::{self, Provenance};
-use armtwin::batch::shard::{self, Shard};
+use armtwin::batch::shard::Shard;
 use armtwin::batch::sweep::{self, SweepOptions, SweepResult};
-use armtwin::batch::{csv, journal, parse_count, plot};
+use armtwin::batch::{csv, journal, plot};
 use armtwin::error::Error;
 use armtwin::export::{write_atomically, write_result_with};
 use std::path::PathBuf;
+use std::str::FromStr;
 
 /// Where the results of a sweep (or a merge) go.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -83,7 +85,7 @@ pub struct SweepArgs {
     pub jobs: Option<usize>,
     /// Run only shard K of N (K from 1); default from JOB_COMPLETION_INDEX
     /// or SLURM_ARRAY_TASK_ID, else the whole sweep.
-    #[arg(long, value_name = "K/N", value_parser = shard::parse_shard)]
+    #[arg(long, value_name = "K/N", value_parser = Shard::from_str)]
     pub shard: Option<Shard>,
     /// The shard count when the index comes from the environment.
     #[arg(long, value_name = "N", value_parser = parse_count)]
