@@ -79,6 +79,24 @@ pub fn parse_point(s: &str) -> Result<[f64; 3], String> {
     Ok(p)
 }
 
+/// Parses a count that must be positive (`--jobs`, `--shards`): 0 jobs
+/// would never finish and 0 shards would hold nothing.
+pub fn parse_count(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(0) => Err("must be at least 1".into()),
+        Ok(n) => Ok(n),
+        Err(_) => Err(format!("expected a whole number >= 1, got {s:?}")),
+    }
+}
+
+/// Parses `--clearance`: a finite distance >= 0.
+pub fn parse_clearance(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("expected a distance >= 0 in metres, got {s:?}")),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,23 +120,5 @@ mod tests {
             );
             assert_eq!(SensorArg::from_str(name, false), Ok(SensorArg(model)));
         }
-    }
-}
-
-/// Parses a count that must be positive (`--jobs`, `--shards`): 0 jobs
-/// would never finish and 0 shards would hold nothing.
-pub fn parse_count(s: &str) -> Result<usize, String> {
-    match s.trim().parse::<usize>() {
-        Ok(0) => Err("must be at least 1".into()),
-        Ok(n) => Ok(n),
-        Err(_) => Err(format!("expected a whole number >= 1, got {s:?}")),
-    }
-}
-
-/// Parses `--clearance`: a finite distance >= 0.
-pub fn parse_clearance(s: &str) -> Result<f64, String> {
-    match s.trim().parse::<f64>() {
-        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("expected a distance >= 0 in metres, got {s:?}")),
     }
 }
