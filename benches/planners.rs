@@ -86,7 +86,7 @@ fn run_with(
 ) -> Option<RunReport> {
     let mut options = RunOptions::from_scene(loaded);
     options.free_space = tables.clone();
-    options.planner = planner;
+    options.planner = planner.into();
     options.sensor = sensor;
     options.obstacles = obstacles.to_vec();
     // A generated layout may block the home pose: not a run to compare.

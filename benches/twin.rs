@@ -183,7 +183,7 @@ fn planner_real_time_factors() {
     for _ in 0..5 {
         for (k, &planner) in planners.iter().enumerate() {
             let options = RunOptions {
-                planner,
+                planner: planner.into(),
                 ..s.2.clone()
             };
             let t = Instant::now();

@@ -3,7 +3,8 @@
 
 use crate::kinematics::{Arm, IkKind, IkSolutions};
 use crate::planning::Outcome;
-use crate::scene::{PlannerKind, SensorModel};
+use crate::planning::PlannerId;
+use crate::scene::SensorModel;
 use crate::vision::{Calibration, PixelSource};
 use nalgebra::Point3;
 use serde::Serialize;
@@ -370,8 +371,8 @@ impl fmt::Display for RunOutcome {
 pub struct RunReport {
     /// The scene's name.
     pub scene: String,
-    /// The planner.
-    pub planner: PlannerKind,
+    /// The planner (a custom planner by its name).
+    pub planner: PlannerId,
     /// The sensor model.
     pub sensor: SensorModel,
     /// Whether the body was placed at B.

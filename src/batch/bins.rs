@@ -4,7 +4,7 @@
 
 use super::result::SweepResult;
 use super::vary::{Drawn, Vary};
-use crate::scene::PlannerKind;
+use crate::planning::PlannerId;
 
 /// Success and collision counts of runs binned by one varied field.
 #[derive(Debug, Clone, PartialEq)]
@@ -75,11 +75,11 @@ pub fn bins(vary: &Vary, runs: impl Iterator<Item = (f64, bool, bool)>) -> Vec<B
 }
 
 /// One varied field's bins for one planner of `result`.
-pub fn planner_bins(result: &SweepResult, vary: &Vary, planner: PlannerKind) -> Vec<Bin> {
+pub fn planner_bins(result: &SweepResult, vary: &Vary, planner: &PlannerId) -> Vec<Bin> {
     let runs = result
         .rows
         .iter()
-        .filter(|r| r.planner == planner)
+        .filter(|r| r.planner == *planner)
         .filter_map(|r| {
             let v = r.vary.get(&vary.field)?;
             Some((v.as_f64(), r.reached, r.collisions > 0))
@@ -105,7 +105,7 @@ pub fn rates_table(result: &SweepResult) -> String {
     for vary in &result.sweep.vary {
         let header = [vary.field.as_str(), "planner", "runs", "placed", "collided"];
         let mut rows: Vec<[String; 5]> = Vec::new();
-        for &planner in &result.sweep.planners {
+        for planner in &result.sweep.planners {
             for bin in planner_bins(result, vary, planner) {
                 let share = |n: usize| {
                     if bin.runs == 0 {

@@ -17,7 +17,7 @@ use super::junit::{CaseResult, TestCase, TestSuite};
 use super::progress::Progress;
 use super::{human_duration, thread_pool};
 use crate::error::Error;
-use crate::planning::FreeSpaceTables;
+use crate::planning::{FreeSpaceTables, PlannerChoice};
 use crate::record::Recorder;
 use crate::report::RunReport;
 use crate::scene::{self, LoadedScene, SceneError};
@@ -185,9 +185,37 @@ pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
     Ok(files)
 }
 
+/// How [`check_with`] runs the scenes.
+#[derive(Debug, Clone)]
+pub struct CheckOptions {
+    /// Scenes run in parallel (`None`: one per core).
+    pub jobs: Option<usize>,
+    /// Whether and where to record.
+    pub record: Record,
+    /// Print each run's event log to stderr ([`RunOptions::trace`]).
+    pub trace: bool,
+    /// Run every scene with this planner instead of its own
+    /// `planner.algorithm` (a built-in one or the caller's
+    /// [`CustomPlanner`](crate::planning::CustomPlanner)); `None`: each
+    /// scene's. Failure recordings are then named after it.
+    pub planner: Option<PlannerChoice>,
+}
+
+impl Default for CheckOptions {
+    fn default() -> Self {
+        Self {
+            jobs: None,
+            record: Record::Off,
+            trace: false,
+            planner: None,
+        }
+    }
+}
+
 /// Runs every scene of `files` against its expectations, `jobs` at a time,
 /// telling `progress` of each scene as it finishes; `trace` prints each
-/// run's event log to stderr ([`RunOptions::trace`]).
+/// run's event log to stderr ([`RunOptions::trace`]). Each scene runs its
+/// own planner: [`check_with`] runs them with another.
 pub fn check(
     files: &[PathBuf],
     jobs: Option<usize>,
@@ -195,11 +223,33 @@ pub fn check(
     trace: bool,
     progress: &dyn Progress,
 ) -> Result<CheckSummary, Error> {
+    let options = CheckOptions {
+        jobs,
+        record: record.clone(),
+        trace,
+        planner: None,
+    };
+    check_with(files, &options, progress)
+}
+
+/// [`check`] as `options` say, with the planner they name if any.
+pub fn check_with(
+    files: &[PathBuf],
+    options: &CheckOptions,
+    progress: &dyn Progress,
+) -> Result<CheckSummary, Error> {
+    let CheckOptions {
+        jobs,
+        record,
+        trace,
+        planner,
+    } = options;
+    let (jobs, trace, planner) = (*jobs, *trace, planner.as_ref());
     let started = Instant::now();
     // Parsing is cheap and names the recordings, so it happens up front.
     let loaded: Vec<Result<LoadedScene, SceneError>> =
         files.iter().map(|f| scene::load(f)).collect();
-    let recordings = recording_paths(&loaded, record);
+    let recordings = recording_paths(&loaded, record, planner);
     let folder = match record {
         Record::Into(Some(dir)) => Some(("--record-dir", dir)),
         Record::Failures(dir) => Some(("--record-failures", dir)),
@@ -219,6 +269,11 @@ pub fn check(
     let pool = thread_pool(jobs)?;
     // Scenes with the same arm, table and goals share their tables.
     let tables = FreeSpaceTables::new();
+    let how = How {
+        trace,
+        tables: &tables,
+        planner,
+    };
     progress.start("check", files.len() as u64);
     let work: Vec<_> = files.iter().zip(loaded).zip(recordings).collect();
     let scenes: Vec<SceneOutcome> = pool.install(|| {
@@ -226,14 +281,14 @@ pub fn check(
             .map(|((file, loaded), recording)| {
                 let outcome = match (record, recording) {
                     (Record::Failures(_), Some(path)) => {
-                        let first = check_one(file, &loaded, None, trace, &tables);
+                        let first = check_one(file, &loaded, None, &how);
                         if failed(&first) {
-                            record_again(file, &loaded, first, path, trace, &tables)
+                            record_again(file, &loaded, first, path, &how)
                         } else {
                             first
                         }
                     }
-                    (_, recording) => check_one(file, &loaded, recording, trace, &tables),
+                    (_, recording) => check_one(file, &loaded, recording, &how),
                 };
                 let mut verdict = outcome.verdict.word().to_string();
                 if let Some(first) = outcome.reasons.first() {
@@ -259,6 +314,14 @@ fn failed(outcome: &SceneOutcome) -> bool {
             .is_some_and(|r| !r.reached || r.collisions > 0)
 }
 
+/// How each scene runs: what every run of the batch shares.
+struct How<'a> {
+    trace: bool,
+    tables: &'a FreeSpaceTables,
+    /// The planner instead of each scene's, if any.
+    planner: Option<&'a PlannerChoice>,
+}
+
 /// Runs the scene of `first` again, recording into `path`. Runs are
 /// deterministic, so this is the same run; a difference is reported as
 /// the bug it is.
@@ -267,10 +330,9 @@ fn record_again(
     loaded: &Result<LoadedScene, SceneError>,
     first: SceneOutcome,
     path: PathBuf,
-    trace: bool,
-    tables: &FreeSpaceTables,
+    how: &How<'_>,
 ) -> SceneOutcome {
-    let mut again = check_one(file, loaded, Some(path), trace, tables);
+    let mut again = check_one(file, loaded, Some(path), how);
     let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
     if again.verdict != first.verdict || steps(&again) != steps(&first) {
         again.verdict = Verdict::Fail;
@@ -290,6 +352,7 @@ fn record_again(
 fn recording_paths(
     loaded: &[Result<LoadedScene, SceneError>],
     record: &Record,
+    planner: Option<&PlannerChoice>,
 ) -> Vec<Option<PathBuf>> {
     let (dir, planner_suffix) = match record {
         Record::Off => return vec![None; loaded.len()],
@@ -310,7 +373,8 @@ fn recording_paths(
                 format!("{name}-{n}")
             };
             if planner_suffix {
-                stem = format!("{stem}-{}", scene.planner.algorithm.name());
+                let name = planner.map_or(scene.planner.algorithm.name(), |p| p.name());
+                stem = format!("{stem}-{name}");
             }
             Some(match &dir {
                 Some(dir) => dir.join(format!("{stem}.rrd")),
@@ -324,8 +388,7 @@ fn check_one(
     file: &Path,
     loaded: &Result<LoadedScene, SceneError>,
     recording: Option<PathBuf>,
-    trace: bool,
-    tables: &FreeSpaceTables,
+    how: &How<'_>,
 ) -> SceneOutcome {
     let started = Instant::now();
     let stem = file.file_stem().map_or_else(
@@ -350,7 +413,7 @@ fn check_one(
         }
         Ok(loaded) => {
             outcome.name = loaded.scene.name.clone();
-            judge(loaded, recording, trace, tables, &mut outcome);
+            judge(loaded, recording, how, &mut outcome);
         }
     }
     outcome.wall_time_s = started.elapsed().as_secs_f64();
@@ -361,16 +424,18 @@ fn check_one(
 fn judge(
     loaded: &LoadedScene,
     recording: Option<PathBuf>,
-    trace: bool,
-    tables: &FreeSpaceTables,
+    how: &How<'_>,
     outcome: &mut SceneOutcome,
 ) {
     let expect = &loaded.scene.expect;
-    let options = RunOptions {
-        trace,
-        free_space: tables.clone(),
+    let mut options = RunOptions {
+        trace: how.trace,
+        free_space: how.tables.clone(),
         ..RunOptions::from_scene(loaded)
     };
+    if let Some(planner) = how.planner {
+        options.planner = planner.clone();
+    }
     // The mission borrows the calibration, so it runs inside this match.
     let attempt = match vision::calibrate(loaded) {
         Err(e) => Attempt::Refused(e.into()),

@@ -4,7 +4,6 @@
 
 use super::stats::RunRow;
 use crate::report::RunOutcome;
-use crate::scene::PlannerKind;
 use serde::{Serialize, Serializer};
 use std::collections::BTreeSet;
 
@@ -40,7 +39,7 @@ pub const COLUMNS: [&str; 19] = [
 pub struct CsvRow<'a> {
     layout: usize,
     layout_seed: u64,
-    planner: PlannerKind,
+    planner: &'a str,
     reached: bool,
     outcome: RunOutcome,
     steps: u64,
@@ -64,7 +63,7 @@ impl<'a> From<&'a RunRow> for CsvRow<'a> {
         Self {
             layout: r.layout,
             layout_seed: r.layout_seed,
-            planner: r.planner,
+            planner: r.planner.name(),
             reached: r.reached,
             outcome: r.outcome,
             steps: r.steps,
@@ -157,7 +156,7 @@ mod tests {
         RunRow {
             layout: 3,
             layout_seed: 7,
-            planner: PlannerKind::DstarLite,
+            planner: crate::scene::PlannerKind::DstarLite.into(),
             reached: false,
             outcome: RunOutcome::Rejected,
             steps: 0,

@@ -18,7 +18,8 @@ use super::result::SweepSpec;
 use super::shard::Shard;
 use super::stats::RunRow;
 use crate::error::Error;
-use crate::scene::{FieldError, PlannerKind, SceneError};
+use crate::planning::PlannerId;
+use crate::scene::{FieldError, SceneError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::fs::File;
@@ -207,7 +208,7 @@ impl Journal {
         path: &Path,
         header: &Header,
         resume: bool,
-        owns: impl Fn(usize, PlannerKind) -> bool,
+        owns: impl Fn(usize, &PlannerId) -> bool,
     ) -> Result<Opened, Error> {
         let file = match File::open(path) {
             Ok(file) => file,
@@ -246,7 +247,7 @@ impl Journal {
             match row {
                 Some(row) => {
                     kept += line.len();
-                    if seen.insert((row.layout, row.planner)) {
+                    if seen.insert((row.layout, row.planner.clone())) {
                         rows.push(row);
                     }
                 }
@@ -284,7 +285,7 @@ impl Journal {
                 ),
             ));
         }
-        if let Some(row) = rows.iter().find(|r| !owns(r.layout, r.planner)) {
+        if let Some(row) = rows.iter().find(|r| !owns(r.layout, &r.planner)) {
             return Err(bad(
                 path,
                 "rows",

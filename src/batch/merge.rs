@@ -105,7 +105,7 @@ pub fn merge(
     let mut runs: BTreeMap<_, &Path> = BTreeMap::new();
     for (path, part) in &parts {
         for r in &part.rows {
-            if let Some(other) = runs.insert((r.layout, r.planner), path) {
+            if let Some(other) = runs.insert((r.layout, r.planner.clone()), path) {
                 return Err(input(
                     path,
                     "rows",

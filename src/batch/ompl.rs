@@ -17,8 +17,8 @@
 use super::exact::quantize;
 use super::result::SweepResult;
 use super::stats::RunRow;
+use crate::planning::PlannerId;
 use crate::report::RunOutcome;
-use crate::scene::PlannerKind;
 use std::fmt::Write as _;
 
 /// Where and when the experiment ran: what the log states about it that
@@ -201,11 +201,11 @@ pub fn benchmark_log(result: &SweepResult, provenance: &Provenance) -> String {
     // planner.max_expansions), not by time or memory: 0 says "none".
     line("0 seconds per run");
     line("0 MB per run");
-    let runs_of = |p: PlannerKind| result.rows.iter().filter(move |r| r.planner == p);
+    let runs_of = |p: PlannerId| result.rows.iter().filter(move |r| r.planner == p);
     let per_planner = spec
         .planners
         .iter()
-        .map(|&p| runs_of(p).count())
+        .map(|p| runs_of(p.clone()).count())
         .max()
         .unwrap_or(0);
     line(&format!("{per_planner} runs per planner"));
@@ -221,15 +221,15 @@ pub fn benchmark_log(result: &SweepResult, provenance: &Provenance) -> String {
     line(&format!("outcome|{}", names.join("|")));
 
     line(&format!("{} planners", spec.planners.len()));
-    for &planner in &spec.planners {
+    for planner in &spec.planners {
         line(planner.name());
         line("0 common properties");
         line(&format!("{} properties for each run", PROPERTIES.len()));
         for (name, ty, _) in &PROPERTIES {
             line(&format!("{name} {ty}"));
         }
-        line(&format!("{} runs", runs_of(planner).count()));
-        for row in runs_of(planner) {
+        line(&format!("{} runs", runs_of(planner.clone()).count()));
+        for row in runs_of(planner.clone()) {
             let mut text = String::new();
             for (_, _, value) in &PROPERTIES {
                 let _ = write!(text, "{}; ", value(row).unwrap_or_default());

@@ -199,7 +199,7 @@ where
         .y_label_formatter(&|y| format!("{y:.0}"))
         .label_style((FAMILY, 14))
         .draw()?;
-    for (k, &planner) in result.sweep.planners.iter().enumerate() {
+    for (k, planner) in result.sweep.planners.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
         let points: Vec<(f32, f32, f32)> = bins::planner_bins(result, vary, planner)
             .iter()

@@ -6,7 +6,8 @@
 use super::generate;
 use super::shard::Shard;
 use super::stats::{self, PlannerStats, RunRow};
-use crate::scene::{PlannerKind, SensorModel};
+use crate::planning::PlannerId;
+use crate::scene::SensorModel;
 use serde::{Deserialize, Serialize};
 
 /// What identifies a sweep: shards with equal specs are parts of one
@@ -23,7 +24,7 @@ pub struct SweepSpec {
     /// Layouts in the whole sweep (not just this shard).
     pub layouts: usize,
     /// The planners, in the order given.
-    pub planners: Vec<PlannerKind>,
+    pub planners: Vec<PlannerId>,
     /// The sensor model.
     pub sensor: SensorModel,
     /// Boxes per layout.
@@ -80,8 +81,8 @@ impl SweepResult {
         scene_file: String,
         mut rows: Vec<RunRow>,
     ) -> Self {
-        let order = |p: PlannerKind| sweep.planners.iter().position(|&q| q == p);
-        rows.sort_by_key(|r| (r.layout, order(r.planner)));
+        let order = |p: &PlannerId| sweep.planners.iter().position(|q| q == p);
+        rows.sort_by_key(|r| (r.layout, order(&r.planner)));
         let stats = stats::planner_stats(&rows, &sweep.planners);
         Self {
             sweep,

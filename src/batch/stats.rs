@@ -9,8 +9,8 @@
 //! planner is measured on exactly the same layouts.
 
 use super::exact::quantize;
+use crate::planning::PlannerId;
 use crate::report::RunOutcome;
-use crate::scene::PlannerKind;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -22,8 +22,8 @@ pub struct RunRow {
     /// The layout's seed (the sweep's seed + `layout`): `armtwin gen
     /// --seed` with it gives the layout back.
     pub layout_seed: u64,
-    /// The planner.
-    pub planner: PlannerKind,
+    /// The planner (a custom planner by its name).
+    pub planner: PlannerId,
     /// Whether the body was placed at B.
     pub reached: bool,
     /// How it ended (`rejected` when the run could not start: see
@@ -99,7 +99,7 @@ pub struct Distribution<T> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlannerStats {
     /// The planner.
-    pub planner: PlannerKind,
+    pub planner: PlannerId,
     /// Runs (one per layout).
     pub runs: usize,
     /// Runs that placed the body.
@@ -169,7 +169,7 @@ fn distribution_f64(mut v: Vec<f64>) -> Option<Distribution<f64>> {
 }
 
 /// Statistics per planner, in the order of `planners`.
-pub fn planner_stats(rows: &[RunRow], planners: &[PlannerKind]) -> Vec<PlannerStats> {
+pub fn planner_stats(rows: &[RunRow], planners: &[PlannerId]) -> Vec<PlannerStats> {
     planners
         .iter()
         .map(|planner| {
@@ -183,7 +183,7 @@ pub fn planner_stats(rows: &[RunRow], planners: &[PlannerKind]) -> Vec<PlannerSt
             }
             let of = |f: fn(&RunRow) -> u64| distribution_u64(runs.iter().map(|r| f(r)).collect());
             PlannerStats {
-                planner: *planner,
+                planner: planner.clone(),
                 runs: n,
                 reached,
                 success_rate: if n == 0 {

@@ -18,10 +18,10 @@ use super::stats::{self, RunRow};
 use super::vary::{self, Values};
 use super::{human_duration, thread_pool};
 use crate::error::Error;
-use crate::planning::FreeSpaceTables;
+use crate::planning::{FreeSpaceTables, PlannerChoice, PlannerId};
 use crate::record::Recorder;
 use crate::report::RunOutcome;
-use crate::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
+use crate::scene::{self, LoadedScene, Obstacle, SensorModel};
 use crate::twin::{self, RunOptions};
 use crate::vision;
 use rayon::prelude::*;
@@ -41,8 +41,12 @@ pub struct SweepOptions {
     pub layouts: usize,
     /// Layout i uses seed `seed + i`.
     pub seed: u64,
-    /// Planners to compare, in this order (empty: the scene's).
-    pub planners: Vec<PlannerKind>,
+    /// Planners to compare, in this order (empty: the scene's): built-in
+    /// ones (`PlannerKind::Mpaa.into()`) and the caller's own
+    /// ([`CustomPlanner`](crate::planning::CustomPlanner)`.into()`), all on
+    /// the same layouts. Each name counts once: a later planner of a name
+    /// given before is dropped.
+    pub planners: Vec<PlannerChoice>,
     /// The sensor model (`None`: the scene's).
     pub sensor: Option<SensorModel>,
     /// Boxes per layout.
@@ -113,18 +117,19 @@ pub fn sweep(
     let loaded = scene::load(&args.scene)?;
     let calibration = vision::calibrate(&loaded)?;
     let planners = if args.planners.is_empty() {
-        vec![loaded.scene.planner.algorithm]
+        vec![PlannerChoice::from(loaded.scene.planner.algorithm)]
     } else {
         dedup(&args.planners)
     };
+    let ids: Vec<PlannerId> = planners.iter().map(PlannerChoice::id).collect();
     let sensor = args.sensor.unwrap_or(loaded.scene.sensor.model);
     // Every layout has the scene's arm, table and goals: the free-space
     // tables are made once for all of them.
     let tables = FreeSpaceTables::new();
     // A run of the sweep: the scene's settings, this planner and sensor,
     // these boxes.
-    let options_for = |planner: PlannerKind, obstacles: &[Obstacle]| RunOptions {
-        planner,
+    let options_for = |planner: &PlannerChoice, obstacles: &[Obstacle]| RunOptions {
+        planner: planner.clone(),
         sensor,
         obstacles: obstacles.to_vec(),
         trace: args.trace,
@@ -133,7 +138,7 @@ pub fn sweep(
     };
     // What does not depend on the layout is checked once, so that a scene
     // out of reach is one error (exit 2), not N rejected runs.
-    for &planner in &planners {
+    for planner in &planners {
         twin::prepare(&loaded, &calibration, &options_for(planner, &[]))?;
     }
     let varies = vary::resolve(&args.vary, &loaded.scene)?;
@@ -147,7 +152,7 @@ pub fn sweep(
             let bad = |e: Error| Error::flag("--vary", format!("{v}: at {end}: {e}"));
             let (scene, own) = varied_scene(&loaded, &values).map_err(bad)?;
             let calibration = own.as_ref().unwrap_or(&calibration);
-            for &planner in &planners {
+            for planner in &planners {
                 twin::prepare(&scene, calibration, &options_for(planner, &[])).map_err(bad)?;
             }
         }
@@ -178,7 +183,7 @@ pub fn sweep(
             })?;
         }
     }
-    let recording_of = |dir: &Path, i: usize, planner: PlannerKind| {
+    let recording_of = |dir: &Path, i: usize, planner: &PlannerId| {
         dir.join(format!("{}-{i}-{}.rrd", loaded.scene.name, planner.name()))
     };
     let spec = SweepSpec {
@@ -186,7 +191,7 @@ pub fn sweep(
         scene_fingerprint: fingerprint(&bytes),
         seed: args.seed,
         layouts: args.layouts,
-        planners: planners.clone(),
+        planners: ids.clone(),
         sensor,
         obstacles: args.obstacles,
         size: args.shape.size,
@@ -208,8 +213,8 @@ pub fn sweep(
                 runs,
                 build: journal::build_id(),
             };
-            let owns = |layout: usize, planner| {
-                layout < args.layouts && shard.owns(layout) && planners.contains(&planner)
+            let owns = |layout: usize, planner: &PlannerId| {
+                layout < args.layouts && shard.owns(layout) && ids.contains(planner)
             };
             let opened = Journal::open(path, &header, args.resume, owns)?;
             if !opened.done.is_empty() || opened.dropped_partial {
@@ -232,7 +237,7 @@ pub fn sweep(
         Some(opened) => (Some(opened.journal), opened.done),
         None => (None, Vec::new()),
     };
-    let done: HashSet<(usize, PlannerKind)> = rows.iter().map(|r| (r.layout, r.planner)).collect();
+    let done: HashSet<(usize, &PlannerId)> = rows.iter().map(|r| (r.layout, &r.planner)).collect();
     // Drawn from the layout's seed alone, so any shard draws the same;
     // made when its run starts, so that a long sweep holds no more than
     // its rows.
@@ -245,7 +250,7 @@ pub fn sweep(
     };
     // The run of one layout with one planner: its boxes and varied scene
     // (or the scene as it is).
-    let run_layout = |planner: PlannerKind, i: usize, seed: u64, recording: Option<&Path>| {
+    let run_layout = |planner: &PlannerChoice, i: usize, seed: u64, recording: Option<&Path>| {
         let obstacles = match layout_of(seed) {
             Ok(layout) => layout.obstacles,
             Err(e) => {
@@ -274,11 +279,13 @@ pub fn sweep(
         row
     };
 
+    // Planners by their place in `planners` (a custom one is not `Copy`).
     let work: Vec<_> = layouts
         .iter()
-        .flat_map(|&(i, seed)| planners.iter().map(move |&p| (i, seed, p)))
-        .filter(|(i, _, p)| !done.contains(&(*i, *p)))
+        .flat_map(|&(i, seed)| (0..planners.len()).map(move |p| (i, seed, p)))
+        .filter(|&(i, _, p)| !done.contains(&(i, &ids[p])))
         .collect();
+    drop(done);
     let stopped = || {
         args.stop
             .as_ref()
@@ -298,8 +305,8 @@ pub fn sweep(
                 let recording = args
                     .record_dir
                     .as_ref()
-                    .map(|dir| recording_of(dir, i, planner));
-                let row = run_layout(planner, i, seed, recording.as_deref());
+                    .map(|dir| recording_of(dir, i, &ids[planner]));
+                let row = run_layout(&planners[planner], i, seed, recording.as_deref());
                 if let Some(journal) = &journal
                     && let Err(e) = journal.append(&row)
                 {
@@ -370,8 +377,11 @@ pub fn sweep(
                 if stopped() {
                     return;
                 }
-                let path = recording_of(dir, row.layout, row.planner);
-                let again = run_layout(row.planner, row.layout, row.layout_seed, Some(&path));
+                let path = recording_of(dir, row.layout, &row.planner);
+                let Some(planner) = planners.iter().find(|p| p.id() == row.planner) else {
+                    return;
+                };
+                let again = run_layout(planner, row.layout, row.layout_seed, Some(&path));
                 if let Some(e) = &again.error {
                     progress.note(&format!("sweep: layout {} ({}): {e}", row.layout, row.planner));
                 } else if (&again.outcome, again.steps, again.expansions)
@@ -410,7 +420,7 @@ fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -> RunRow {
     RunRow {
         layout,
         layout_seed,
-        planner: options.planner,
+        planner: options.planner.id(),
         reached: false,
         outcome: RunOutcome::Rejected,
         steps: 0,
@@ -480,12 +490,12 @@ fn run_one(
     row
 }
 
-/// The planners in the order first given, each once.
-fn dedup(planners: &[PlannerKind]) -> Vec<PlannerKind> {
-    let mut out: Vec<PlannerKind> = Vec::new();
-    for &p in planners {
-        if !out.contains(&p) {
-            out.push(p);
+/// The planners in the order first given, each name once.
+fn dedup(planners: &[PlannerChoice]) -> Vec<PlannerChoice> {
+    let mut out: Vec<PlannerChoice> = Vec::new();
+    for p in planners {
+        if !out.iter().any(|q| q.id() == p.id()) {
+            out.push(p.clone());
         }
     }
     out
@@ -592,7 +602,11 @@ mod tests {
 
     #[test]
     fn planners_keep_their_first_order() {
-        use PlannerKind::*;
-        assert_eq!(dedup(&[Astar, DstarLite, Astar]), vec![Astar, DstarLite]);
+        use crate::scene::PlannerKind::*;
+        let ids = |p: Vec<PlannerChoice>| p.iter().map(PlannerChoice::id).collect::<Vec<_>>();
+        assert_eq!(
+            ids(dedup(&[Astar.into(), DstarLite.into(), Astar.into()])),
+            ids(vec![Astar.into(), DstarLite.into()])
+        );
     }
 }

@@ -42,7 +42,9 @@ pub fn main(args: &RunArgs) -> Result<u8, CommandError> {
     let mut options = RunOptions::from_scene(&loaded);
     options.trace = super::trace();
     options.free_space = super::free_space_tables();
-    options.planner = args.planner.map_or(options.planner, |p| p.0);
+    if let Some(p) = args.planner {
+        options.planner = p.0.into();
+    }
     options.sensor = args.sensor.map_or(options.sensor, |s| s.0);
     options.verify_verdicts = args.verify;
     if let Some(layout) = &args.obstacles {

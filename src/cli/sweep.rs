@@ -136,7 +136,7 @@ impl SweepArgs {
             scene: self.scene.clone(),
             layouts: self.layouts,
             seed: self.seed,
-            planners: self.planners.iter().map(|p| p.0).collect(),
+            planners: self.planners.iter().map(|p| p.0.into()).collect(),
             sensor: self.sensor.map(|s| s.0),
             obstacles: self.obstacles,
             shape: (&self.shape).into(),

@@ -131,8 +131,8 @@ impl Astar {
 }
 
 impl Planner for Astar {
-    fn kind(&self) -> PlannerKind {
-        PlannerKind::Astar
+    fn name(&self) -> &str {
+        PlannerKind::Astar.name()
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

@@ -325,8 +325,8 @@ fn lt(a: Key, b: Key) -> bool {
 }
 
 impl Planner for DstarLite {
-    fn kind(&self) -> PlannerKind {
-        PlannerKind::DstarLite
+    fn name(&self) -> &str {
+        PlannerKind::DstarLite.name()
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

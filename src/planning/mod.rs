@@ -7,6 +7,8 @@
 
 pub mod arm_shape;
 pub mod astar;
+pub mod conformance;
+pub mod custom;
 mod dense;
 pub mod dstar_lite;
 pub mod footprint;
@@ -26,6 +28,7 @@ pub mod verify;
 
 pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};
 pub use astar::Astar;
+pub use custom::{CustomPlanner, PlannerChoice, PlannerFactory, PlannerId, PlannerNameError};
 pub use dense::StateSet;
 pub use dstar_lite::DstarLite;
 pub use footprint::Footprint;
@@ -38,7 +41,7 @@ pub use seed_rule::SeedRule;
 pub use solids::{Solid, SolidSet, TableRule};
 pub use verify::{Connectivity, connectivity};
 
-use crate::scene::PlannerKind;
+pub use crate::scene::PlannerKind;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
@@ -151,12 +154,19 @@ impl Plan {
     }
 }
 
-/// A planner over a lattice: A*, D* Lite, MPAA* or the seed rule.
+/// A planner over a lattice: A*, D* Lite, MPAA*, the seed rule, or one
+/// of yours ([`CustomPlanner`]).
 ///
 /// # The contract
 ///
-/// What the twin does with a planner, one motion at a time (home to above
-/// A, down to A, and so on; `src/twin/executor/replan.rs`):
+/// What the twin does with a planner (`src/twin/executor/`):
+/// 0. It makes one planner per run, with the run's lattice, an empty goal
+///    and the scene's `planner.max_expansions` ([`PlannerChoice::make`];
+///    for a custom planner its factory), and uses it for every motion of
+///    the run, on the thread that made it.
+///
+/// Then one motion at a time (home to above A, down to A, and so on;
+/// `src/twin/executor/replan.rs`):
 /// 1. [`retarget`](Planner::retarget) with the motion's goal (every goal
 ///    state of the inverse kinematics), then a reading of the sensor from
 ///    where the arm stands.
@@ -178,46 +188,61 @@ impl Plan {
 /// What a planner must do in return:
 /// - `plan` returns [`Outcome::Found`] with a path from `start` to a goal
 ///   state, both inclusive, whose consecutive states are lattice
-///   neighbours joined by edges the oracle reports free
-///   ([`CollisionOracle::edge_cost`] finite), and `cost` their summed
-///   cost; a path of one state when `start` is a goal state. It returns
-///   [`Outcome::Unreachable`] only when no such path exists in what the
-///   oracle knows (`run --verify` checks every such verdict with an
-///   exhaustive search, [`connectivity`]), and [`Outcome::GaveUp`] when
-///   its own expansion limit stopped it first. `expansions` counts the
-///   states it expanded, and [`expanded`](Planner::expanded) lists them.
+///   neighbours ([`Lattice::neighbors`]) joined by edges the oracle
+///   reports free ([`CollisionOracle::edge_cost`] finite), and `cost`
+///   their summed cost; a path of one state when `start` is a goal state.
+///   (A path may end short of the goal after at least one move; the twin
+///   plans on from its end.) It returns [`Outcome::Unreachable`] only when
+///   no such path exists in what the oracle knows (`run --verify` checks
+///   every such verdict with an exhaustive search, [`connectivity`]), and
+///   [`Outcome::GaveUp`] when its own expansion limit stopped it first.
+///   `expansions` counts the states it expanded, and
+///   [`expanded`](Planner::expanded) lists them. `time_s` is its wall
+///   time (reports and the OMPL log's `time`; nothing else reads it).
 /// - `update` receives the edges a discovery changed, among those any
 ///   search asked the oracle about: blocked ones (`new_cost` infinite)
 ///   first, then freed ones (`old_cost` infinite, when the occupancy map
-///   forgets a voxel; see [`EdgeChange::is_decrease`]). Costs only change
-///   through these calls, so a planner that keeps earlier searches (D*
-///   Lite, MPAA*) must bring them up to date here, decreases included,
-///   before the next `plan`. An edge no search asked about is not
-///   reported: its cost is whatever the oracle answers when asked.
+///   forgets a voxel or a box moves away; see [`EdgeChange::is_decrease`]).
+///   Costs only change through these calls, so a planner that keeps
+///   earlier searches (D* Lite, MPAA*) must bring them up to date here,
+///   decreases included, before the next `plan`. An edge no search asked
+///   about is not reported: its cost is whatever the oracle answers when
+///   asked. A planner that searches afresh each time may ignore `update`.
 /// - `contact` is `update` for a state the contact sensor removed.
 /// - `retarget` drops whatever was learned about the previous goal. The
 ///   goal it gets carries the motion's heuristics: [`Goal::heuristic`],
 ///   and [`Goal::cost_to_go`], the free-space cost-to-go where the run
-///   gave the goal one (`planner.free_space_heuristic`), else the same.
+///   gave the goal one (`planner.free_space_heuristic`, or
+///   [`CustomPlanner::with_free_space_heuristic`]), else the same.
 ///   Both are admissible and consistent on every free edge, whatever the
 ///   sensor finds or the occupancy map forgets.
 /// - The same calls in the same order give the same plans: runs, and so
-///   sweeps, are deterministic (no wall clock, no unseeded randomness).
+///   sweeps, are deterministic (no wall clock, no unseeded randomness, no
+///   state shared between planners).
+///
+/// What the twin guarantees in return: the oracle passed to `plan`,
+/// `update` and `contact` is the run's one oracle, and what it knows
+/// changes only between these calls, each change reported as above; a
+/// planner serves one run and is never shared between runs or threads
+/// (so it need not be `Send`); its paths are followed by the physics
+/// against the hidden world, which counts every contact, so a planner
+/// that breaks the contract shows up in the report as a collision or a
+/// wrong verdict, not as a silent success. A custom planner's runs get
+/// the same report, rows, CSV, statistics, recording and OMPL log entries
+/// as a built-in planner's, under its name.
 ///
 /// An optimal planner ([`Astar`], [`DstarLite`], [`Mpaa`]) also returns a
 /// cheapest path in what the oracle knows; the tests check these against
 /// Dijkstra and against A* from scratch across replans.
+/// [`conformance::Conformance`] checks all of this on any planner.
 pub trait Planner {
-    /// Which planner it is.
-    fn kind(&self) -> PlannerKind;
-    /// Its name as scene files and the command line spell it.
-    fn name(&self) -> &'static str {
-        self.kind().name()
-    }
+    /// Its name, for messages (reports name a run's planner by the name
+    /// it was chosen under: [`PlannerChoice::name`]).
+    fn name(&self) -> &str;
     /// Plans (or replans) from `start` to the goal given what `oracle`
     /// knows now.
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan;
-    /// Tells the planner which edges the last discovery blocked (as
+    /// Tells the planner which edges the last discovery changed (as
     /// returned by [`CollisionOracle::discover`] and
     /// [`CollisionOracle::block`]).
     fn update(&mut self, oracle: &mut CollisionOracle, changes: &[EdgeChange]);
@@ -235,7 +260,7 @@ pub trait Planner {
     fn retarget(&mut self, goal: Goal);
 }
 
-/// A planner of kind `kind` towards `goal`, giving up after
+/// A built-in planner of kind `kind` towards `goal`, giving up after
 /// `max_expansions` expansions in one plan.
 pub fn planner(
     kind: PlannerKind,
@@ -243,12 +268,7 @@ pub fn planner(
     goal: Goal,
     max_expansions: u64,
 ) -> Box<dyn Planner> {
-    match kind {
-        PlannerKind::Astar => Box::new(Astar::new(lattice, goal, max_expansions)),
-        PlannerKind::DstarLite => Box::new(DstarLite::new(lattice, goal, max_expansions)),
-        PlannerKind::Seed => Box::new(SeedRule::new(lattice, goal, max_expansions)),
-        PlannerKind::Mpaa => Box::new(Mpaa::new(lattice, goal, max_expansions)),
-    }
+    custom::builtin(kind, lattice, goal, max_expansions)
 }
 
 /// Costs (and keys, and heuristic values) closer than this, in metres, are

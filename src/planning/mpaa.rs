@@ -379,8 +379,8 @@ impl Mpaa {
 }
 
 impl Planner for Mpaa {
-    fn kind(&self) -> PlannerKind {
-        PlannerKind::Mpaa
+    fn name(&self) -> &str {
+        PlannerKind::Mpaa.name()
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

@@ -95,8 +95,8 @@ impl SeedRule {
 }
 
 impl Planner for SeedRule {
-    fn kind(&self) -> PlannerKind {
-        PlannerKind::Seed
+    fn name(&self) -> &str {
+        PlannerKind::Seed.name()
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

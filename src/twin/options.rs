@@ -2,14 +2,17 @@
 //! obstacles and how it reports, from the scene or from its caller.
 
 use crate::planning;
-use crate::scene::{LoadedScene, Obstacle, PlannerKind, SensorModel};
+use crate::planning::PlannerChoice;
+use crate::scene::{LoadedScene, Obstacle, SensorModel};
 
 /// What to run: the scene's settings, possibly overridden on the command
 /// line.
 #[derive(Debug, Clone)]
 pub struct RunOptions {
-    /// The planning algorithm.
-    pub planner: PlannerKind,
+    /// The planner: a built-in one (`PlannerKind::Astar.into()`) or one of
+    /// the caller's ([`CustomPlanner`](crate::planning::CustomPlanner)
+    /// `.into()`), made once for the run.
+    pub planner: PlannerChoice,
     /// The sensor model.
     pub sensor: SensorModel,
     /// The hidden obstacles.
@@ -35,7 +38,7 @@ impl RunOptions {
     pub fn from_scene(loaded: &LoadedScene) -> Self {
         let s = &loaded.scene;
         Self {
-            planner: s.planner.algorithm,
+            planner: s.planner.algorithm.into(),
             sensor: s.sensor.model,
             obstacles: s.obstacles.clone(),
             obstacles_file: None,

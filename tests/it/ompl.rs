@@ -31,7 +31,7 @@ fn ok(out: &Output) {
 
 /// The OMPL venv's `bin/`, or `None` (a skip) outside CI; in CI its
 /// absence fails.
-fn ompl_bin() -> Option<PathBuf> {
+pub(crate) fn ompl_bin() -> Option<PathBuf> {
     let found = std::env::var_os("OMPL_VENV")
         .map(|v| Path::new(&v).join("bin"))
         .filter(|bin| bin.join("ompl_benchmark_statistics").is_file());
@@ -52,7 +52,7 @@ print(json.dumps({t: [dict(r) for r in db.execute(f"SELECT * FROM {t} ORDER BY r
 "#;
 
 /// The log at `log` through `ompl_benchmark_statistics`, then its tables.
-fn database(bin: &Path, log: &Path) -> Value {
+pub(crate) fn database(bin: &Path, log: &Path) -> Value {
     let db = log.with_extension("db");
     let out = Command::new(bin.join("ompl_benchmark_statistics"))
         .arg(log)
@@ -130,7 +130,7 @@ fn assert_holds(db: &Value, result: &SweepResult, host: &str) {
     let expected = spec
         .planners
         .iter()
-        .flat_map(|&p| result.rows.iter().filter(move |r| r.planner == p));
+        .flat_map(|p| result.rows.iter().filter(move |r| r.planner == *p));
     for (run, row) in runs.iter().zip(expected) {
         let what = format!("layout {} {}: {run}", row.layout, row.planner);
         let planner = run["plannerid"].as_u64().unwrap() as usize;

@@ -331,7 +331,7 @@ fn the_planner_knows_only_what_the_sensor_reported() {
     assert_eq!(contact.known_solids, 0);
 
     options.sensor = SensorModel::Object;
-    options.planner = PlannerKind::Astar;
+    options.planner = PlannerKind::Astar.into();
     let object = run_in_process(&loaded, &options);
     assert_eq!(object.discovered_obstacles, 1, "the far box is never seen");
     assert_eq!(object.known_solids, 1);

@@ -51,7 +51,7 @@ fn check_verdicts_in(
         for planner in PLANNERS {
             for &sensor in sensors {
                 let options = RunOptions {
-                    planner,
+                    planner: planner.into(),
                     sensor,
                     obstacles: layout.obstacles.clone(),
                     verify_verdicts: true,

@@ -77,8 +77,7 @@ pub fn prepare<'a>(
     options: &'a RunOptions,
 ) -> Result<Mission<'a>, Error> {
     let cell = Cell::new(loaded, calibration, options)?;
-    let planner = planning::planner(
-        options.planner,
+    let planner = options.planner.make(
         &cell.lattice,
         Goal::default(),
         loaded.scene.planner.max_expansions,

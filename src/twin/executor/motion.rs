@@ -84,7 +84,7 @@ impl Executor<'_> {
         let lattice = &self.cell.lattice;
         let goal = Goal::new(lattice, states);
         let scene = &self.cell.loaded.scene;
-        if !scene.planner.uses_free_space(self.cell.options.planner) {
+        if !self.cell.options.planner.uses_free_space(&scene.planner) {
             return goal;
         }
         let table = self.cell.options.free_space.table(

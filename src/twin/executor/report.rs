@@ -117,7 +117,7 @@ impl Executor<'_> {
         );
         RunReport {
             scene: scene.name.clone(),
-            planner: self.cell.options.planner,
+            planner: self.cell.options.planner.id(),
             sensor: self.cell.options.sensor,
             reached,
             steps: self.stats.steps,
