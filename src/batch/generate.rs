@@ -20,7 +20,6 @@ use crate::planning::Footprint;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
 use crate::vision;
-use std::fmt;
 use std::path::PathBuf;
 
 /// The site used when no `--scene` is given: the shipped seed scene,
@@ -127,20 +126,6 @@ pub enum RangeError {
     /// A speed of 0 or less, above 1 m/s, or MIN above MAX.
     #[error("`{0}`: speeds must be above 0 and at most 1 m/s, MIN <= MAX")]
     SpeedOutOfRange(String),
-}
-
-impl fmt::Display for Shape {
-    /// The flags that reproduce these boxes.
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "--size {} --clearance {}", self.size, self.clearance)?;
-        if let Some(d) = self.near_path {
-            write!(f, " --near-path {d}")?;
-        }
-        if self.moving > 0 {
-            write!(f, " --moving {} --speed {}", self.moving, self.speed)?;
-        }
-        Ok(())
-    }
 }
 
 /// A range of box extents, metres.

@@ -11,7 +11,7 @@ use super::bins;
 use super::exact::quantize;
 use super::generate::{self, Shape, Site};
 use super::journal::{self, Header, Journal};
-use super::progress::Progress;
+use super::progress::{Collided, Progress};
 pub use super::result::{SweepResult, SweepSpec};
 use super::shard::Shard;
 use super::stats::{self, RunRow};
@@ -317,20 +317,16 @@ pub fn sweep(
                 let mut verdict = row.outcome.to_string();
                 if row.collisions > 0 {
                     let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
-                    let drawn: Vec<String> =
-                        row.vary.iter().map(|(f, v)| format!("{f} = {v}")).collect();
-                    let drawn = if drawn.is_empty() {
-                        String::new()
-                    } else {
-                        format!(", with {} in the scene", drawn.join(", "))
-                    };
-                    progress.note(&format!(
-                        "sweep: layout {i} ({}) collided: reproduce with `armtwin gen --scene {} --seed {seed} --obstacles {} {}`{drawn}",
-                        row.planner,
-                        args.scene.display(),
-                        args.obstacles,
-                        args.shape
-                    ));
+                    progress.collided(&Collided {
+                        layout: i,
+                        planner: &row.planner,
+                        collisions: row.collisions,
+                        scene: &args.scene,
+                        seed,
+                        obstacles: args.obstacles,
+                        shape: &args.shape,
+                        drawn: &row.vary,
+                    });
                 }
                 progress.finished(&format!("layout {i} {}", row.planner), &verdict);
                 Some(row)

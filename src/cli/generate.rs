@@ -96,9 +96,10 @@ pub fn main(args: &GenArgs) -> Result<u8, super::CommandError> {
     let mut text = String::new();
     let _ = writeln!(
         text,
-        "# armtwin gen --obstacles {} --seed {} {shape}{}",
+        "# armtwin gen --obstacles {} --seed {} {}{}",
         args.obstacles,
         args.seed,
+        shape_flags(&shape),
         args.scene
             .as_ref()
             .map_or(String::new(), |p| format!(" --scene {}", p.display()))
@@ -112,4 +113,16 @@ pub fn main(args: &GenArgs) -> Result<u8, super::CommandError> {
         None => print!("{text}"),
     }
     Ok(0)
+}
+
+/// The flags that reproduce boxes of `shape`.
+pub fn shape_flags(shape: &Shape) -> String {
+    let mut flags = format!("--size {} --clearance {}", shape.size, shape.clearance);
+    if let Some(d) = shape.near_path {
+        let _ = write!(flags, " --near-path {d}");
+    }
+    if shape.moving > 0 {
+        let _ = write!(flags, " --moving {} --speed {}", shape.moving, shape.speed);
+    }
+    flags
 }

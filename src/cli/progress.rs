@@ -7,7 +7,7 @@
 //! is a terminal.
 
 use armtwin::batch::human_duration;
-use armtwin::batch::progress::Progress;
+use armtwin::batch::progress::{Collided, Progress};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::OnceLock;
@@ -102,11 +102,66 @@ impl Progress for Terminal {
         }
     }
 
+    fn collided(&self, run: &Collided<'_>) {
+        self.note(&collided_line(run));
+    }
+
     /// Removes the bar, so that the summary that follows starts on a clean
     /// line.
     fn finish(&self) {
         if let Some(bar) = self.batch.get().and_then(|b| b.bar.as_ref()) {
             bar.finish_and_clear();
         }
+    }
+}
+/// The line for a run that collided: the `armtwin gen` command that
+/// writes its layout.
+fn collided_line(run: &Collided<'_>) -> String {
+    format!(
+        "sweep: layout {} ({}) collided: reproduce with `armtwin gen --scene {} --seed {} --obstacles {} {}`{}",
+        run.layout,
+        run.planner,
+        run.scene.display(),
+        run.seed,
+        run.obstacles,
+        super::generate::shape_flags(run.shape),
+        run.drawn_text()
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armtwin::batch::generate::Shape;
+    use armtwin::batch::vary::{Drawn, Values};
+    use armtwin::planning::PlannerId;
+    use armtwin::scene::PlannerKind;
+
+    /// The line names the `gen` flags that write the same boxes, and the
+    /// fields the sweep drew for the layout.
+    #[test]
+    fn a_collision_is_reported_with_the_command_that_reproduces_it() {
+        let planner = PlannerId::from(PlannerKind::Mpaa);
+        let shape = Shape {
+            near_path: Some(0.05),
+            ..Shape::default()
+        };
+        let drawn = Values::from([("sensor.dropout".to_string(), Drawn::Float(0.25))]);
+        let run = Collided {
+            layout: 7,
+            planner: &planner,
+            collisions: 1,
+            scene: std::path::Path::new("scenes/seed.toml"),
+            seed: 17,
+            obstacles: 2,
+            shape: &shape,
+            drawn: &drawn,
+        };
+        assert_eq!(
+            collided_line(&run),
+            "sweep: layout 7 (mpaa) collided: reproduce with `armtwin gen --scene scenes/seed.toml \
+             --seed 17 --obstacles 2 --size 0.03..0.12 --clearance 0.03 --near-path 0.05`, \
+             with sensor.dropout = 0.25 in the scene"
+        );
     }
 }

@@ -67,7 +67,7 @@ fn check_verdicts_in(
                         assert_eq!(
                             p.confirmed,
                             Some(true),
-                            "layout seed {} ({count} boxes, {shape}), {planner:?} with {sensor:?}: \
+                            "layout seed {} ({count} boxes, {shape:?}), {planner:?} with {sensor:?}: \
                              {} says {:?} but a path exists",
                             seed + i,
                             m.phase,
