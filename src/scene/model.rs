@@ -650,7 +650,7 @@ fn default_rate_hz() -> u32 {
 }
 
 fn default_solver_iterations() -> usize {
-    4
+    2
 }
 
 fn default_pgs_iterations() -> usize {

@@ -58,10 +58,11 @@ const BODY_SIZE: (f64, f64) = (0.005, 0.5);
 const BODY_MASS: (f64, f64) = (0.001, 10.0);
 /// Body friction coefficient: 0 (ice) to well past rubber on wood.
 const BODY_FRICTION: (f64, f64) = (0.0, 2.0);
-/// Factor on the motor stiffness: below 0.1 the arm lags its plan by
-/// centimetres, above 4 the motors near the stability limit of 240 Hz
-/// steps.
-const STIFFNESS_SCALE: (f64, f64) = (0.1, 4.0);
+/// Factor on the motor stiffness: 0.025 is the softest arm the twin ever
+/// had (1e5 per unit inertia, which lagged its plan by about 4 mm with 4
+/// solver iterations), and at 4 the motors still hold at 240 Hz steps
+/// with 2.
+const STIFFNESS_SCALE: (f64, f64) = (0.025, 4.0);
 /// Most solver or Gauss-Seidel iterations per physics step.
 const MAX_ITERATIONS: usize = 16;
 /// Physics steps per simulated second: below 60 the recording's 60 frames

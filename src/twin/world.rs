@@ -19,9 +19,11 @@ use std::sync::Mutex;
 
 /// Motor stiffness (acceleration-based motors: per unit inertia), with
 /// critical damping and velocity feed-forward. At 1e5 this arm lagged up
-/// to about 4 mm at the corners of the seed scene's path; 4e5 keeps the
-/// lag under 2 mm on every shipped scene and is still stable at 240 Hz.
-const MOTOR_STIFFNESS: f32 = 4.0e5;
+/// to about 4 mm at the corners of the seed scene's path; 4e5 kept the
+/// lag under 2 mm with 4 solver iterations a step, and 1.6e6 does with
+/// the default 2, in 0.69x the time (docs/benchmarks.md, "What the
+/// physics costs").
+const MOTOR_STIFFNESS: f32 = 1.6e6;
 /// Link density, kg/m^3 (hollow aluminium tubes, roughly).
 pub const LINK_DENSITY: f32 = 1500.0;
 

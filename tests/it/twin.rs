@@ -339,11 +339,12 @@ fn the_planner_knows_only_what_the_sensor_reported() {
 }
 
 /// The fast setting docs/benchmarks.md ("What the physics costs") offers,
-/// half the physics rate with three times stiffer motors, keeps the
-/// fidelity the twin promises on the seed and wall scenes: the same
-/// outcome and lattice steps as the default, the gripper within 2 mm of
-/// its target, the body within 0.5 mm of B, no collision, and as long a
-/// run in simulated time.
+/// half the physics rate with 4 solver iterations and 3x the motors of
+/// the 4-iteration world (0.75 of today's default), keeps the fidelity
+/// the twin promises on the seed and wall scenes: the same outcome and
+/// lattice steps as the default, the gripper within 2 mm of its target,
+/// the body within 0.5 mm of B, no collision, and as long a run in
+/// simulated time.
 #[test]
 fn half_rate_with_stiffer_motors_keeps_the_fidelity() {
     for name in ["seed", "wall"] {
@@ -351,7 +352,8 @@ fn half_rate_with_stiffer_motors_keeps_the_fidelity() {
         let default = run_in_process(&loaded, &RunOptions::from_scene(&loaded));
         let mut fast = loaded.clone();
         fast.scene.physics.rate_hz = 120;
-        fast.scene.arm.motor_stiffness_scale = 3.0;
+        fast.scene.physics.solver_iterations = 4;
+        fast.scene.arm.motor_stiffness_scale = 0.75;
         let report = run_in_process(&fast, &RunOptions::from_scene(&fast));
         assert_eq!(report.outcome, default.outcome, "{name}");
         assert_eq!(report.steps, default.steps, "{name}");
