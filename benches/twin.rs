@@ -216,8 +216,18 @@ fn reference_build() {
         return;
     };
     let ours = env!("CARGO_BIN_EXE_armtwin");
-    let cache = tempfile::tempdir().expect("temp dir");
+    // A table cache each: a build ignores and replaces the other's files,
+    // so one shared folder would have both build their tables every run.
+    let (our_cache, ref_cache) = (
+        tempfile::tempdir().expect("temp dir"),
+        tempfile::tempdir().expect("temp dir"),
+    );
     let once = |exe: &std::ffi::OsStr| -> (f64, f64) {
+        let cache = if exe == std::ffi::OsStr::new(ours) {
+            &our_cache
+        } else {
+            &ref_cache
+        };
         let t = Instant::now();
         let out = std::process::Command::new(exe)
             .args(["run", "scenes/seed.toml", "--no-record", "--json"])
