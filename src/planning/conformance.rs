@@ -260,7 +260,7 @@ impl Conformance {
         factory: &dyn Fn(&Lattice, Goal, u64) -> Box<dyn Planner>,
     ) -> Result<Pass, ConformanceFailure> {
         let mut rng = Rng::new(self.seed);
-        let lattice = oracle(false).lattice().clone();
+        let lattice = small_oracle(false).lattice().clone();
         let mut planner = factory(&lattice, Goal::default(), MAX_EXPANSIONS);
         let mut pass = Pass {
             report: ConformanceReport {
@@ -284,7 +284,7 @@ impl Conformance {
         planner: &mut dyn Planner,
         pass: &mut Pass,
     ) -> Result<(), ConformanceFailure> {
-        let mut o = oracle(case % 3 == 1);
+        let mut o = small_oracle(case % 3 == 1);
         for _ in 0..(case % 4) {
             o.discover(&Discovery::Box(random_box(rng)));
         }
@@ -563,8 +563,11 @@ fn dijkstra(o: &mut CollisionOracle, start: StateId, goal: &Goal) -> Option<f64>
 }
 
 /// The check's arm: a small one, so that a lattice of 5, 5 and 9 degree
-/// steps has about 3000 states.
-fn arm() -> Arm {
+/// steps has about 3000 states. Public, with the rest of the check's
+/// world ([`small_table`], [`small_oracle`], [`random_box`],
+/// [`free_state`]), for a planner author's own tests on the same ground.
+#[must_use]
+pub fn small_arm() -> Arm {
     Arm {
         base: Point3::new(0.0, 0.0, 0.0),
         base_yaw: 0.0,
@@ -579,7 +582,9 @@ fn arm() -> Arm {
     }
 }
 
-fn table() -> Table {
+/// The table under [`small_arm`].
+#[must_use]
+pub fn small_table() -> Table {
     Table {
         x: [-0.2, 1.0],
         y: [-0.8, 0.8],
@@ -587,22 +592,25 @@ fn table() -> Table {
     }
 }
 
-/// The check's oracle: nothing known but the table; holding a load or not.
-fn oracle(load: bool) -> CollisionOracle {
-    let arm = arm();
+/// The check's oracle: [`small_arm`] on its lattice of about 3000 states,
+/// nothing known but [`small_table`], holding a small load or not.
+#[must_use]
+pub fn small_oracle(load: bool) -> CollisionOracle {
+    let arm = small_arm();
     let lattice = Lattice::new(
         &arm,
         [5f64.to_radians(), 5f64.to_radians(), 9f64.to_radians()],
     );
     let geometry = ArmGeometry::new(&arm, 0.05);
-    let mut o = CollisionOracle::new(lattice, geometry, KnownWorld::new(&table()), 0.01);
+    let mut o = CollisionOracle::new(lattice, geometry, KnownWorld::new(&small_table()), 0.01);
     if load {
         o.set_load(Some(Load::centred([0.02, 0.02, 0.02])));
     }
     o
 }
 
-fn random_box(rng: &mut Rng) -> Obstacle {
+/// A box drawn within [`small_arm`]'s reach.
+pub fn random_box(rng: &mut Rng) -> Obstacle {
     Obstacle {
         center: [
             rng.uniform(0.25, 0.65),
@@ -619,8 +627,8 @@ fn random_box(rng: &mut Rng) -> Obstacle {
     }
 }
 
-/// A random free state.
-fn free_state(o: &mut CollisionOracle, rng: &mut Rng) -> StateId {
+/// A random state that `o` knows to be free.
+pub fn free_state(o: &mut CollisionOracle, rng: &mut Rng) -> StateId {
     loop {
         let s = (rng.next_u64() % o.lattice().len() as u64) as StateId;
         if o.state_free(s) {

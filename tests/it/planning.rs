@@ -3,69 +3,16 @@
 //! across goals) against A* from scratch, sweep safety of every returned edge, and bounded failure on
 //! unreachable goals.
 
-use armtwin::kinematics::{Arm, JointLimits, Joints};
+use armtwin::kinematics::Joints;
+use armtwin::planning::conformance::{
+    free_state, random_box, small_arm as arm, small_oracle as oracle, small_table as table,
+};
 use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, DstarLite, FreeSpaceTables, Goal, KnownWorld,
-    Lattice, Load, Mpaa, Outcome, Planner, StateId, path_cost,
+    Lattice, Mpaa, Outcome, Planner, StateId, path_cost,
 };
 use armtwin::rng::Rng;
-use armtwin::scene::{Obstacle, Table};
-use nalgebra::Point3;
-
-fn arm() -> Arm {
-    Arm {
-        base: Point3::new(0.0, 0.0, 0.0),
-        base_yaw: 0.0,
-        column: 0.25,
-        upper_arm: 0.35,
-        forearm: 0.35,
-        link_radius: 0.02,
-        limits: JointLimits {
-            min: [-50f64.to_radians(), 0.0, -130f64.to_radians()],
-            max: [50f64.to_radians(), 70f64.to_radians(), -30f64.to_radians()],
-        },
-    }
-}
-
-fn table() -> Table {
-    Table {
-        x: [-0.2, 1.0],
-        y: [-0.8, 0.8],
-        thickness: 0.04,
-    }
-}
-
-/// A lattice of about 3000 states.
-fn oracle(load: bool) -> CollisionOracle {
-    let arm = arm();
-    let lattice = Lattice::new(
-        &arm,
-        [5f64.to_radians(), 5f64.to_radians(), 9f64.to_radians()],
-    );
-    let geometry = ArmGeometry::new(&arm, 0.05);
-    let mut o = CollisionOracle::new(lattice, geometry, KnownWorld::new(&table()), 0.01);
-    if load {
-        o.set_load(Some(Load::centred([0.02, 0.02, 0.02])));
-    }
-    o
-}
-
-fn random_box(rng: &mut Rng) -> Obstacle {
-    Obstacle {
-        center: [
-            rng.uniform(0.25, 0.65),
-            rng.uniform(-0.45, 0.45),
-            rng.uniform(0.02, 0.3),
-        ],
-        size: [
-            rng.uniform(0.02, 0.12),
-            rng.uniform(0.02, 0.2),
-            rng.uniform(0.02, 0.25),
-        ],
-        yaw_deg: rng.uniform(-45.0, 45.0),
-        ..Obstacle::default()
-    }
-}
+use armtwin::scene::Obstacle;
 
 /// `goal` with its free-space table, searched towards `focus`, for the
 /// oracle's arm (empty-handed, as the twin makes them).
@@ -79,16 +26,6 @@ fn with_table(o: &CollisionOracle, goal: Goal, focus: StateId) -> Goal {
         focus,
     );
     goal.with_free_space(table)
-}
-
-/// A random free state.
-fn free_state(o: &mut CollisionOracle, rng: &mut Rng) -> StateId {
-    loop {
-        let s = (rng.next_u64() % o.lattice().len() as u64) as StateId;
-        if o.state_free(s) {
-            return s;
-        }
-    }
 }
 
 /// Dijkstra from the `pathfinding` crate on the same graph, in integer
