@@ -216,22 +216,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
 
     // Then the sweep: the same layouts for both planners.
+    let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/seed.toml");
     let options = SweepOptions {
-        scene: PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/seed.toml")),
-        layouts,
-        seed: 0,
         planners: vec![PlannerKind::Mpaa.into(), wastar.into()],
-        sensor: None,
-        obstacles: 3,
-        shape: Default::default(),
         jobs,
-        record_dir: None,
-        record_failures: None,
-        vary: Vec::new(),
-        trace: false,
-        rows: None,
-        resume: false,
-        stop: None,
+        ..SweepOptions::new(scene, layouts)
     };
     let started = Instant::now();
     let result = sweep::sweep(&options, Shard::WHOLE, &Silent)?;

@@ -76,6 +76,33 @@ pub struct SweepOptions {
     pub stop: Option<Arc<AtomicBool>>,
 }
 
+impl SweepOptions {
+    /// `layouts` layouts of `scene` as `armtwin sweep SCENE --layouts N`
+    /// runs them with no other flag: seeds from 0, the scene's planner and
+    /// sensor, 3 boxes of the default shape, a job per core, nothing
+    /// recorded, varied or kept in a rows file.
+    #[must_use]
+    pub fn new(scene: impl Into<PathBuf>, layouts: usize) -> Self {
+        Self {
+            scene: scene.into(),
+            layouts,
+            seed: 0,
+            planners: Vec::new(),
+            sensor: None,
+            obstacles: 3,
+            shape: Shape::default(),
+            jobs: None,
+            record_dir: None,
+            record_failures: None,
+            vary: Vec::new(),
+            trace: false,
+            rows: None,
+            resume: false,
+            stop: None,
+        }
+    }
+}
+
 /// One layout's varied scene: the values drawn and the scene they make
 /// (or why it cannot run: a row with outcome `rejected`).
 struct Varied {

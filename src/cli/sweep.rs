@@ -246,3 +246,26 @@ pub fn emit(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(flatten)]
+        sweep: SweepArgs,
+    }
+
+    /// The library's plain sweep is the command line's with no other flag,
+    /// as `SweepOptions::new` says.
+    #[test]
+    fn the_plain_sweep_is_the_command_lines_default() {
+        let cli = Cli::parse_from(["sweep", "scenes/seed.toml", "--layouts", "5"]);
+        assert_eq!(
+            format!("{:?}", cli.sweep.options()),
+            format!("{:?}", SweepOptions::new("scenes/seed.toml", 5))
+        );
+    }
+}

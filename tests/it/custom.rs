@@ -249,8 +249,6 @@ fn comparable(row: &RunRow) -> RunRow {
 #[test]
 fn a_custom_planner_sweeps_as_a_built_in_one_does() {
     let options = SweepOptions {
-        scene: repo("scenes/seed.toml"),
-        layouts: 6,
         seed: 40,
         planners: vec![
             PlannerKind::Astar.into(),
@@ -258,17 +256,8 @@ fn a_custom_planner_sweeps_as_a_built_in_one_does() {
             // A second planner of a name given before is dropped.
             PlannerKind::Astar.into(),
         ],
-        sensor: None,
-        obstacles: 3,
-        shape: Default::default(),
         jobs: Some(2),
-        record_dir: None,
-        record_failures: None,
-        vary: Vec::new(),
-        trace: false,
-        rows: None,
-        resume: false,
-        stop: None,
+        ..SweepOptions::new(repo("scenes/seed.toml"), 6)
     };
     let result = sweep::sweep(&options, Shard::WHOLE, &Silent).unwrap();
     let names: Vec<&str> = result.sweep.planners.iter().map(PlannerId::name).collect();
