@@ -24,6 +24,16 @@ use std::sync::Mutex;
 /// the default 2, in 0.69x the time (docs/benchmarks.md, "What the
 /// physics costs").
 const MOTOR_STIFFNESS: f32 = 1.6e6;
+/// How near (radians) a joint comes to a limit before its hard stop is
+/// on, beyond [`STOP_STEPS`] steps at the joint's speed: a joint's speed
+/// changes by far less than that in a step.
+const STOP_BAND: f32 = 0.05;
+/// Steps' worth of a joint's turning at its current speed that its hard
+/// stop is on before a limit.
+const STOP_STEPS: f32 = 4.0;
+/// The index of a revolute joint's angle among a joint's six coordinates
+/// and axes.
+const ANG_X: usize = JointAxis::AngX as usize;
 /// Link density, kg/m^3 (hollow aluminium tubes, roughly).
 pub const LINK_DENSITY: f32 = 1500.0;
 
@@ -301,6 +311,7 @@ impl TwinWorld {
                 c.set_enabled(present);
             }
         }
+        self.arm_stops_near_limits();
         self.world.step_with_events(&(), &self.events);
         self.steps += 1;
         if let Ok(mut started) = self.events.started.lock() {
@@ -329,6 +340,35 @@ impl TwinWorld {
             *touching = touches;
             true
         });
+    }
+
+    /// Turns each joint's hard stop on only while the joint could reach a
+    /// limit within this step. Rapier builds a multibody limit's
+    /// constraint at every step whether or not it can act (with zero
+    /// impulse bounds inside the range), and a motor's target velocity is
+    /// clamped by the limit only when it is within a step of it: away from
+    /// its limits a joint moves exactly as with the stop on, and each step
+    /// solves four fewer constraint rows (docs/benchmarks.md, "What the
+    /// physics costs").
+    fn arm_stops_near_limits(&mut self) {
+        let dt = self.world.integration_parameters.dt;
+        let Some((mb, _)) = self.world.multibody_joints.get_mut(self.multibody) else {
+            return;
+        };
+        let speeds = self.links.map(|link| {
+            mb.link(link)
+                .map_or(f32::INFINITY, |l| mb.joint_velocity(l).amax())
+        });
+        for (&link, speed) in self.links.iter().zip(speeds) {
+            if let Some(l) = mb.link_mut(link) {
+                let at = l.joint.coords()[ANG_X];
+                let data = &mut l.joint.data;
+                let limit = data.limits[ANG_X];
+                let band = STOP_BAND + STOP_STEPS * speed * dt;
+                let near = at - limit.min < band || limit.max - at < band;
+                data.limit_axes.set(JointAxesMask::ANG_X, near);
+            }
+        }
     }
 
     /// Simulated time so far, seconds.

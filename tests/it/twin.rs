@@ -375,3 +375,44 @@ fn half_rate_with_stiffer_motors_keeps_the_fidelity() {
         );
     }
 }
+
+/// The joints' hard stops hold against the motors: driven at shoulder
+/// and elbow targets 0.3 rad beyond their limits, the joints stop short
+/// of them (the stops are on only near a limit, so this is where they
+/// act). Rapier's limits are soft against motors this stiff: the joints
+/// yield about 0.12 rad past the limit, as they did with the stops on at
+/// every step, and without stops they would reach the targets.
+#[test]
+fn the_joints_stop_near_their_limits() {
+    use armtwin::kinematics::{Arm, Joints};
+    use armtwin::planning::ArmGeometry;
+    use armtwin::twin::TwinWorld;
+    let loaded = scene::load(Path::new("scenes/seed-empty.toml")).expect("loads");
+    let s = &loaded.scene;
+    let arm = Arm::from_spec(&s.arm);
+    let geometry = ArmGeometry::new(&arm, s.arm.tool_length);
+    let home = Joints::from_degrees(s.arm.home_deg);
+    let mut world = TwinWorld::new(s, &geometry, home, [0.08, 0.07], &[]);
+    let (lo, hi) = (arm.limits.min, arm.limits.max);
+    let beyond = Joints::new(home.yaw, hi[1] + 0.3, lo[2] - 0.3);
+    let (mut shoulder, mut elbow) = (f64::NEG_INFINITY, f64::INFINITY);
+    while world.time() < 3.0 {
+        world.set_targets(beyond, Joints::new(0.0, 0.0, 0.0));
+        world.step();
+        let q = world.joints();
+        shoulder = shoulder.max(q.shoulder);
+        elbow = elbow.min(q.elbow);
+    }
+    assert!(
+        shoulder < hi[1] + 0.15,
+        "shoulder went to {shoulder} against its limit {} (target {})",
+        hi[1],
+        beyond.shoulder
+    );
+    assert!(
+        elbow > lo[2] - 0.15,
+        "elbow went to {elbow} against its limit {} (target {})",
+        lo[2],
+        beyond.elbow
+    );
+}
