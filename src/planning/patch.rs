@@ -46,7 +46,10 @@ pub fn yaw_of(points: &[Vector], near: &[Vector]) -> f32 {
     // split one direction's votes.
     let around = |k: usize| [(k + BINS - 1) % BINS, k, (k + 1) % BINS];
     let score = |k: usize| around(k).iter().map(|&j| votes[j] as u32).sum::<u32>();
-    (0..BINS)
+    // Only a voted bin and its neighbours score above zero: the best of
+    // them (the lowest bin among equals) is the best of all bins.
+    yaws.iter()
+        .flat_map(|&y| around(bin(y)))
         .max_by_key(|&k| (score(k), std::cmp::Reverse(k)))
         .filter(|&k| score(k) > 0)
         .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
@@ -95,4 +98,72 @@ pub fn covers(outer: &Solid, inner: &Solid) -> bool {
         let o = outer.cuboid.half_extents;
         local.x.abs() <= o.x + slack && local.y.abs() <= o.y + slack && local.z.abs() <= o.z + slack
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rng::Rng;
+
+    /// The vote as first written: every bin scored.
+    fn yaw_by_every_bin(points: &[Vector], near: &[Vector]) -> f32 {
+        const BINS: usize = 900;
+        let quarter = std::f32::consts::FRAC_PI_2;
+        let bin = |yaw: f32| ((yaw / quarter * BINS as f32) as usize).min(BINS - 1);
+        let mut votes = [0u16; BINS];
+        let mut yaws = Vec::new();
+        for a in points {
+            let nearest = near
+                .iter()
+                .map(|b| (b.x - a.x, b.y - a.y))
+                .filter(|(dx, dy)| dx * dx + dy * dy >= 1e-6)
+                .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)));
+            if let Some((dx, dy)) = nearest {
+                let yaw = dy.atan2(dx).rem_euclid(quarter);
+                votes[bin(yaw)] = votes[bin(yaw)].saturating_add(1);
+                yaws.push(yaw);
+            }
+        }
+        let around = |k: usize| [(k + BINS - 1) % BINS, k, (k + 1) % BINS];
+        let score = |k: usize| around(k).iter().map(|&j| votes[j] as u32).sum::<u32>();
+        (0..BINS)
+            .max_by_key(|&k| (score(k), std::cmp::Reverse(k)))
+            .filter(|&k| score(k) > 0)
+            .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
+            .unwrap_or(0.0)
+    }
+
+    /// Scoring only the voted bins picks the yaw scoring every bin does,
+    /// ties and the wrap at a quarter turn included: grid points of turned
+    /// boxes (many equal votes), noisy points, and too few points to vote.
+    #[test]
+    fn the_vote_over_voted_bins_is_the_vote_over_all() {
+        let mut rng = Rng::new(26);
+        for case in 0..400 {
+            let n = (rng.next_f64() * 12.0) as usize;
+            let yaw = rng.uniform(-3.2, 3.2) as f32;
+            let noise = if case % 2 == 0 { 0.0 } else { 0.004 };
+            let (s, c) = yaw.sin_cos();
+            let point = |rng: &mut Rng| {
+                let (u, v) = (
+                    (rng.next_f64() * 4.0).floor() * 0.01,
+                    (rng.next_f64() * 4.0).floor() * 0.01,
+                );
+                let (u, v) = (u as f32, v as f32);
+                Vector::new(
+                    c * u - s * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
+                    s * u + c * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
+                    rng.uniform(0.0, 0.02) as f32,
+                )
+            };
+            let points: Vec<Vector> = (0..n).map(|_| point(&mut rng)).collect();
+            let mut near = points.clone();
+            near.extend((0..n).map(|_| point(&mut rng)));
+            assert_eq!(
+                yaw_of(&points, &near).to_bits(),
+                yaw_by_every_bin(&points, &near).to_bits(),
+                "case {case}"
+            );
+        }
+    }
 }

@@ -457,11 +457,19 @@ impl Sensor {
             .collect();
         let noisy = imp.noise_std > 0.0;
         for (i, solid) in self.truth.solids().iter().enumerate() {
-            if !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) {
+            // The samples lie on the solid: none is near a part whose grown
+            // box misses the solid's box.
+            let grown_near: Vec<&Aabb> = near_boxes
+                .iter()
+                .filter(|g| g.intersects(&solid.aabb))
+                .collect();
+            if !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) || grown_near.is_empty() {
                 continue;
             }
             for (j, &p) in self.samples[i].iter().enumerate() {
-                if !arm_box.contains_local_point(p) {
+                // Outside every part's grown box a sample is out of reach
+                // (`near` below): decided before any draw or lookup.
+                if !grown_near.iter().any(|g| g.contains_local_point(p)) {
                     continue;
                 }
                 let d = imp.displacement(r, i, j);
