@@ -75,9 +75,50 @@ struct Inner {
     /// Whether `world/sensor` currently shows something (so that an empty
     /// step clears it once, not every step).
     sensor_shown: AtomicBool,
+    /// The threads logging the static scene (see [`Recorder::scene`]).
+    background: Mutex<Vec<std::thread::JoinHandle<()>>>,
 }
 
 impl Inner {
+    /// Runs `log` on a thread of its own, with a handle of the stream, for
+    /// what has no time and which nothing else logged depends on; where
+    /// no thread can be made, here and now.
+    fn in_background(&self, log: impl FnOnce(&RecordingStream) + Send + 'static) {
+        let rec = self.rec.clone();
+        let log = std::sync::Arc::new(Mutex::new(Some(log)));
+        let job = std::sync::Arc::clone(&log);
+        let spawned = std::thread::Builder::new()
+            .name("armtwin-record-static".into())
+            .spawn(move || {
+                if let Some(log) = job.lock().ok().and_then(|mut l| l.take()) {
+                    log(&rec);
+                }
+            });
+        match spawned {
+            Ok(handle) => {
+                if let Ok(mut background) = self.background.lock() {
+                    background.push(handle);
+                }
+            }
+            Err(_) => {
+                if let Some(log) = log.lock().ok().and_then(|mut l| l.take()) {
+                    log(&self.rec);
+                }
+            }
+        }
+    }
+
+    /// Waits for the threads of [`Inner::in_background`].
+    fn join_background(&self) {
+        let handles = match self.background.lock() {
+            Ok(mut background) => std::mem::take(&mut *background),
+            Err(_) => return,
+        };
+        for handle in handles {
+            let _ = handle.join();
+        }
+    }
+
     /// Adds per-frame rows; sends them once enough have gathered.
     fn push(&self, add: impl FnOnce(&mut Columns)) {
         let Ok(mut columns) = self.columns.lock() else {
@@ -179,6 +220,7 @@ impl Recorder {
                 known: Mutex::new(KnownPieces::default()),
                 columns: Mutex::new(Columns::default()),
                 sensor_shown: AtomicBool::new(false),
+                background: Mutex::new(Vec::new()),
             }),
         };
         rec.set_time(0, 0.0);
@@ -214,6 +256,7 @@ impl Recorder {
     /// last handle of it is dropped, at the latest when the process exits).
     pub fn finish(self) {
         if let Some(inner) = self.inner {
+            inner.join_background();
             inner.send_columns();
             let _ = match inner.flush_timeout {
                 None => inner.rec.flush_blocking(),
