@@ -156,6 +156,8 @@ pub struct Sensor {
     moving: Vec<Tracked>,
     /// Surface samples per obstacle, table frame, where it is now.
     samples: Vec<Vec<Vector>>,
+    /// The voxel of each sample (where an undisplaced return lands).
+    sample_cells: Vec<Vec<[i32; 3]>>,
     /// Per sample, whether an undisplaced return of it went to the map.
     held: Vec<Vec<bool>>,
     revealed: Vec<bool>,
@@ -248,6 +250,7 @@ impl Sensor {
             table: table.clone(),
             moving,
             held: samples.iter().map(|s| vec![false; s.len()]).collect(),
+            sample_cells: samples.iter().map(|s| cells_of(s, voxel)).collect(),
             samples,
             revealed: vec![false; obstacles.len()],
             told: vec![None; obstacles.len()],
@@ -289,6 +292,7 @@ impl Sensor {
             at[i] = Solid::from_obstacle(&o);
             if self.model == SensorModel::Proximity {
                 self.samples[i] = surface_samples(&at[i], 0.5 * self.voxel);
+                self.sample_cells[i] = cells_of(&self.samples[i], self.voxel);
                 // A held sample's voxel is hit whenever it is seen; moved,
                 // it may be in another voxel.
                 self.held[i] = vec![false; self.samples[i].len()];
@@ -472,9 +476,13 @@ impl Sensor {
                 if !grown_near.iter().any(|g| g.contains_local_point(p)) {
                     continue;
                 }
-                let d = imp.displacement(r, i, j);
-                let at = Vector::new(p.x + d[0] as f32, p.y + d[1] as f32, p.z + d[2] as f32);
-                let cell = self.cell(at);
+                let (at, cell) = if noisy {
+                    let d = imp.displacement(r, i, j);
+                    let at = Vector::new(p.x + d[0] as f32, p.y + d[1] as f32, p.z + d[2] as f32);
+                    (at, self.cell(at))
+                } else {
+                    (p, self.sample_cells[i][j])
+                };
                 let seen = self.hit_cells.contains(&cell);
                 // The voxel has had its hit in this reading and the map
                 // already holds this point: whatever the draws, no news.
@@ -623,7 +631,7 @@ impl Sensor {
 
     /// The voxel `p` falls in.
     fn cell(&self, p: Vector) -> [i32; 3] {
-        [0, 1, 2].map(|k| (p[k] as f64 / self.voxel).floor() as i32)
+        cell_of(p, self.voxel)
     }
 
     /// Whether a return the imperfections made (a displaced sample or a
@@ -696,6 +704,16 @@ fn ray(parts: &[Part], p: Vector) -> (Point3<f64>, Point3<f64>) {
 }
 
 /// Points on the surface of a box, at most `spacing` apart.
+/// The voxel (of edge `voxel`) point `p` is in.
+fn cell_of(p: Vector, voxel: f64) -> [i32; 3] {
+    [0, 1, 2].map(|k| (p[k] as f64 / voxel).floor() as i32)
+}
+
+/// The voxels of `points`, in order.
+fn cells_of(points: &[Vector], voxel: f64) -> Vec<[i32; 3]> {
+    points.iter().map(|&p| cell_of(p, voxel)).collect()
+}
+
 fn surface_samples(solid: &Solid, spacing: f64) -> Vec<Vector> {
     let h = solid.cuboid.half_extents;
     let n = |len: f32| ((2.0 * len as f64 / spacing).ceil() as usize).max(1);
