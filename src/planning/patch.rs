@@ -24,36 +24,73 @@ pub fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
 
 /// The yaw of [`patch`]: the one most nearest-neighbour lines run along.
 pub fn yaw_of(points: &[Vector], near: &[Vector]) -> f32 {
-    const BINS: usize = 900;
-    let quarter = std::f32::consts::FRAC_PI_2;
-    let bin = |yaw: f32| ((yaw / quarter * BINS as f32) as usize).min(BINS - 1);
-    let mut votes = [0u16; BINS];
-    let mut yaws: Vec<f32> = Vec::new();
-    for a in points {
-        // Points stacked (along a vertical edge) say nothing of the yaw.
-        let nearest = near
-            .iter()
-            .map(|b| (b.x - a.x, b.y - a.y))
-            .filter(|(dx, dy)| dx * dx + dy * dy >= 1e-6)
-            .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)));
-        if let Some((dx, dy)) = nearest {
-            let yaw = dy.atan2(dx).rem_euclid(quarter);
-            votes[bin(yaw)] = votes[bin(yaw)].saturating_add(1);
-            yaws.push(yaw);
-        }
-    }
-    // A bin and its neighbours, so that rounding at a bin's edge does not
-    // split one direction's votes.
-    let around = |k: usize| [(k + BINS - 1) % BINS, k, (k + 1) % BINS];
-    let score = |k: usize| around(k).iter().map(|&j| votes[j] as u32).sum::<u32>();
+    let vote = Vote::of(points, near);
     // Only a voted bin and its neighbours score above zero: the best of
-    // them (the lowest bin among equals) is the best of all bins.
-    yaws.iter()
-        .flat_map(|&y| around(bin(y)))
-        .max_by_key(|&k| (score(k), std::cmp::Reverse(k)))
-        .filter(|&k| score(k) > 0)
-        .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
-        .unwrap_or(0.0)
+    // them is the best of all bins.
+    vote.best(vote.yaws.iter().flat_map(|&y| around(bin(y))))
+}
+
+/// Bins of the yaw's vote over a quarter turn.
+const BINS: usize = 900;
+
+/// The bin of `yaw` (in `[0, pi/2)`).
+fn bin(yaw: f32) -> usize {
+    ((yaw / std::f32::consts::FRAC_PI_2 * BINS as f32) as usize).min(BINS - 1)
+}
+
+/// A bin and its neighbours (the quarter turn wraps round), so that
+/// rounding at a bin's edge does not split one direction's votes.
+fn around(k: usize) -> [usize; 3] {
+    [(k + BINS - 1) % BINS, k, (k + 1) % BINS]
+}
+
+/// The votes of [`yaw_of`]: per point, the yaw of the line to its nearest
+/// neighbour, binned.
+struct Vote {
+    votes: [u16; BINS],
+    yaws: Vec<f32>,
+}
+
+impl Vote {
+    fn of(points: &[Vector], near: &[Vector]) -> Self {
+        let mut vote = Self {
+            votes: [0; BINS],
+            yaws: Vec::new(),
+        };
+        for a in points {
+            // Points stacked (along a vertical edge) say nothing of the yaw.
+            let nearest = near
+                .iter()
+                .map(|b| (b.x - a.x, b.y - a.y))
+                .filter(|(dx, dy)| dx * dx + dy * dy >= 1e-6)
+                .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)));
+            if let Some((dx, dy)) = nearest {
+                let yaw = dy.atan2(dx).rem_euclid(std::f32::consts::FRAC_PI_2);
+                vote.votes[bin(yaw)] = vote.votes[bin(yaw)].saturating_add(1);
+                vote.yaws.push(yaw);
+            }
+        }
+        vote
+    }
+
+    /// Bin `k`'s votes with its neighbours'.
+    fn score(&self, k: usize) -> u32 {
+        around(k).iter().map(|&j| u32::from(self.votes[j])).sum()
+    }
+
+    /// The first yaw voted into the best-scoring of `bins` (the lowest bin
+    /// among equals) or its neighbours; 0 when none has a vote.
+    fn best(&self, bins: impl Iterator<Item = usize>) -> f32 {
+        bins.max_by_key(|&k| (self.score(k), std::cmp::Reverse(k)))
+            .filter(|&k| self.score(k) > 0)
+            .and_then(|k| {
+                self.yaws
+                    .iter()
+                    .copied()
+                    .find(|&y| around(k).contains(&bin(y)))
+            })
+            .unwrap_or(0.0)
+    }
 }
 
 /// The upright box at `yaw` around `points`, grown by `cover`.
@@ -105,34 +142,6 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
-    /// The vote as first written: every bin scored.
-    fn yaw_by_every_bin(points: &[Vector], near: &[Vector]) -> f32 {
-        const BINS: usize = 900;
-        let quarter = std::f32::consts::FRAC_PI_2;
-        let bin = |yaw: f32| ((yaw / quarter * BINS as f32) as usize).min(BINS - 1);
-        let mut votes = [0u16; BINS];
-        let mut yaws = Vec::new();
-        for a in points {
-            let nearest = near
-                .iter()
-                .map(|b| (b.x - a.x, b.y - a.y))
-                .filter(|(dx, dy)| dx * dx + dy * dy >= 1e-6)
-                .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)));
-            if let Some((dx, dy)) = nearest {
-                let yaw = dy.atan2(dx).rem_euclid(quarter);
-                votes[bin(yaw)] = votes[bin(yaw)].saturating_add(1);
-                yaws.push(yaw);
-            }
-        }
-        let around = |k: usize| [(k + BINS - 1) % BINS, k, (k + 1) % BINS];
-        let score = |k: usize| around(k).iter().map(|&j| votes[j] as u32).sum::<u32>();
-        (0..BINS)
-            .max_by_key(|&k| (score(k), std::cmp::Reverse(k)))
-            .filter(|&k| score(k) > 0)
-            .and_then(|k| yaws.iter().copied().find(|&y| around(k).contains(&bin(y))))
-            .unwrap_or(0.0)
-    }
-
     /// Scoring only the voted bins picks the yaw scoring every bin does,
     /// ties and the wrap at a quarter turn included: grid points of turned
     /// boxes (many equal votes), noisy points, and too few points to vote.
@@ -161,7 +170,7 @@ mod tests {
             near.extend((0..n).map(|_| point(&mut rng)));
             assert_eq!(
                 yaw_of(&points, &near).to_bits(),
-                yaw_by_every_bin(&points, &near).to_bits(),
+                Vote::of(&points, &near).best(0..BINS).to_bits(),
                 "case {case}"
             );
         }

@@ -368,7 +368,7 @@ impl Sensor {
         };
         match self.model {
             SensorModel::Object => self.sense_objects(&arm_box),
-            _ => self.sense_surfaces(&arm_box),
+            _ => self.sense_surfaces(),
         }
     }
 
@@ -442,7 +442,7 @@ impl Sensor {
     /// indices, so the order of the loops does not matter. A perfect
     /// sensor's draws are the identity (no displacement, no drop, no
     /// phantom), which leaves exactly the surface within range.
-    fn sense_surfaces(&mut self, arm_box: &Aabb) -> Reading {
+    fn sense_surfaces(&mut self) -> Reading {
         let imp = self.imperfection;
         let perfect = imp.is_perfect();
         let r = self.stats.readings;
@@ -461,13 +461,16 @@ impl Sensor {
             .collect();
         let noisy = imp.noise_std > 0.0;
         for (i, solid) in self.truth.solids().iter().enumerate() {
+            if !self.truth.is_live(i) {
+                continue;
+            }
             // The samples lie on the solid: none is near a part whose grown
             // box misses the solid's box.
             let grown_near: Vec<&Aabb> = near_boxes
                 .iter()
                 .filter(|g| g.intersects(&solid.aabb))
                 .collect();
-            if !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) || grown_near.is_empty() {
+            if grown_near.is_empty() {
                 continue;
             }
             for (j, &p) in self.samples[i].iter().enumerate() {
@@ -703,7 +706,6 @@ fn ray(parts: &[Part], p: Vector) -> (Point3<f64>, Point3<f64>) {
     (to_point(from), to_point(p))
 }
 
-/// Points on the surface of a box, at most `spacing` apart.
 /// The voxel (of edge `voxel`) point `p` is in.
 fn cell_of(p: Vector, voxel: f64) -> [i32; 3] {
     [0, 1, 2].map(|k| (p[k] as f64 / voxel).floor() as i32)
@@ -714,6 +716,7 @@ fn cells_of(points: &[Vector], voxel: f64) -> Vec<[i32; 3]> {
     points.iter().map(|&p| cell_of(p, voxel)).collect()
 }
 
+/// Points on the surface of a box, at most `spacing` apart.
 fn surface_samples(solid: &Solid, spacing: f64) -> Vec<Vector> {
     let h = solid.cuboid.half_extents;
     let n = |len: f32| ((2.0 * len as f64 / spacing).ceil() as usize).max(1);
