@@ -193,6 +193,88 @@ fn bad(path: &Path, field: &str, message: impl Into<String>) -> Error {
     Error::Input(SceneError::new(path, FieldError::new(field, message)))
 }
 
+/// A rows file as read: its header and its whole rows.
+#[derive(Debug)]
+pub(crate) struct Kept {
+    /// The first line.
+    pub header: Header,
+    /// Every whole row, each (layout, planner) once, in file order.
+    pub rows: Vec<RunRow>,
+    /// Whether a half-written last line was dropped.
+    pub dropped_partial: bool,
+    /// Bytes up to the end of the last whole line.
+    kept: usize,
+}
+
+/// What [`read`] found at a path.
+#[derive(Debug)]
+pub(crate) enum Reading {
+    /// No file there.
+    Missing,
+    /// A file whose first line is not a rows file's header.
+    NotRows,
+    /// A rows file.
+    Rows(Box<Kept>),
+}
+
+/// Reads the rows file `path` without changing it: its header and every
+/// whole row, a half-written last line dropped. A damaged line elsewhere
+/// is an error naming it.
+pub(crate) fn read(path: &Path) -> Result<Reading, Error> {
+    let file = match File::open(path) {
+        Ok(file) => file,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Reading::Missing),
+        Err(e) => return Err(bad(path, "", format!("cannot read: {e}"))),
+    };
+    let unreadable = |e: std::io::Error| bad(path, "", format!("cannot read: {e}"));
+    let mut reader = BufReader::new(file);
+    let mut line = Vec::new();
+    reader.read_until(b'\n', &mut line).map_err(unreadable)?;
+    let Ok(header) = serde_json::from_slice::<Header>(line.trim_ascii_end()) else {
+        return Ok(Reading::NotRows);
+    };
+    // Whole lines that are rows, read one at a time (a long sweep's
+    // file is tens of megabytes); a half-written last one is dropped.
+    let mut rows = Vec::new();
+    let mut kept = line.len();
+    let mut dropped_partial = false;
+    let mut seen = BTreeSet::new();
+    let mut number = 1;
+    loop {
+        line.clear();
+        if reader.read_until(b'\n', &mut line).map_err(unreadable)? == 0 {
+            break;
+        }
+        number += 1;
+        let row = line
+            .strip_suffix(b"\n")
+            .and_then(|l| serde_json::from_slice::<RunRow>(l).ok());
+        match row {
+            Some(row) => {
+                kept += line.len();
+                if seen.insert((row.layout, row.planner.clone())) {
+                    rows.push(row);
+                }
+            }
+            // Only the last line lacks its newline.
+            None if !line.ends_with(b"\n") => dropped_partial = true,
+            None => {
+                return Err(bad(
+                    path,
+                    &format!("line {number}"),
+                    "is not a run's row: the file is damaged (remove it to start over)",
+                ));
+            }
+        }
+    }
+    Ok(Reading::Rows(Box::new(Kept {
+        header,
+        rows,
+        dropped_partial,
+        kept,
+    })))
+}
+
 impl Journal {
     /// Opens the rows file `path` for the sweep `header` describes.
     ///
@@ -210,58 +292,22 @@ impl Journal {
         resume: bool,
         owns: impl Fn(usize, &PlannerId) -> bool,
     ) -> Result<Opened, Error> {
-        let file = match File::open(path) {
-            Ok(file) => file,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                return Self::create(path, header);
+        let Kept {
+            header: theirs,
+            rows,
+            dropped_partial,
+            kept,
+        } = match read(path)? {
+            Reading::Missing => return Self::create(path, header),
+            Reading::NotRows => {
+                return Err(bad(
+                    path,
+                    "",
+                    "exists and is not an armtwin sweep rows file: not overwritten (choose another --rows or remove it)",
+                ));
             }
-            Err(e) => return Err(bad(path, "", format!("cannot read: {e}"))),
+            Reading::Rows(kept) => *kept,
         };
-        let unreadable = |e: std::io::Error| bad(path, "", format!("cannot read: {e}"));
-        let mut reader = BufReader::new(file);
-        let mut line = Vec::new();
-        reader.read_until(b'\n', &mut line).map_err(unreadable)?;
-        let theirs: Header = serde_json::from_slice(line.trim_ascii_end()).map_err(|_| {
-            bad(
-                path,
-                "",
-                "exists and is not an armtwin sweep rows file: not overwritten (choose another --rows or remove it)",
-            )
-        })?;
-        // Whole lines that are rows, read one at a time (a long sweep's
-        // file is tens of megabytes); a half-written last one is dropped.
-        let mut rows = Vec::new();
-        let mut kept = line.len();
-        let mut dropped_partial = false;
-        let mut seen = BTreeSet::new();
-        let mut number = 1;
-        loop {
-            line.clear();
-            if reader.read_until(b'\n', &mut line).map_err(unreadable)? == 0 {
-                break;
-            }
-            number += 1;
-            let row = line
-                .strip_suffix(b"\n")
-                .and_then(|l| serde_json::from_slice::<RunRow>(l).ok());
-            match row {
-                Some(row) => {
-                    kept += line.len();
-                    if seen.insert((row.layout, row.planner.clone())) {
-                        rows.push(row);
-                    }
-                }
-                // Only the last line lacks its newline.
-                None if !line.ends_with(b"\n") => dropped_partial = true,
-                None => {
-                    return Err(bad(
-                        path,
-                        &format!("line {number}"),
-                        "is not a run's row: the file is damaged (remove it to start over)",
-                    ));
-                }
-            }
-        }
         if !resume {
             if rows.len() < theirs.runs {
                 return Err(bad(
@@ -419,25 +465,9 @@ fn difference(ours: &Header, theirs: &Header) -> Option<(String, String, String)
             json(&theirs.armtwin_rows),
         ),
     ];
-    for (name, a, b) in sides {
-        if a == b {
-            continue;
-        }
-        if let (Some(fa), Some(fb)) = (a.as_object(), b.as_object()) {
-            let keys: BTreeSet<&String> = fa.keys().chain(fb.keys()).collect();
-            for k in keys {
-                let (va, vb) = (fa.get(k), fb.get(k));
-                if va != vb {
-                    let show = |v: Option<&serde_json::Value>| {
-                        v.map_or("absent".into(), |v| v.to_string())
-                    };
-                    return Some((format!("{name}.{k}"), show(va), show(vb)));
-                }
-            }
-        }
-        return Some((name.to_string(), a.to_string(), b.to_string()));
-    }
-    None
+    sides
+        .into_iter()
+        .find_map(|(name, a, b)| super::result::json_difference(name, &a, &b))
 }
 
 #[cfg(test)]

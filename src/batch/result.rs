@@ -70,6 +70,19 @@ pub struct SweepResult {
     /// their runs are not in `rows` (absent when none are missing).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub missing_shards: Vec<Shard>,
+    /// The runs a partial merge went without because the rows file of an
+    /// unfinished shard did not hold them (absent when none are missing).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub missing_runs: Vec<RunKey>,
+}
+
+/// One run of a sweep: a layout with a planner.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct RunKey {
+    /// The layout's index in the sweep.
+    pub layout: usize,
+    /// The planner.
+    pub planner: PlannerId,
 }
 
 impl SweepResult {
@@ -91,6 +104,33 @@ impl SweepResult {
             stats,
             rows,
             missing_shards: Vec::new(),
+            missing_runs: Vec::new(),
         }
     }
+}
+
+/// The first field in which two JSON values differ, as `name.key` with
+/// both values (`absent` for a key only one side has), or `name` itself
+/// when they are not both objects; `None` when they are equal. Keys are
+/// walked in order over both sides, so a key only one side has is found.
+pub(crate) fn json_difference(
+    name: &str,
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+) -> Option<(String, String, String)> {
+    if a == b {
+        return None;
+    }
+    if let (Some(fa), Some(fb)) = (a.as_object(), b.as_object()) {
+        let keys: std::collections::BTreeSet<&String> = fa.keys().chain(fb.keys()).collect();
+        for k in keys {
+            let (va, vb) = (fa.get(k), fb.get(k));
+            if va != vb {
+                let show =
+                    |v: Option<&serde_json::Value>| v.map_or("absent".into(), |v| v.to_string());
+                return Some((format!("{name}.{k}"), show(va), show(vb)));
+            }
+        }
+    }
+    Some((name.to_string(), a.to_string(), b.to_string()))
 }

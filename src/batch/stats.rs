@@ -168,6 +168,17 @@ fn distribution_f64(mut v: Vec<f64>) -> Option<Distribution<f64>> {
     })
 }
 
+impl RunRow {
+    /// Which run of the sweep this row is.
+    #[must_use]
+    pub fn key(&self) -> super::result::RunKey {
+        super::result::RunKey {
+            layout: self.layout,
+            planner: self.planner.clone(),
+        }
+    }
+}
+
 /// Statistics per planner, in the order of `planners`.
 pub fn planner_stats(rows: &[RunRow], planners: &[PlannerId]) -> Vec<PlannerStats> {
     planners

@@ -11,11 +11,13 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug, Clone)]
 pub struct MergeArgs {
     /// Shard results (`armtwin sweep --shard K/N --out FILE.json`, or its
-    /// `--json` output).
+    /// `--json` output), or the rows files of shards (`FILE.rows.jsonl`);
+    /// status files (`FILE.status.json`) are skipped with a note.
     #[arg(value_name = "SHARD.json", required = true)]
     pub shards: Vec<PathBuf>,
-    /// Merge the shards given even when some of the set are missing (they
-    /// are named, on stderr and in the result's `missing_shards`).
+    /// Merge the shards given even when some of the set are missing, or a
+    /// rows file holds only some of its shard's runs (they are named, on
+    /// stderr and in the result's `missing_shards` and `missing_runs`).
     #[arg(long)]
     pub allow_partial: bool,
     /// Where the merged result goes.
@@ -27,12 +29,16 @@ pub struct MergeArgs {
 /// outputs; returns the exit code (as `sweep`'s).
 pub fn main(args: &MergeArgs) -> Result<u8, super::CommandError> {
     args.output.check()?;
-    let parts = args
+    let files = args
         .shards
         .iter()
-        .map(|p| merge::read(p).map(|r| (p.clone(), r)))
+        .map(|p| merge::read_file(p).map(|f| (p.clone(), f)))
         .collect::<Result<Vec<_>, Error>>()?;
-    let merged = merge::merge(parts, args.allow_partial)?;
+    let merge::Selected { parts, skipped } = merge::select(files);
+    for (path, why) in &skipped {
+        eprintln!("merge: skipped {}: {why}", path.display());
+    }
+    let merged = merge::merge_selected(parts, args.allow_partial)?;
     if !merged.missing_shards.is_empty() {
         let names: Vec<String> = merged
             .missing_shards
@@ -46,8 +52,42 @@ pub fn main(args: &MergeArgs) -> Result<u8, super::CommandError> {
             merged.sweep.layouts * merged.sweep.planners.len()
         );
     }
+    if !merged.missing_runs.is_empty() {
+        eprintln!(
+            "merge: partial: {} runs of unfinished shards missing: {}",
+            merged.missing_runs.len(),
+            missing_runs(&merged.missing_runs)
+        );
+    }
     // Shards do not carry where and when they ran, so the log says where
     // and when they were merged.
     emit(&merged, &args.output, &Provenance::here_and_now())?;
     Ok(super::sweep::exit_code(&merged))
+}
+
+/// The missing runs by layout (`layout 3: astar, mpaa; layout 7: mpaa`),
+/// the first 50 layouts of them (all are in the result's `missing_runs`).
+fn missing_runs(runs: &[armtwin::batch::result::RunKey]) -> String {
+    const SHOWN: usize = 50;
+    let mut by_layout: Vec<(usize, Vec<String>)> = Vec::new();
+    for run in runs {
+        match by_layout.last_mut() {
+            Some((layout, planners)) if *layout == run.layout => {
+                planners.push(run.planner.to_string());
+            }
+            _ => by_layout.push((run.layout, vec![run.planner.to_string()])),
+        }
+    }
+    let mut text: Vec<String> = by_layout
+        .iter()
+        .take(SHOWN)
+        .map(|(layout, planners)| format!("layout {layout}: {}", planners.join(", ")))
+        .collect();
+    if by_layout.len() > SHOWN {
+        text.push(format!(
+            "and {} more layouts (all in the result's missing_runs)",
+            by_layout.len() - SHOWN
+        ));
+    }
+    text.join("; ")
 }

@@ -6,6 +6,8 @@
 
 pub mod calibrate;
 pub mod check;
+#[cfg(test)]
+mod documented;
 pub mod generate;
 pub mod ik;
 pub mod interrupt;

@@ -8,6 +8,7 @@ mod baseline;
 mod batch;
 mod calibrate;
 mod custom;
+mod docs;
 mod moving;
 mod mutation;
 mod ompl;

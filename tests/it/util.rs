@@ -30,11 +30,18 @@ pub fn outside_tool<T>(found: Option<T>, msg: &str) -> Option<T> {
 pub fn batch_command() -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_armtwin"));
     cmd.current_dir(env!("CARGO_MANIFEST_DIR"));
+    without_batch_vars(&mut cmd);
+    cmd
+}
+
+/// `cmd` without the variables a batch job sets (see [`batch_command`]).
+pub fn without_batch_vars(cmd: &mut Command) -> &mut Command {
     for var in [
         "JOB_COMPLETION_INDEX",
         "ARMTWIN_SHARDS",
         "SLURM_ARRAY_TASK_ID",
         "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_MAX",
         "SLURM_ARRAY_TASK_COUNT",
     ] {
         cmd.env_remove(var);
