@@ -24,6 +24,27 @@ pub fn yaw_pose(center: &Point3<f64>, yaw: f64) -> Pose {
     Pose::from_parts(to_glam(center), Rot3::from_rotation_z(yaw as f32))
 }
 
+/// The pose of obstacle `o` standing at `center` with `yaw_deg` (its own
+/// or a waypoint's): yaw about z after its tilt (roll about x, then pitch
+/// about y), URDF's `rpy`. An obstacle that is not tilted gets exactly
+/// [`yaw_pose`]'s rotation.
+pub fn obstacle_pose(o: &crate::scene::Obstacle, center: [f64; 3], yaw_deg: f64) -> Pose {
+    let yaw = Rot3::from_rotation_z(yaw_deg.to_radians() as f32);
+    let rotation = match o.tilt_deg {
+        [0.0, 0.0] => yaw,
+        [roll, pitch] => {
+            yaw * Rot3::from_rotation_y(pitch.to_radians() as f32)
+                * Rot3::from_rotation_x(roll.to_radians() as f32)
+        }
+    };
+    Pose::from_parts(to_glam(&Point3::from(center)), rotation)
+}
+
+/// An f64 point of the scene format as a parry/rapier vector.
+pub fn array_to_glam(p: [f64; 3]) -> Vector {
+    Vector::new(p[0] as f32, p[1] as f32, p[2] as f32)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -18,7 +18,9 @@
 use crate::error::{Crowded, Error};
 use crate::planning::Footprint;
 use crate::rng::Rng;
-use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError};
+use crate::scene::{
+    self, Layout, LoadedScene, MeshRef, Obstacle, SceneError, Shape as ObstacleShape,
+};
 use crate::vision;
 use std::path::PathBuf;
 
@@ -49,6 +51,78 @@ pub struct Shape {
     pub moving: usize,
     /// The speeds of the moving boxes are drawn from this range, m/s.
     pub speed: SpeedRange,
+    /// The shapes the static obstacles are drawn from, uniformly
+    /// (`--shapes`; default: boxes only, drawn exactly as before shapes).
+    pub shapes: Vec<ShapeKind>,
+    /// The meshes the `mesh` shape draws from, uniformly (`--mesh`), read.
+    pub meshes: Vec<MeshRef>,
+    /// Roll and pitch are each drawn up to this many degrees either way
+    /// (`--tilt`; 0: upright, as before shapes).
+    pub tilt_deg: f64,
+}
+
+/// A shape `gen` draws obstacles of (`--shapes`), as scene files name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ShapeKind {
+    /// A box.
+    Box,
+    /// A cylinder.
+    Cylinder,
+    /// A sphere.
+    Sphere,
+    /// A capsule.
+    Capsule,
+    /// One of the `--mesh` files.
+    Mesh,
+}
+
+impl ShapeKind {
+    /// Every kind, in the docs' order.
+    pub const ALL: [ShapeKind; 5] = [
+        ShapeKind::Box,
+        ShapeKind::Cylinder,
+        ShapeKind::Sphere,
+        ShapeKind::Capsule,
+        ShapeKind::Mesh,
+    ];
+
+    /// Its name in scene files and on the command line.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        scene::SHAPE_NAMES[self as usize]
+    }
+}
+
+impl std::fmt::Display for ShapeKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for ShapeKind {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        ShapeKind::ALL
+            .into_iter()
+            .find(|k| k.name() == s.trim())
+            .ok_or_else(|| {
+                format!(
+                    "unknown shape {s:?}; one of {}",
+                    scene::SHAPE_NAMES.join(", ")
+                )
+            })
+    }
+}
+
+impl Shape {
+    /// Whether its obstacles are upright boxes only, drawn as before
+    /// shapes existed.
+    #[must_use]
+    pub fn boxes_only(&self) -> bool {
+        self.shapes == [ShapeKind::Box] && self.tilt_deg == 0.0
+    }
 }
 
 impl Default for Shape {
@@ -65,6 +139,9 @@ impl Default for Shape {
                 min: 0.01,
                 max: 0.05,
             },
+            shapes: vec![ShapeKind::Box],
+            meshes: Vec::new(),
+            tilt_deg: 0.0,
         }
     }
 }
@@ -365,7 +442,7 @@ fn mover(rng: &mut Rng, site: &Site, shape: &Shape, placed: &[Footprint]) -> Opt
     let path = vec![waypoint(t0, start), waypoint(t1, end)];
     Some(Obstacle {
         center: path[0].center,
-        size,
+        shape: ObstacleShape::Box { size },
         yaw_deg,
         path,
         ..Obstacle::default()
@@ -383,10 +460,24 @@ fn extents(rng: &mut Rng, size: SizeRange) -> [f64; 3] {
     [extent(), extent(), extent()]
 }
 
-/// One random box standing on the table, rounded to 1 mm and 1 degree:
-/// anywhere on the table, or near the line from A to B.
+/// One random obstacle standing on the table, rounded to 1 mm and 1
+/// degree: anywhere on the table, or near the line from A to B. Boxes
+/// only (the default) are drawn as before shapes existed: extents, place,
+/// yaw.
 fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
-    let size = extents(rng, shape.size);
+    let body = if shape.boxes_only() {
+        ObstacleShape::Box {
+            size: extents(rng, shape.size),
+        }
+    } else {
+        let n = shape.shapes.len();
+        let kind = if n == 1 {
+            shape.shapes[0]
+        } else {
+            shape.shapes[((rng.next_f64() * n as f64) as usize).min(n - 1)]
+        };
+        draw_shape(rng, kind, shape)
+    };
     let (x, y) = match shape.near_path {
         None => (
             rng.uniform(site.table_x[0], site.table_x[1]),
@@ -405,11 +496,84 @@ fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
     };
     // A box turned by 90 degrees is another box of the same distribution.
     let yaw_deg = rng.uniform(0.0, 90.0).round();
-    Obstacle {
-        center: [mm(x), mm(y), 0.5 * size[2]],
-        size,
+    if let (true, ObstacleShape::Box { size }) = (shape.boxes_only(), &body) {
+        let z = 0.5 * size[2];
+        return Obstacle {
+            center: [mm(x), mm(y), z],
+            shape: body,
+            yaw_deg,
+            ..Obstacle::default()
+        };
+    }
+    let tilt_deg = if shape.tilt_deg > 0.0 {
+        let mut tilt = || rng.uniform(-shape.tilt_deg, shape.tilt_deg).round() + 0.0;
+        [tilt(), tilt()]
+    } else {
+        [0.0; 2]
+    };
+    let mut o = Obstacle {
+        center: [mm(x), mm(y), 0.0],
+        shape: body,
         yaw_deg,
+        tilt_deg,
         ..Obstacle::default()
+    };
+    // Standing on the table: its lowest point at most 1 mm above it.
+    let lowest = crate::planning::footprint::tilted_bounds(&o).0[2];
+    o.center[2] = (-lowest * 1000.0).ceil() / 1000.0;
+    o
+}
+
+/// One obstacle of `kind`, each extent drawn from `shape.size`: a box's
+/// three sides; a cylinder's diameter and height; a sphere's diameter; a
+/// capsule's diameter and its length end to end (the larger of two draws);
+/// a mesh's largest extent, at a scale that gives it.
+fn draw_shape(rng: &mut Rng, kind: ShapeKind, shape: &Shape) -> ObstacleShape {
+    let size = shape.size;
+    let extent = |rng: &mut Rng| mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
+    match kind {
+        ShapeKind::Box => ObstacleShape::Box {
+            size: [extent(rng), extent(rng), extent(rng)],
+        },
+        ShapeKind::Cylinder => ObstacleShape::Cylinder {
+            radius: 0.5 * extent(rng),
+            height: extent(rng),
+        },
+        ShapeKind::Sphere => ObstacleShape::Sphere {
+            radius: 0.5 * extent(rng),
+        },
+        ShapeKind::Capsule => {
+            let (a, b) = (extent(rng), extent(rng));
+            let (diameter, length) = (a.min(b), a.max(b));
+            ObstacleShape::Capsule {
+                radius: 0.5 * diameter,
+                height: mm((length - diameter).max(0.001)),
+            }
+        }
+        ShapeKind::Mesh => {
+            let n = shape.meshes.len().max(1);
+            let pick = ((rng.next_f64() * n as f64) as usize).min(n - 1);
+            let wanted = extent(rng);
+            let Some(m) = shape.meshes.get(pick) else {
+                // No --mesh given: validation of the flags refuses this.
+                return ObstacleShape::Sphere {
+                    radius: 0.5 * wanted,
+                };
+            };
+            let (lo, hi) = m
+                .data
+                .as_ref()
+                .map_or(([0.0; 3], [1.0; 3]), |d| (d.lower, d.upper));
+            let largest = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max).max(1e-9);
+            let k = wanted / largest;
+            let mut scaled = m.clone();
+            scaled.scale = m.scale.map(|s| s * k);
+            scaled.data = m
+                .data
+                .as_ref()
+                .and_then(|d| d.rescaled(scaled.scale).ok().map(std::sync::Arc::new));
+            ObstacleShape::Mesh(scaled)
+        }
     }
 }
 
@@ -494,6 +658,7 @@ mod tests {
                 min: 0.01,
                 max: 0.05,
             },
+            ..Shape::default()
         };
         let (a, b) = (site.task[0].center, site.task[1].center);
         let side = |p: [f64; 3]| (p[0] - a[0]) * (b[1] - a[1]) - (p[1] - a[1]) * (b[0] - a[0]);

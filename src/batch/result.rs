@@ -49,6 +49,39 @@ pub struct SweepSpec {
     /// without `--vary`, so shards written before it still merge).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub vary: Vec<super::vary::Vary>,
+    /// The shapes the static obstacles were drawn from (absent for boxes
+    /// only, so shards written before shapes still merge).
+    #[serde(default = "boxes_only", skip_serializing_if = "is_boxes_only")]
+    pub shapes: Vec<generate::ShapeKind>,
+    /// The meshes the `mesh` shape drew from, each with a hash of its
+    /// triangles (absent when none).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub meshes: Vec<MeshSpec>,
+    /// The largest roll and pitch drawn, degrees (absent when 0).
+    #[serde(default, skip_serializing_if = "is_upright")]
+    pub tilt_deg: f64,
+}
+
+/// A mesh of a sweep's pool: its file and a hash of what was read from it,
+/// so that shards drawn from an edited mesh are not merged by mistake.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MeshSpec {
+    /// The file as given.
+    pub file: String,
+    /// FNV-1a hash of its vertices and triangles as read.
+    pub fingerprint: String,
+}
+
+fn boxes_only() -> Vec<generate::ShapeKind> {
+    vec![generate::ShapeKind::Box]
+}
+
+fn is_boxes_only(shapes: &[generate::ShapeKind]) -> bool {
+    shapes == [generate::ShapeKind::Box]
+}
+
+fn is_upright(tilt: &f64) -> bool {
+    *tilt == 0.0
 }
 
 /// A sweep's result (`--json`, `--out`); also what `merge` reads and

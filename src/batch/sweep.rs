@@ -228,6 +228,20 @@ pub fn sweep(
         speed: (args.shape.moving > 0).then_some(args.shape.speed),
         armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
         vary: varies.clone(),
+        shapes: args.shape.shapes.clone(),
+        meshes: args
+            .shape
+            .meshes
+            .iter()
+            .map(|m| super::result::MeshSpec {
+                file: m.file.clone(),
+                fingerprint: m
+                    .data
+                    .as_ref()
+                    .map_or_else(String::new, |d| d.fingerprint()),
+            })
+            .collect(),
+        tilt_deg: args.shape.tilt_deg,
     };
     let runs = layouts.len() * planners.len();
     let journal = match &args.rows {

@@ -2,7 +2,7 @@
 //! `sweep`; the layouts themselves are [`armtwin::batch::generate`]'s.
 
 use super::values::parse_clearance;
-use armtwin::batch::generate::{self, Shape, Site, SizeRange, SpeedRange};
+use armtwin::batch::generate::{self, Shape, ShapeKind, Site, SizeRange, SpeedRange};
 use armtwin::export::write_result;
 use armtwin::scene;
 use std::fmt::Write as _;
@@ -46,17 +46,79 @@ pub struct ShapeArgs {
         allow_hyphen_values = true
     )]
     pub speed: SpeedRange,
+    /// The static obstacles' shapes, drawn uniformly from this list (box,
+    /// cylinder, sphere, capsule, mesh; comma-separated). `--size` bounds
+    /// each one's extent.
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        default_value = "box",
+        value_parser = ShapeKind::from_str
+    )]
+    pub shapes: Vec<ShapeKind>,
+    /// A mesh file (STL or OBJ) the `mesh` shape draws from; repeat for a
+    /// pool. Each is scaled so that its largest extent is drawn from
+    /// `--size`.
+    #[arg(long = "mesh", value_name = "FILE")]
+    pub meshes: Vec<PathBuf>,
+    /// Roll and pitch each drawn up to this many degrees either way (0:
+    /// upright).
+    #[arg(long = "tilt", value_name = "MAX_DEG", default_value_t = 0.0, value_parser = parse_tilt)]
+    pub tilt_deg: f64,
 }
 
-impl From<&ShapeArgs> for Shape {
-    fn from(args: &ShapeArgs) -> Self {
-        Shape {
-            size: args.size,
-            clearance: args.clearance,
-            near_path: args.near_path,
-            moving: args.moving,
-            speed: args.speed,
+/// `--tilt`: degrees, 0 to 90.
+fn parse_tilt(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("expected degrees, e.g. 30, got {s:?}"))?;
+    if (0.0..=90.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("must be between 0 and 90 degrees, got {v}"))
+    }
+}
+
+impl ShapeArgs {
+    /// The library's layout parameters, with the `--mesh` files read.
+    pub fn shape(&self) -> Result<Shape, super::CommandError> {
+        let wants_mesh = self.shapes.contains(&ShapeKind::Mesh);
+        if wants_mesh && self.meshes.is_empty() {
+            return Err(super::CommandError::flag(
+                "--shapes",
+                "has mesh, but no --mesh FILE gives one to draw",
+            ));
         }
+        if !wants_mesh && !self.meshes.is_empty() {
+            return Err(super::CommandError::flag(
+                "--mesh",
+                "given, but --shapes has no mesh to draw it as",
+            ));
+        }
+        let mut meshes = Vec::new();
+        for path in &self.meshes {
+            let data = scene::mesh::load(path, [1.0; 3])
+                .map_err(|message| super::CommandError::flag("--mesh", message))?;
+            let file = std::path::absolute(path).unwrap_or_else(|_| path.clone());
+            meshes.push(scene::MeshRef {
+                file: file.display().to_string(),
+                scale: [1.0; 3],
+                data: Some(std::sync::Arc::new(data)),
+                resolved: Some(file),
+            });
+        }
+        Ok(Shape {
+            size: self.size,
+            clearance: self.clearance,
+            near_path: self.near_path,
+            moving: self.moving,
+            speed: self.speed,
+            shapes: self.shapes.clone(),
+            meshes,
+            tilt_deg: self.tilt_deg,
+        })
     }
 }
 
@@ -91,7 +153,7 @@ pub fn main(args: &GenArgs) -> Result<u8, super::CommandError> {
         None => generate::default_scene(),
     };
     let site = Site::of_scene(&loaded)?;
-    let shape = Shape::from(&args.shape);
+    let shape = args.shape.shape()?;
     let layout = generate::generate(&site, args.obstacles, &shape, args.seed)?;
     let mut text = String::new();
     let _ = writeln!(
@@ -123,6 +185,16 @@ pub fn shape_flags(shape: &Shape) -> String {
     }
     if shape.moving > 0 {
         let _ = write!(flags, " --moving {} --speed {}", shape.moving, shape.speed);
+    }
+    if shape.shapes != [ShapeKind::Box] {
+        let names: Vec<&str> = shape.shapes.iter().map(|k| k.name()).collect();
+        let _ = write!(flags, " --shapes {}", names.join(","));
+    }
+    for m in &shape.meshes {
+        let _ = write!(flags, " --mesh {}", m.file);
+    }
+    if shape.tilt_deg > 0.0 {
+        let _ = write!(flags, " --tilt {}", shape.tilt_deg);
     }
     flags
 }

@@ -133,16 +133,17 @@ impl SweepArgs {
         })
     }
 
-    /// The library's options for these flags.
-    pub fn options(&self) -> SweepOptions {
-        SweepOptions {
+    /// The library's options for these flags (with the `--mesh` files
+    /// read).
+    pub fn options(&self) -> Result<SweepOptions, CommandError> {
+        Ok(SweepOptions {
             scene: self.scene.clone(),
             layouts: self.layouts,
             seed: self.seed,
             planners: self.planners.iter().map(|p| p.0.into()).collect(),
             sensor: self.sensor.map(|s| s.0),
             obstacles: self.obstacles,
-            shape: (&self.shape).into(),
+            shape: self.shape.shape()?,
             jobs: self.jobs,
             record_dir: self.record_dir.clone(),
             record_failures: self.record_failures.clone(),
@@ -151,7 +152,7 @@ impl SweepArgs {
             rows: self.rows_file(),
             resume: self.resume,
             stop: None,
-        }
+        })
     }
 }
 
@@ -179,7 +180,7 @@ pub fn main(args: &SweepArgs) -> Result<u8, CommandError> {
     })?;
     let options = SweepOptions {
         stop: Some(interrupt.flag()),
-        ..args.options()
+        ..args.options()?
     };
     let result = match sweep::sweep(&options, shard, &Terminal::default()) {
         Ok(result) => result,
@@ -264,7 +265,7 @@ mod tests {
     fn the_plain_sweep_is_the_command_lines_default() {
         let cli = Cli::parse_from(["sweep", "scenes/seed.toml", "--layouts", "5"]);
         assert_eq!(
-            format!("{:?}", cli.sweep.options()),
+            format!("{:?}", cli.sweep.options().unwrap()),
             format!("{:?}", SweepOptions::new("scenes/seed.toml", 5))
         );
     }

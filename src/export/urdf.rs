@@ -39,7 +39,7 @@
 use crate::kinematics::{Arm, Joints};
 use crate::planning::ArmGeometry;
 use crate::record::style;
-use crate::scene::{Obstacle, Scene, Table};
+use crate::scene::{Obstacle, Scene, Shape, Table};
 use crate::twin::world::LINK_DENSITY;
 use std::f64::consts::{FRAC_PI_2, PI};
 use urdf_rs::{
@@ -366,15 +366,45 @@ fn table_link(table: &Table) -> Link {
     boxed(ROOT, center, size, "table", rgba(style::TABLE))
 }
 
-/// Obstacle `i` as a fixed link whose frame is the box's centre.
+/// Obstacle `i` as a fixed link whose frame is the obstacle's own (a
+/// shape's centre, a mesh file's origin): a box, a cylinder or a sphere
+/// as itself, a capsule as a cylinder and two spheres (URDF has no
+/// capsule), a mesh as its file at its scale.
 fn obstacle(i: usize, o: &Obstacle) -> (Link, Joint) {
     let name = format!("obstacle_{i}");
-    let link = boxed(&name, [0.0; 3], o.size, "obstacle", rgba(style::HIDDEN));
+    let at = |g: Geometry| vec![(pose([0.0; 3], [0.0; 3]), g)];
+    let shapes = match &o.shape {
+        Shape::Box { size } => at(Geometry::Box { size: Vec3(*size) }),
+        Shape::Cylinder { radius, height } => at(Geometry::Cylinder {
+            radius: *radius,
+            length: *height,
+        }),
+        Shape::Sphere { radius } => at(Geometry::Sphere { radius: *radius }),
+        Shape::Capsule { radius, height } => {
+            Capsule::new([0.0, 0.0, -0.5 * height], [0.0, 0.0, 0.5 * height], *radius).shapes()
+        }
+        Shape::Mesh(m) => {
+            let file = m.resolved.clone().unwrap_or_else(|| m.file.clone().into());
+            let file = std::path::absolute(&file).unwrap_or(file);
+            at(Geometry::Mesh {
+                filename: file.display().to_string(),
+                scale: Some(Vec3(m.scale)),
+            })
+        }
+    };
+    let link = fixed_link(&name, shapes, "obstacle", rgba(style::HIDDEN));
     let joint = fixed(
         &format!("{name}_mount"),
         ROOT,
         &name,
-        pose(o.center, [0.0, 0.0, o.yaw_deg.to_radians()]),
+        pose(
+            o.center,
+            [
+                o.tilt_deg[0].to_radians(),
+                o.tilt_deg[1].to_radians(),
+                o.yaw_deg.to_radians(),
+            ],
+        ),
     );
     (link, joint)
 }
@@ -382,11 +412,17 @@ fn obstacle(i: usize, o: &Obstacle) -> (Link, Joint) {
 /// A link that is one box, which does not move (no mass stated: a fixed
 /// link's mass is never used).
 fn boxed(name: &str, center: [f64; 3], size: [f64; 3], material: &str, color: [f64; 4]) -> Link {
-    let mut l = link(
+    fixed_link(
         name,
         vec![(pose(center, [0.0; 3]), Geometry::Box { size: Vec3(size) })],
-        None,
-    );
+        material,
+        color,
+    )
+}
+
+/// A link of `shapes` that does not move, in one colour.
+fn fixed_link(name: &str, shapes: Vec<(Pose, Geometry)>, material: &str, color: [f64; 4]) -> Link {
+    let mut l = link(name, shapes, None);
     for v in &mut l.visual {
         v.material = Some(Material {
             name: material.into(),

@@ -43,7 +43,7 @@ use super::{
 };
 use crate::kinematics::{Arm, JointLimits};
 use crate::rng::Rng;
-use crate::scene::{Obstacle, Table};
+use crate::scene::{Obstacle, Shape, Table};
 use nalgebra::Point3;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
@@ -408,7 +408,9 @@ impl Conformance {
                             p.y + rng.uniform(-0.05, 0.05),
                             p.z,
                         ],
-                        size: [0.06, 0.06, 0.06],
+                        shape: Shape::Box {
+                            size: [0.06, 0.06, 0.06],
+                        },
                         yaw_deg: 0.0,
                         ..Obstacle::default()
                     };
@@ -617,11 +619,13 @@ pub fn random_box(rng: &mut Rng) -> Obstacle {
             rng.uniform(-0.45, 0.45),
             rng.uniform(0.02, 0.3),
         ],
-        size: [
-            rng.uniform(0.02, 0.12),
-            rng.uniform(0.02, 0.2),
-            rng.uniform(0.02, 0.25),
-        ],
+        shape: Shape::Box {
+            size: [
+                rng.uniform(0.02, 0.12),
+                rng.uniform(0.02, 0.2),
+                rng.uniform(0.02, 0.25),
+            ],
+        },
         yaw_deg: rng.uniform(-45.0, 45.0),
         ..Obstacle::default()
     }

@@ -3,7 +3,7 @@
 //! Layout generation keeps boxes apart with them, and the clearance of the
 //! carried body is a footprint distance combined with a height gap.
 
-use crate::scene::Obstacle;
+use crate::scene::{Obstacle, Shape};
 
 /// A rectangle in the table plane.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -40,13 +40,30 @@ impl Footprint {
         }
     }
 
-    /// The footprint of an obstacle.
+    /// The footprint of an obstacle where it stands: a box's own
+    /// rectangle; for another shape (or a tilted box), the rectangle
+    /// turned by its yaw that holds its bounding box as tilted, seen from
+    /// above.
     #[must_use]
     pub fn of(o: &Obstacle) -> Self {
+        let yaw = o.yaw_deg.to_radians();
+        if let (Shape::Box { size }, [0.0, 0.0]) = (&o.shape, o.tilt_deg) {
+            return Self::new(
+                [o.center[0], o.center[1]],
+                [0.5 * size[0], 0.5 * size[1]],
+                yaw,
+            );
+        }
+        let (lo, hi) = tilted_bounds(o);
+        let mid = [0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1])];
+        let (s, c) = yaw.sin_cos();
         Self::new(
-            [o.center[0], o.center[1]],
-            [0.5 * o.size[0], 0.5 * o.size[1]],
-            o.yaw_deg.to_radians(),
+            [
+                o.center[0] + c * mid[0] - s * mid[1],
+                o.center[1] + s * mid[0] + c * mid[1],
+            ],
+            [0.5 * (hi[0] - lo[0]), 0.5 * (hi[1] - lo[1])],
+            yaw,
         )
     }
 
@@ -108,6 +125,33 @@ impl Footprint {
         }
         true
     }
+}
+
+/// The box about the obstacle's yawed frame (origin at its `center`) that
+/// holds its shape's bounding box turned by its tilt, as (lowest,
+/// highest) corners; a mesh not read yet is a point.
+#[must_use]
+pub fn tilted_bounds(o: &Obstacle) -> ([f64; 3], [f64; 3]) {
+    let (lo, hi) = o.shape.local_bounds().unwrap_or(([0.0; 3], [0.0; 3]));
+    let [roll, pitch] = o.tilt_deg.map(f64::to_radians);
+    let (sr, cr) = roll.sin_cos();
+    let (sp, cp) = pitch.sin_cos();
+    let mut out = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for k in 0..8 {
+        let p = [
+            if k & 1 == 0 { lo[0] } else { hi[0] },
+            if k & 2 == 0 { lo[1] } else { hi[1] },
+            if k & 4 == 0 { lo[2] } else { hi[2] },
+        ];
+        // Roll about x, then pitch about y.
+        let (y, z) = (cr * p[1] - sr * p[2], sr * p[1] + cr * p[2]);
+        let (x, z) = (cp * p[0] + sp * z, -sp * p[0] + cp * z);
+        for (i, v) in [x, y, z].into_iter().enumerate() {
+            out.0[i] = out.0[i].min(v);
+            out.1[i] = out.1[i].max(v);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

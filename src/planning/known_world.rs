@@ -3,7 +3,7 @@
 //! occupancy map freed again. It starts with no obstacles: the free-space assumption.
 //! Hidden obstacles never enter here except through a [`Discovery`].
 
-use super::patch::{box_at, covers, yaw_of};
+use super::patch::{covers, patch_at, yaw_of};
 use super::solids::{Solid, SolidSet};
 use super::tile::{VoxelPatch, cells_of, merge, tile_of};
 use crate::scene::{Obstacle, Table};
@@ -211,7 +211,7 @@ impl KnownWorld {
                         }
                     }
                     let yaw = yaw_of(&own, &near);
-                    let patch = box_at(&own, yaw, cover);
+                    let patch = patch_at(&own, &near, *voxel as f32, yaw, cover);
                     self.voxels.insert(
                         cell,
                         KnownVoxel {
@@ -316,7 +316,7 @@ impl KnownWorld {
     }
 }
 
-/// Whether two boxes are the same box.
+/// Whether two solids are the same solid.
 fn same_box(a: &Solid, b: &Solid) -> bool {
-    a.cuboid.half_extents == b.cuboid.half_extents && a.pose == b.pose
+    a.shape.same_as(&b.shape) && a.pose == b.pose
 }

@@ -18,8 +18,8 @@ use parry3d::math::{Pose, Rot3, Vector};
 /// tell. Not the smallest footprint: on a top face, a footprint clipped by
 /// the voxel can be smallest at another yaw, and stand out of the face.
 /// For noisy points any yaw is as good as another: the box holds them.
-pub fn patch(points: &[Vector], near: &[Vector], cover: f32) -> Solid {
-    box_at(points, yaw_of(points, near), cover)
+pub fn patch(points: &[Vector], near: &[Vector], voxel: f32, cover: f32) -> Solid {
+    patch_at(points, near, voxel, yaw_of(points, near), cover)
 }
 
 /// The yaw of [`patch`]: the one most nearest-neighbour lines run along.
@@ -93,6 +93,156 @@ impl Vote {
     }
 }
 
+/// How much smaller than the upright box at the voted yaw the box fitted
+/// to a voxel's points ([`fitted_box`]) must be to be known instead: on a
+/// box's face, edge or corner the upright box is the thinnest there is and
+/// stays; on a tilted or curved surface the upright box holds a voxel's
+/// slanting points with much air, and the fitted one hugs them.
+const FITTED_GAIN: f32 = 0.5;
+
+/// The patch the planner knows for a voxel's `points`: the upright box at
+/// `yaw` ([`box_at`]), or the box around them along the principal axes of
+/// the surface there ([`fitted_box`]: of `points`, or where they are too
+/// few to tell, of the points of `near` within a voxel of them) where that
+/// surface slants ([`SLANT`]) and the fitted box is less than
+/// [`FITTED_GAIN`] of the upright one's volume; grown by `cover`.
+pub fn patch_at(points: &[Vector], near: &[Vector], voxel: f32, yaw: f32, cover: f32) -> Solid {
+    let upright = box_at(points, yaw, cover);
+    let mean = points.iter().copied().sum::<Vector>() / points.len().max(1) as f32;
+    let around: Vec<Vector> = near
+        .iter()
+        .copied()
+        .filter(|p| p.distance(mean) <= voxel)
+        .collect();
+    let fitted = fitted_box(points, points, cover).or_else(|| fitted_box(points, &around, cover));
+    match fitted {
+        Some(fitted)
+            if volume(&fitted) < FITTED_GAIN * volume(&upright)
+                && fitted.half_extents().min_element() - cover <= FITTED_THICKNESS * voxel
+                && slanting(&fitted)
+                && on_plane(&fitted, &around, AROUND_THICKNESS * voxel) =>
+        {
+            fitted
+        }
+        _ => upright,
+    }
+}
+
+/// How far, in voxels, the points around a voxel (within a voxel of its
+/// points' mean) may stand off its fitted plane for the fitted box to be
+/// known: the surface goes on as it runs through the voxel, curving, not
+/// turning a box's edge (whose other face's points stand off it by up to
+/// a voxel).
+const AROUND_THICKNESS: f32 = 0.25;
+
+/// Whether every point of `around` lies within `off` of the plane through
+/// `fitted`'s centre across its thinnest axis.
+fn on_plane(fitted: &Solid, around: &[Vector], off: f32) -> bool {
+    let n = fitted.pose.rotation * thinnest_axis(fitted);
+    let c = fitted.pose.translation;
+    around.iter().all(|p| (*p - c).dot(n).abs() <= off)
+}
+
+/// The unit axis, in `s`'s frame, along which it is thinnest.
+fn thinnest_axis(s: &Solid) -> Vector {
+    let h = s.half_extents();
+    if h.x <= h.y && h.x <= h.z {
+        Vector::X
+    } else if h.y <= h.z {
+        Vector::Y
+    } else {
+        Vector::Z
+    }
+}
+
+/// The band of `|n_z|` (the fitted plane's normal `n`) in which a fitted
+/// box may be known: planes tilted 10 to 80 degrees. An upright box's
+/// faces, still or moving (each reading's returns where the box then
+/// was), are vertical or level, and there the upright box at the voted
+/// yaw is as thin as the points, and stays, as before fitted boxes.
+const SLANT: (f32, f32) = (0.17, 0.985);
+
+/// How thick, in voxels, a voxel's points may lie about their fitted plane
+/// for the fitted box to be known: a piece of a surface, sampled once, is
+/// as thick as it is curved; points that lie thicker were sensed over a box
+/// that moved.
+const FITTED_THICKNESS: f32 = 0.15;
+
+/// Whether `fitted`'s thinnest axis, the normal of the surface its points
+/// lie on, is neither level nor upright.
+fn slanting(fitted: &Solid) -> bool {
+    let nz = (fitted.pose.rotation * thinnest_axis(fitted)).z.abs();
+    (SLANT.0..=SLANT.1).contains(&nz)
+}
+
+fn volume(s: &Solid) -> f32 {
+    s.half_extents().element_product()
+}
+
+/// The box around `points` along the principal axes of `frame` (those of
+/// their spread about their mean), grown by `cover`: for points on a small
+/// piece of any surface, one axis is the surface's normal and the box is
+/// as thin as the piece is curved. `None` for a `frame` of fewer than
+/// three points or of points on one line, whose axes are not all defined.
+pub fn fitted_box(points: &[Vector], frame: &[Vector], cover: f32) -> Option<Solid> {
+    if frame.len() < 3 || points.is_empty() {
+        return None;
+    }
+    let n = frame.len() as f64;
+    let mean = frame
+        .iter()
+        .fold([0.0f64; 3], |m, p| {
+            [
+                m[0] + f64::from(p.x),
+                m[1] + f64::from(p.y),
+                m[2] + f64::from(p.z),
+            ]
+        })
+        .map(|v| v / n);
+    let mut cov = nalgebra::Matrix3::<f64>::zeros();
+    for p in frame {
+        let d = nalgebra::Vector3::new(
+            f64::from(p.x) - mean[0],
+            f64::from(p.y) - mean[1],
+            f64::from(p.z) - mean[2],
+        );
+        cov += d * d.transpose();
+    }
+    let eigen = nalgebra::SymmetricEigen::new(cov / n);
+    let mut axes = eigen.eigenvectors;
+    let mut values: Vec<f64> = eigen.eigenvalues.iter().copied().collect();
+    values.sort_by(f64::total_cmp);
+    // Two spreads about nil: the points lie on a line (or on one point).
+    if values[1] <= 1e-14 {
+        return None;
+    }
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &(-axes.column(2)));
+    }
+    let axis = |k: usize| {
+        Vector::new(
+            axes[(0, k)] as f32,
+            axes[(1, k)] as f32,
+            axes[(2, k)] as f32,
+        )
+    };
+    let (ex, ey, ez) = (axis(0), axis(1), axis(2));
+    let mut lo = Vector::splat(f32::INFINITY);
+    let mut hi = Vector::splat(f32::NEG_INFINITY);
+    for p in points {
+        let local = Vector::new(p.dot(ex), p.dot(ey), p.dot(ez));
+        lo = lo.min(local);
+        hi = hi.max(local);
+    }
+    let mid = 0.5 * (lo + hi);
+    let center = ex * mid.x + ey * mid.y + ez * mid.z;
+    let rotation = Rot3::from_mat3(&parry3d::math::Matrix::from_cols(ex, ey, ez));
+    Some(Solid::new(
+        0.5 * (hi - lo) + Vector::splat(cover),
+        Pose::from_parts(center, rotation),
+    ))
+}
+
 /// The upright box at `yaw` around `points`, grown by `cover`.
 pub fn box_at(points: &[Vector], yaw: f32, cover: f32) -> Solid {
     let (s, c) = yaw.sin_cos();
@@ -119,9 +269,13 @@ pub fn box_at(points: &[Vector], yaw: f32, cover: f32) -> Solid {
     Solid::new(half, Pose::from_parts(center, Rot3::from_rotation_z(yaw)))
 }
 
-/// Whether solid `outer` holds all of solid `inner` (both boxes).
+/// Whether solid `outer`, a box, holds all of solid `inner` (of another
+/// shape: all of the box about its frame that holds it).
 pub fn covers(outer: &Solid, inner: &Solid) -> bool {
-    let h = inner.cuboid.half_extents;
+    let Some(o) = outer.cuboid().map(|c| c.half_extents) else {
+        return false;
+    };
+    let h = inner.half_extents();
     let slack = 1e-6;
     (0..8).all(|k| {
         let corner = Vector::new(
@@ -132,7 +286,6 @@ pub fn covers(outer: &Solid, inner: &Solid) -> bool {
         let local = outer
             .pose
             .inverse_transform_point(inner.pose.transform_point(corner));
-        let o = outer.cuboid.half_extents;
         local.x.abs() <= o.x + slack && local.y.abs() <= o.y + slack && local.z.abs() <= o.z + slack
     })
 }

@@ -5,21 +5,69 @@
 
 use super::arm_shape::{Part, PartShape, segment_point_distance};
 use super::footprint::Footprint;
-use crate::convert::yaw_pose;
-use crate::scene::{Obstacle, Table};
+use crate::convert::{obstacle_pose, yaw_pose};
+use crate::scene::mesh::MeshData;
+use crate::scene::{Obstacle, Shape as ObstacleShape, Table};
 use nalgebra::Point3;
 use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose, Vector};
 use parry3d::partitioning::{Bvh, BvhNode};
-use parry3d::query::ClosestPoints;
-use parry3d::shape::{Cuboid, Shape};
+use parry3d::query::{ClosestPoints, PointQuery};
+use parry3d::shape::{Ball, Capsule, Cuboid, Cylinder, Shape, TriMesh, TriMeshFlags};
 use std::ops::Range;
+use std::sync::Arc;
 
-/// One solid box: a whole obstacle or a voxel.
+/// What a solid is: a box (every voxel, patch and plate the sensor makes,
+/// and box obstacles), or an obstacle of another shape as the object
+/// sensor reports it.
+#[derive(Debug, Clone)]
+pub enum SolidShape {
+    /// A box.
+    Cuboid(Cuboid),
+    /// A sphere.
+    Ball(Ball),
+    /// A capsule (its segment in the solid's frame).
+    Capsule(Capsule),
+    /// A cylinder, parry's: about the frame's y (the solid's pose turns
+    /// an obstacle's z onto it).
+    Cylinder(Cylinder),
+    /// A triangle mesh: a solid when it is closed, a surface when not.
+    Mesh(Arc<MeshSolid>),
+}
+
+/// A triangle mesh as the planner queries it.
+#[derive(Debug)]
+pub struct MeshSolid {
+    /// parry's mesh, with pseudo-normals when closed (for its inside).
+    pub trimesh: TriMesh,
+    /// Whether its inside is solid: a closed mesh's is.
+    pub closed: bool,
+}
+
+impl SolidShape {
+    /// The same shape: equal dimensions (a mesh: the very same mesh).
+    #[must_use]
+    pub fn same_as(&self, other: &SolidShape) -> bool {
+        match (self, other) {
+            (SolidShape::Cuboid(a), SolidShape::Cuboid(b)) => a.half_extents == b.half_extents,
+            (SolidShape::Ball(a), SolidShape::Ball(b)) => a.radius == b.radius,
+            (SolidShape::Capsule(a), SolidShape::Capsule(b)) => {
+                a.radius == b.radius && a.segment.a == b.segment.a && a.segment.b == b.segment.b
+            }
+            (SolidShape::Cylinder(a), SolidShape::Cylinder(b)) => {
+                a.radius == b.radius && a.half_height == b.half_height
+            }
+            (SolidShape::Mesh(a), SolidShape::Mesh(b)) => Arc::ptr_eq(a, b),
+            _ => false,
+        }
+    }
+}
+
+/// One solid: a whole obstacle or a voxel.
 #[derive(Debug, Clone)]
 pub struct Solid {
     /// Its shape.
-    pub cuboid: Cuboid,
+    pub shape: SolidShape,
     /// Where it is.
     pub pose: Pose,
     /// Its bounding box.
@@ -32,17 +80,92 @@ impl Solid {
     pub fn new(half: Vector, pose: Pose) -> Self {
         let cuboid = Cuboid::new(half);
         let aabb = cuboid.compute_aabb(&pose);
-        Self { cuboid, pose, aabb }
+        Self {
+            shape: SolidShape::Cuboid(cuboid),
+            pose,
+            aabb,
+        }
     }
 
-    /// The solid of an obstacle of the layout format.
+    /// A solid of `shape` at `pose`.
+    #[must_use]
+    pub fn with_shape(shape: SolidShape, pose: Pose) -> Self {
+        let aabb = match &shape {
+            SolidShape::Cuboid(c) => c.compute_aabb(&pose),
+            SolidShape::Ball(b) => b.compute_aabb(&pose),
+            SolidShape::Capsule(c) => c.compute_aabb(&pose),
+            SolidShape::Cylinder(c) => c.compute_aabb(&pose),
+            SolidShape::Mesh(m) => m.trimesh.compute_aabb(&pose),
+        };
+        Self { shape, pose, aabb }
+    }
+
+    /// Its box, if it is one.
+    #[must_use]
+    pub fn cuboid(&self) -> Option<&Cuboid> {
+        match &self.shape {
+            SolidShape::Cuboid(c) => Some(c),
+            _ => None,
+        }
+    }
+
+    /// A box's half extents; for another shape, those of the box about
+    /// the solid's frame (centred on it) that holds it.
+    #[must_use]
+    pub fn half_extents(&self) -> Vector {
+        match &self.shape {
+            SolidShape::Cuboid(c) => c.half_extents,
+            SolidShape::Ball(b) => Vector::splat(b.radius),
+            SolidShape::Capsule(c) => {
+                (c.segment.a.abs().max(c.segment.b.abs())) + Vector::splat(c.radius)
+            }
+            SolidShape::Cylinder(c) => Vector::new(c.radius, c.half_height, c.radius),
+            SolidShape::Mesh(m) => {
+                let b = m.trimesh.local_aabb();
+                b.mins.abs().max(b.maxs.abs())
+            }
+        }
+    }
+
+    /// The shape as parry's (to use with `pose`).
+    #[must_use]
+    pub fn parry_shape(&self) -> &dyn Shape {
+        match &self.shape {
+            SolidShape::Cuboid(c) => c,
+            SolidShape::Ball(b) => b,
+            SolidShape::Capsule(c) => c,
+            SolidShape::Cylinder(c) => c,
+            SolidShape::Mesh(m) => &m.trimesh,
+        }
+    }
+
+    /// The solid of an obstacle of the layout format, where it stands (a
+    /// mesh obstacle's mesh must have been read: one not read is an empty
+    /// solid far away, which no query meets).
     #[must_use]
     pub fn from_obstacle(o: &Obstacle) -> Self {
-        let h = o.size.map(|v| (0.5 * v) as f32);
-        Self::new(
-            Vector::new(h[0], h[1], h[2]),
-            yaw_pose(&Point3::from(o.center), o.yaw_deg.to_radians()),
-        )
+        let pose = obstacle_pose(o, o.center, o.yaw_deg);
+        match &o.shape {
+            ObstacleShape::Box { size } => {
+                let h = size.map(|v| (0.5 * v) as f32);
+                Self::new(Vector::new(h[0], h[1], h[2]), pose)
+            }
+            ObstacleShape::Sphere { radius } => {
+                Self::with_shape(SolidShape::Ball(Ball::new(*radius as f32)), pose)
+            }
+            ObstacleShape::Capsule { radius, height } => Self::with_shape(
+                SolidShape::Capsule(Capsule::new_z(0.5 * *height as f32, *radius as f32)),
+                pose,
+            ),
+            ObstacleShape::Cylinder { radius, height } => Self::with_shape(
+                SolidShape::Cylinder(Cylinder::new(0.5 * *height as f32, *radius as f32)),
+                pose * Pose::rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
+            ),
+            ObstacleShape::Mesh(m) => match &m.data {
+                Some(data) => Self::with_shape(SolidShape::Mesh(mesh_solid(data)), pose),
+                None => Self::new(Vector::ZERO, Pose::from_translation(Vector::splat(1e6))),
+            },
+        }
     }
 
     /// The table: a box whose top face is z = 0.
@@ -59,6 +182,34 @@ impl Solid {
         );
         Self::new(half, yaw_pose(&center, 0.0))
     }
+}
+
+/// The planner's mesh of `data`, built once per mesh and shared (the
+/// twin's collider is a copy of it).
+pub(crate) fn mesh_solid(data: &MeshData) -> Arc<MeshSolid> {
+    let built = data.built.get_or_init(|| {
+        let vertices = data
+            .vertices
+            .iter()
+            .map(|v| Vector::new(v[0], v[1], v[2]))
+            .collect();
+        let flags = if data.closed {
+            TriMeshFlags::ORIENTED
+        } else {
+            TriMeshFlags::empty()
+        };
+        // Loading keeps only meshes with triangles, so this cannot fail.
+        let trimesh = TriMesh::with_flags(vertices, data.triangles.clone(), flags)
+            .expect("a loaded mesh has triangles");
+        Arc::new(Arc::new(MeshSolid {
+            trimesh,
+            closed: data.closed,
+        }))
+    });
+    built
+        .downcast_ref::<Arc<MeshSolid>>()
+        .expect("only a MeshSolid is built")
+        .clone()
 }
 
 /// Whether a clearance query includes the table.
@@ -216,36 +367,183 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
     if aabb_gap(part_aabb, &s.aabb) >= limit {
         return limit;
     }
-    if let PartShape::Capsule(c) = &part.shape {
-        // The common pair (a link against a box) has a cheap exact
-        // answer; see `segment_box_distance`.
-        let a = s
-            .pose
-            .inverse_transform_point(part.pose.transform_point(c.segment.a));
-        let b = s
-            .pose
-            .inverse_transform_point(part.pose.transform_point(c.segment.b));
-        let d = segment_box_distance(a, b, s.cuboid.half_extents);
-        return (d - c.radius).max(0.0);
+    match &s.shape {
+        SolidShape::Cuboid(cuboid) => box_distance(part, s, cuboid),
+        SolidShape::Ball(ball) => {
+            let (core, radius) = core_of(part);
+            let c = s.pose.translation;
+            let d = match core {
+                Core::Segment(a, b) => segment_point_distance(a, b, c),
+                Core::Box(h, pose) => {
+                    let p = pose.inverse_transform_point(c);
+                    segment_box_distance(p, p, h)
+                }
+            };
+            (d - radius - ball.radius).max(0.0)
+        }
+        SolidShape::Capsule(capsule) => {
+            let (core, radius) = core_of(part);
+            let (a, b) = (
+                s.pose.transform_point(capsule.segment.a),
+                s.pose.transform_point(capsule.segment.b),
+            );
+            let d = match core {
+                Core::Segment(p, q) => segment_segment_distance(p, q, a, b),
+                Core::Box(h, pose) => segment_box_distance(
+                    pose.inverse_transform_point(a),
+                    pose.inverse_transform_point(b),
+                    h,
+                ),
+            };
+            (d - radius - capsule.radius).max(0.0)
+        }
+        SolidShape::Cylinder(cylinder) => general_distance(part, s, cylinder, limit),
+        SolidShape::Mesh(mesh) => {
+            let d = general_distance(part, s, &mesh.trimesh, limit);
+            // Clear of a closed mesh's surface, a part is wholly inside or
+            // wholly outside it: one point of it tells which.
+            let on_part = match core_of(part).0 {
+                Core::Segment(a, _) => a,
+                Core::Box(_, pose) => pose.translation,
+            };
+            if d > 0.0 && mesh.closed && mesh.trimesh.contains_point(&s.pose, on_part) {
+                0.0
+            } else {
+                d
+            }
+        }
     }
-    if let PartShape::Cuboid(c) = &part.shape
-        && let Some(d) = prism_distance(c.half_extents, &part.pose, s.cuboid.half_extents, &s.pose)
-    {
-        return d;
+}
+
+/// What a part is around: its segment (a link, the tool) or its box (the
+/// carried body, with its own pose), and how far it reaches past it.
+enum Core {
+    Segment(Vector, Vector),
+    Box(Vector, Pose),
+}
+
+fn core_of(part: &Part) -> (Core, f32) {
+    match &part.shape {
+        PartShape::Capsule(c) => (
+            Core::Segment(
+                part.pose.transform_point(c.segment.a),
+                part.pose.transform_point(c.segment.b),
+            ),
+            c.radius,
+        ),
+        PartShape::Cuboid(c) => (Core::Box(c.half_extents, part.pose), 0.0),
     }
-    // Only a tilted box gets here, and nothing the twin builds is tilted.
-    // Not `query::distance`: for two cuboids it can overstate the gap by
-    // centimetres (dimforge/parry#431, seen here with parry3d 0.31), which
-    // would make the planner believe in room that is not there. The
-    // closest points were within 4 mm of the truth in our tests, so that
-    // much is taken off. Cuboid-cuboid is a supported pair, so this never
-    // fails; were it to, contact is the safe answer.
-    const CLOSEST_POINTS_SLACK: f32 = 0.005;
-    match parry3d::query::closest_points(&part.pose, part.shape(), &s.pose, &s.cuboid, limit) {
-        Ok(ClosestPoints::WithinMargin(a, b)) => ((a - b).length() - CLOSEST_POINTS_SLACK).max(0.0),
+}
+
+/// Distance between a part and a box solid.
+fn box_distance(part: &Part, s: &Solid, cuboid: &Cuboid) -> f32 {
+    match &part.shape {
+        PartShape::Capsule(c) => {
+            // The common pair (a link against a box) has a cheap exact
+            // answer; see `segment_box_distance`.
+            let a = s
+                .pose
+                .inverse_transform_point(part.pose.transform_point(c.segment.a));
+            let b = s
+                .pose
+                .inverse_transform_point(part.pose.transform_point(c.segment.b));
+            let d = segment_box_distance(a, b, cuboid.half_extents);
+            (d - c.radius).max(0.0)
+        }
+        // The carried body against an upright box (the cheap exact case),
+        // or against a tilted obstacle or a patch fitted to a slanting
+        // surface.
+        PartShape::Cuboid(c) => {
+            prism_distance(c.half_extents, &part.pose, cuboid.half_extents, &s.pose).unwrap_or_else(
+                || box_box_distance(c.half_extents, &part.pose, cuboid.half_extents, &s.pose),
+            )
+        }
+    }
+}
+
+/// The distance between two boxes of any rotation (half extents and
+/// poses): the nearest of every edge of each to the other box, each exact
+/// ([`segment_box_distance`]). Two convex boxes' nearest points lie on an
+/// edge of one of them, and boxes that meet have an edge of one inside the
+/// other. Not parry's: its cuboid-cuboid distance can overstate the gap
+/// by centimetres (dimforge/parry#431, seen here with parry3d 0.31), which
+/// would make the planner believe in room that is not there.
+pub fn box_box_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> f32 {
+    let edges_to = |h: Vector, from: &Pose, other_h: Vector, other: &Pose| {
+        let to_other = other.inv_mul(from);
+        let corner = |k: usize| {
+            to_other.transform_point(Vector::new(
+                if k & 1 == 0 { -h.x } else { h.x },
+                if k & 2 == 0 { -h.y } else { h.y },
+                if k & 4 == 0 { -h.z } else { h.z },
+            ))
+        };
+        let corners: [Vector; 8] = std::array::from_fn(corner);
+        let mut best = f32::INFINITY;
+        for k in 0..8 {
+            for bit in [1, 2, 4] {
+                if k & bit == 0 {
+                    best = best.min(segment_box_distance(corners[k], corners[k | bit], other_h));
+                }
+            }
+        }
+        best
+    };
+    edges_to(ha, pa, hb, pb).min(edges_to(hb, pb, ha, pa))
+}
+
+/// How much is taken off parry's distance to a cylinder or a mesh, so
+/// that an answer a little above the truth cannot show room that is not
+/// there (the shapes test holds parry's answers within it).
+pub const GENERAL_DISTANCE_SLACK: f32 = 0.0005;
+
+/// parry's distance between a part and a solid of `shape` (a cylinder, a
+/// mesh's surface), less [`GENERAL_DISTANCE_SLACK`]; contact when parry
+/// cannot answer.
+fn general_distance(part: &Part, s: &Solid, shape: &dyn Shape, limit: f32) -> f32 {
+    match parry3d::query::closest_points(&part.pose, part.shape(), &s.pose, shape, limit) {
+        Ok(ClosestPoints::WithinMargin(a, b)) => {
+            ((a - b).length() - GENERAL_DISTANCE_SLACK).max(0.0)
+        }
         Ok(ClosestPoints::Disjoint) => limit,
         _ => 0.0,
     }
+}
+
+/// The distance between segments `[p, q]` and `[a, b]` (Ericson,
+/// Real-Time Collision Detection, 5.1.9), less a micrometre for rounding.
+pub fn segment_segment_distance(p: Vector, q: Vector, a: Vector, b: Vector) -> f32 {
+    let (d1, d2, r) = (q - p, b - a, p - a);
+    let (l1, l2, f) = (d1.length_squared(), d2.length_squared(), d2.dot(r));
+    const TINY: f32 = 1e-12;
+    let (s, t) = if l1 <= TINY && l2 <= TINY {
+        (0.0, 0.0)
+    } else if l1 <= TINY {
+        (0.0, (f / l2).clamp(0.0, 1.0))
+    } else {
+        let c = d1.dot(r);
+        if l2 <= TINY {
+            ((-c / l1).clamp(0.0, 1.0), 0.0)
+        } else {
+            let bb = d1.dot(d2);
+            let denom = l1 * l2 - bb * bb;
+            let mut s = if denom > TINY {
+                ((bb * f - c * l2) / denom).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            let mut t = (bb * s + f) / l2;
+            if t < 0.0 {
+                t = 0.0;
+                s = (-c / l1).clamp(0.0, 1.0);
+            } else if t > 1.0 {
+                t = 1.0;
+                s = ((bb - c) / l1).clamp(0.0, 1.0);
+            }
+            (s, t)
+        }
+    };
+    ((p + d1 * s - (a + d2 * t)).length() - 1e-6).max(0.0)
 }
 
 /// The distance between two boxes (half extents and poses) that are both
@@ -353,7 +651,7 @@ pub fn aabb_gap(a: &Aabb, b: &Aabb) -> f32 {
 mod tests {
     use super::*;
     use crate::rng::Rng;
-    use parry3d::shape::Capsule;
+    use parry3d::math::Rot3;
 
     /// The upright box-box distance, over separated, overlapping and
     /// crossing pairs, against an independent reference: the nearest of
@@ -362,6 +660,72 @@ mod tests {
     /// distance. Not against parry's cuboid-cuboid queries: `distance`
     /// overstates some pairs by centimetres (dimforge/parry#431) and
     /// `closest_points` by millimetres.
+    /// Boxes of any rotation: the edge-by-edge distance is never above a
+    /// dense sampling of either box's faces against the other (each
+    /// sample's distance exact, so the sampled minimum is above the truth
+    /// by at most a little), and within half a millimetre of it; 0 when a
+    /// sample of one lies inside the other.
+    #[test]
+    fn box_box_distance_is_the_nearest_of_dense_samples() {
+        let mut rng = Rng::new(431);
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        let point_box = |p: Vector, h: Vector| (p.abs() - h).max(Vector::ZERO).length();
+        let sampled = |ha: Vector, pa: &Pose, hb: Vector, pb: &Pose| {
+            const N: usize = 24;
+            let to_b = pb.inv_mul(pa);
+            let mut best = f32::INFINITY;
+            for axis in 0..3 {
+                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+                for side in [-1.0f32, 1.0] {
+                    for i in 0..=N {
+                        for j in 0..=N {
+                            let mut p = Vector::ZERO;
+                            p[axis] = side * ha[axis];
+                            p[u] = ha[u] * (2.0 * i as f32 / N as f32 - 1.0);
+                            p[v] = ha[v] * (2.0 * j as f32 / N as f32 - 1.0);
+                            best = best.min(point_box(to_b.transform_point(p), hb));
+                        }
+                    }
+                }
+            }
+            best
+        };
+        let (mut apart, mut meeting) = (0, 0);
+        for _ in 0..400 {
+            let mut random_pose = |spread: f32| {
+                let axis = Vector::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
+                let axis = if axis.length() > 1e-3 {
+                    axis.normalize()
+                } else {
+                    Vector::Z
+                };
+                Pose::from_parts(
+                    Vector::new(r(-spread as f64, spread as f64), r(-0.1, 0.1), r(-0.1, 0.1)),
+                    Rot3::from_axis_angle(axis, r(-3.2, 3.2)),
+                )
+            };
+            let (pa, pb) = (random_pose(0.0), random_pose(0.3));
+            let ha = Vector::new(r(0.005, 0.08), r(0.005, 0.08), r(0.005, 0.08));
+            let hb = Vector::new(r(0.005, 0.08), r(0.005, 0.08), r(0.005, 0.08));
+            let ours = box_box_distance(ha, &pa, hb, &pb);
+            let reference = sampled(ha, &pa, hb, &pb).min(sampled(hb, &pb, ha, &pa));
+            if reference <= 0.0 {
+                meeting += 1;
+                assert_eq!(ours, 0.0, "{ha:?} {pa:?} {hb:?} {pb:?}");
+            } else {
+                apart += 1;
+                assert!(
+                    ours <= reference + 1e-6 && ours >= reference - 5e-4,
+                    "{ours} against {reference}"
+                );
+            }
+        }
+        assert!(
+            apart > 100 && meeting > 50,
+            "{apart} apart, {meeting} meeting"
+        );
+    }
+
     #[test]
     fn prism_distance_matches_an_edge_by_edge_reference() {
         let mut rng = Rng::new(11);

@@ -101,9 +101,9 @@ pub fn merge(patches: &[VoxelPatch], cover: f32, gap: f32) -> Vec<Plate> {
 /// tried at both plates' yaws, the smaller box wins.
 fn join(a: &Plate, b: &Plate, cover: f32, gap: f32) -> Option<Plate> {
     let apart = prism_distance(
-        a.solid.cuboid.half_extents,
+        a.solid.half_extents(),
         &a.solid.pose,
-        b.solid.cuboid.half_extents,
+        b.solid.half_extents(),
         &b.solid.pose,
     )?;
     // At another yaw than a face's own, the box around points of the face
@@ -112,8 +112,8 @@ fn join(a: &Plate, b: &Plate, cover: f32, gap: f32) -> Option<Plate> {
     if apart > gap || turn.min(std::f32::consts::FRAC_PI_2 - turn) > SAME_YAW {
         return None;
     }
-    let thinnest = |s: &Solid| s.cuboid.half_extents.min_element();
-    let volume = |s: &Solid| s.cuboid.half_extents.element_product();
+    let thinnest = |s: &Solid| s.half_extents().min_element();
+    let volume = |s: &Solid| s.half_extents().element_product();
     let thickest = thinnest(&a.solid).max(thinnest(&b.solid)) + THICKER;
     let room = FILL * (volume(&a.solid) + volume(&b.solid));
     let points: Vec<Vector> = a.points.iter().chain(&b.points).copied().collect();
@@ -194,7 +194,7 @@ mod tests {
         assert_eq!(plates.len(), 1);
         let plate = &plates[0];
         assert_eq!(plate.cells.len(), 16);
-        assert!((plate.solid.cuboid.half_extents.x - COVER).abs() < 1e-6);
+        assert!((plate.solid.half_extents().x - COVER).abs() < 1e-6);
         assert!(patches.iter().all(|(_, _, s)| covers(&plate.solid, s)));
     }
 
@@ -206,7 +206,7 @@ mod tests {
         points.extend(face(0.012));
         let plates = merged(&patches_of(&points), COVER);
         for plate in &plates {
-            assert!(plate.solid.cuboid.half_extents.x < 0.001, "{plate:?}");
+            assert!(plate.solid.half_extents().x < 0.001, "{plate:?}");
         }
     }
 

@@ -116,8 +116,12 @@ fn eye(scene: &Scene, obstacles: &[Obstacle]) -> (Position3D, Position3D) {
         }
     }
     for o in obstacles {
-        // The ball around the box, whatever its yaw.
-        let r = 0.5 * Vector3::from(o.size).norm();
+        // The ball around its shape, whatever its rotation.
+        let (lo, hi) = o.shape.local_bounds().unwrap_or(([0.0; 3], [0.0; 3]));
+        let r = (0..3)
+            .map(|k| lo[k].abs().max(hi[k].abs()).powi(2))
+            .sum::<f64>()
+            .sqrt();
         let c = Point3::from(o.center);
         points.push(c - Vector3::repeat(r));
         points.push(c + Vector3::repeat(r));

@@ -11,7 +11,7 @@
 use super::paths;
 use rerun::{
     Boxes3D, Capsules3D, Color, FillMode, LineStrips3D, Quaternion, RecordingStream, Scalars,
-    TimeColumn,
+    TimeColumn, Transform3D,
 };
 use std::collections::BTreeMap;
 
@@ -101,6 +101,15 @@ struct BoxBatchRows {
     colors: Vec<Color>,
 }
 
+/// One pose per row: an entity's transform.
+#[derive(Debug, Default)]
+struct TransformRows {
+    times: Times,
+    translations: Vec<[f32; 3]>,
+    quaternions: Vec<Quaternion>,
+    scales: Vec<f32>,
+}
+
 /// A batch of line strips per row, possibly empty (its style is static).
 #[derive(Debug, Default)]
 struct StripBatchRows {
@@ -123,6 +132,7 @@ pub(super) struct Columns {
     points: BTreeMap<String, PointRows>,
     strip_batches: BTreeMap<String, StripBatchRows>,
     box_batches: BTreeMap<String, BoxBatchRows>,
+    transforms: BTreeMap<String, TransformRows>,
 }
 
 /// A capsule: from `translation` along the rotated z axis for `length`.
@@ -174,6 +184,23 @@ impl Columns {
         r.half_sizes.push(b.half_size);
         r.quaternions.push(b.quaternion);
         r.colors.push(b.color);
+        self.rows += 1;
+    }
+
+    /// `entity`'s transform now: moved to `translation`, turned by
+    /// `quaternion` and scaled by `scale` (0: shown as nothing).
+    pub fn transform(
+        &mut self,
+        entity: String,
+        translation: [f32; 3],
+        quaternion: Quaternion,
+        scale: f32,
+    ) {
+        let r = self.transforms.entry(entity).or_default();
+        r.times.push(self.now);
+        r.translations.push(translation);
+        r.quaternions.push(quaternion);
+        r.scales.push(scale);
         self.rows += 1;
     }
 
@@ -283,6 +310,16 @@ impl Columns {
                 .columns_of_unit_batches();
             if let (Ok(instances), Ok(per_row)) = (instances, per_row) {
                 let _ = rec.send_columns(entity, r.times.columns(), instances.chain(per_row));
+            }
+        }
+        for (entity, r) in self.transforms {
+            if let Ok(columns) = Transform3D::update_fields()
+                .with_many_translation(r.translations)
+                .with_many_quaternion(r.quaternions)
+                .with_many_scale(r.scales.into_iter().map(|k| [k; 3]))
+                .columns_of_unit_batches()
+            {
+                let _ = rec.send_columns(entity, r.times.columns(), columns);
             }
         }
         for (entity, r) in self.scalars {

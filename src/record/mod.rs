@@ -27,15 +27,15 @@ use crate::planning::arm_shape::PartShape;
 use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
 use crate::report::Level;
-use crate::scene::{Obstacle, Scene};
+use crate::scene::{Obstacle, Scene, Shape};
 use crate::vision::{Calibration, POINT_A_COLOR, POINT_B_COLOR, PixelSource};
 use columns::{Capsule, Columns, Cuboid};
 use nalgebra::{Point2, Point3, UnitQuaternion};
 use parry3d::math::{Rot3, Vector};
 use rerun::{
-    Boxes3D, Clear, Cylinders3D, EncodedImage, FillMode, Image, LineStrips3D, Pinhole, Points2D,
-    Points3D, Quaternion, Radius, RecordingStream, SeriesLines, SeriesPoints, TextLog,
-    TextLogLevel, Transform3D, ViewCoordinates,
+    Boxes3D, Capsules3D, Clear, Cylinders3D, Ellipsoids3D, EncodedImage, FillMode, Image,
+    LineStrips3D, Mesh3D, Pinhole, Points2D, Points3D, Quaternion, Radius, RecordingStream,
+    SeriesLines, SeriesPoints, TextLog, TextLogLevel, Transform3D, ViewCoordinates,
 };
 use std::path::Path;
 use std::sync::Mutex;
@@ -353,31 +353,38 @@ impl Recorder {
     }
 
     /// Hidden obstacle `i`, one that moves, appears or vanishes, at
-    /// `world/obstacles/hidden/<i>`: where it is now (centre, yaw in
-    /// radians), or nothing while it is not there.
-    pub fn moving_obstacle(
-        &self,
-        i: usize,
-        at: Option<(Point3<f64>, f64)>,
-        half_extents: [f64; 3],
-    ) {
+    /// `world/obstacles/hidden/<i>`: where it is now (centre and yaw in
+    /// degrees), or nothing while it is not there. A box is drawn where it
+    /// is; another shape (drawn once, in its own frame) is moved there,
+    /// and shrunk to nothing while it is not there.
+    pub fn moving_obstacle(&self, i: usize, o: &Obstacle, at: Option<([f64; 3], f64)>) {
         let Some(inner) = &self.inner else { return };
-        let boxes: Vec<Cuboid> = at
-            .map(|(center, yaw)| Cuboid {
-                center: p3(&center),
-                half_size: f3(half_extents),
-                quaternion: yaw_quaternion(yaw),
-                color: style::HIDDEN,
-            })
-            .into_iter()
-            .collect();
-        inner.push(|cols| {
-            cols.cuboid_batch(
-                paths::hidden(i),
-                &boxes,
-                FillMode::TransparentFillMajorWireframe,
-            )
-        });
+        if let Shape::Box { size } = &o.shape {
+            let half = size.map(|s| 0.5 * s);
+            let boxes: Vec<Cuboid> = at
+                .map(|(center, yaw_deg)| Cuboid {
+                    center: f3(center),
+                    half_size: f3(half),
+                    quaternion: obstacle_quaternion(o, yaw_deg),
+                    color: style::HIDDEN,
+                })
+                .into_iter()
+                .collect();
+            inner.push(|cols| {
+                cols.cuboid_batch(
+                    paths::hidden(i),
+                    &boxes,
+                    FillMode::TransparentFillMajorWireframe,
+                )
+            });
+            return;
+        }
+        let (center, yaw_deg, scale) = match at {
+            Some((center, yaw_deg)) => (center, yaw_deg, 1.0),
+            None => (o.center, o.yaw_deg, 0.0),
+        };
+        let quaternion = obstacle_quaternion(o, yaw_deg);
+        inner.push(|cols| cols.transform(paths::hidden(i), f3(center), quaternion, scale));
     }
 
     /// Joint targets and actual angles (degrees) at
@@ -484,7 +491,7 @@ impl Recorder {
             .extend(solids.iter().zip(probability).map(|(s, &p)| {
                 Some(Cuboid {
                     center: s.pose.translation.to_array(),
-                    half_size: s.cuboid.half_extents.to_array(),
+                    half_size: s.half_extents().to_array(),
                     quaternion: Quaternion::from_xyzw(s.pose.rotation.to_array()),
                     color: style::known(p),
                 })
@@ -607,6 +614,16 @@ fn pixel(p: &Point2<f64>) -> [f32; 2] {
 fn yaw_quaternion(yaw: f64) -> Quaternion {
     let (s, c) = (0.5 * yaw).sin_cos();
     Quaternion::from_xyzw([0.0, 0.0, s as f32, c as f32])
+}
+
+/// Obstacle `o`'s rotation with `yaw_deg` (its own, or a waypoint's): the
+/// yaw alone as [`yaw_quaternion`] makes it when it is not tilted.
+fn obstacle_quaternion(o: &Obstacle, yaw_deg: f64) -> Quaternion {
+    if o.tilt_deg == [0.0; 2] {
+        return yaw_quaternion(yaw_deg.to_radians());
+    }
+    let pose = crate::convert::obstacle_pose(o, o.center, yaw_deg);
+    Quaternion::from_xyzw(pose.rotation.to_array())
 }
 
 #[cfg(test)]

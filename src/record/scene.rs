@@ -90,19 +90,34 @@ fn log_scene(rec: &RecordingStream, scene: &Scene, obstacles: &[Obstacle]) {
         );
     }
 
-    // A moving obstacle is drawn at every frame instead (see
+    // A moving box is drawn at every frame instead, and a moving shape of
+    // another kind is moved at every frame (see
     // [`Recorder::moving_obstacle`]).
-    for (i, o) in obstacles.iter().enumerate().filter(|(_, o)| !o.is_moving()) {
-        let half = o.size.map(|s| 0.5 * s);
-        let _ = rec.log_static(
-            paths::hidden(i),
-            &Boxes3D::from_centers_and_half_sizes([f3(o.center)], [f3(half)])
-                .with_quaternions([yaw_quaternion(o.yaw_deg.to_radians())])
-                .with_colors([style::HIDDEN])
-                .with_fill_mode(FillMode::TransparentFillMajorWireframe)
-                .with_labels([format!("hidden {i}")])
-                .with_show_labels(false),
-        );
+    for (i, o) in obstacles.iter().enumerate() {
+        if let Shape::Box { size } = &o.shape {
+            if o.is_moving() {
+                continue;
+            }
+            let half = size.map(|s| 0.5 * s);
+            let _ = rec.log_static(
+                paths::hidden(i),
+                &Boxes3D::from_centers_and_half_sizes([f3(o.center)], [f3(half)])
+                    .with_quaternions([obstacle_quaternion(o, o.yaw_deg)])
+                    .with_colors([style::HIDDEN])
+                    .with_fill_mode(FillMode::TransparentFillMajorWireframe)
+                    .with_labels([format!("hidden {i}")])
+                    .with_show_labels(false),
+            );
+            continue;
+        }
+        log_shape(rec, &paths::hidden(i), &o.shape, &format!("hidden {i}"));
+        if !o.is_moving() {
+            let _ = rec.log_static(
+                paths::hidden(i),
+                &Transform3D::from_translation(f3(o.center))
+                    .with_quaternion(obstacle_quaternion(o, o.yaw_deg)),
+            );
+        }
     }
 
     // The base: a flat disc under the column.
@@ -257,4 +272,49 @@ fn png_file(source: &PixelSource, image: &image::RgbImage) -> Option<EncodedImag
     );
     let size = reader.into_dimensions().ok()?;
     (size == image.dimensions()).then(|| EncodedImage::from_file_contents(bytes))
+}
+
+/// A shape other than a box, in its own frame, at `entity` (static); its
+/// pose is the entity's transform.
+fn log_shape(rec: &RecordingStream, entity: &str, shape: &Shape, label: &str) {
+    let fill = FillMode::TransparentFillMajorWireframe;
+    let _ = match shape {
+        Shape::Box { .. } => Ok(()),
+        Shape::Sphere { radius } => rec.log_static(
+            entity,
+            &Ellipsoids3D::from_centers_and_radii([[0.0f32; 3]], [*radius as f32])
+                .with_colors([style::HIDDEN])
+                .with_fill_mode(fill)
+                .with_labels([label])
+                .with_show_labels(false),
+        ),
+        Shape::Cylinder { radius, height } => rec.log_static(
+            entity,
+            &Cylinders3D::from_lengths_and_radii([*height as f32], [*radius as f32])
+                .with_centers([[0.0f32; 3]])
+                .with_colors([style::HIDDEN])
+                .with_fill_mode(fill)
+                .with_labels([label])
+                .with_show_labels(false),
+        ),
+        // Rerun's capsule runs from its translation along z.
+        Shape::Capsule { radius, height } => rec.log_static(
+            entity,
+            &Capsules3D::from_lengths_and_radii([*height as f32], [*radius as f32])
+                .with_translations([[0.0, 0.0, -0.5 * *height as f32]])
+                .with_colors([style::HIDDEN])
+                .with_fill_mode(fill)
+                .with_labels([label])
+                .with_show_labels(false),
+        ),
+        Shape::Mesh(m) => match &m.data {
+            Some(d) => rec.log_static(
+                entity,
+                &Mesh3D::new(d.vertices.iter().copied())
+                    .with_triangle_indices(d.triangles.iter().copied())
+                    .with_albedo_factor(style::HIDDEN.0),
+            ),
+            None => Ok(()),
+        },
+    };
 }

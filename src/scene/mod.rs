@@ -7,8 +7,10 @@
 //! the format; [`model`] documents every field.
 
 mod error;
+pub mod mesh;
 mod model;
 pub mod palette;
+mod shape;
 mod validate;
 
 pub use error::{FieldError, SceneError};
@@ -16,6 +18,7 @@ pub use model::{
     ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMap, Planner,
     PlannerKind, Scene, Sensor, SensorModel, Table, Task, TaskPoint, Waypoint,
 };
+pub use shape::{MeshRef, SHAPE_NAMES, Shape};
 pub use validate::{
     MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, imperfections_fit, layout_for,
     sensor_samples, validate,
@@ -57,23 +60,38 @@ impl LoadedScene {
     }
 }
 
-/// Reads, parses and validates the scene at `path`.
+/// Reads, parses and validates the scene at `path`, with its obstacles'
+/// meshes read from files named relative to it.
 pub fn load(path: &Path) -> Result<LoadedScene, SceneError> {
     let text = read(path)?;
     let stem = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
-    let scene = parse(&text, &stem).map_err(|e| SceneError::new(path, e))?;
+    let scene = parse_in(&text, &stem, folder_of(path)).map_err(|e| SceneError::new(path, e))?;
     Ok(LoadedScene {
         path: path.to_path_buf(),
         scene,
     })
 }
 
+/// The folder a file's relative names are resolved in.
+fn folder_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or_else(|| Path::new("."))
+}
+
 /// Parses and validates scene text; `default_name` is used when the file
-/// has no `name`.
+/// has no `name`. Mesh files are named relative to the working folder
+/// (see [`parse_in`]).
 pub fn parse(text: &str, default_name: &str) -> Result<Scene, FieldError> {
+    parse_in(text, default_name, Path::new("."))
+}
+
+/// Parses and validates scene text whose mesh files are named relative
+/// to `folder`, and reads them.
+pub fn parse_in(text: &str, default_name: &str, folder: &Path) -> Result<Scene, FieldError> {
     let mut scene: Scene = deserialize(text)?;
     if scene.name.trim().is_empty() {
         scene.name = default_name.to_string();
@@ -91,8 +109,45 @@ pub fn parse(text: &str, default_name: &str) -> Result<Scene, FieldError> {
             ),
         ));
     }
+    load_meshes(&mut scene.obstacles, folder)?;
     validate::validate(&scene)?;
     Ok(scene)
+}
+
+/// Reads the mesh file of every mesh obstacle in `obstacles` that has not
+/// been read yet, named relative to `folder` (each file and scale read
+/// once). The error names the obstacle's `mesh` (or `scale`) field.
+pub fn load_meshes(obstacles: &mut [Obstacle], folder: &Path) -> Result<(), FieldError> {
+    let mut read: Vec<(PathBuf, [f64; 3], std::sync::Arc<mesh::MeshData>)> = Vec::new();
+    for (i, o) in obstacles.iter_mut().enumerate() {
+        let Shape::Mesh(m) = &mut o.shape else {
+            continue;
+        };
+        if m.data.is_some() {
+            continue;
+        }
+        validate::mesh_scale(&format!("obstacles[{i}].scale"), m.scale)?;
+        let file = Path::new(&m.file);
+        let path = if file.is_absolute() {
+            file.to_path_buf()
+        } else {
+            folder.join(file)
+        };
+        let data = match read.iter().find(|(p, s, _)| *p == path && *s == m.scale) {
+            Some((_, _, data)) => data.clone(),
+            None => {
+                let data = std::sync::Arc::new(
+                    mesh::load(&path, m.scale)
+                        .map_err(|e| FieldError::new(format!("obstacles[{i}].mesh"), e))?,
+                );
+                read.push((path.clone(), m.scale, data.clone()));
+                data
+            }
+        };
+        m.data = Some(data);
+        m.resolved = Some(path);
+    }
+    Ok(())
 }
 
 /// An obstacle layout file: only `[[obstacles]]` entries.
@@ -104,15 +159,24 @@ pub struct Layout {
     pub obstacles: Vec<Obstacle>,
 }
 
-/// Reads and validates an obstacle layout file.
+/// Reads and validates an obstacle layout file, with its obstacles'
+/// meshes read from files named relative to it.
 pub fn load_layout(path: &Path) -> Result<Layout, SceneError> {
     let text = read(path)?;
-    parse_layout(&text).map_err(|e| SceneError::new(path, e))
+    parse_layout_in(&text, folder_of(path)).map_err(|e| SceneError::new(path, e))
 }
 
-/// Parses and validates layout text.
+/// Parses and validates layout text (mesh files named relative to the
+/// working folder).
 pub fn parse_layout(text: &str) -> Result<Layout, FieldError> {
-    let layout: Layout = deserialize(text)?;
+    parse_layout_in(text, Path::new("."))
+}
+
+/// Parses and validates layout text whose mesh files are named relative
+/// to `folder`, and reads them.
+pub fn parse_layout_in(text: &str, folder: &Path) -> Result<Layout, FieldError> {
+    let mut layout: Layout = deserialize(text)?;
+    load_meshes(&mut layout.obstacles, folder)?;
     validate::obstacles(&layout.obstacles)?;
     Ok(layout)
 }

@@ -5,6 +5,7 @@
 //! fields whose names end in `_deg`. Unknown fields are rejected so that a
 //! typo is an error, not a silently ignored setting.
 
+use super::shape::{MeshRef, SHAPE_NAMES, Shape};
 use serde::{Deserialize, Serialize};
 
 /// A whole scene: the set-up of one pick-and-place task.
@@ -268,32 +269,37 @@ impl Default for Body {
     }
 }
 
-/// A hidden obstacle: a box (the `[[obstacles]]` format of scene and
+/// A hidden obstacle of any shape (the `[[obstacles]]` format of scene and
 /// layout files), standing still or moving.
+///
+/// Its pose is `center` and a rotation: `yaw_deg` about z after
+/// `tilt_deg` (roll about x, then pitch about y), as URDF's `rpy`; files
+/// write the three as `rotation_deg = [roll, pitch, yaw]`, or `yaw_deg`
+/// alone for an obstacle that is not tilted.
 ///
 /// A moving one follows `path` (waypoints in time order, piecewise linear
 /// in centre and yaw, standing at the first before it and at the last
-/// after it) and is there from `appear` until `vanish`. With a path,
-/// `center` and `yaw_deg` are its first waypoint's and may be left out of
-/// the file (given, validation holds them equal), so that code that reads
-/// an obstacle's pose without a time sees where it starts.
+/// after it; its tilt stays) and is there from `appear` until `vanish`.
+/// With a path, `center` and `yaw_deg` are its first waypoint's and may be
+/// left out of the file (given, validation holds them equal), so that
+/// code that reads an obstacle's pose without a time sees where it starts.
 #[derive(Debug, Clone, Default, PartialEq, Deserialize, Serialize)]
-#[serde(try_from = "ObstacleFields")]
+#[serde(try_from = "ObstacleFields", into = "ObstacleOut")]
 pub struct Obstacle {
-    /// Centre, table frame.
+    /// Where its shape's frame is, table frame (a box's, cylinder's,
+    /// sphere's or capsule's centre; a mesh file's origin).
     pub center: [f64; 3],
-    /// Full extents along the box's own x, y, z.
-    pub size: [f64; 3],
-    /// Rotation about z.
+    /// What it is.
+    pub shape: Shape,
+    /// Rotation about z, after the tilt.
     pub yaw_deg: f64,
+    /// Roll (about x) and pitch (about y), before the yaw.
+    pub tilt_deg: [f64; 2],
     /// Where it is when, in time order; empty for a box that stays put.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub path: Vec<Waypoint>,
     /// Simulated time it appears at, seconds (absent: there from the start).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub appear: Option<f64>,
     /// Simulated time it vanishes at, seconds (absent: there to the end).
-    #[serde(skip_serializing_if = "Option::is_none")]
     pub vanish: Option<f64>,
 }
 
@@ -310,22 +316,118 @@ pub struct Waypoint {
     pub yaw_deg: f64,
 }
 
+/// A mesh's `scale`: one factor for every axis, or one per axis.
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
+#[serde(untagged)]
+enum Scale {
+    Uniform(f64),
+    Axes([f64; 3]),
+}
+
 /// An obstacle as written: `center` and `yaw_deg` may be left out when a
-/// path gives them.
+/// path gives them, and which of the shape fields it takes depends on
+/// `shape`.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ObstacleFields {
     #[serde(default)]
     center: Option<[f64; 3]>,
-    size: [f64; 3],
+    #[serde(default)]
+    shape: Option<String>,
+    #[serde(default)]
+    size: Option<[f64; 3]>,
+    #[serde(default)]
+    radius: Option<f64>,
+    #[serde(default)]
+    height: Option<f64>,
+    #[serde(default)]
+    mesh: Option<String>,
+    #[serde(default)]
+    scale: Option<Scale>,
     #[serde(default)]
     yaw_deg: Option<f64>,
+    #[serde(default)]
+    rotation_deg: Option<[f64; 3]>,
     #[serde(default)]
     path: Vec<Waypoint>,
     #[serde(default)]
     appear: Option<f64>,
     #[serde(default)]
     vanish: Option<f64>,
+}
+
+/// An obstacle as written out: the fields its shape takes, and the
+/// rotation as `yaw_deg` unless it is tilted (so that a box is written
+/// exactly as before shapes existed).
+#[derive(Serialize)]
+struct ObstacleOut {
+    center: [f64; 3],
+    #[serde(skip_serializing_if = "Option::is_none")]
+    shape: Option<&'static str>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    size: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    radius: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    height: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mesh: Option<String>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    scale: Option<Scale>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    yaw_deg: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    rotation_deg: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    path: Vec<Waypoint>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    appear: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    vanish: Option<f64>,
+}
+
+impl From<Obstacle> for ObstacleOut {
+    fn from(o: Obstacle) -> Self {
+        let mut out = ObstacleOut {
+            center: o.center,
+            shape: None,
+            size: None,
+            radius: None,
+            height: None,
+            mesh: None,
+            scale: None,
+            yaw_deg: None,
+            rotation_deg: None,
+            path: o.path,
+            appear: o.appear,
+            vanish: o.vanish,
+        };
+        if o.tilt_deg == [0.0; 2] {
+            out.yaw_deg = Some(o.yaw_deg);
+        } else {
+            out.rotation_deg = Some([o.tilt_deg[0], o.tilt_deg[1], o.yaw_deg]);
+        }
+        if !matches!(o.shape, Shape::Box { .. }) {
+            out.shape = Some(o.shape.name());
+        }
+        match o.shape {
+            Shape::Box { size } => out.size = Some(size),
+            Shape::Cylinder { radius, height } | Shape::Capsule { radius, height } => {
+                out.radius = Some(radius);
+                out.height = Some(height);
+            }
+            Shape::Sphere { radius } => out.radius = Some(radius),
+            Shape::Mesh(m) => {
+                out.mesh = Some(m.file);
+                out.scale = match m.scale {
+                    [1.0, 1.0, 1.0] => None,
+                    [a, b, c] if a == b && b == c => Some(Scale::Uniform(a)),
+                    axes => Some(Scale::Axes(axes)),
+                };
+            }
+        }
+        out
+    }
 }
 
 impl TryFrom<ObstacleFields> for Obstacle {
@@ -338,16 +440,104 @@ impl TryFrom<ObstacleFields> for Obstacle {
             .or(first.map(|w| w.center))
             // serde's own words for a missing field, as before paths.
             .ok_or("missing field `center`")?;
-        let yaw_deg = f.yaw_deg.or(first.map(|w| w.yaw_deg)).unwrap_or(0.0);
+        let shape = shape_of(&f)?;
+        let (tilt_deg, yaw_deg) = match (f.rotation_deg, f.yaw_deg) {
+            (Some(_), Some(_)) => {
+                return Err(
+                    "`rotation_deg` and `yaw_deg` both given: write the yaw as rotation_deg's third".into(),
+                );
+            }
+            (Some([roll, pitch, yaw]), None) => ([roll, pitch], yaw),
+            (None, yaw) => ([0.0; 2], yaw.or(first.map(|w| w.yaw_deg)).unwrap_or(0.0)),
+        };
         Ok(Obstacle {
             center,
-            size: f.size,
+            shape,
             yaw_deg,
+            tilt_deg,
             path: f.path,
             appear: f.appear,
             vanish: f.vanish,
         })
     }
+}
+
+/// The shape `f` describes, with the fields that shape takes and no other.
+fn shape_of(f: &ObstacleFields) -> Result<Shape, String> {
+    let name = f.shape.as_deref().unwrap_or("box");
+    let given = [
+        ("size", f.size.is_some()),
+        ("radius", f.radius.is_some()),
+        ("height", f.height.is_some()),
+        ("mesh", f.mesh.is_some()),
+        ("scale", f.scale.is_some()),
+    ];
+    let takes: &[&str] = match name {
+        "box" => &["size"],
+        "cylinder" | "capsule" => &["radius", "height"],
+        "sphere" => &["radius"],
+        "mesh" => &["mesh", "scale"],
+        other => {
+            return Err(format!(
+                "shape: unknown shape {other:?}; one of {}",
+                SHAPE_NAMES.join(", ")
+            ));
+        }
+    };
+    let a = if name == "box" {
+        "a box"
+    } else {
+        &format!("a {name}")
+    };
+    let list = |names: &[&str]| {
+        names
+            .iter()
+            .map(|n| format!("`{n}`"))
+            .collect::<Vec<_>>()
+            .join(" and ")
+    };
+    if let Some((field, _)) = given.iter().find(|(n, g)| *g && !takes.contains(n)) {
+        return Err(format!(
+            "{field}: {a} has no `{field}` (it takes {})",
+            list(takes)
+        ));
+    }
+    let needed: Vec<&str> = takes.iter().copied().filter(|&n| n != "scale").collect();
+    if let Some(missing) = needed
+        .iter()
+        .find(|n| !given.iter().any(|(g, is)| g == *n && *is))
+    {
+        return Err(format!(
+            "missing field `{missing}` ({a} takes {})",
+            list(&needed)
+        ));
+    }
+    Ok(match name {
+        "box" => Shape::Box {
+            size: f.size.expect("checked"),
+        },
+        "cylinder" => Shape::Cylinder {
+            radius: f.radius.expect("checked"),
+            height: f.height.expect("checked"),
+        },
+        "capsule" => Shape::Capsule {
+            radius: f.radius.expect("checked"),
+            height: f.height.expect("checked"),
+        },
+        "sphere" => Shape::Sphere {
+            radius: f.radius.expect("checked"),
+        },
+        _ => Shape::Mesh(MeshRef {
+            file: f.mesh.clone().expect("checked"),
+            scale: match f.scale {
+                None => [1.0; 3],
+                Some(Scale::Uniform(k)) => [k; 3],
+                Some(Scale::Axes(a)) => a,
+            },
+            data: None,
+            resolved: None,
+        }),
+    })
 }
 
 impl Obstacle {
@@ -396,13 +586,14 @@ impl Obstacle {
         self.is_present(t).then(|| self.placed_at(t))
     }
 
-    /// The box standing still at `center` with `yaw_deg`: what a sensor
+    /// The obstacle standing still at `center` with `yaw_deg`: what a sensor
     /// reports of a moving obstacle, seen at one time.
     pub fn still_at(&self, center: [f64; 3], yaw_deg: f64) -> Obstacle {
         Obstacle {
             center,
-            size: self.size,
+            shape: self.shape.clone(),
             yaw_deg,
+            tilt_deg: self.tilt_deg,
             ..Obstacle::default()
         }
     }
@@ -843,7 +1034,7 @@ vanish = 5.0
     fn a_static_obstacle_is_always_where_it_stands() {
         let o = Obstacle {
             center: [0.1, 0.0, 0.05],
-            size: [0.1; 3],
+            shape: Shape::Box { size: [0.1; 3] },
             yaw_deg: 5.0,
             ..Obstacle::default()
         };

@@ -15,6 +15,7 @@ use super::model::{
     Table, TaskPoint,
 };
 use super::palette::MARKER_PALETTE;
+use super::shape::Shape;
 
 type Check = Result<(), FieldError>;
 
@@ -70,8 +71,13 @@ const MAX_ITERATIONS: usize = 16;
 /// past the margin; above 960 a run costs four times today's for no
 /// measured gain in fidelity.
 const RATE_HZ: (u32, u32) = (60, 960);
-/// Each extent of an obstacle, metres.
+/// Each extent of an obstacle, metres: a box's sides, a cylinder's or
+/// capsule's height, a mesh's bounding box.
 const OBSTACLE_SIZE: (f64, f64) = (0.001, 5.0);
+/// The radius of a cylinder, sphere or capsule, metres.
+const OBSTACLE_RADIUS: (f64, f64) = (0.0005, 2.5);
+/// A mesh's scale along each axis.
+const MESH_SCALE: (f64, f64) = (1e-6, 1e3);
 /// Times of a motion (waypoints, appear, vanish), simulated seconds: a
 /// run lasts seconds to minutes, and a day is past any of them.
 const TIME: (f64, f64) = (0.0, 86_400.0);
@@ -208,10 +214,14 @@ pub fn obstacle(path: &str, o: &Obstacle) -> Check {
     } else {
         waypoints(path, o)?;
     }
-    for (i, &v) in o.size.iter().enumerate() {
-        within(&format!("{path}.size[{i}]"), v, OBSTACLE_SIZE, "m")?;
+    shape(path, &o.shape)?;
+    if o.tilt_deg == [0.0; 2] {
+        within(&format!("{path}.yaw_deg"), o.yaw_deg, TURN, "deg")?;
+    } else {
+        for (i, &v) in [o.tilt_deg[0], o.tilt_deg[1], o.yaw_deg].iter().enumerate() {
+            within(&format!("{path}.rotation_deg[{i}]"), v, TURN, "deg")?;
+        }
     }
-    within(&format!("{path}.yaw_deg"), o.yaw_deg, TURN, "deg")?;
     let appear = o.appear.map(|t| (format!("{path}.appear"), t));
     let vanish = o.vanish.map(|t| (format!("{path}.vanish"), t));
     for (field, t) in appear.iter().chain(&vanish) {
@@ -224,6 +234,69 @@ pub fn obstacle(path: &str, o: &Obstacle) -> Check {
             field,
             format!("must be after {path}.appear ({a} s), got {v} s"),
         ));
+    }
+    Ok(())
+}
+
+/// An obstacle's shape: each size, radius and height within range, and a
+/// mesh read (see [`crate::scene::load_meshes`]) and of a size that fits.
+fn shape(path: &str, shape: &Shape) -> Check {
+    match shape {
+        Shape::Box { size } => {
+            for (i, &v) in size.iter().enumerate() {
+                within(&format!("{path}.size[{i}]"), v, OBSTACLE_SIZE, "m")?;
+            }
+        }
+        Shape::Cylinder { radius, height } | Shape::Capsule { radius, height } => {
+            within(&format!("{path}.radius"), *radius, OBSTACLE_RADIUS, "m")?;
+            within(&format!("{path}.height"), *height, OBSTACLE_SIZE, "m")?;
+        }
+        Shape::Sphere { radius } => {
+            within(&format!("{path}.radius"), *radius, OBSTACLE_RADIUS, "m")?;
+        }
+        Shape::Mesh(m) => {
+            mesh_scale(&format!("{path}.scale"), m.scale)?;
+            let Some(data) = &m.data else {
+                return Err(FieldError::new(
+                    format!("{path}.mesh"),
+                    format!("{}: not read (scene::load_meshes reads mesh files)", m.file),
+                ));
+            };
+            let extent = (0..3)
+                .map(|k| data.upper[k] - data.lower[k])
+                .fold(0.0, f64::max);
+            if extent > OBSTACLE_SIZE.1 {
+                return Err(FieldError::new(
+                    format!("{path}.scale"),
+                    format!(
+                        "makes {} {extent:.3} m across, at most {} m (a file in millimetres wants scale = 0.001)",
+                        m.file, OBSTACLE_SIZE.1
+                    ),
+                ));
+            }
+            let far = data
+                .lower
+                .iter()
+                .chain(&data.upper)
+                .fold(0.0f64, |a, &v| a.max(v.abs()));
+            if far > WORLD {
+                return Err(FieldError::new(
+                    format!("{path}.mesh"),
+                    format!(
+                        "{} reaches {far:.3} m from its origin, which `center` places: at most {WORLD} m",
+                        m.file
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A mesh's `scale`: each factor within [`MESH_SCALE`].
+pub(crate) fn mesh_scale(path: &str, scale: [f64; 3]) -> Check {
+    for (i, &v) in scale.iter().enumerate() {
+        within(&format!("{path}[{i}]"), v, MESH_SCALE, "")?;
     }
     Ok(())
 }
@@ -318,16 +391,14 @@ pub fn layout_for(scene: &Scene, list: &[Obstacle]) -> Check {
 }
 
 /// How many surface samples the proximity sensor takes of `obstacles` with
-/// voxels of `voxel`: each face sampled on a grid at most half a voxel
-/// apart, edges included (as `twin::sensor` does).
+/// voxels of `voxel`: each shape's surface sampled at most half a voxel
+/// apart, as `twin::surface` does (a box's faces on a grid, edges
+/// included; see [`Shape::sample_count`]).
 pub fn sensor_samples(voxel: f64, obstacles: &[Obstacle]) -> f64 {
     let spacing = 0.5 * voxel;
     obstacles
         .iter()
-        .map(|o| {
-            let n = o.size.map(|e| (e / spacing).ceil().max(1.0) + 1.0);
-            2.0 * (n[0] * n[1] + n[1] * n[2] + n[2] * n[0])
-        })
+        .map(|o| o.shape.sample_count(spacing) as f64)
         .sum()
 }
 
@@ -848,7 +919,7 @@ mod tests {
     fn sensor_samples_count_each_face_with_its_edges() {
         let cube = Obstacle {
             center: [0.0; 3],
-            size: [0.1; 3],
+            shape: Shape::Box { size: [0.1; 3] },
             yaw_deg: 0.0,
             ..Obstacle::default()
         };
@@ -877,8 +948,11 @@ mod tests {
         ];
         Obstacle {
             center: path[0].center,
-            size: [0.04, 0.04, 0.08],
+            shape: Shape::Box {
+                size: [0.04, 0.04, 0.08],
+            },
             yaw_deg: 0.0,
+            tilt_deg: [0.0; 2],
             path,
             appear: Some(1.0),
             vanish: Some(9.0),

@@ -8,6 +8,7 @@ mod options;
 mod preflight;
 pub mod sensor;
 pub mod sensor_noise;
+mod surface;
 pub mod trajectory;
 pub mod world;
 

@@ -25,6 +25,7 @@
 
 use super::occupancy::OccupancyMap;
 use super::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
+use super::surface::surface_samples;
 use crate::convert::to_point;
 use crate::kinematics::Joints;
 use crate::planning::sweep::Sweep;
@@ -220,10 +221,9 @@ impl Sensor {
             truth.push(Solid::from_obstacle(o));
         }
         let samples = if model == SensorModel::Proximity {
-            truth
-                .solids()
+            obstacles
                 .iter()
-                .map(|s| surface_samples(s, 0.5 * voxel))
+                .map(|o| surface_samples(o, 0.5 * voxel))
                 .collect()
         } else {
             Vec::new()
@@ -291,7 +291,7 @@ impl Sensor {
             let Some(o) = self.standing(i) else { continue };
             at[i] = Solid::from_obstacle(&o);
             if self.model == SensorModel::Proximity {
-                self.samples[i] = surface_samples(&at[i], 0.5 * self.voxel);
+                self.samples[i] = surface_samples(&o, 0.5 * self.voxel);
                 self.sample_cells[i] = cells_of(&self.samples[i], self.voxel);
                 // A held sample's voxel is hit whenever it is seen; moved,
                 // it may be in another voxel.
@@ -714,28 +714,4 @@ fn cell_of(p: Vector, voxel: f64) -> [i32; 3] {
 /// The voxels of `points`, in order.
 fn cells_of(points: &[Vector], voxel: f64) -> Vec<[i32; 3]> {
     points.iter().map(|&p| cell_of(p, voxel)).collect()
-}
-
-/// Points on the surface of a box, at most `spacing` apart.
-fn surface_samples(solid: &Solid, spacing: f64) -> Vec<Vector> {
-    let h = solid.cuboid.half_extents;
-    let n = |len: f32| ((2.0 * len as f64 / spacing).ceil() as usize).max(1);
-    let steps = [n(h.x), n(h.y), n(h.z)];
-    let coord = |axis: usize, k: usize| -h[axis] + 2.0 * h[axis] * k as f32 / steps[axis] as f32;
-    let mut out = Vec::new();
-    for axis in 0..3 {
-        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-        for side in [-1.0f32, 1.0] {
-            for i in 0..=steps[u] {
-                for j in 0..=steps[v] {
-                    let mut local = Vector::ZERO;
-                    local[axis] = side * h[axis];
-                    local[u] = coord(u, i);
-                    local[v] = coord(v, j);
-                    out.push(solid.pose.transform_point(local));
-                }
-            }
-        }
-    }
-    out
 }

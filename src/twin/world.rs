@@ -12,7 +12,7 @@
 use crate::convert::{to_glam, to_point, vec_to_glam};
 use crate::kinematics::Joints;
 use crate::planning::ArmGeometry;
-use crate::scene::{Obstacle, Scene, Table};
+use crate::scene::{Obstacle, Scene, Shape, Table};
 use nalgebra::{Point3, Vector3};
 use rapier3d::prelude::*;
 use std::sync::Mutex;
@@ -151,7 +151,32 @@ struct MovingObstacle {
 /// Where `o`'s path puts it at simulated time `t`, as a pose.
 fn obstacle_pose(o: &Obstacle, t: f64) -> Pose {
     let (center, yaw_deg) = o.placed_at(t);
-    crate::convert::yaw_pose(&Point3::from(center), yaw_deg.to_radians())
+    crate::convert::obstacle_pose(o, center, yaw_deg)
+}
+
+/// The collider of obstacle `o`'s shape, in its own frame; `None` for a
+/// mesh whose file was never read (validation keeps those out of a run).
+fn obstacle_collider(o: &Obstacle) -> Option<ColliderBuilder> {
+    Some(match &o.shape {
+        Shape::Box { size } => {
+            let h = size.map(|v| (0.5 * v) as f32);
+            ColliderBuilder::cuboid(h[0], h[1], h[2])
+        }
+        Shape::Sphere { radius } => ColliderBuilder::ball(*radius as f32),
+        Shape::Capsule { radius, height } => {
+            ColliderBuilder::capsule_z(0.5 * *height as f32, *radius as f32)
+        }
+        // Rapier's cylinders stand along y: turned onto the shape's z.
+        Shape::Cylinder { radius, height } => ColliderBuilder::cylinder(
+            0.5 * *height as f32,
+            *radius as f32,
+        )
+        .rotation(Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0)),
+        Shape::Mesh(m) => {
+            let mesh = crate::planning::solids::mesh_solid(m.data.as_ref()?);
+            ColliderBuilder::new(SharedShape::new(mesh.trimesh.clone()))
+        }
+    })
 }
 
 /// The twin's physical world.
@@ -205,17 +230,21 @@ impl TwinWorld {
         add_table(&mut world, &scene.table);
         let mut moving = Vec::new();
         for o in obstacles {
-            let h = o.size.map(|v| (0.5 * v) as f32);
-            let collider = ColliderBuilder::cuboid(h[0], h[1], h[2])
+            let Some(collider) = obstacle_collider(o) else {
+                continue;
+            };
+            let collider = collider
                 .collision_groups(groups(OBSTACLE, LINK | COLUMN | BODY))
                 .active_events(ActiveEvents::COLLISION_EVENTS);
             if !o.is_moving() {
-                world.insert(
+                let fixed = if o.tilt_deg == [0.0; 2] {
                     RigidBodyBuilder::fixed()
                         .translation(to_glam(&Point3::from(o.center)))
-                        .rotation(Vector::new(0.0, 0.0, o.yaw_deg.to_radians() as f32)),
-                    collider,
-                );
+                        .rotation(Vector::new(0.0, 0.0, o.yaw_deg.to_radians() as f32))
+                } else {
+                    RigidBodyBuilder::fixed().pose(obstacle_pose(o, 0.0))
+                };
+                world.insert(fixed, collider);
                 continue;
             }
             let (body, collider) = world.insert(
@@ -465,7 +494,7 @@ fn min_distance(pair: &ContactPair) -> f32 {
 
 fn add_table(world: &mut PhysicsWorld, table: &Table) {
     let solid = crate::planning::Solid::table(table);
-    let h = solid.cuboid.half_extents;
+    let h = solid.half_extents();
     world.insert(
         RigidBodyBuilder::fixed().translation(solid.pose.translation),
         ColliderBuilder::cuboid(h.x, h.y, h.z)

@@ -299,16 +299,17 @@ fn gen_is_reproducible_and_keeps_its_clearances() {
             .obstacles
             .iter()
             .map(|o| {
-                for v in o.size {
-                    assert!((0.02..=0.08).contains(&v), "size {:?}", o.size);
+                let size = o.shape.box_size().unwrap();
+                for v in size {
+                    assert!((0.02..=0.08).contains(&v), "size {size:?}");
                 }
                 assert!(
-                    (o.center[2] - 0.5 * o.size[2]).abs() < 1e-12,
+                    (o.center[2] - 0.5 * size[2]).abs() < 1e-12,
                     "stands on the table"
                 );
                 Rect {
                     c: [o.center[0], o.center[1]],
-                    h: [0.5 * o.size[0], 0.5 * o.size[1]],
+                    h: [0.5 * size[0], 0.5 * size[1]],
                     yaw: o.yaw_deg.to_radians(),
                 }
             })

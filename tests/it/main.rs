@@ -17,6 +17,7 @@ mod recording;
 mod resume;
 mod scene_fuzz;
 mod sensing;
+mod shapes;
 mod twin;
 mod urdf;
 mod util;

@@ -7,7 +7,7 @@ use crate::util::armtwin;
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{ArmGeometry, Discovery};
 use armtwin::record::Recorder;
-use armtwin::scene::{self, LoadedScene, Obstacle, SensorModel, Waypoint};
+use armtwin::scene::{self, LoadedScene, Obstacle, SensorModel, Shape, Waypoint};
 use armtwin::twin::sensor::Reading;
 use armtwin::twin::sensor_noise::Imperfection;
 use armtwin::twin::{self, RunOptions, Sensor, TwinWorld};
@@ -66,7 +66,7 @@ fn mover(size: [f64; 3], points: &[(f64, [f64; 3])]) -> Obstacle {
         .collect();
     Obstacle {
         center: path[0].center,
-        size,
+        shape: Shape::Box { size },
         path,
         ..Obstacle::default()
     }
@@ -124,7 +124,7 @@ fn the_proximity_sensor_sees_a_moving_wall_where_it_is_now() {
     let (arrived, _) = voxels(&s.sense(&b.geometry, b.home));
     let standing = Obstacle {
         center: there,
-        size,
+        shape: Shape::Box { size },
         ..Obstacle::default()
     };
     let (expected, _) =
@@ -160,7 +160,7 @@ fn the_object_sensor_reports_a_moving_box_where_it_was_seen() {
     let size = [0.02, 0.08, 0.08];
     let mut late = Obstacle {
         center: there,
-        size,
+        shape: Shape::Box { size },
         ..Obstacle::default()
     };
     late.appear = Some(5.0);
@@ -178,7 +178,7 @@ fn the_object_sensor_reports_a_moving_box_where_it_was_seen() {
     match s.sense(&b.geometry, b.home).discovery {
         Some(Discovery::Box(o)) => {
             assert_eq!(o.center, there);
-            assert_eq!(o.size, size);
+            assert_eq!(o.shape, Shape::Box { size });
             assert!(!o.is_moving(), "reported standing: {o:?}");
         }
         other => panic!("{other:?}"),

@@ -57,6 +57,13 @@ fn scenes() -> Vec<(&'static str, String)> {
             concat!(env!("CARGO_MANIFEST_DIR"), "/assets/oblique.png")
         ),
     );
+    let workcell = include_str!("../../scenes/workcell.toml").replace(
+        "\"../assets/meshes/vblock.stl\"",
+        &format!(
+            "{:?}",
+            concat!(env!("CARGO_MANIFEST_DIR"), "/assets/meshes/vblock.stl")
+        ),
+    );
     vec![
         ("seed", full),
         (
@@ -79,6 +86,7 @@ fn scenes() -> Vec<(&'static str, String)> {
         ),
         ("oblique", include_str!("../../scenes/oblique.toml").into()),
         ("photo", photo),
+        ("workcell", workcell),
     ]
 }
 
@@ -373,6 +381,10 @@ fn every_field_is_a_site() {
         "camera.model.resolution[0]",
         "camera.markers.table[1]",
         "obstacles.size[2]",
+        "obstacles.radius",
+        "obstacles.height",
+        "obstacles.scale",
+        "obstacles.rotation_deg[0]",
         "planner.max_expansions",
         "expect.max_placement_error_m",
     ] {

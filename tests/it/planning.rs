@@ -12,7 +12,7 @@ use armtwin::planning::{
     Lattice, Mpaa, Outcome, Planner, StateId, path_cost,
 };
 use armtwin::rng::Rng;
-use armtwin::scene::Obstacle;
+use armtwin::scene::{Obstacle, Shape};
 
 /// `goal` with its free-space table, searched towards `focus`, for the
 /// oracle's arm (empty-handed, as the twin makes them).
@@ -206,7 +206,9 @@ fn incremental_replans_match_astar_from_scratch(dstar: &mut dyn Planner, free_sp
                         p.y + rng.uniform(-0.05, 0.05),
                         p.z,
                     ],
-                    size: [0.06, 0.06, 0.06],
+                    shape: Shape::Box {
+                        size: [0.06, 0.06, 0.06],
+                    },
                     yaw_deg: 0.0,
                     ..Obstacle::default()
                 }))
@@ -238,7 +240,9 @@ fn every_edge_of_every_path_is_clear_when_checked_densely() {
         let mid = nalgebra::center(&pa, &pb);
         let mut boxes = vec![Obstacle {
             center: [mid.x, mid.y, mid.z],
-            size: [0.06, 0.06, 0.06],
+            shape: Shape::Box {
+                size: [0.06, 0.06, 0.06],
+            },
             yaw_deg: rng.uniform(0.0, 90.0),
             ..Obstacle::default()
         }];
@@ -272,10 +276,14 @@ fn every_edge_of_every_path_is_clear_when_checked_densely() {
                 geometry.parts(q, &mut parts);
                 for part in &parts {
                     for s in &solids {
-                        let d =
-                            parry3d::query::distance(&part.pose, part.shape(), &s.pose, &s.cuboid)
-                                .unwrap()
-                                .distance;
+                        let d = parry3d::query::distance(
+                            &part.pose,
+                            part.shape(),
+                            &s.pose,
+                            s.cuboid().unwrap(),
+                        )
+                        .unwrap()
+                        .distance;
                         assert!(
                             d >= 0.01 - 1e-4,
                             "case {case}: {:?} {d} m from an obstacle at t = {t}",
@@ -304,7 +312,9 @@ fn a_goal_behind_a_wall_is_unreachable_in_bounded_time() {
     // from negative to positive yaw gets past it.
     o.discover(&Discovery::Box(Obstacle {
         center: [0.6, 0.0, 0.5],
-        size: [1.0, 0.02, 2.0],
+        shape: Shape::Box {
+            size: [1.0, 0.02, 2.0],
+        },
         yaw_deg: 0.0,
         ..Obstacle::default()
     }));
@@ -355,7 +365,9 @@ fn dstar_lite_restarts_when_a_repair_would_cost_more() {
         let p = lattice.gripper(first.path[first.path.len() / 2]);
         let changes = o.discover(&Discovery::Box(Obstacle {
             center: [p.x, p.y, p.z],
-            size: [0.25, 0.25, 0.25],
+            shape: Shape::Box {
+                size: [0.25, 0.25, 0.25],
+            },
             yaw_deg: 0.0,
             ..Obstacle::default()
         }));

@@ -7,11 +7,10 @@ use armtwin::planning::ArmGeometry;
 use armtwin::planning::known_world::KnownSolid;
 use armtwin::record::{KNOWN_PIECE, Recorder};
 use armtwin::report::Level;
-use armtwin::scene::Obstacle;
+use armtwin::scene::{Obstacle, Shape};
 use armtwin::vision::calibrate;
 use nalgebra::Point3;
 use parry3d::math::{Pose, Vector};
-use parry3d::shape::{Cuboid, Shape};
 use std::collections::HashMap;
 use std::path::Path;
 use std::process::Command;
@@ -242,7 +241,7 @@ fn a_layout_run_records_the_layout_boxes() {
                 "{center:?} vs {o:?}"
             );
             assert!(
-                (half[k] - 0.5 * o.size[k]).abs() < 1e-6,
+                (half[k] - 0.5 * o.shape.box_size().unwrap()[k]).abs() < 1e-6,
                 "{half:?} vs {o:?}"
             );
         }
@@ -414,7 +413,9 @@ fn write_synthetic(path: &Path) {
     let mut loaded = armtwin::scene::load(&file).expect("the shipped scene loads");
     loaded.scene.obstacles.push(Obstacle {
         center: [0.30, 0.36, 0.05],
-        size: [0.06, 0.06, 0.10],
+        shape: Shape::Box {
+            size: [0.06, 0.06, 0.10],
+        },
         yaw_deg: 30.0,
         ..Obstacle::default()
     });
@@ -483,14 +484,11 @@ fn write_synthetic(path: &Path) {
             let solids: Vec<KnownSolid> = (0..count)
                 .map(|k| {
                     let c = Vector::new(
-                        (obstacle.center[0] - 0.5 * obstacle.size[0]) as f32,
+                        (obstacle.center[0] - 0.5 * obstacle.shape.box_size().unwrap()[0]) as f32,
                         obstacle.center[1] as f32 - 0.05 + voxel * (k % 10) as f32,
                         0.01 + voxel * (k / 10 + known_count / 20) as f32,
                     );
-                    let cuboid = Cuboid::new(Vector::splat(0.5 * voxel));
-                    let pose = Pose::from_translation(c);
-                    let aabb = cuboid.compute_aabb(&pose);
-                    KnownSolid { cuboid, pose, aabb }
+                    KnownSolid::new(Vector::splat(0.5 * voxel), Pose::from_translation(c))
                 })
                 .collect();
             rec.known(known_count, &solids, &vec![0.7; solids.len()]);

@@ -7,7 +7,7 @@
 use crate::util::armtwin;
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{ArmGeometry, Discovery, Part};
-use armtwin::scene::{self, Obstacle, SensorModel};
+use armtwin::scene::{self, Obstacle, SensorModel, Shape};
 use armtwin::twin::Sensor;
 use armtwin::twin::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
 use parry3d::math::Vector;
@@ -349,7 +349,9 @@ fn bench() -> Bench {
         table: s.table,
         wall: Obstacle {
             center: [g.x + 0.07, g.y, g.z],
-            size: [0.02, 0.08, 0.08],
+            shape: Shape::Box {
+                size: [0.02, 0.08, 0.08],
+            },
             yaw_deg: 0.0,
             ..Obstacle::default()
         },
@@ -635,7 +637,7 @@ fn the_perfect_sensors_known_surface_is_within_a_millimetre_of_the_true_one() {
                 b.wall.center[1] + rng.uniform(-0.02, 0.02),
                 b.wall.center[2] + rng.uniform(-0.02, 0.02),
             ],
-            size,
+            shape: Shape::Box { size },
             yaw_deg: rng.uniform(0.0, 90.0).round(),
             ..Obstacle::default()
         };
@@ -647,9 +649,9 @@ fn the_perfect_sensors_known_surface_is_within_a_millimetre_of_the_true_one() {
         }
         let solids: Vec<_> = known.live_solids().cloned().collect();
         assert!(!solids.is_empty(), "case {case}: nothing sensed");
-        let h_true = truth.cuboid.half_extents;
+        let h_true = truth.half_extents();
         for k in &solids {
-            let h = k.cuboid.half_extents;
+            let h = k.half_extents();
             for c in 0..8 {
                 let corner = Vector::new(
                     if c & 1 == 0 { -h.x } else { h.x },
@@ -679,7 +681,7 @@ fn the_perfect_sensors_known_surface_is_within_a_millimetre_of_the_true_one() {
             }
             let k = solids
                 .iter()
-                .map(|s| box_distance(p, s.cuboid.half_extents, &s.pose))
+                .map(|s| box_distance(p, s.half_extents(), &s.pose))
                 .fold(f32::INFINITY, f32::min);
             checked += 1;
             assert!(

@@ -5,7 +5,7 @@
 use armtwin::record::Recorder;
 use armtwin::report::{RunOutcome, RunReport};
 use armtwin::rng::Rng;
-use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
+use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel, Shape};
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision;
 use serde_json::Value;
@@ -184,7 +184,7 @@ fn random_layout(rng: &mut Rng) -> Vec<Obstacle> {
         if clear(a) && clear(b) {
             out.push(Obstacle {
                 center,
-                size,
+                shape: Shape::Box { size },
                 yaw_deg: 0.0,
                 ..Obstacle::default()
             });
@@ -321,7 +321,9 @@ fn the_planner_knows_only_what_the_sensor_reported() {
     // Far behind the base, beyond the arm's reach from any pose it takes.
     options.obstacles.push(Obstacle {
         center: [0.42, 0.58, 0.02],
-        size: [0.04, 0.02, 0.04],
+        shape: Shape::Box {
+            size: [0.04, 0.02, 0.04],
+        },
         yaw_deg: 0.0,
         ..Obstacle::default()
     });

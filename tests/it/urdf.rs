@@ -401,7 +401,7 @@ fn with_scene_adds_the_table_and_every_obstacle_as_fixed_links() {
         let urdf_rs::Geometry::Box { size } = &link.collision[0].geometry else {
             panic!("{name} is a box");
         };
-        assert_eq!(size.0, o.size);
+        assert_eq!(Some(size.0), o.shape.box_size());
         let j = robot.joints.iter().find(|j| j.child.link == name).unwrap();
         assert_eq!(j.joint_type, urdf_rs::JointType::Fixed);
         assert_eq!(j.parent.link, ROOT);

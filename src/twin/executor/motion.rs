@@ -258,10 +258,7 @@ impl Executor<'_> {
         let now = self.cell.world.time();
         for (i, o) in self.cell.options.obstacles.iter().enumerate() {
             if o.is_moving() {
-                let at = o
-                    .pose_at(now)
-                    .map(|(c, yaw_deg)| (Point3::from(c), yaw_deg.to_radians()));
-                self.rec.moving_obstacle(i, at, o.size.map(|s| 0.5 * s));
+                self.rec.moving_obstacle(i, o, o.pose_at(now));
             }
         }
         let error =
