@@ -544,6 +544,21 @@ pub fn fingerprint(bytes: &[u8]) -> String {
     format!("{:016x}", crate::rng::fnv1a(bytes))
 }
 
+/// What the obstacles of `s` are, as the summary line names them:
+/// `boxes`, or the shapes drawn (`box/cylinder obstacles`) and their tilt.
+fn obstacles_of(s: &SweepSpec) -> String {
+    if s.shapes == [generate::ShapeKind::Box] && s.tilt_deg == 0.0 {
+        return "boxes".into();
+    }
+    let names: Vec<&str> = s.shapes.iter().map(|k| k.name()).collect();
+    let tilt = if s.tilt_deg > 0.0 {
+        format!(" tilted up to {} deg", s.tilt_deg)
+    } else {
+        String::new()
+    };
+    format!("{} obstacles{tilt}", names.join("/"))
+}
+
 impl fmt::Display for SweepResult {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = &self.sweep;
@@ -552,12 +567,13 @@ impl fmt::Display for SweepResult {
             .map_or(String::new(), |sh| format!(", shard {sh}"));
         writeln!(
             f,
-            "sweep {}: {} layouts (seeds {}-{}{part}) of {} boxes {} m, clearance {} m{}{}; {} sensor",
+            "sweep {}: {} layouts (seeds {}-{}{part}) of {} {} {} m, clearance {} m{}{}; {} sensor",
             s.scene,
             s.layouts,
             s.seed,
             s.seed.wrapping_add(s.layouts.saturating_sub(1) as u64),
             s.obstacles,
+            obstacles_of(s),
             s.size,
             s.clearance,
             s.near_path

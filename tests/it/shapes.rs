@@ -237,3 +237,340 @@ fn every_shapes_known_surface_keeps_its_stated_bound() {
     assert!(!failed, "{}", report.join("\n"));
     eprintln!("{}", report.join("\n"));
 }
+
+/// The obstacle block that replaces the seed scene's wall.
+const WALL: &str =
+    "[[obstacles]]\ncenter = [0.20, 0.13, 0.06]\nsize = [0.04, 0.16, 0.12]\nyaw_deg = 0.0\n";
+
+/// The seed scene with `obstacles` (TOML) in place of its wall, written to
+/// `dir` with `files` beside it.
+fn seed_with(dir: &Path, obstacles: &str, files: &[(&str, &[u8])]) -> std::path::PathBuf {
+    assert!(SEED.contains(WALL));
+    for (name, bytes) in files {
+        std::fs::write(dir.join(name), bytes).unwrap();
+    }
+    let path = dir.join("s.toml");
+    std::fs::write(&path, SEED.replacen(WALL, obstacles, 1)).unwrap();
+    path
+}
+
+/// A binary STL of `triangles`.
+fn binary_stl(triangles: &[[[f32; 3]; 3]]) -> Vec<u8> {
+    let mut out = vec![b' '; 80];
+    out.extend_from_slice(&(triangles.len() as u32).to_le_bytes());
+    for t in triangles {
+        out.extend_from_slice(&[0u8; 12]);
+        for p in t {
+            for c in p {
+                out.extend_from_slice(&c.to_le_bytes());
+            }
+        }
+        out.extend_from_slice(&[0u8; 2]);
+    }
+    out
+}
+
+/// The bad-input contract: exit 2, one line naming the file and `field`,
+/// no panic, nothing on stdout.
+fn refused(scene: &Path, field: &str) -> String {
+    let out = crate::util::armtwin(&["run", scene.to_str().unwrap(), "--no-record", "--json"]);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(out.stdout.is_empty(), "{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("backtrace"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err:?}");
+    assert!(
+        err.contains("s.toml") && err.contains(field),
+        "{field}: {err}"
+    );
+    err
+}
+
+#[test]
+fn bad_shapes_and_meshes_are_one_line_naming_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let o = |body: &str| format!("[[obstacles]]\ncenter = [0.2, 0.13, 0.06]\n{body}\n");
+    let cases: Vec<(String, &str, &str)> = vec![
+        (
+            o("shape = \"cone\"\nradius = 0.02"),
+            "obstacles[0]",
+            "unknown shape",
+        ),
+        (
+            o("shape = \"sphere\"\nsize = [0.1, 0.1, 0.1]"),
+            "obstacles[0]",
+            "has no `size`",
+        ),
+        (
+            o("shape = \"cylinder\"\nradius = 0.02"),
+            "obstacles[0]",
+            "missing field `height`",
+        ),
+        (
+            o("shape = \"sphere\"\nradius = 0.0"),
+            "obstacles[0].radius",
+            "> 0",
+        ),
+        (
+            o("shape = \"capsule\"\nradius = 0.02\nheight = 0.0"),
+            "obstacles[0].height",
+            "> 0",
+        ),
+        (
+            o("size = [0.1, 0.1, 0.1]\nrotation_deg = [0.0, 10.0, 5.0]\nyaw_deg = 5.0"),
+            "obstacles[0]",
+            "both given",
+        ),
+        (
+            o("size = [0.1, 0.1, 0.1]\nrotation_deg = [0.0, 1e9, 5.0]"),
+            "obstacles[0].rotation_deg[1]",
+            "between",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"missing.stl\""),
+            "obstacles[0].mesh",
+            "missing.stl",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"notes.txt\""),
+            "obstacles[0].mesh",
+            "not an STL or OBJ",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"empty.stl\""),
+            "obstacles[0].mesh",
+            "no triangles",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"flat.stl\""),
+            "obstacles[0].mesh",
+            "degenerate",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"nan.stl\""),
+            "obstacles[0].mesh",
+            "not finite",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"garbage.stl\""),
+            "obstacles[0].mesh",
+            "cannot read as a mesh",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"vblock.stl\"\nscale = 0.0"),
+            "obstacles[0].scale[0]",
+            "> 0",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"vblock.stl\""),
+            "obstacles[0].scale",
+            "millimetres",
+        ),
+        (
+            o("shape = \"mesh\"\nmesh = \"huge.stl\""),
+            "obstacles[0].mesh",
+            "at most 200000",
+        ),
+    ];
+    let tri = [[0.0, 0.0, 0.0], [0.1, 0.0, 0.0], [0.0, 0.1, 0.0]];
+    let huge: Vec<[[f32; 3]; 3]> = (0..200_001)
+        .map(|i| {
+            let x = (i % 1000) as f32 * 1e-4;
+            let y = (i / 1000) as f32 * 1e-4;
+            [[x, y, 0.0], [x + 1e-4, y, 0.0], [x, y + 1e-4, 0.0]]
+        })
+        .collect();
+    let files: Vec<(&str, Vec<u8>)> = vec![
+        ("notes.txt", b"not a mesh".to_vec()),
+        ("empty.stl", binary_stl(&[])),
+        ("flat.stl", binary_stl(&[[[0.0; 3], [0.1, 0.0, 0.0], [0.2, 0.0, 0.0]]])),
+        (
+            "nan.stl",
+            b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 nan\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid x\n".to_vec(),
+        ),
+        ("garbage.stl", vec![7u8; 300]),
+        ("vblock.stl", std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl")).unwrap()),
+        ("huge.stl", binary_stl(&huge)),
+        ("ok.stl", binary_stl(&[tri])),
+    ];
+    let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (*n, b.as_slice())).collect();
+    for (obstacles, field, says) in &cases {
+        let scene = seed_with(d, obstacles, &files);
+        let err = refused(&scene, field);
+        assert!(err.contains(says), "{obstacles}: {err}");
+    }
+}
+
+#[test]
+fn every_shape_reads_and_writes_back_as_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl");
+    let text = format!(
+        "[[obstacles]]\ncenter = [0.1, 0.2, 0.03]\nsize = [0.02, 0.04, 0.06]\nyaw_deg = 15.0\n\n\
+         [[obstacles]]\ncenter = [0.1, 0.2, 0.05]\nshape = \"cylinder\"\nradius = 0.02\nheight = 0.1\nrotation_deg = [10.0, -5.0, 30.0]\n\n\
+         [[obstacles]]\ncenter = [0.2, 0.2, 0.03]\nshape = \"sphere\"\nradius = 0.03\nyaw_deg = 0.0\n\n\
+         [[obstacles]]\ncenter = [0.3, 0.2, 0.03]\nshape = \"capsule\"\nradius = 0.01\nheight = 0.04\nyaw_deg = 0.0\n\n\
+         [[obstacles]]\ncenter = [0.3, 0.1, 0.0]\nshape = \"mesh\"\nmesh = {:?}\nscale = 0.001\nyaw_deg = 90.0\n",
+        stl.display().to_string()
+    );
+    let layout = scene::parse_layout_in(&text, dir.path()).unwrap();
+    let names: Vec<&str> = layout.obstacles.iter().map(|o| o.shape.name()).collect();
+    assert_eq!(names, ["box", "cylinder", "sphere", "capsule", "mesh"]);
+    assert_eq!(layout.obstacles[1].tilt_deg, [10.0, -5.0]);
+    assert_eq!(layout.obstacles[1].yaw_deg, 30.0);
+    let data = layout.obstacles[4].shape.mesh().unwrap();
+    assert!(data.closed && data.triangles.len() == 24, "{data:?}");
+    assert!((data.upper[2] - 0.06).abs() < 1e-6, "{:?}", data.upper);
+    let written = armtwin::batch::generate::to_toml(&layout);
+    assert_eq!(written, text);
+}
+
+/// One obstacle of each shape in the seed scene's way, as a layout run by
+/// every sensor: each places the body without touching anything, and the
+/// object sensor reports each shape as it is (its known solids are the
+/// true shapes).
+#[test]
+fn every_shape_in_the_way_is_avoided_by_every_sensor() {
+    let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl");
+    let layouts = [
+        "shape = \"cylinder\"\ncenter = [0.20, 0.13, 0.08]\nradius = 0.03\nheight = 0.16\n".to_string(),
+        "shape = \"sphere\"\ncenter = [0.20, 0.13, 0.05]\nradius = 0.05\n".into(),
+        "shape = \"capsule\"\ncenter = [0.20, 0.13, 0.09]\nradius = 0.025\nheight = 0.13\n".into(),
+        "center = [0.20, 0.13, 0.06]\nsize = [0.04, 0.16, 0.12]\nrotation_deg = [20.0, 0.0, 10.0]\n".into(),
+        format!(
+            "shape = \"mesh\"\nmesh = {:?}\nscale = [0.001, 0.0015, 0.002]\ncenter = [0.20, 0.13, 0.0]\n",
+            stl.display().to_string()
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (k, body) in layouts.iter().enumerate() {
+        let layout = dir.path().join(format!("l{k}.toml"));
+        std::fs::write(&layout, format!("[[obstacles]]\n{body}")).unwrap();
+        for sensor in ["proximity", "object", "contact"] {
+            let out = crate::util::armtwin(&[
+                "run",
+                "scenes/seed.toml",
+                "--obstacles",
+                layout.to_str().unwrap(),
+                "--sensor",
+                sensor,
+                "--no-record",
+                "--json",
+            ]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            let report: serde_json::Value = serde_json::from_slice(&out.stdout)
+                .unwrap_or_else(|e| panic!("{body} {sensor}: {e}: {err}"));
+            assert_eq!(report["outcome"], "placed", "{body} {sensor}: {report}");
+            assert_eq!(report["collisions"], 0, "{body} {sensor}");
+            if sensor != "contact" {
+                assert_eq!(report["discovered_obstacles"], 1, "{body} {sensor}");
+            }
+        }
+    }
+}
+
+/// `gen --shapes --tilt --mesh` draws every shape asked for, tilted within
+/// the bound, standing on the table, each layout read back as written;
+/// without the flags a seed gives the layout it gave before shapes.
+#[test]
+fn gen_draws_every_shape_asked_for() {
+    let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl");
+    let mut seen = std::collections::BTreeSet::new();
+    for seed in 0..40 {
+        let out = crate::util::armtwin(&[
+            "gen",
+            "--obstacles",
+            "3",
+            "--seed",
+            &seed.to_string(),
+            "--size",
+            "0.04..0.1",
+            "--shapes",
+            "box,cylinder,sphere,capsule,mesh",
+            "--mesh",
+            stl.to_str().unwrap(),
+            "--tilt",
+            "30",
+        ]);
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let layout = scene::parse_layout(&text).unwrap();
+        assert_eq!(
+            armtwin::batch::generate::to_toml(&layout),
+            text.split_once('\n').unwrap().1
+        );
+        for o in &layout.obstacles {
+            seen.insert(o.shape.name());
+            assert!(o.tilt_deg.iter().all(|t| t.abs() <= 30.0), "{o:?}");
+            let (lo, hi) = armtwin::planning::footprint::tilted_bounds(o);
+            let bottom = o.center[2] + lo[2];
+            assert!(
+                (0.0..=0.0011).contains(&bottom),
+                "{o:?}: bottom at {bottom}"
+            );
+            let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+            assert!(extent <= 0.1 * 1.8, "{o:?}: {extent}");
+        }
+    }
+    assert_eq!(seen.len(), 5, "{seen:?}");
+    // The same seed without the new flags: boxes only, as before.
+    let plain = crate::util::armtwin(&["gen", "--obstacles", "3", "--seed", "7"]);
+    let text = String::from_utf8(plain.stdout).unwrap();
+    assert!(
+        !text.contains("shape") && !text.contains("rotation_deg"),
+        "{text}"
+    );
+}
+
+/// `urdf --with-scene` writes each shape as itself (a capsule as a
+/// cylinder and two spheres, a mesh as its file at its scale), at the
+/// obstacle's rotation.
+#[test]
+fn the_urdf_has_every_shape_as_itself() {
+    let loaded = scene::load(Path::new("scenes/workcell.toml")).unwrap();
+    let options = armtwin::export::urdf::UrdfOptions { with_scene: true };
+    let text =
+        armtwin::export::urdf::to_string(&armtwin::export::urdf::robot(&loaded.scene, options))
+            .unwrap();
+    let robot = urdf_rs::read_from_string(&text).unwrap();
+    let link = |i: usize| {
+        let name = format!("obstacle_{i}");
+        let l = robot.links.iter().find(|l| l.name == name).unwrap();
+        let j = robot.joints.iter().find(|j| j.child.link == name).unwrap();
+        (l.collision.clone(), j.origin.clone())
+    };
+    let (c, _) = link(0);
+    assert!(
+        matches!(c[0].geometry, urdf_rs::Geometry::Cylinder { radius, length } if radius == 0.035 && length == 0.20),
+        "{c:?}"
+    );
+    let (c, origin) = link(1);
+    assert!(
+        matches!(c[0].geometry, urdf_rs::Geometry::Box { .. }),
+        "{c:?}"
+    );
+    let rpy = origin.rpy.0;
+    assert!(
+        (rpy[0] - 25f64.to_radians()).abs() < 1e-12 && rpy[1] == 0.0,
+        "{rpy:?}"
+    );
+    assert!((rpy[2] - 30f64.to_radians()).abs() < 1e-12, "{rpy:?}");
+    let (c, _) = link(2);
+    let urdf_rs::Geometry::Mesh { filename, scale } = &c[0].geometry else {
+        panic!("{c:?}");
+    };
+    assert!(
+        Path::new(filename).is_absolute() && Path::new(filename).is_file(),
+        "{filename}"
+    );
+    assert_eq!(scale.as_ref().map(|s| s.0), Some([0.001; 3]));
+}
