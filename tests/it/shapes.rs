@@ -574,3 +574,65 @@ fn the_urdf_has_every_shape_as_itself() {
     );
     assert_eq!(scale.as_ref().map(|s| s.0), Some([0.001; 3]));
 }
+
+/// A shape of each kind crossing the way as `scenes/crossing.toml`'s box
+/// does (its path, a tilt): every sensor's run ends without a collision,
+/// and the recording of each is one Rerun verifies.
+#[test]
+fn every_shape_moves() {
+    let crossing = include_str!("../../scenes/crossing.toml");
+    let from = "size = [0.05, 0.05, 0.12]\n";
+    assert!(crossing.contains(from));
+    let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl");
+    let shapes = [
+        "shape = \"cylinder\"\nradius = 0.025\nheight = 0.12\nrotation_deg = [10.0, 0.0, 0.0]\n"
+            .to_string(),
+        "shape = \"sphere\"\nradius = 0.04\n".into(),
+        "shape = \"capsule\"\nradius = 0.025\nheight = 0.07\n".into(),
+        format!(
+            "shape = \"mesh\"\nmesh = {:?}\nscale = 0.0008\n",
+            stl.display().to_string()
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    let rerun = crate::util::outside_tool(
+        crate::util::rerun_cli(),
+        "the rerun CLI (pip install rerun-sdk of the pinned version; RERUN_VENV)",
+    );
+    for (k, shape) in shapes.iter().enumerate() {
+        let scene = dir.path().join(format!("moving{k}.toml"));
+        std::fs::write(&scene, crossing.replacen(from, shape, 1)).unwrap();
+        for sensor in ["proximity", "object"] {
+            let rrd = dir.path().join(format!("moving{k}-{sensor}.rrd"));
+            let out = crate::util::armtwin(&[
+                "run",
+                scene.to_str().unwrap(),
+                "--sensor",
+                sensor,
+                "--save",
+                rrd.to_str().unwrap(),
+                "--json",
+            ]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            let report: serde_json::Value = serde_json::from_slice(&out.stdout)
+                .unwrap_or_else(|e| panic!("{shape} {sensor}: {e}: {err}"));
+            assert_eq!(report["collisions"], 0, "{shape} {sensor}: {report}");
+            assert_eq!(
+                report["discovered_obstacles"], 1,
+                "{shape} {sensor}: {report}"
+            );
+            if let Some(cli) = &rerun {
+                let verify = std::process::Command::new(cli)
+                    .args(["rrd", "verify"])
+                    .arg(&rrd)
+                    .output()
+                    .unwrap();
+                assert!(
+                    verify.status.success(),
+                    "{}",
+                    String::from_utf8_lossy(&verify.stderr)
+                );
+            }
+        }
+    }
+}
