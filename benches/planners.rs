@@ -6,7 +6,7 @@
 //! `pathfinding` crate's on the same lattice and oracle, and what the
 //! planner's knowledge of a sensed surface costs: a proximity reading, and
 //! a clearance query against the surface patches beside the same voxels
-//! known whole.
+//! known whole, and against an obstacle of each shape.
 //!
 //!     cargo bench --bench planners
 //!
@@ -616,8 +616,107 @@ fn surface_cost(c: &mut Criterion, loaded: &LoadedScene) {
     group.finish();
 }
 
+/// What a clearance query costs against an obstacle of each shape the
+/// object sensor reports (the seed scene's wall made each shape, of about
+/// its size), beside the same query against the upright box: 400
+/// configurations along the path, with the table, side by side in one
+/// group so that their ratios can be read off.
+fn shape_clearance(c: &mut Criterion, loaded: &LoadedScene) {
+    use armtwin::scene::{MeshRef, Shape};
+    let arm = Arm::from_spec(&loaded.scene.arm);
+    let geometry = ArmGeometry::new(&arm, loaded.scene.arm.tool_length);
+    let path = sensing_path(loaded);
+    let wall = loaded.scene.obstacles[0].clone();
+    let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl");
+    let vblock = scene::mesh::load(&stl, [0.0016; 3]).expect("the shipped V-block reads");
+    let shaped = |shape: Shape, tilt: [f64; 2], z: f64| Obstacle {
+        center: [wall.center[0], wall.center[1], z],
+        shape,
+        tilt_deg: tilt,
+        ..wall.clone()
+    };
+    let cases = [
+        ("box", wall.clone()),
+        (
+            "tilted box",
+            Obstacle {
+                tilt_deg: [20.0, 10.0],
+                ..wall.clone()
+            },
+        ),
+        (
+            "cylinder",
+            shaped(
+                Shape::Cylinder {
+                    radius: 0.05,
+                    height: 0.12,
+                },
+                [0.0; 2],
+                0.06,
+            ),
+        ),
+        (
+            "sphere",
+            shaped(Shape::Sphere { radius: 0.06 }, [0.0; 2], 0.06),
+        ),
+        (
+            "capsule",
+            shaped(
+                Shape::Capsule {
+                    radius: 0.04,
+                    height: 0.06,
+                },
+                [0.0; 2],
+                0.07,
+            ),
+        ),
+        (
+            "mesh (V-block, 24 triangles)",
+            shaped(
+                Shape::Mesh(MeshRef {
+                    file: "vblock.stl".into(),
+                    scale: [0.0016; 3],
+                    data: Some(std::sync::Arc::new(vblock)),
+                    resolved: None,
+                }),
+                [0.0; 2],
+                0.0,
+            ),
+        ),
+    ];
+    let mut rng = armtwin::rng::Rng::new(35);
+    let configs: Vec<Vec<Part>> = (0..400)
+        .map(|k| {
+            let q = path[k % path.len()];
+            let q = Joints::new(
+                q.yaw + rng.uniform(-0.1, 0.1),
+                q.shoulder + rng.uniform(-0.1, 0.1),
+                q.elbow + rng.uniform(-0.1, 0.1),
+            );
+            let mut parts = Vec::new();
+            geometry.parts(q, &mut parts);
+            parts
+        })
+        .collect();
+    let mut group = c.benchmark_group("clearance by shape");
+    for (name, o) in cases {
+        let mut world = KnownWorld::new(&loaded.scene.table);
+        world.add(&Discovery::Box(o));
+        group.bench_function(format!("400 clearance queries, {name}"), |b| {
+            b.iter(|| {
+                configs
+                    .iter()
+                    .map(|parts| world.solid_set().clearance(parts, 0.2, TableRule::Include))
+                    .sum::<f32>()
+            })
+        });
+    }
+    group.finish();
+}
+
 fn bench(c: &mut Criterion) {
     let (loaded, calibration) = load("seed");
+    shape_clearance(c, &loaded);
     surface_cost(c, &loaded);
     target_table();
     expansion_table();

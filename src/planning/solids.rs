@@ -12,7 +12,7 @@ use nalgebra::Point3;
 use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose, Vector};
 use parry3d::partitioning::{Bvh, BvhNode};
-use parry3d::query::{ClosestPoints, PointQuery};
+use parry3d::query::PointQuery;
 use parry3d::shape::{Ball, Capsule, Cuboid, Cylinder, Shape, TriMesh, TriMeshFlags};
 use std::ops::Range;
 use std::sync::Arc;
@@ -397,9 +397,9 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
             };
             (d - radius - capsule.radius).max(0.0)
         }
-        SolidShape::Cylinder(cylinder) => general_distance(part, s, cylinder, limit),
+        SolidShape::Cylinder(cylinder) => cylinder_distance(part, s, cylinder),
         SolidShape::Mesh(mesh) => {
-            let d = general_distance(part, s, &mesh.trimesh, limit);
+            let d = mesh_distance(part, s, &mesh.trimesh, limit);
             // Clear of a closed mesh's surface, a part is wholly inside or
             // wholly outside it: one point of it tells which.
             let on_part = match core_of(part).0 {
@@ -492,22 +492,162 @@ pub fn box_box_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> f32 {
     edges_to(ha, pa, hb, pb).min(edges_to(hb, pb, ha, pa))
 }
 
-/// How much is taken off parry's distance to a cylinder or a mesh, so
-/// that an answer a little above the truth cannot show room that is not
-/// there (the shapes test holds parry's answers within it).
-pub const GENERAL_DISTANCE_SLACK: f32 = 0.0005;
+/// The distance from point `p` to a solid cylinder about `y` (parry's) of
+/// `radius` and `half_height`, in the cylinder's frame.
+fn point_cylinder_distance(p: Vector, radius: f32, half_height: f32) -> f32 {
+    let radial = (p.x.hypot(p.z) - radius).max(0.0);
+    let axial = (p.y.abs() - half_height).max(0.0);
+    radial.hypot(axial)
+}
 
-/// parry's distance between a part and a solid of `shape` (a cylinder, a
-/// mesh's surface), less [`GENERAL_DISTANCE_SLACK`]; contact when parry
-/// cannot answer.
-fn general_distance(part: &Part, s: &Solid, shape: &dyn Shape, limit: f32) -> f32 {
-    match parry3d::query::closest_points(&part.pose, part.shape(), &s.pose, shape, limit) {
-        Ok(ClosestPoints::WithinMargin(a, b)) => {
-            ((a - b).length() - GENERAL_DISTANCE_SLACK).max(0.0)
+/// Distance between a part and a cylinder. A link's is exact: along the
+/// link's axis the distance to a convex solid is a convex function, whose
+/// minimum a golden-section search finds to a micrometre. The carried
+/// body's is a lower bound, the larger of two: to the capsule about the
+/// cylinder's axis (exact beside it) and to the box around it (exact
+/// above or below it). Not parry's: its cylinder distance overstated the
+/// gap by a millimetre in our tests (`cylinder_clearance_never_overstates_the_gap`).
+fn cylinder_distance(part: &Part, s: &Solid, cylinder: &Cylinder) -> f32 {
+    let (r, h) = (cylinder.radius, cylinder.half_height);
+    match &part.shape {
+        PartShape::Capsule(c) => {
+            let a = s
+                .pose
+                .inverse_transform_point(part.pose.transform_point(c.segment.a));
+            let b = s
+                .pose
+                .inverse_transform_point(part.pose.transform_point(c.segment.b));
+            let f = |t: f32| point_cylinder_distance(a + (b - a) * t, r, h);
+            const PHI: f32 = 0.618_034;
+            let (mut lo, mut hi) = (0.0f32, 1.0f32);
+            let (mut x1, mut x2) = (hi - PHI * (hi - lo), lo + PHI * (hi - lo));
+            let (mut f1, mut f2) = (f(x1), f(x2));
+            let steps = ((b - a).length() / 1e-6).max(1.0).log(1.0 / PHI).ceil() as usize;
+            for _ in 0..steps.min(60) {
+                if f1 <= f2 {
+                    hi = x2;
+                    (x2, f2) = (x1, f1);
+                    x1 = hi - PHI * (hi - lo);
+                    f1 = f(x1);
+                } else {
+                    lo = x1;
+                    (x1, f1) = (x2, f2);
+                    x2 = lo + PHI * (hi - lo);
+                    f2 = f(x2);
+                }
+            }
+            let best = f1.min(f2).min(f(0.0)).min(f(1.0));
+            (best - c.radius - 1e-6).max(0.0)
         }
-        Ok(ClosestPoints::Disjoint) => limit,
-        _ => 0.0,
+        PartShape::Cuboid(c) => {
+            let axis_a = s.pose.transform_point(Vector::new(0.0, -h, 0.0));
+            let axis_b = s.pose.transform_point(Vector::new(0.0, h, 0.0));
+            let to_box = |p: Vector| part.pose.inverse_transform_point(p);
+            let capsule = segment_box_distance(to_box(axis_a), to_box(axis_b), c.half_extents) - r;
+            let around =
+                box_box_distance(c.half_extents, &part.pose, Vector::new(r, h, r), &s.pose);
+            capsule.max(around).max(0.0)
+        }
     }
+}
+
+/// The distance between segment `[p, q]` and triangle `t`: 0 where the
+/// segment crosses it, else the nearest of the segment to the triangle's
+/// edges and of its ends to the triangle (Ericson's closest point on a
+/// triangle), each exact.
+fn segment_triangle_distance(p: Vector, q: Vector, t: &parry3d::shape::Triangle) -> f32 {
+    let (a, b, c) = (t.a, t.b, t.c);
+    let n = (b - a).cross(c - a);
+    let (dp, dq) = ((p - a).dot(n), (q - a).dot(n));
+    if dp * dq <= 0.0 && dp != dq {
+        let x = p + (q - p) * (dp / (dp - dq));
+        let inside = [(a, b), (b, c), (c, a)]
+            .iter()
+            .all(|&(u, v)| (v - u).cross(x - u).dot(n) >= 0.0);
+        if inside {
+            return 0.0;
+        }
+    }
+    let edges = [(a, b), (b, c), (c, a)]
+        .iter()
+        .map(|&(u, v)| segment_segment_distance(p, q, u, v))
+        .fold(f32::INFINITY, f32::min);
+    let ends = [p, q]
+        .iter()
+        .map(|&x| (t.project_local_point(x, true).point - x).length())
+        .fold(f32::INFINITY, f32::min);
+    edges.min(ends)
+}
+
+/// The distance between a box (half extents `h`, centred at the origin)
+/// and triangle `t` in the box's frame: two convex polytopes' nearest
+/// points lie on an edge of one of them, so the nearest of the box's
+/// edges to the triangle and of the triangle's edges to the box.
+fn box_triangle_distance(h: Vector, t: &parry3d::shape::Triangle) -> f32 {
+    let corner = |k: usize| {
+        Vector::new(
+            if k & 1 == 0 { -h.x } else { h.x },
+            if k & 2 == 0 { -h.y } else { h.y },
+            if k & 4 == 0 { -h.z } else { h.z },
+        )
+    };
+    let mut best = [(t.a, t.b), (t.b, t.c), (t.c, t.a)]
+        .iter()
+        .map(|&(u, v)| segment_box_distance(u, v, h))
+        .fold(f32::INFINITY, f32::min);
+    for k in 0..8 {
+        for bit in [1, 2, 4] {
+            if k & bit == 0 && best > 0.0 {
+                best = best.min(segment_triangle_distance(corner(k), corner(k | bit), t));
+            }
+        }
+    }
+    best
+}
+
+/// The distance between a part and a mesh's surface, exact: the mesh's
+/// own tree of triangles searched for the nearest, each triangle's
+/// distance to the link's segment or the body's box worked out in closed
+/// form (less a micrometre). Not parry's: its distances between convex
+/// shapes can overstate the gap (see [`cylinder_distance`]).
+fn mesh_distance(part: &Part, s: &Solid, trimesh: &TriMesh, limit: f32) -> f32 {
+    let to_mesh = s.pose.inv_mul(&part.pose);
+    let (aabb, radius) = match &part.shape {
+        PartShape::Capsule(c) => (
+            Aabb::from_points([
+                to_mesh.transform_point(c.segment.a),
+                to_mesh.transform_point(c.segment.b),
+            ]),
+            c.radius,
+        ),
+        PartShape::Cuboid(c) => (c.compute_aabb(&to_mesh), 0.0),
+    };
+    let to_part = part.pose.inv_mul(&s.pose);
+    let leaf = |i: u32, _limit: f32| {
+        let t = trimesh.triangle(i);
+        let d = match &part.shape {
+            PartShape::Capsule(c) => segment_triangle_distance(
+                to_mesh.transform_point(c.segment.a),
+                to_mesh.transform_point(c.segment.b),
+                &t,
+            ),
+            PartShape::Cuboid(c) => {
+                let local = parry3d::shape::Triangle::new(
+                    to_part.transform_point(t.a),
+                    to_part.transform_point(t.b),
+                    to_part.transform_point(t.c),
+                );
+                box_triangle_distance(c.half_extents, &local)
+            }
+        };
+        Some(d - radius)
+    };
+    let found = trimesh.bvh().find_best(
+        limit,
+        |node, _| aabb_gap(&aabb, &node.aabb()) - radius,
+        leaf,
+    );
+    found.map_or(limit, |(_, d)| (d - 1e-6).clamp(0.0, limit))
 }
 
 /// The distance between segments `[p, q]` and `[a, b]` (Ericson,
@@ -652,6 +792,7 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
     use parry3d::math::Rot3;
+    use parry3d::shape::Capsule;
 
     /// The upright box-box distance, over separated, overlapping and
     /// crossing pairs, against an independent reference: the nearest of
@@ -724,6 +865,172 @@ mod tests {
             apart > 100 && meeting > 50,
             "{apart} apart, {meeting} meeting"
         );
+    }
+
+    /// A link (a capsule) against a cylinder at any rotation: what the
+    /// planner reads is never above the distance from points along the
+    /// link's axis to the cylinder (each exact) less the link's radius, a
+    /// sampled minimum that is itself at or above the truth.
+    #[test]
+    fn cylinder_clearance_never_overstates_the_gap() {
+        let mut rng = Rng::new(36);
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        let mut worst = f32::NEG_INFINITY;
+        for _ in 0..2000 {
+            let axis = Vector::new(r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
+            let axis = if axis.length() > 1e-3 {
+                axis.normalize()
+            } else {
+                Vector::Z
+            };
+            let (radius, height) = (r(0.01, 0.08), r(0.02, 0.2));
+            let o = Obstacle {
+                center: [0.0, 0.0, 0.0],
+                shape: ObstacleShape::Cylinder {
+                    radius: f64::from(radius),
+                    height: f64::from(height),
+                },
+                yaw_deg: f64::from(r(-180.0, 180.0)),
+                tilt_deg: [f64::from(r(-90.0, 90.0)), f64::from(r(-90.0, 90.0))],
+                ..Obstacle::default()
+            };
+            let solid = Solid::from_obstacle(&o);
+            let a = Vector::new(r(-0.3, 0.3), r(-0.3, 0.3), r(-0.3, 0.3));
+            let b = a + axis * r(0.05, 0.4);
+            let link = r(0.005, 0.03);
+            let part = Part {
+                kind: crate::planning::PartKind::UpperArm,
+                shape: PartShape::Capsule(Capsule::new(a, b, link)),
+                pose: Pose::IDENTITY,
+            };
+            let ours = distance(&part, &part.aabb(), &solid, 10.0);
+            let to_cylinder = |p: Vector| {
+                let local = crate::convert::obstacle_pose(&o, o.center, o.yaw_deg)
+                    .inverse_transform_point(p);
+                let radial = (local.x.hypot(local.y) - radius).max(0.0);
+                let axial = (local.z.abs() - 0.5 * height).max(0.0);
+                radial.hypot(axial)
+            };
+            let sampled = (0..=2000)
+                .map(|k| to_cylinder(a + (b - a) * (k as f32 / 2000.0)))
+                .fold(f32::INFINITY, f32::min);
+            let reference = (sampled - link).max(0.0);
+            worst = worst.max(ours - reference);
+            assert!(
+                ours <= reference + 1e-5,
+                "{ours} above {reference}: {o:?} {a:?} {b:?}"
+            );
+        }
+        assert!(
+            worst > -0.002,
+            "never within 2 mm of the reference: {worst}"
+        );
+    }
+
+    /// A link and the carried body against a mesh (an open one: its
+    /// surface alone) at any pose: the exact triangle distance is never
+    /// above a dense sampling of the part's surface against the triangles
+    /// (each exact), and within a millimetre of it.
+    #[test]
+    fn mesh_clearance_is_the_nearest_triangle() {
+        use crate::scene::mesh;
+        let mut rng = Rng::new(37);
+        // A wavy open sheet of 200 triangles.
+        let mut v = Vec::new();
+        for i in 0..11 {
+            for j in 0..11 {
+                let (x, y) = (i as f32 * 0.02 - 0.1, j as f32 * 0.02 - 0.1);
+                v.push([x, y, 0.02 * (8.0 * x).sin() * (6.0 * y).cos()]);
+            }
+        }
+        let mut f = Vec::new();
+        for i in 0..10u64 {
+            for j in 0..10u64 {
+                let k = i * 11 + j;
+                f.push([k, k + 11, k + 12]);
+                f.push([k, k + 12, k + 1]);
+            }
+        }
+        let data = std::sync::Arc::new(mesh::from_triangles(&v, &f, [1.0; 3]).unwrap());
+        assert!(!data.closed);
+        let o = Obstacle {
+            shape: ObstacleShape::Mesh(crate::scene::MeshRef {
+                file: "sheet".into(),
+                scale: [1.0; 3],
+                data: Some(data),
+                resolved: None,
+            }),
+            tilt_deg: [25.0, -10.0],
+            yaw_deg: 40.0,
+            ..Obstacle::default()
+        };
+        let solid = Solid::from_obstacle(&o);
+        let SolidShape::Mesh(m) = &solid.shape else {
+            panic!("a mesh");
+        };
+        let triangles: Vec<_> = (0..m.trimesh.num_triangles() as u32)
+            .map(|i| m.trimesh.triangle(i).transformed(&solid.pose))
+            .collect();
+        let to_triangles = |p: Vector| {
+            triangles
+                .iter()
+                .map(|t| (t.project_local_point(p, true).point - p).length())
+                .fold(f32::INFINITY, f32::min)
+        };
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        let mut near = 0;
+        for case in 0..300 {
+            let a = Vector::new(r(-0.15, 0.15), r(-0.15, 0.15), r(-0.08, 0.08));
+            let (part, reference) = if case % 2 == 0 {
+                let b = a + Vector::new(r(-0.1, 0.1), r(-0.1, 0.1), r(-0.1, 0.1));
+                let link = r(0.005, 0.02);
+                let part = Part {
+                    kind: crate::planning::PartKind::Forearm,
+                    shape: PartShape::Capsule(Capsule::new(a, b, link)),
+                    pose: Pose::IDENTITY,
+                };
+                let sampled = (0..=400)
+                    .map(|k| to_triangles(a + (b - a) * (k as f32 / 400.0)))
+                    .fold(f32::INFINITY, f32::min);
+                (part, (sampled - link).max(0.0))
+            } else {
+                let h = Vector::new(r(0.01, 0.03), r(0.01, 0.03), r(0.01, 0.03));
+                let pose = Pose::from_parts(a, Rot3::from_rotation_z(r(-3.0, 3.0)));
+                let part = Part {
+                    kind: crate::planning::PartKind::Body,
+                    shape: PartShape::Cuboid(Cuboid::new(h)),
+                    pose,
+                };
+                let mut sampled = f32::INFINITY;
+                const N: usize = 16;
+                for axis in 0..3 {
+                    let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
+                    for side in [-1.0f32, 1.0] {
+                        for i in 0..=N {
+                            for j in 0..=N {
+                                let mut p = Vector::ZERO;
+                                p[axis] = side * h[axis];
+                                p[u] = h[u] * (2.0 * i as f32 / N as f32 - 1.0);
+                                p[w] = h[w] * (2.0 * j as f32 / N as f32 - 1.0);
+                                sampled = sampled.min(to_triangles(pose.transform_point(p)));
+                            }
+                        }
+                    }
+                }
+                (part, sampled)
+            };
+            let ours = distance(&part, &part.aabb(), &solid, 10.0);
+            assert!(
+                ours <= reference + 1e-5,
+                "case {case}: {ours} above {reference}"
+            );
+            assert!(
+                ours >= reference - 0.001 || reference > 0.5,
+                "case {case}: {ours} far below {reference}"
+            );
+            near += usize::from(reference < 0.02);
+        }
+        assert!(near > 30, "{near} cases near the sheet");
     }
 
     #[test]
