@@ -577,20 +577,7 @@ fn surface_cost(c: &mut Criterion, loaded: &LoadedScene) {
         whole.solid_set().live_count()
     );
     // Configurations around the path, where the planner asks.
-    let mut rng = armtwin::rng::Rng::new(26);
-    let configs: Vec<Vec<Part>> = (0..400)
-        .map(|k| {
-            let q = path[k % path.len()];
-            let q = Joints::new(
-                q.yaw + rng.uniform(-0.1, 0.1),
-                q.shoulder + rng.uniform(-0.1, 0.1),
-                q.elbow + rng.uniform(-0.1, 0.1),
-            );
-            let mut parts = Vec::new();
-            geometry.parts(q, &mut parts);
-            parts
-        })
-        .collect();
+    let configs = configurations_along(&path, &geometry, 26);
     let mut group = c.benchmark_group("known surface");
     group.bench_function("proximity readings along the path (40)", |b| {
         b.iter_batched(
@@ -614,6 +601,25 @@ fn surface_cost(c: &mut Criterion, loaded: &LoadedScene) {
         });
     }
     group.finish();
+}
+
+/// 400 configurations about `path` (each joint within 0.1 rad of a state
+/// of it, drawn from `seed`), as the arm's parts: where the planner asks.
+fn configurations_along(path: &[Joints], geometry: &ArmGeometry, seed: u64) -> Vec<Vec<Part>> {
+    let mut rng = armtwin::rng::Rng::new(seed);
+    (0..400)
+        .map(|k| {
+            let q = path[k % path.len()];
+            let q = Joints::new(
+                q.yaw + rng.uniform(-0.1, 0.1),
+                q.shoulder + rng.uniform(-0.1, 0.1),
+                q.elbow + rng.uniform(-0.1, 0.1),
+            );
+            let mut parts = Vec::new();
+            geometry.parts(q, &mut parts);
+            parts
+        })
+        .collect()
 }
 
 /// What a clearance query costs against an obstacle of each shape the
@@ -684,20 +690,7 @@ fn shape_clearance(c: &mut Criterion, loaded: &LoadedScene) {
             ),
         ),
     ];
-    let mut rng = armtwin::rng::Rng::new(35);
-    let configs: Vec<Vec<Part>> = (0..400)
-        .map(|k| {
-            let q = path[k % path.len()];
-            let q = Joints::new(
-                q.yaw + rng.uniform(-0.1, 0.1),
-                q.shoulder + rng.uniform(-0.1, 0.1),
-                q.elbow + rng.uniform(-0.1, 0.1),
-            );
-            let mut parts = Vec::new();
-            geometry.parts(q, &mut parts);
-            parts
-        })
-        .collect();
+    let configs = configurations_along(&path, &geometry, 35);
     let mut group = c.benchmark_group("clearance by shape");
     for (name, o) in cases {
         let mut world = KnownWorld::new(&loaded.scene.table);

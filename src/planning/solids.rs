@@ -435,18 +435,37 @@ fn core_of(part: &Part) -> (Core, f32) {
     }
 }
 
+/// The axis of link `c` (part `part`'s capsule) in solid `s`'s frame.
+fn link_in(part: &Part, c: &Capsule, s: &Solid) -> (Vector, Vector) {
+    let to_solid = |p: Vector| s.pose.inverse_transform_point(part.pose.transform_point(p));
+    (to_solid(c.segment.a), to_solid(c.segment.b))
+}
+
+/// The 12 edges of the box of half extents `h` centred at the origin, each
+/// as its two corners after `to`.
+fn box_edges(h: Vector, to: impl Fn(Vector) -> Vector) -> impl Iterator<Item = (Vector, Vector)> {
+    let corners: [Vector; 8] = std::array::from_fn(|k| {
+        to(Vector::new(
+            if k & 1 == 0 { -h.x } else { h.x },
+            if k & 2 == 0 { -h.y } else { h.y },
+            if k & 4 == 0 { -h.z } else { h.z },
+        ))
+    });
+    (0..8).flat_map(move |k| {
+        [1, 2, 4]
+            .into_iter()
+            .filter(move |bit| k & bit == 0)
+            .map(move |bit| (corners[k], corners[k | bit]))
+    })
+}
+
 /// Distance between a part and a box solid.
 fn box_distance(part: &Part, s: &Solid, cuboid: &Cuboid) -> f32 {
     match &part.shape {
         PartShape::Capsule(c) => {
             // The common pair (a link against a box) has a cheap exact
             // answer; see `segment_box_distance`.
-            let a = s
-                .pose
-                .inverse_transform_point(part.pose.transform_point(c.segment.a));
-            let b = s
-                .pose
-                .inverse_transform_point(part.pose.transform_point(c.segment.b));
+            let (a, b) = link_in(part, c, s);
             let d = segment_box_distance(a, b, cuboid.half_extents);
             (d - c.radius).max(0.0)
         }
@@ -471,23 +490,9 @@ fn box_distance(part: &Part, s: &Solid, cuboid: &Cuboid) -> f32 {
 pub fn box_box_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> f32 {
     let edges_to = |h: Vector, from: &Pose, other_h: Vector, other: &Pose| {
         let to_other = other.inv_mul(from);
-        let corner = |k: usize| {
-            to_other.transform_point(Vector::new(
-                if k & 1 == 0 { -h.x } else { h.x },
-                if k & 2 == 0 { -h.y } else { h.y },
-                if k & 4 == 0 { -h.z } else { h.z },
-            ))
-        };
-        let corners: [Vector; 8] = std::array::from_fn(corner);
-        let mut best = f32::INFINITY;
-        for k in 0..8 {
-            for bit in [1, 2, 4] {
-                if k & bit == 0 {
-                    best = best.min(segment_box_distance(corners[k], corners[k | bit], other_h));
-                }
-            }
-        }
-        best
+        box_edges(h, |p| to_other.transform_point(p))
+            .map(|(a, b)| segment_box_distance(a, b, other_h))
+            .fold(f32::INFINITY, f32::min)
     };
     edges_to(ha, pa, hb, pb).min(edges_to(hb, pb, ha, pa))
 }
@@ -511,12 +516,7 @@ fn cylinder_distance(part: &Part, s: &Solid, cylinder: &Cylinder) -> f32 {
     let (r, h) = (cylinder.radius, cylinder.half_height);
     match &part.shape {
         PartShape::Capsule(c) => {
-            let a = s
-                .pose
-                .inverse_transform_point(part.pose.transform_point(c.segment.a));
-            let b = s
-                .pose
-                .inverse_transform_point(part.pose.transform_point(c.segment.b));
+            let (a, b) = link_in(part, c, s);
             let f = |t: f32| point_cylinder_distance(a + (b - a) * t, r, h);
             const PHI: f32 = 0.618_034;
             let (mut lo, mut hi) = (0.0f32, 1.0f32);
@@ -584,25 +584,16 @@ fn segment_triangle_distance(p: Vector, q: Vector, t: &parry3d::shape::Triangle)
 /// points lie on an edge of one of them, so the nearest of the box's
 /// edges to the triangle and of the triangle's edges to the box.
 fn box_triangle_distance(h: Vector, t: &parry3d::shape::Triangle) -> f32 {
-    let corner = |k: usize| {
-        Vector::new(
-            if k & 1 == 0 { -h.x } else { h.x },
-            if k & 2 == 0 { -h.y } else { h.y },
-            if k & 4 == 0 { -h.z } else { h.z },
-        )
-    };
-    let mut best = [(t.a, t.b), (t.b, t.c), (t.c, t.a)]
+    let triangle_edges = [(t.a, t.b), (t.b, t.c), (t.c, t.a)]
         .iter()
         .map(|&(u, v)| segment_box_distance(u, v, h))
         .fold(f32::INFINITY, f32::min);
-    for k in 0..8 {
-        for bit in [1, 2, 4] {
-            if k & bit == 0 && best > 0.0 {
-                best = best.min(segment_triangle_distance(corner(k), corner(k | bit), t));
-            }
-        }
+    if triangle_edges <= 0.0 {
+        return 0.0;
     }
-    best
+    box_edges(h, |p| p)
+        .map(|(a, b)| segment_triangle_distance(a, b, t))
+        .fold(triangle_edges, f32::min)
 }
 
 /// The distance between a part and a mesh's surface, exact: the mesh's
