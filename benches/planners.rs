@@ -591,16 +591,27 @@ fn surface_cost(c: &mut Criterion, loaded: &LoadedScene) {
         )
     });
     for (name, world) in [("patches", &patches), ("whole voxels", &whole)] {
-        group.bench_function(format!("400 clearance queries, {name}"), |b| {
-            b.iter(|| {
-                configs
-                    .iter()
-                    .map(|parts| world.solid_set().clearance(parts, 0.2, TableRule::Include))
-                    .sum::<f32>()
-            })
-        });
+        time_clearance(&mut group, name, &configs, world);
     }
     group.finish();
+}
+
+/// Times `world`'s clearance of every configuration in `configs`, as
+/// `400 clearance queries, NAME` in `group`.
+fn time_clearance(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    configs: &[Vec<Part>],
+    world: &KnownWorld,
+) {
+    group.bench_function(format!("400 clearance queries, {name}"), |b| {
+        b.iter(|| {
+            configs
+                .iter()
+                .map(|parts| world.solid_set().clearance(parts, 0.2, TableRule::Include))
+                .sum::<f32>()
+        })
+    });
 }
 
 /// 400 configurations about `path` (each joint within 0.1 rad of a state
@@ -695,14 +706,7 @@ fn shape_clearance(c: &mut Criterion, loaded: &LoadedScene) {
     for (name, o) in cases {
         let mut world = KnownWorld::new(&loaded.scene.table);
         world.add(&Discovery::Box(o));
-        group.bench_function(format!("400 clearance queries, {name}"), |b| {
-            b.iter(|| {
-                configs
-                    .iter()
-                    .map(|parts| world.solid_set().clearance(parts, 0.2, TableRule::Include))
-                    .sum::<f32>()
-            })
-        });
+        time_clearance(&mut group, name, &configs, &world);
     }
     group.finish();
 }

@@ -36,9 +36,15 @@ pub enum ShardFile {
 
 /// Reads one shard result (`sweep --out` or `--json`).
 pub fn read(path: &Path) -> Result<SweepResult, Error> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| input(path, "", format!("cannot read: {e}")))?;
-    serde_json::from_str(&text).map_err(|e| {
+    parse_result(path, &read_text(path)?)
+}
+
+fn read_text(path: &Path) -> Result<String, Error> {
+    std::fs::read_to_string(path).map_err(|e| input(path, "", format!("cannot read: {e}")))
+}
+
+fn parse_result(path: &Path, text: &str) -> Result<SweepResult, Error> {
+    serde_json::from_str(text).map_err(|e| {
         input(
             path,
             "",
@@ -61,16 +67,11 @@ pub fn read_file(path: &Path) -> Result<ShardFile, Error> {
             kept.rows,
         )));
     }
-    match read(path) {
+    let text = read_text(path)?;
+    match parse_result(path, &text) {
         Ok(result) => Ok(ShardFile::Result(result)),
-        Err(e) => {
-            let text = std::fs::read_to_string(path).unwrap_or_default();
-            if serde_json::from_str::<journal::Status>(&text).is_ok() {
-                Ok(ShardFile::Status)
-            } else {
-                Err(e)
-            }
-        }
+        Err(_) if serde_json::from_str::<journal::Status>(&text).is_ok() => Ok(ShardFile::Status),
+        Err(e) => Err(e),
     }
 }
 

@@ -792,6 +792,27 @@ mod tests {
     /// distance. Not against parry's cuboid-cuboid queries: `distance`
     /// overstates some pairs by centimetres (dimforge/parry#431) and
     /// `closest_points` by millimetres.
+    /// Points on the faces of the box of half extents `h` (centred at the
+    /// origin): an `(n + 1) x (n + 1)` grid on each face, edges included.
+    fn face_grid(h: Vector, n: usize) -> Vec<Vector> {
+        let mut out = Vec::with_capacity(6 * (n + 1) * (n + 1));
+        for axis in 0..3 {
+            let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+            for side in [-1.0f32, 1.0] {
+                for i in 0..=n {
+                    for j in 0..=n {
+                        let mut p = Vector::ZERO;
+                        p[axis] = side * h[axis];
+                        p[u] = h[u] * (2.0 * i as f32 / n as f32 - 1.0);
+                        p[v] = h[v] * (2.0 * j as f32 / n as f32 - 1.0);
+                        out.push(p);
+                    }
+                }
+            }
+        }
+        out
+    }
+
     /// Boxes of any rotation: the edge-by-edge distance is never above a
     /// dense sampling of either box's faces against the other (each
     /// sample's distance exact, so the sampled minimum is above the truth
@@ -803,24 +824,11 @@ mod tests {
         let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
         let point_box = |p: Vector, h: Vector| (p.abs() - h).max(Vector::ZERO).length();
         let sampled = |ha: Vector, pa: &Pose, hb: Vector, pb: &Pose| {
-            const N: usize = 24;
             let to_b = pb.inv_mul(pa);
-            let mut best = f32::INFINITY;
-            for axis in 0..3 {
-                let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
-                for side in [-1.0f32, 1.0] {
-                    for i in 0..=N {
-                        for j in 0..=N {
-                            let mut p = Vector::ZERO;
-                            p[axis] = side * ha[axis];
-                            p[u] = ha[u] * (2.0 * i as f32 / N as f32 - 1.0);
-                            p[v] = ha[v] * (2.0 * j as f32 / N as f32 - 1.0);
-                            best = best.min(point_box(to_b.transform_point(p), hb));
-                        }
-                    }
-                }
-            }
-            best
+            face_grid(ha, 24)
+                .into_iter()
+                .map(|p| point_box(to_b.transform_point(p), hb))
+                .fold(f32::INFINITY, f32::min)
         };
         let (mut apart, mut meeting) = (0, 0);
         for _ in 0..400 {
@@ -992,22 +1000,10 @@ mod tests {
                     shape: PartShape::Cuboid(Cuboid::new(h)),
                     pose,
                 };
-                let mut sampled = f32::INFINITY;
-                const N: usize = 16;
-                for axis in 0..3 {
-                    let (u, w) = ((axis + 1) % 3, (axis + 2) % 3);
-                    for side in [-1.0f32, 1.0] {
-                        for i in 0..=N {
-                            for j in 0..=N {
-                                let mut p = Vector::ZERO;
-                                p[axis] = side * h[axis];
-                                p[u] = h[u] * (2.0 * i as f32 / N as f32 - 1.0);
-                                p[w] = h[w] * (2.0 * j as f32 / N as f32 - 1.0);
-                                sampled = sampled.min(to_triangles(pose.transform_point(p)));
-                            }
-                        }
-                    }
-                }
+                let sampled = face_grid(h, 16)
+                    .into_iter()
+                    .map(|p| to_triangles(pose.transform_point(p)))
+                    .fold(f32::INFINITY, f32::min);
                 (part, sampled)
             };
             let ours = distance(&part, &part.aabb(), &solid, 10.0);
