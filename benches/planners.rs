@@ -646,6 +646,15 @@ fn shape_clearance(c: &mut Criterion, loaded: &LoadedScene) {
     let wall = loaded.scene.obstacles[0].clone();
     let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl");
     let vblock = scene::mesh::load(&stl, [0.0016; 3]).expect("the shipped V-block reads");
+    // The Stanford bunny, 69,451 triangles and open at its base, scaled to
+    // about the wall's size: a scanned object's mesh.
+    let stl = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/bunny.stl");
+    let bunny = scene::mesh::load(&stl, [1.0; 3]).expect("the shipped bunny reads");
+    let k = 0.16
+        / (0..3)
+            .map(|i| bunny.upper[i] - bunny.lower[i])
+            .fold(0.0, f64::max);
+    let bunny = bunny.rescaled([k; 3]).expect("the bunny scales");
     let shaped = |shape: Shape, tilt: [f64; 2], z: f64| Obstacle {
         center: [wall.center[0], wall.center[1], z],
         shape,
@@ -694,6 +703,19 @@ fn shape_clearance(c: &mut Criterion, loaded: &LoadedScene) {
                     file: "vblock.stl".into(),
                     scale: [0.0016; 3],
                     data: Some(std::sync::Arc::new(vblock)),
+                    resolved: None,
+                }),
+                [0.0; 2],
+                0.0,
+            ),
+        ),
+        (
+            "mesh (bunny, 69,451 triangles)",
+            shaped(
+                Shape::Mesh(MeshRef {
+                    file: "bunny.stl".into(),
+                    scale: [k; 3],
+                    data: Some(std::sync::Arc::new(bunny)),
                     resolved: None,
                 }),
                 [0.0; 2],

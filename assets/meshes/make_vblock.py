@@ -10,8 +10,9 @@ groove 30 mm deep; its origin is the centre of its bottom face, so that a
 scene's `center` with z = 0 stands it on the table. Closed and wound
 outward, and not convex (the groove).
 """
-import struct
 import sys
+
+from obj_to_stl import write_binary
 
 # The cross-section in (y, z), counter-clockwise seen from +x.
 SECTION = [(-40, 0), (40, 0), (40, 60), (30, 60), (0, 30), (-30, 60), (-40, 60)]
@@ -34,24 +35,8 @@ def triangles():
         yield back[i], front[j], front[i]
 
 
-def normal(a, b, c):
-    u = [b[k] - a[k] for k in range(3)]
-    v = [c[k] - a[k] for k in range(3)]
-    n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]]
-    length = sum(x * x for x in n) ** 0.5
-    return [x / length for x in n]
-
-
 def main(out):
-    tris = list(triangles())
-    with open(out, "wb") as f:
-        f.write(b"armtwin V-block fixture, millimetres".ljust(80, b" "))
-        f.write(struct.pack("<I", len(tris)))
-        for t in tris:
-            f.write(struct.pack("<3f", *normal(*t)))
-            for p in t:
-                f.write(struct.pack("<3f", *p))
-            f.write(struct.pack("<H", 0))
+    write_binary(list(triangles()), out, b"armtwin V-block fixture, millimetres")
 
 
 if __name__ == "__main__":

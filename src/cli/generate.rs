@@ -6,7 +6,7 @@ use armtwin::batch::generate::{self, Shape, ShapeKind, Site, SizeRange, SpeedRan
 use armtwin::export::write_result;
 use armtwin::scene;
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 /// Size and spacing of generated boxes (shared by `gen` and `sweep`).
@@ -154,7 +154,10 @@ pub fn main(args: &GenArgs) -> Result<u8, super::CommandError> {
     };
     let site = Site::of_scene(&loaded)?;
     let shape = args.shape.shape()?;
-    let layout = generate::generate(&site, args.obstacles, &shape, args.seed)?;
+    let mut layout = generate::generate(&site, args.obstacles, &shape, args.seed)?;
+    if let Some(out) = &args.out {
+        meshes_relative_to(&mut layout, out);
+    }
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -177,6 +180,40 @@ pub fn main(args: &GenArgs) -> Result<u8, super::CommandError> {
     Ok(0)
 }
 
+/// Names each mesh of `layout` relative to the folder of `out`, the
+/// layout file, as files name their meshes, so that a folder of layouts
+/// and meshes can move as a whole; a mesh on another drive keeps its
+/// absolute name.
+fn meshes_relative_to(layout: &mut scene::Layout, out: &Path) {
+    let Some(folder) = std::path::absolute(out)
+        .ok()
+        .and_then(|p| p.parent().map(Path::to_path_buf))
+    else {
+        return;
+    };
+    for o in &mut layout.obstacles {
+        if let scene::Shape::Mesh(m) = &mut o.shape
+            && let Some(file) = &m.resolved
+            && let Some(relative) = relative_path(file, &folder)
+        {
+            m.file = relative.display().to_string();
+        }
+    }
+}
+
+/// `path` as seen from `folder` (both absolute), by `..` up to their
+/// common part; `None` when they share no root.
+fn relative_path(path: &Path, folder: &Path) -> Option<PathBuf> {
+    let (a, b): (Vec<_>, Vec<_>) = (path.components().collect(), folder.components().collect());
+    let common = a.iter().zip(&b).take_while(|(x, y)| x == y).count();
+    if common == 0 {
+        return None;
+    }
+    let mut out: PathBuf = b[common..].iter().map(|_| "..").collect();
+    out.extend(&a[common..]);
+    Some(out)
+}
+
 /// The flags that reproduce boxes of `shape`.
 pub fn shape_flags(shape: &Shape) -> String {
     let mut flags = format!("--size {} --clearance {}", shape.size, shape.clearance);
@@ -197,4 +234,27 @@ pub fn shape_flags(shape: &Shape) -> String {
         let _ = write!(flags, " --tilt {}", shape.tilt_deg);
     }
     flags
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative_path;
+    use std::path::{Path, PathBuf};
+
+    #[test]
+    fn meshes_are_named_from_the_layout_folder() {
+        let mesh = Path::new("/work/main/assets/meshes/bunny.stl");
+        assert_eq!(
+            relative_path(mesh, Path::new("/work/main/layouts")),
+            Some(PathBuf::from("../assets/meshes/bunny.stl"))
+        );
+        assert_eq!(
+            relative_path(mesh, Path::new("/work/main/assets/meshes")),
+            Some(PathBuf::from("bunny.stl"))
+        );
+        assert_eq!(
+            relative_path(mesh, Path::new("/tmp/x")),
+            Some(PathBuf::from("../../work/main/assets/meshes/bunny.stl"))
+        );
+    }
 }

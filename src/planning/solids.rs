@@ -397,9 +397,9 @@ fn distance(part: &Part, part_aabb: &Aabb, s: &Solid, limit: f32) -> f32 {
             };
             (d - radius - capsule.radius).max(0.0)
         }
-        SolidShape::Cylinder(cylinder) => cylinder_distance(part, s, cylinder),
+        SolidShape::Cylinder(cylinder) => cylinder_distance(part, s, cylinder, limit),
         SolidShape::Mesh(mesh) => {
-            let d = mesh_distance(part, s, &mesh.trimesh, limit);
+            let d = surface_distance(&part.shape, &part.pose, &mesh.trimesh, &s.pose, limit);
             // Clear of a closed mesh's surface, a part is wholly inside or
             // wholly outside it: one point of it tells which.
             let on_part = match core_of(part).0 {
@@ -500,23 +500,37 @@ pub fn box_box_distance(ha: Vector, pa: &Pose, hb: Vector, pb: &Pose) -> f32 {
 /// The distance from point `p` to a solid cylinder about `y` (parry's) of
 /// `radius` and `half_height`, in the cylinder's frame.
 fn point_cylinder_distance(p: Vector, radius: f32, half_height: f32) -> f32 {
-    let radial = (p.x.hypot(p.z) - radius).max(0.0);
+    // sqrt, not hypot: hypot's care for overflow costs here (it was 7 % of
+    // a clearance bench) and buys nothing at a workcell's scale.
+    let radial = ((p.x * p.x + p.z * p.z).sqrt() - radius).max(0.0);
     let axial = (p.y.abs() - half_height).max(0.0);
-    radial.hypot(axial)
+    (radial * radial + axial * axial).sqrt()
 }
 
-/// Distance between a part and a cylinder. A link's is exact: along the
-/// link's axis the distance to a convex solid is a convex function, whose
-/// minimum a golden-section search finds to a micrometre. The carried
-/// body's is a lower bound, the larger of two: to the capsule about the
-/// cylinder's axis (exact beside it) and to the box around it (exact
-/// above or below it). Not parry's: its cylinder distance overstated the
-/// gap by a millimetre in our tests (`cylinder_clearance_never_overstates_the_gap`).
-fn cylinder_distance(part: &Part, s: &Solid, cylinder: &Cylinder) -> f32 {
+/// Distance between a part and a cylinder, never more than the true one
+/// and `limit` or more when the pair is at least that far apart. A link's
+/// is exact. Where the link is nearest the cylinder's axis at a point
+/// between its ends, the distance is the link's to the axis less the
+/// radius (the capsule about the axis holds the cylinder, and the point
+/// of its side facing the link is on the cylinder). Elsewhere, along the
+/// link the distance to a convex solid is a convex function, whose minimum
+/// a golden-section search finds to a micrometre. The carried body's is a
+/// lower bound, the larger of two: to the capsule about the cylinder's
+/// axis (exact beside it) and to the box around it (exact above or below
+/// it). Not parry's: its cylinder distance overstated the gap by a
+/// millimetre in our tests (`cylinder_clearance_never_overstates_the_gap`).
+fn cylinder_distance(part: &Part, s: &Solid, cylinder: &Cylinder, limit: f32) -> f32 {
     let (r, h) = (cylinder.radius, cylinder.half_height);
+    let (bottom, top) = (Vector::new(0.0, -h, 0.0), Vector::new(0.0, h, 0.0));
     match &part.shape {
         PartShape::Capsule(c) => {
             let (a, b) = link_in(part, c, s);
+            let (u, v) = segment_segment_closest(a, b, bottom, top);
+            let to_axis = (a + (b - a) * u - (bottom + (top - bottom) * v)).length();
+            let beside = to_axis - r - c.radius - 1e-6;
+            if (v > 0.0 && v < 1.0) || beside >= limit {
+                return beside.max(0.0);
+            }
             let f = |t: f32| point_cylinder_distance(a + (b - a) * t, r, h);
             const PHI: f32 = 0.618_034;
             let (mut lo, mut hi) = (0.0f32, 1.0f32);
@@ -540,15 +554,48 @@ fn cylinder_distance(part: &Part, s: &Solid, cylinder: &Cylinder) -> f32 {
             (best - c.radius - 1e-6).max(0.0)
         }
         PartShape::Cuboid(c) => {
-            let axis_a = s.pose.transform_point(Vector::new(0.0, -h, 0.0));
-            let axis_b = s.pose.transform_point(Vector::new(0.0, h, 0.0));
+            if let Some(d) =
+                upright_box_cylinder_distance(c.half_extents, &part.pose, r, h, &s.pose)
+            {
+                return d;
+            }
+            let axis_a = s.pose.transform_point(bottom);
+            let axis_b = s.pose.transform_point(top);
             let to_box = |p: Vector| part.pose.inverse_transform_point(p);
             let capsule = segment_box_distance(to_box(axis_a), to_box(axis_b), c.half_extents) - r;
+            if capsule >= limit {
+                return capsule;
+            }
             let around =
                 box_box_distance(c.half_extents, &part.pose, Vector::new(r, h, r), &s.pose);
             capsule.max(around).max(0.0)
         }
     }
+}
+
+/// The distance between a box turned about the vertical only (half
+/// extents `h`, pose `pb`) and an upright cylinder (parry's, about its
+/// `y`, pose `pc`), exact; `None` for any other pair. Each is a plane
+/// figure times a height interval, so the distance is `hypot(d_xy, d_z)`:
+/// the rectangle's to the disc (its centre's to the rectangle, less the
+/// radius) and the gap between the intervals, as [`prism_distance`] has it
+/// for two boxes. The carried body beside a pillar is this case.
+fn upright_box_cylinder_distance(
+    h: Vector,
+    pb: &Pose,
+    radius: f32,
+    half_height: f32,
+    pc: &Pose,
+) -> Option<f32> {
+    let q = pb.rotation;
+    let axis = pc.rotation * Vector::Y;
+    if q.x.abs() >= 1e-6 || q.y.abs() >= 1e-6 || axis.x.abs() >= 1e-6 || axis.y.abs() >= 1e-6 {
+        return None;
+    }
+    let c = pb.inverse_transform_point(pc.translation);
+    let d_xy = ((c.x.abs() - h.x).max(0.0).hypot((c.y.abs() - h.y).max(0.0)) - radius).max(0.0);
+    let d_z = (c.z.abs() - h.z - half_height).max(0.0);
+    Some((d_xy.hypot(d_z) - 1e-6).max(0.0))
 }
 
 /// The distance between segment `[p, q]` and triangle `t`: 0 where the
@@ -596,47 +643,82 @@ fn box_triangle_distance(h: Vector, t: &parry3d::shape::Triangle) -> f32 {
         .fold(triangle_edges, f32::min)
 }
 
-/// The distance between a part and a mesh's surface, exact: the mesh's
-/// own tree of triangles searched for the nearest, each triangle's
-/// distance to the link's segment or the body's box worked out in closed
-/// form (less a micrometre). Not parry's: its distances between convex
-/// shapes can overstate the gap (see [`cylinder_distance`]).
-fn mesh_distance(part: &Part, s: &Solid, trimesh: &TriMesh, limit: f32) -> f32 {
-    let to_mesh = s.pose.inv_mul(&part.pose);
-    let (aabb, radius) = match &part.shape {
-        PartShape::Capsule(c) => (
-            Aabb::from_points([
-                to_mesh.transform_point(c.segment.a),
-                to_mesh.transform_point(c.segment.b),
-            ]),
+/// The distance between a part (a link's capsule or the body's box,
+/// `shape` at `pose`) and the surface of `trimesh` at `mesh_pose`, exact
+/// and capped at `limit`: the mesh's own tree of triangles searched for
+/// the nearest, each triangle's distance to the link's segment or the
+/// body's box worked out in closed form (less a micrometre). Not parry's:
+/// its distances between convex shapes can overstate the gap (see
+/// [`cylinder_distance`]). The surface only: a part wholly inside a
+/// closed mesh is far from it.
+pub fn surface_distance(
+    shape: &PartShape,
+    pose: &Pose,
+    trimesh: &TriMesh,
+    mesh_pose: &Pose,
+    limit: f32,
+) -> f32 {
+    let to_mesh = mesh_pose.inv_mul(pose);
+    let to_part = pose.inv_mul(mesh_pose);
+    // A link's segment, in the mesh's frame.
+    let link = match shape {
+        PartShape::Capsule(c) => Some((
+            to_mesh.transform_point(c.segment.a),
+            to_mesh.transform_point(c.segment.b),
             c.radius,
-        ),
-        PartShape::Cuboid(c) => (c.compute_aabb(&to_mesh), 0.0),
+        )),
+        PartShape::Cuboid(_) => None,
     };
-    let to_part = part.pose.inv_mul(&s.pose);
-    let leaf = |i: u32, _limit: f32| {
+    let body = match shape {
+        PartShape::Cuboid(c) => Some((c.half_extents, c.compute_aabb(&to_mesh))),
+        PartShape::Capsule(_) => None,
+    };
+    // A node's bound is the part's distance to the node's box, not the
+    // gap between the two boxes: a slanting link's box can hold most of a
+    // mesh, and a bound of zero for every node would visit every triangle.
+    let node_gap = |node: &Aabb| {
+        let (centre, half) = (node.center(), node.half_extents());
+        match (link, body) {
+            (Some((a, b, radius)), _) => {
+                segment_box_distance(a - centre, b - centre, half) - radius
+            }
+            (_, Some((h, aabb))) => {
+                let c = to_part.transform_point(centre);
+                aabb_gap(&aabb, node).max(segment_box_distance(c, c, h) - half.length())
+            }
+            (None, None) => 0.0,
+        }
+    };
+    let leaf = |i: u32, limit: f32| {
         let t = trimesh.triangle(i);
-        let d = match &part.shape {
-            PartShape::Capsule(c) => segment_triangle_distance(
-                to_mesh.transform_point(c.segment.a),
-                to_mesh.transform_point(c.segment.b),
-                &t,
-            ),
-            PartShape::Cuboid(c) => {
+        Some(match (link, body) {
+            (Some((a, b, radius)), _) => segment_triangle_distance(a, b, &t) - radius,
+            (_, Some((h, _))) => {
                 let local = parry3d::shape::Triangle::new(
                     to_part.transform_point(t.a),
                     to_part.transform_point(t.b),
                     to_part.transform_point(t.c),
                 );
-                box_triangle_distance(c.half_extents, &local)
+                // The triangle's box in the body's frame first: the exact
+                // distance costs some forty segment queries.
+                let around = Aabb::from_points([local.a, local.b, local.c]);
+                let gap = aabb_gap(&Aabb::new(-h, h), &around);
+                if gap >= limit {
+                    gap
+                } else {
+                    box_triangle_distance(h, &local)
+                }
             }
-        };
-        Some(d - radius)
+            (None, None) => 0.0,
+        })
     };
+    // Both at least zero: once a triangle touches the part, nothing can
+    // be nearer and the search stops, where negative depths would have
+    // it visit every node the part overlaps.
     let found = trimesh.bvh().find_best(
         limit,
-        |node, _| aabb_gap(&aabb, &node.aabb()) - radius,
-        leaf,
+        |node, _| node_gap(&node.aabb()).max(0.0),
+        |i, limit| leaf(i, limit).map(|d| d.max(0.0)),
     );
     found.map_or(limit, |(_, d)| (d - 1e-6).clamp(0.0, limit))
 }
@@ -644,10 +726,18 @@ fn mesh_distance(part: &Part, s: &Solid, trimesh: &TriMesh, limit: f32) -> f32 {
 /// The distance between segments `[p, q]` and `[a, b]` (Ericson,
 /// Real-Time Collision Detection, 5.1.9), less a micrometre for rounding.
 pub fn segment_segment_distance(p: Vector, q: Vector, a: Vector, b: Vector) -> f32 {
+    let (s, t) = segment_segment_closest(p, q, a, b);
+    ((p + (q - p) * s - (a + (b - a) * t)).length() - 1e-6).max(0.0)
+}
+
+/// Where segments `[p, q]` and `[a, b]` are nearest each other: the
+/// parameters `(s, t)` of a closest pair, `p + s (q - p)` and
+/// `a + t (b - a)`, each in `0..=1`.
+fn segment_segment_closest(p: Vector, q: Vector, a: Vector, b: Vector) -> (f32, f32) {
     let (d1, d2, r) = (q - p, b - a, p - a);
     let (l1, l2, f) = (d1.length_squared(), d2.length_squared(), d2.dot(r));
     const TINY: f32 = 1e-12;
-    let (s, t) = if l1 <= TINY && l2 <= TINY {
+    if l1 <= TINY && l2 <= TINY {
         (0.0, 0.0)
     } else if l1 <= TINY {
         (0.0, (f / l2).clamp(0.0, 1.0))
@@ -673,8 +763,7 @@ pub fn segment_segment_distance(p: Vector, q: Vector, a: Vector, b: Vector) -> f
             }
             (s, t)
         }
-    };
-    ((p + d1 * s - (a + d2 * t)).length() - 1e-6).max(0.0)
+    }
 }
 
 /// The distance between two boxes (half extents and poses) that are both
@@ -882,17 +971,7 @@ mod tests {
             } else {
                 Vector::Z
             };
-            let (radius, height) = (r(0.01, 0.08), r(0.02, 0.2));
-            let o = Obstacle {
-                center: [0.0, 0.0, 0.0],
-                shape: ObstacleShape::Cylinder {
-                    radius: f64::from(radius),
-                    height: f64::from(height),
-                },
-                yaw_deg: f64::from(r(-180.0, 180.0)),
-                tilt_deg: [f64::from(r(-90.0, 90.0)), f64::from(r(-90.0, 90.0))],
-                ..Obstacle::default()
-            };
+            let (o, radius, height) = random_cylinder(&mut r, true);
             let solid = Solid::from_obstacle(&o);
             let a = Vector::new(r(-0.3, 0.3), r(-0.3, 0.3), r(-0.3, 0.3));
             let b = a + axis * r(0.05, 0.4);
@@ -923,6 +1002,82 @@ mod tests {
         assert!(
             worst > -0.002,
             "never within 2 mm of the reference: {worst}"
+        );
+    }
+
+    /// A cylinder at the origin of radius 1-8 cm, height 2-20 cm and any
+    /// yaw, tilted any way when `tilted`, with its radius and height.
+    fn random_cylinder(r: &mut impl FnMut(f64, f64) -> f32, tilted: bool) -> (Obstacle, f32, f32) {
+        let (radius, height) = (r(0.01, 0.08), r(0.02, 0.2));
+        let yaw = f64::from(r(-180.0, 180.0));
+        let tilt_deg = if tilted {
+            [f64::from(r(-90.0, 90.0)), f64::from(r(-90.0, 90.0))]
+        } else {
+            [0.0; 2]
+        };
+        let o = Obstacle {
+            center: [0.0, 0.0, 0.0],
+            shape: ObstacleShape::Cylinder {
+                radius: f64::from(radius),
+                height: f64::from(height),
+            },
+            yaw_deg: yaw,
+            tilt_deg,
+            ..Obstacle::default()
+        };
+        (o, radius, height)
+    }
+
+    /// The carried body (turned about the vertical) beside, above and
+    /// below an upright cylinder: never above a dense sampling of the
+    /// cylinder's surface against the box (each point's distance exact),
+    /// and within the sampling's step of it.
+    #[test]
+    fn upright_body_to_cylinder_is_exact() {
+        let mut rng = Rng::new(35);
+        let mut r = |lo: f64, hi: f64| rng.uniform(lo, hi) as f32;
+        let mut worst = 0.0f32;
+        for _ in 0..400 {
+            let (o, radius, height) = random_cylinder(&mut r, false);
+            let solid = Solid::from_obstacle(&o);
+            let h = Vector::new(r(0.01, 0.05), r(0.01, 0.05), r(0.01, 0.05));
+            let pose = Pose::from_parts(
+                Vector::new(r(-0.25, 0.25), r(-0.25, 0.25), r(-0.25, 0.25)),
+                parry3d::math::Rot3::from_rotation_z(r(-3.2, 3.2)),
+            );
+            let part = Part {
+                kind: crate::planning::PartKind::Body,
+                shape: PartShape::Cuboid(Cuboid::new(h)),
+                pose,
+            };
+            let ours = distance(&part, &part.aabb(), &solid, 10.0);
+            let to_box = |p: Vector| {
+                let p = pose.inverse_transform_point(p);
+                segment_box_distance(p, p, h)
+            };
+            let (hh, mut sampled) = (0.5 * height, f32::INFINITY);
+            for k in 0..720 {
+                let (s, c) = (k as f32 * std::f32::consts::TAU / 720.0).sin_cos();
+                for j in 0..=80 {
+                    let z = -hh + height * j as f32 / 80.0;
+                    sampled = sampled.min(to_box(Vector::new(radius * c, radius * s, z)));
+                }
+                for j in 0..=40 {
+                    let rho = radius * j as f32 / 40.0;
+                    for z in [-hh, hh] {
+                        sampled = sampled.min(to_box(Vector::new(rho * c, rho * s, z)));
+                    }
+                }
+            }
+            assert!(
+                ours <= sampled + 1e-5,
+                "{ours} above {sampled}: {o:?} {pose:?} {h:?}"
+            );
+            worst = worst.max(sampled - ours);
+        }
+        assert!(
+            worst < 0.002,
+            "the body's distance {worst} m under the sampled one"
         );
     }
 

@@ -9,6 +9,7 @@
 //! link touching the table. The body resting on the table, the tool
 //! touching the body and the column standing on the table do not count.
 
+use super::mesh_pairs::MeshPairs;
 use crate::convert::{to_glam, to_point, vec_to_glam};
 use crate::kinematics::Joints;
 use crate::planning::ArmGeometry;
@@ -190,6 +191,8 @@ pub struct TwinWorld {
     body_half: Vector3<f64>,
     grasp: Option<ImpulseJointHandle>,
     events: CollisionWatch,
+    /// Spares Rapier the contacts of parts far from a mesh obstacle.
+    mesh_pairs: MeshPairs,
     /// Pairs on watch, and whether each touches now.
     watched: Vec<(Watched, bool)>,
     collisions: Vec<Collision>,
@@ -233,9 +236,12 @@ impl TwinWorld {
             let Some(collider) = obstacle_collider(o) else {
                 continue;
             };
-            let collider = collider
+            let mut collider = collider
                 .collision_groups(groups(OBSTACLE, LINK | COLUMN | BODY))
                 .active_events(ActiveEvents::COLLISION_EVENTS);
+            if matches!(o.shape, Shape::Mesh(_)) {
+                collider = collider.active_hooks(ActiveHooks::FILTER_CONTACT_PAIRS);
+            }
             if !o.is_moving() {
                 let fixed = if o.tilt_deg == [0.0; 2] {
                     RigidBodyBuilder::fixed()
@@ -275,6 +281,7 @@ impl TwinWorld {
             )
             .0;
 
+        let mesh_pairs = MeshPairs::new(world.integration_parameters.prediction_distance());
         Self {
             world,
             multibody,
@@ -284,6 +291,7 @@ impl TwinWorld {
             body_half: half,
             grasp: None,
             events: CollisionWatch::default(),
+            mesh_pairs,
             watched: Vec::new(),
             collisions: Vec::new(),
             steps: 0,
@@ -341,7 +349,7 @@ impl TwinWorld {
             }
         }
         self.arm_stops_near_limits();
-        self.world.step_with_events(&(), &self.events);
+        self.world.step_with_events(&self.mesh_pairs, &self.events);
         self.steps += 1;
         if let Ok(mut started) = self.events.started.lock() {
             for w in started.drain(..) {

@@ -531,6 +531,111 @@ fn gen_draws_every_shape_asked_for() {
     );
 }
 
+/// Real objects' meshes that this project did not make (ASCII and binary
+/// STL, open and closed, up to 69,451 triangles) read as what they are,
+/// and a layout of each in the way is placed by both sensors with no
+/// collision.
+#[test]
+fn real_objects_meshes_read_and_are_avoided() {
+    let assets = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes");
+    for (name, triangles, closed) in [
+        ("teapot", 6320, false),
+        ("spot", 5856, true),
+        ("bunny", 69451, false),
+    ] {
+        let stl = assets.join(format!("{name}.stl"));
+        let data = scene::mesh::load(&stl, [1.0; 3]).unwrap();
+        assert_eq!(
+            (data.triangles.len(), data.closed),
+            (triangles, closed),
+            "{name}"
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let layout = dir.path().join("layout.toml");
+        let out = crate::util::armtwin(&[
+            "gen",
+            "--obstacles",
+            "1",
+            "--near-path",
+            "0.05",
+            "--size",
+            "0.12..0.16",
+            "--shapes",
+            "mesh",
+            "--mesh",
+            stl.to_str().unwrap(),
+            "--tilt",
+            "30",
+            "--seed",
+            "35",
+            "--out",
+            layout.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        for sensor in ["proximity", "object"] {
+            let out = crate::util::armtwin(&[
+                "run",
+                "scenes/seed.toml",
+                "--obstacles",
+                layout.to_str().unwrap(),
+                "--sensor",
+                sensor,
+                "--json",
+                "--no-record",
+            ]);
+            let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert_eq!(report["outcome"], "placed", "{name} {sensor}");
+            assert_eq!(report["collisions"], 0, "{name} {sensor}");
+            assert_eq!(report["discovered_obstacles"], 1, "{name} {sensor}");
+        }
+    }
+}
+
+/// A layout that `gen --out` writes names its meshes from its own folder,
+/// so that the folder moves with its meshes and still reads.
+#[test]
+fn gen_names_meshes_from_the_layout_folder() {
+    let dir = tempfile::tempdir().unwrap();
+    let study = dir.path().join("study");
+    std::fs::create_dir_all(study.join("meshes")).unwrap();
+    std::fs::create_dir_all(study.join("layouts")).unwrap();
+    let stl = study.join("meshes/vblock.stl");
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/meshes/vblock.stl"),
+        &stl,
+    )
+    .unwrap();
+    let layout = study.join("layouts/one.toml");
+    let out = crate::util::armtwin(&[
+        "gen",
+        "--obstacles",
+        "1",
+        "--shapes",
+        "mesh",
+        "--mesh",
+        stl.to_str().unwrap(),
+        "--out",
+        layout.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&layout).unwrap();
+    assert!(text.contains("mesh = \"../meshes/vblock.stl\""), "{text}");
+    let moved = dir.path().join("moved");
+    std::fs::rename(&study, &moved).unwrap();
+    let read = scene::load_layout(&moved.join("layouts/one.toml")).unwrap();
+    assert!(matches!(&read.obstacles[0].shape, scene::Shape::Mesh(m) if m.data.is_some()));
+}
+
 /// `urdf --with-scene` writes each shape as itself (a capsule as a
 /// cylinder and two spheres, a mesh as its file at its scale), at the
 /// obstacle's rotation.
