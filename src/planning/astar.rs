@@ -21,6 +21,11 @@ pub trait Target {
     fn allows(&self, _lattice: &Lattice, _from: StateId, _to: StateId) -> bool {
         true
     }
+    /// Whether any state can end the search by what `oracle` knows; when
+    /// none can, the search ends at once with no path.
+    fn open(&self, _oracle: &mut CollisionOracle) -> bool {
+        true
+    }
 }
 
 impl Target for Goal {
@@ -29,6 +34,11 @@ impl Target for Goal {
     }
     fn heuristic(&self, lattice: &Lattice, s: StateId) -> f64 {
         self.cost_to_go(lattice, s)
+    }
+    /// A goal with every state blocked: a search for it would expand every
+    /// state it can reach (1.4 million round a box beside B) to learn so.
+    fn open(&self, oracle: &mut CollisionOracle) -> bool {
+        self.states().iter().any(|&g| oracle.state_free(g))
     }
 }
 
@@ -76,7 +86,7 @@ impl Astar {
         self.open.clear();
         self.expanded.clear();
         let mut expansions = 0;
-        if !oracle.state_free(start) {
+        if !oracle.state_free(start) || !target.open(oracle) {
             return Plan::failed(Outcome::Unreachable, 0);
         }
         let lattice = &self.lattice;

@@ -173,6 +173,16 @@ impl CollisionOracle {
         self.stats
     }
 
+    /// Runs `check` on this oracle without counting its queries in
+    /// [`CollisionOracle::stats`], which count the planner's work: for the
+    /// questions the executor asks of it between plans.
+    pub fn uncounted<T>(&mut self, check: impl FnOnce(&mut Self) -> T) -> T {
+        let stats = self.stats;
+        let out = check(self);
+        self.stats = stats;
+        out
+    }
+
     /// The sensor range that keeps the arm off unseen obstacles: a lattice
     /// move sweeps no point of the arm (carrying `load`) farther than the
     /// largest edge sweep, so seeing that far plus the margin before each
@@ -236,6 +246,23 @@ impl CollisionOracle {
     /// Whether state `s` is clear of everything known.
     pub fn state_free(&mut self, s: StateId) -> bool {
         self.caches[self.active].blocked[s as usize] == 0 && self.clearance(s) >= self.margin
+    }
+
+    /// Whether state `s` is free, as [`CollisionOracle::state_free`], but
+    /// an answer it has to work out is not kept: for questions asked
+    /// outside a search, which leave the search's work as it would be.
+    pub fn state_free_unkept(&mut self, s: StateId) -> bool {
+        let cache = &self.caches[self.active];
+        if cache.blocked[s as usize] != 0 {
+            return false;
+        }
+        let c = cache.clearance.get(s as usize);
+        let c = if c.is_nan() {
+            self.clearance_at(self.lattice.joints(s))
+        } else {
+            c
+        };
+        c >= self.margin
     }
 
     /// Whether the edge from `a` in direction `dir` (see

@@ -194,8 +194,9 @@ fn latency_delays_the_first_news_by_that_many_moves() {
 }
 
 /// With many phantoms, some late, the planners stop on a blocked start or
-/// goal, never panic, and `--verify` confirms every "no path" verdict
-/// (it checks against what the planner knows, phantoms included).
+/// goal (or a goal whose step off to the target is blocked), never panic,
+/// and `--verify` confirms every "no path" verdict (it checks against what
+/// the planner knows, phantoms included).
 #[test]
 fn phantoms_that_block_start_or_goal_give_confirmed_verdicts() {
     let dir = tempfile::tempdir().unwrap();
@@ -226,7 +227,14 @@ fn phantoms_that_block_start_or_goal_give_confirmed_verdicts() {
                     }
                 }
                 if r["outcome"] == "unreachable" {
-                    assert!(r["reason"].as_str().unwrap().contains("blocked"), "{r}");
+                    // A blocked start or goal state, or no state next to
+                    // the target from which the step off to it is clear.
+                    let reason = r["reason"].as_str().unwrap();
+                    assert!(
+                        reason.contains("blocked")
+                            || reason.contains("can be reached from it in a straight move"),
+                        "{r}"
+                    );
                 }
             }
         }

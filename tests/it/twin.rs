@@ -418,3 +418,47 @@ fn the_joints_stop_near_their_limits() {
         beyond.elbow
     );
 }
+
+/// A box beside B that the sensor finds on the way rules out the step off
+/// the lattice from the goal state at B: the motion stops with the object
+/// sensor's verdict, instead of a search of 800,000 expansions round the
+/// box to a goal the arm could not use (issue 36; the layout is `gen
+/// --obstacles 1 --near-path 0.03 --size 0.12..0.22 --clearance 0.01
+/// --seed 370070`).
+#[test]
+fn a_goal_ruled_out_on_the_way_is_given_up_not_searched_for() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("beside-b.toml");
+    std::fs::write(
+        &layout,
+        "[[obstacles]]\ncenter = [0.203, 0.116, 0.0685]\nsize = [0.172, 0.135, 0.137]\nyaw_deg = 87.0\n",
+    )
+    .unwrap();
+    let layout = layout.to_str().unwrap();
+    let (_, object, _) = run_binary(
+        "scenes/seed.toml",
+        &["--obstacles", layout, "--sensor", "object"],
+    );
+    for planner in ["mpaa", "astar", "dstar-lite"] {
+        let (_, r, stderr) = run_binary(
+            "scenes/seed.toml",
+            &["--obstacles", layout, "--planner", planner],
+        );
+        assert_eq!(r["outcome"], object["outcome"], "{planner}: {stderr}");
+        assert_eq!(r["failed_phase"], object["failed_phase"], "{planner}");
+        let most = r["motions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|m| m["plans"].as_array().unwrap())
+            .map(|p| p["expansions"].as_u64().unwrap())
+            .max()
+            .unwrap();
+        assert!(most < 20_000, "{planner}: a plan of {most} expansions");
+        assert!(
+            r["steps"].as_u64().unwrap() < 40,
+            "{planner}: {} steps",
+            r["steps"]
+        );
+    }
+}

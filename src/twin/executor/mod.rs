@@ -65,6 +65,11 @@ const VERTICAL_STEP: f64 = 0.005;
 /// obstacle that moves is in its way: a box at 5 cm/s moves 5 mm.
 const HOLD_STEP: f64 = 0.1;
 
+/// Why a motion's targets cannot be reached when no lattice state next to
+/// any of them allows the step off to it.
+const NO_STEP_OFF: &str =
+    "no lattice state next to the target can be reached from it in a straight move";
+
 /// A mission ready to run: everything checked that can be checked before
 /// the simulation starts, so that bad input fails before any output.
 pub struct Mission<'a> {

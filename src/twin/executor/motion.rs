@@ -4,9 +4,9 @@
 //! records.
 
 use super::replan::Hold;
-use super::{Executor, Stop, VERTICAL_STEP, record_every};
+use super::{Executor, NO_STEP_OFF, Stop, VERTICAL_STEP, record_every};
 use crate::kinematics::Joints;
-use crate::planning::{Goal, Lattice, Load, Planner, StateId, TableRule};
+use crate::planning::{CollisionOracle, Goal, Lattice, Load, Planner, StateId, TableRule};
 use crate::report::{Level, Phase};
 use crate::twin::trajectory::Follower;
 use nalgebra::{Point3, Vector3};
@@ -42,29 +42,14 @@ impl Executor<'_> {
         phase: Phase,
         targets: &[Joints],
     ) -> Result<Joints, Stop> {
-        let mut goal_states = Vec::new();
-        let mut exact = Vec::new();
-        for &q in targets {
-            if let Some(s) = self.snap(q) {
-                goal_states.push(s);
-                exact.push((s, q));
-            }
-        }
-        if goal_states.is_empty() {
-            return Err(Stop::Unreachable {
-                phase,
-                gave_up: false,
-                reason:
-                    "no lattice state next to the target can be reached from it in a straight move"
-                        .to_string(),
-            });
-        }
+        let exact = self.snap_targets(phase, targets)?;
         let here = self.cell.target;
         let start = self.snap(here).ok_or(Stop::Blocked { phase })?;
         self.straight(planner, phase, &[here, self.cell.lattice.joints(start)])?;
-        let goal = self.goal(&goal_states, start);
+        let states: Vec<StateId> = exact.iter().map(|&(s, _)| s).collect();
+        let goal = self.goal(&states, start);
         planner.retarget(goal.clone());
-        let end = self.follow_plans(phase, start, &goal, planner)?;
+        let (end, exact) = self.follow_plans(phase, start, (goal, exact), targets, planner)?;
         let q = exact
             .iter()
             .find(|(s, _)| *s == end)
@@ -74,12 +59,36 @@ impl Executor<'_> {
         Ok(q)
     }
 
+    /// The lattice state next to each of `targets` that the arm can step
+    /// off onto it from ([`snap_onto`]), with the target; unreachable when
+    /// no target has one.
+    fn snap_targets(
+        &mut self,
+        phase: Phase,
+        targets: &[Joints],
+    ) -> Result<Vec<(StateId, Joints)>, Stop> {
+        let exact = snap_all(
+            &self.cell.lattice,
+            &mut self.cell.oracle,
+            targets,
+            CollisionOracle::state_free,
+        );
+        if exact.is_empty() {
+            return Err(Stop::Unreachable {
+                phase,
+                gave_up: false,
+                reason: NO_STEP_OFF.to_string(),
+            });
+        }
+        Ok(exact)
+    }
+
     /// The goal of a motion from `start` to any of `states`, with its
     /// free-space cost-to-go if the planner uses one. The table is made for
     /// the empty arm even while it carries the body: a cost with less arm
     /// in the way is still a lower bound, and the body's pose in the
     /// gripper differs from run to run, which would make a table per run.
-    fn goal(&self, states: &[StateId], start: StateId) -> Goal {
+    pub(super) fn goal(&self, states: &[StateId], start: StateId) -> Goal {
         let lattice = &self.cell.lattice;
         let goal = Goal::new(lattice, states);
         let scene = &self.cell.loaded.scene;
@@ -100,21 +109,12 @@ impl Executor<'_> {
     /// The lattice state next to `q` that the arm can reach from `q` in a
     /// straight move: the nearest, else the nearest corner of its cell.
     pub(super) fn snap(&mut self, q: Joints) -> Option<StateId> {
-        let nearest = self.cell.lattice.nearest(q)?;
-        let mut candidates = vec![nearest];
-        let mut around = Vec::new();
-        self.cell.lattice.neighbors(nearest, &mut around);
-        let dist = |l: &Lattice, s: StateId| (l.joints(s) - q).norm_squared();
-        around
-            .sort_by(|&x, &y| dist(&self.cell.lattice, x).total_cmp(&dist(&self.cell.lattice, y)));
-        candidates.extend(around);
-        candidates.into_iter().find(|&s| {
-            self.cell.oracle.state_free(s)
-                && self
-                    .cell
-                    .oracle
-                    .motion_free(q, self.cell.lattice.joints(s), TableRule::Include)
-        })
+        snap_onto(
+            &self.cell.lattice,
+            &mut self.cell.oracle,
+            q,
+            CollisionOracle::state_free,
+        )
     }
 
     /// A vertical move of the gripper from `from` (joints) to `to`
@@ -305,4 +305,38 @@ impl Executor<'_> {
             offset: [c * d.x + s * d.y, -s * d.x + c * d.y, d.z],
         }
     }
+}
+
+/// The lattice state next to `q` that the arm can reach from `q` in a
+/// straight move, by what `oracle` knows (a state's freedom by `free`):
+/// the nearest, else the nearest corner of its cell.
+pub(super) fn snap_onto(
+    lattice: &Lattice,
+    oracle: &mut CollisionOracle,
+    q: Joints,
+    free: fn(&mut CollisionOracle, StateId) -> bool,
+) -> Option<StateId> {
+    let nearest = lattice.nearest(q)?;
+    let mut candidates = vec![nearest];
+    let mut around = Vec::new();
+    lattice.neighbors(nearest, &mut around);
+    let dist = |s: StateId| (lattice.joints(s) - q).norm_squared();
+    around.sort_by(|&x, &y| dist(x).total_cmp(&dist(y)));
+    candidates.extend(around);
+    candidates
+        .into_iter()
+        .find(|&s| free(oracle, s) && oracle.motion_free(q, lattice.joints(s), TableRule::Include))
+}
+
+/// Each of `targets` with its state from [`snap_onto`], where it has one.
+pub(super) fn snap_all(
+    lattice: &Lattice,
+    oracle: &mut CollisionOracle,
+    targets: &[Joints],
+    free: fn(&mut CollisionOracle, StateId) -> bool,
+) -> Vec<(StateId, Joints)> {
+    targets
+        .iter()
+        .filter_map(|&q| snap_onto(lattice, oracle, q, free).map(|s| (s, q)))
+        .collect()
 }

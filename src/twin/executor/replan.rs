@@ -1,9 +1,10 @@
 //! The replanning loop: plan, follow, sense, replan until the goal is
 //! reached or no path is left, and the words for why none is.
 
-use super::{Executor, HOLD_STEP, Stop};
+use super::motion::snap_all;
+use super::{Executor, HOLD_STEP, NO_STEP_OFF, Stop};
 use crate::kinematics::Joints;
-use crate::planning::{self, Blocker, Goal, Outcome, Planner, StateId};
+use crate::planning::{self, Blocker, CollisionOracle, Goal, Outcome, Planner, StateId, TableRule};
 use crate::report::{Level, MotionReport, Phase, PlanReport};
 use crate::scene::SensorModel;
 use crate::twin::sensor::Reading;
@@ -12,14 +13,26 @@ use nalgebra::Point3;
 use std::time::Instant;
 
 impl Executor<'_> {
-    /// Plans, follows and replans towards `goal` until it is reached.
+    /// Plans, follows and replans towards `goal` (its states, each with
+    /// the target it steps off to) until it is reached; returns where,
+    /// with the goal's states and targets as they were then.
+    ///
+    /// In a world that stays still, what the sensor finds on the way can
+    /// rule out the step off the lattice from a goal state: each replan
+    /// drops such states ([`Executor::drop_unusable_goals`]), so the search
+    /// aims at states the arm can use; when none is left, the targets are
+    /// snapped again, and when no state next to any of them serves, the
+    /// motion stops with the verdict the object sensor gives at the outset. Searching on
+    /// for a state that could not be used had one plan expand 800,000
+    /// states on the way round a box.
     pub(super) fn follow_plans(
         &mut self,
         phase: Phase,
         start: StateId,
-        goal: &Goal,
+        (mut goal, mut exact): (Goal, Vec<(StateId, Joints)>),
+        targets: &[Joints],
         planner: &mut dyn Planner,
-    ) -> Result<StateId, Stop> {
+    ) -> Result<(StateId, Vec<(StateId, Joints)>), Stop> {
         let mut motion = MotionReport::new(phase);
         let mut current = start;
         // The target's speed and direction when the last plan was left.
@@ -33,6 +46,29 @@ impl Executor<'_> {
             motion.discoveries += 1;
         }
         loop {
+            if !first && !self.cell.changing {
+                match self.usable_goals(&exact, targets) {
+                    Usable::All => {}
+                    Usable::Some(now) => {
+                        exact = now;
+                        let states: Vec<StateId> = exact.iter().map(|&(s, _)| s).collect();
+                        goal = self.goal(&states, current);
+                        planner.retarget(goal.clone());
+                    }
+                    Usable::None => {
+                        self.event(
+                            Level::Error,
+                            &format!("{phase}: goal unreachable: {NO_STEP_OFF}"),
+                        );
+                        self.stats.motions.push(motion);
+                        return Err(Stop::Unreachable {
+                            phase,
+                            gave_up: false,
+                            reason: NO_STEP_OFF.to_string(),
+                        });
+                    }
+                }
+            }
             let plan = planner.plan(&mut self.cell.oracle, current);
             motion.expansions += plan.expansions;
             motion.plan_time_s += plan.time_s;
@@ -58,7 +94,7 @@ impl Executor<'_> {
                 // are the planner's work.
                 confirmed: (plan.outcome != Outcome::Found && self.cell.options.verify_verdicts)
                     .then(|| {
-                        !planning::connectivity(&mut self.cell.oracle.clone(), current, goal)
+                        !planning::connectivity(&mut self.cell.oracle.clone(), current, &goal)
                             .connected()
                     }),
             });
@@ -77,7 +113,7 @@ impl Executor<'_> {
             held.moving();
             if plan.outcome != Outcome::Found {
                 let gave_up = plan.outcome == Outcome::GaveUp;
-                let reason = self.why_no_path(current, goal, gave_up);
+                let reason = self.why_no_path(current, &goal, gave_up);
                 self.event(
                     Level::Error,
                     &format!(
@@ -157,7 +193,42 @@ impl Executor<'_> {
             }
         }
         self.stats.motions.push(motion);
-        Ok(current)
+        Ok((current, exact))
+    }
+
+    /// Which of the goal states in `exact` (each with its target of
+    /// `targets`) the arm can still use, by what is known now: all but
+    /// those that are clear themselves while the step off the lattice to
+    /// their target comes within the margin. A goal state that is itself
+    /// blocked stays: the planner's verdict says so, and a verdict it gives
+    /// can be checked (`--verify`). When no state is left, the targets are
+    /// snapped again: if any still has a state the arm can step off from,
+    /// the search goes on to the goal it has, as before; else none is
+    /// usable. The executor's questions are not the planner's work: the
+    /// oracle neither counts nor keeps their answers.
+    fn usable_goals(&mut self, exact: &[(StateId, Joints)], targets: &[Joints]) -> Usable {
+        let lattice = &self.cell.lattice;
+        self.cell.oracle.uncounted(|oracle| {
+            let kept: Vec<(StateId, Joints)> = exact
+                .iter()
+                .copied()
+                .filter(|&(s, q)| {
+                    !oracle.state_free_unkept(s)
+                        || oracle.motion_free(q, lattice.joints(s), TableRule::Include)
+                })
+                .collect();
+            if kept.len() == exact.len() {
+                Usable::All
+            } else if !kept.is_empty() {
+                Usable::Some(kept)
+            } else if snap_all(lattice, oracle, targets, CollisionOracle::state_free_unkept)
+                .is_empty()
+            {
+                Usable::None
+            } else {
+                Usable::All
+            }
+        })
     }
 
     /// Holds the arm still for [`HOLD_STEP`] and senses again, when an
@@ -369,4 +440,14 @@ impl Hold {
     pub(super) fn moving(&mut self) {
         self.holding = false;
     }
+}
+
+/// Which goal states the arm can still use ([`Executor::usable_goals`]).
+enum Usable {
+    /// The goal as it is.
+    All,
+    /// These of its states only.
+    Some(Vec<(StateId, Joints)>),
+    /// None: no state next to any target allows the step off to it.
+    None,
 }
