@@ -17,14 +17,14 @@ impl Executor<'_> {
     /// the target it steps off to) until it is reached; returns where,
     /// with the goal's states and targets as they were then.
     ///
-    /// In a world that stays still, what the sensor finds on the way can
-    /// rule out the step off the lattice from a goal state: each replan
-    /// drops such states ([`Executor::drop_unusable_goals`]), so the search
-    /// aims at states the arm can use; when none is left, the targets are
-    /// snapped again, and when no state next to any of them serves, the
-    /// motion stops with the verdict the object sensor gives at the outset. Searching on
-    /// for a state that could not be used had one plan expand 800,000
-    /// states on the way round a box.
+    /// In a world that stays still, what the sensor finds can rule out
+    /// the step off the lattice from a goal state. Before each plan (the
+    /// first too: the reading where the arm stands may already show it),
+    /// [`Executor::usable_goals`] drops such states, so the search aims at
+    /// states the arm can use, and the motion stops with the verdict the
+    /// object sensor gives at the outset when no state next to any target
+    /// serves. Searching on for a state that could not be used had single
+    /// plans expand 800,000 states on the way round a box.
     pub(super) fn follow_plans(
         &mut self,
         phase: Phase,
@@ -46,7 +46,7 @@ impl Executor<'_> {
             motion.discoveries += 1;
         }
         loop {
-            if !first && !self.cell.changing {
+            if !self.cell.changing {
                 match self.usable_goals(&exact, targets) {
                     Usable::All => {}
                     Usable::Some(now) => {
