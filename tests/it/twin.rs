@@ -462,3 +462,36 @@ fn a_goal_ruled_out_on_the_way_is_given_up_not_searched_for() {
         );
     }
 }
+
+/// A tall box beside A that rules out the descent to A from every target
+/// above it, seen from where the arm stands: the run stops before it
+/// moves, with either sensor, where both once searched 800,000 states and
+/// moved 200 steps first (issue 36; `gen --obstacles 1 --near-path 0.03
+/// --size 0.12..0.22 --clearance 0.01 --seed 370374`).
+#[test]
+fn a_descent_ruled_out_from_the_start_stops_the_run_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("beside-a.toml");
+    std::fs::write(&layout, LAYOUT_370374).unwrap();
+    let layout = layout.to_str().unwrap();
+    for sensor in ["proximity", "object"] {
+        let (code, r, stderr) = run_binary(
+            "scenes/seed.toml",
+            &["--obstacles", layout, "--sensor", sensor],
+        );
+        assert_eq!(code, Some(1), "{sensor}: {stderr}");
+        // The descent itself, or (the object sensor, which also knows the
+        // other target's goal state blocked) the way to A.
+        let phase = r["failed_phase"].as_str().unwrap();
+        assert!(["to A", "down to A"].contains(&phase), "{sensor}: {r}");
+        assert_eq!(r["steps"], 0, "{sensor}");
+        assert!(
+            r["expansions"].as_u64().unwrap() < 100,
+            "{sensor}: {}",
+            r["expansions"]
+        );
+    }
+}
+
+const LAYOUT_370374: &str =
+    "[[obstacles]]\ncenter = [0.19, 0.142, 0.1035]\nsize = [0.136, 0.166, 0.207]\nyaw_deg = 62.0\n";

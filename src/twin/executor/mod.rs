@@ -34,6 +34,7 @@ use crate::record::Recorder;
 use crate::report::{Level, Phase, RunReport};
 use crate::scene::LoadedScene;
 use crate::vision::Calibration;
+use nalgebra::Point3;
 use std::time::Instant;
 
 /// Why a mission stopped short.
@@ -64,6 +65,18 @@ const VERTICAL_STEP: f64 = 0.005;
 /// How long the arm holds still before it senses and tries again, when an
 /// obstacle that moves is in its way: a box at 5 cm/s moves 5 mm.
 const HOLD_STEP: f64 = 0.1;
+
+/// The vertical move that follows a motion to a point above A or B: a
+/// goal state from which it is ruled out is of no use.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Descent {
+    /// The move's phase.
+    pub phase: Phase,
+    /// Where it ends (gripper point).
+    pub to: Point3<f64>,
+    /// Whether it may touch the table (setting the body down may).
+    pub table: TableRule,
+}
 
 /// Why a motion's targets cannot be reached when no lattice state next to
 /// any of them allows the step off to it.
@@ -223,7 +236,12 @@ impl Executor<'_> {
 
         let home = self.cell.target;
         self.event(Level::Info, "phase: to A");
-        let above_a = self.go_above(planner, Phase::ToA, self.cell.way.above_a)?;
+        let down_to_a = Descent {
+            phase: Phase::DownToA,
+            to: self.cell.way.at_a,
+            table: TableRule::Include,
+        };
+        let above_a = self.go_above(planner, Phase::ToA, self.cell.way.above_a, down_to_a)?;
         let at_a = self.vertical(
             planner,
             Phase::DownToA,
@@ -245,7 +263,12 @@ impl Executor<'_> {
         )?;
 
         self.event(Level::Info, "phase: to B");
-        let above_b = self.go_above(planner, Phase::ToB, self.cell.way.above_b)?;
+        let down_to_b = Descent {
+            phase: Phase::DownToB,
+            to: self.cell.way.at_b,
+            table: TableRule::Ignore,
+        };
+        let above_b = self.go_above(planner, Phase::ToB, self.cell.way.above_b, down_to_b)?;
         let at_b = self.vertical(
             planner,
             Phase::DownToB,

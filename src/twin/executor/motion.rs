@@ -4,8 +4,8 @@
 //! records.
 
 use super::replan::Hold;
-use super::{Executor, NO_STEP_OFF, Stop, VERTICAL_STEP, record_every};
-use crate::kinematics::Joints;
+use super::{Descent, Executor, NO_STEP_OFF, Stop, VERTICAL_STEP, record_every};
+use crate::kinematics::{Arm, Joints};
 use crate::planning::{CollisionOracle, Goal, Lattice, Load, Planner, StateId, TableRule};
 use crate::report::{Level, Phase};
 use crate::twin::trajectory::Follower;
@@ -19,9 +19,10 @@ impl Executor<'_> {
         planner: &mut dyn Planner,
         phase: Phase,
         point: Point3<f64>,
+        then: Descent,
     ) -> Result<Joints, Stop> {
         let solutions = self.cell.arm.inverse(point).solutions;
-        self.reach(planner, phase, &solutions)
+        self.reach(planner, phase, &solutions, Some(then))
     }
 
     /// Moves to configuration `q` through the lattice.
@@ -31,7 +32,7 @@ impl Executor<'_> {
         phase: Phase,
         q: Joints,
     ) -> Result<Joints, Stop> {
-        self.reach(planner, phase, &[q])
+        self.reach(planner, phase, &[q], None)
     }
 
     /// Snap onto the lattice, plan and follow to the states nearest any of
@@ -41,6 +42,7 @@ impl Executor<'_> {
         planner: &mut dyn Planner,
         phase: Phase,
         targets: &[Joints],
+        then: Option<Descent>,
     ) -> Result<Joints, Stop> {
         let exact = self.snap_targets(phase, targets)?;
         let here = self.cell.target;
@@ -49,7 +51,8 @@ impl Executor<'_> {
         let states: Vec<StateId> = exact.iter().map(|&(s, _)| s).collect();
         let goal = self.goal(&states, start);
         planner.retarget(goal.clone());
-        let (end, exact) = self.follow_plans(phase, start, (goal, exact), targets, planner)?;
+        let (end, exact) =
+            self.follow_plans(phase, start, (goal, exact), (targets, then), planner)?;
         let q = exact
             .iter()
             .find(|(s, _)| *s == end)
@@ -128,26 +131,10 @@ impl Executor<'_> {
         to: Point3<f64>,
         table: TableRule,
     ) -> Result<Joints, Stop> {
-        let start = self.cell.arm.forward(from);
-        let n = ((to - start).norm() / VERTICAL_STEP).ceil().max(1.0) as usize;
-        let mut points = vec![from];
-        let mut prev = from;
-        for k in 1..=n {
-            let p = start + (to - start) * (k as f64 / n as f64);
-            let next = self
-                .cell
-                .arm
-                .inverse(p)
-                .solutions
-                .into_iter()
-                .min_by(|a, b| a.distance(prev).total_cmp(&b.distance(prev)))
-                .ok_or(Stop::Blocked { phase })?;
-            points.push(next);
-            prev = next;
-        }
+        let points = vertical_points(&self.cell.arm, from, to).ok_or(Stop::Blocked { phase })?;
         self.clear_or_hold(planner, phase, &points, table)?;
         self.follow(&points);
-        Ok(prev)
+        Ok(*points.last().unwrap_or(&from))
     }
 
     /// A checked straight joint move through `points`.
@@ -339,4 +326,26 @@ pub(super) fn snap_all(
         .iter()
         .filter_map(|&q| snap_onto(lattice, oracle, q, free).map(|s| (s, q)))
         .collect()
+}
+
+/// The joints of a vertical move of the gripper from `from` (joints) to
+/// `to` (gripper point): inverse-kinematics samples every
+/// [`VERTICAL_STEP`], each on the branch nearest the one before; `None`
+/// where a sample has no solution.
+pub(super) fn vertical_points(arm: &Arm, from: Joints, to: Point3<f64>) -> Option<Vec<Joints>> {
+    let start = arm.forward(from);
+    let n = ((to - start).norm() / VERTICAL_STEP).ceil().max(1.0) as usize;
+    let mut points = vec![from];
+    let mut prev = from;
+    for k in 1..=n {
+        let p = start + (to - start) * (k as f64 / n as f64);
+        let next = arm
+            .inverse(p)
+            .solutions
+            .into_iter()
+            .min_by(|a, b| a.distance(prev).total_cmp(&b.distance(prev)))?;
+        points.push(next);
+        prev = next;
+    }
+    Some(points)
 }

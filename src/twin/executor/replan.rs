@@ -1,8 +1,8 @@
 //! The replanning loop: plan, follow, sense, replan until the goal is
 //! reached or no path is left, and the words for why none is.
 
-use super::motion::snap_all;
-use super::{Executor, HOLD_STEP, NO_STEP_OFF, Stop};
+use super::motion::{snap_all, vertical_points};
+use super::{Descent, Executor, HOLD_STEP, NO_STEP_OFF, Stop};
 use crate::kinematics::Joints;
 use crate::planning::{self, Blocker, CollisionOracle, Goal, Outcome, Planner, StateId, TableRule};
 use crate::report::{Level, MotionReport, Phase, PlanReport};
@@ -30,7 +30,7 @@ impl Executor<'_> {
         phase: Phase,
         start: StateId,
         (mut goal, mut exact): (Goal, Vec<(StateId, Joints)>),
-        targets: &[Joints],
+        (targets, then): (&[Joints], Option<Descent>),
         planner: &mut dyn Planner,
     ) -> Result<(StateId, Vec<(StateId, Joints)>), Stop> {
         let mut motion = MotionReport::new(phase);
@@ -40,6 +40,7 @@ impl Executor<'_> {
         let mut heading: Option<(Joints, Joints)> = None;
         let mut first = true;
         let mut held = Hold::default();
+        let original = exact.clone();
         self.cell.expanded_once.clear();
         // Sense where we stand before the first plan.
         if self.sense(planner) {
@@ -47,13 +48,23 @@ impl Executor<'_> {
         }
         loop {
             if !self.cell.changing {
-                match self.usable_goals(&exact, targets) {
-                    Usable::All => {}
-                    Usable::Some(now) => {
-                        exact = now;
-                        let states: Vec<StateId> = exact.iter().map(|&(s, _)| s).collect();
-                        goal = self.goal(&states, current);
-                        planner.retarget(goal.clone());
+                // From the motion's own goal each time: a map that weighs
+                // evidence may free what ruled a state out.
+                let now = match self.usable_goals(&original, targets, then) {
+                    Usable::All => original.clone(),
+                    Usable::Some(kept) => kept,
+                    Usable::NoDescent(descent) => {
+                        self.event(
+                            Level::Warn,
+                            &format!(
+                                "{}: blocked by a known obstacle, seen before the arm got there",
+                                descent.phase
+                            ),
+                        );
+                        self.stats.motions.push(motion);
+                        return Err(Stop::Blocked {
+                            phase: descent.phase,
+                        });
                     }
                     Usable::None => {
                         self.event(
@@ -67,6 +78,12 @@ impl Executor<'_> {
                             reason: NO_STEP_OFF.to_string(),
                         });
                     }
+                };
+                if now != exact {
+                    exact = now;
+                    let states: Vec<StateId> = exact.iter().map(|&(s, _)| s).collect();
+                    goal = self.goal(&states, current);
+                    planner.retarget(goal.clone());
                 }
             }
             let plan = planner.plan(&mut self.cell.oracle, current);
@@ -199,34 +216,59 @@ impl Executor<'_> {
     /// Which of the goal states in `exact` (each with its target of
     /// `targets`) the arm can still use, by what is known now: all but
     /// those that are clear themselves while the step off the lattice to
-    /// their target comes within the margin. A goal state that is itself
-    /// blocked stays: the planner's verdict says so, and a verdict it gives
-    /// can be checked (`--verify`). When no state is left, the targets are
-    /// snapped again: if any still has a state the arm can step off from,
-    /// the search goes on to the goal it has, as before; else none is
-    /// usable. The executor's questions are not the planner's work: the
+    /// their target, or the descent `then` that follows from it, comes
+    /// within the margin. A goal state that is itself blocked stays: the
+    /// planner's verdict says so, and a verdict it gives can be checked
+    /// (`--verify`). When no state is left: none if no target's descent is
+    /// clear, or no state next to a target with a clear descent allows the
+    /// step off to it; else the search goes on to the whole goal, as
+    /// before. The executor's questions are not the planner's work: the
     /// oracle neither counts nor keeps their answers.
-    fn usable_goals(&mut self, exact: &[(StateId, Joints)], targets: &[Joints]) -> Usable {
-        let lattice = &self.cell.lattice;
+    fn usable_goals(
+        &mut self,
+        exact: &[(StateId, Joints)],
+        targets: &[Joints],
+        then: Option<Descent>,
+    ) -> Usable {
+        let (lattice, arm) = (&self.cell.lattice, &self.cell.arm);
         self.cell.oracle.uncounted(|oracle| {
+            let descends = |oracle: &mut CollisionOracle, q: Joints| {
+                then.is_none_or(|d| {
+                    vertical_points(arm, q, d.to).is_some_and(|points| {
+                        points.windows(2).all(|w| {
+                            w[0].distance(w[1]) == 0.0 || oracle.motion_free(w[0], w[1], d.table)
+                        })
+                    })
+                })
+            };
             let kept: Vec<(StateId, Joints)> = exact
                 .iter()
                 .copied()
                 .filter(|&(s, q)| {
                     !oracle.state_free_unkept(s)
-                        || oracle.motion_free(q, lattice.joints(s), TableRule::Include)
+                        || (oracle.motion_free(q, lattice.joints(s), TableRule::Include)
+                            && descends(oracle, q))
                 })
                 .collect();
             if kept.len() == exact.len() {
-                Usable::All
-            } else if !kept.is_empty() {
-                Usable::Some(kept)
-            } else if snap_all(lattice, oracle, targets, CollisionOracle::state_free_unkept)
-                .is_empty()
-            {
-                Usable::None
-            } else {
-                Usable::All
+                return Usable::All;
+            }
+            if !kept.is_empty() {
+                return Usable::Some(kept);
+            }
+            let open: Vec<Joints> = targets
+                .iter()
+                .copied()
+                .filter(|&q| descends(oracle, q))
+                .collect();
+            match then {
+                Some(d) if open.is_empty() => Usable::NoDescent(d),
+                _ if snap_all(lattice, oracle, &open, CollisionOracle::state_free_unkept)
+                    .is_empty() =>
+                {
+                    Usable::None
+                }
+                _ => Usable::All,
             }
         })
     }
@@ -450,4 +492,6 @@ enum Usable {
     Some(Vec<(StateId, Joints)>),
     /// None: no state next to any target allows the step off to it.
     None,
+    /// None: the descent that follows is ruled out from every target.
+    NoDescent(Descent),
 }
