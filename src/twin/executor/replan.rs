@@ -50,9 +50,15 @@ impl Executor<'_> {
             if !self.cell.changing {
                 // From the motion's own goal each time: a map that weighs
                 // evidence may free what ruled a state out.
+                let imperfect = self.cell.sensor.imperfection().is_some();
                 let now = match self.usable_goals(&original, targets, then) {
                     Usable::All => original.clone(),
                     Usable::Some(kept) => kept,
+                    // What rules every target out may be noise or a
+                    // phantom, which readings from nearer can free: the
+                    // search goes on to the whole goal, as before. Stopping
+                    // here placed 9 % at 1.5-2 cm of noise, against 21 %.
+                    Usable::NoDescent(_) | Usable::None if imperfect => original.clone(),
                     Usable::NoDescent(descent) => {
                         self.event(
                             Level::Warn,
