@@ -660,40 +660,38 @@ pub fn surface_distance(
 ) -> f32 {
     let to_mesh = mesh_pose.inv_mul(pose);
     let to_part = pose.inv_mul(mesh_pose);
-    // A link's segment, in the mesh's frame.
-    let link = match shape {
-        PartShape::Capsule(c) => Some((
+    // The part as the search needs it: a link's segment in the mesh's
+    // frame, or the body's half extents and its box in the mesh's frame.
+    enum Near {
+        Link(Vector, Vector, f32),
+        Body(Vector, Aabb),
+    }
+    let near = match shape {
+        PartShape::Capsule(c) => Near::Link(
             to_mesh.transform_point(c.segment.a),
             to_mesh.transform_point(c.segment.b),
             c.radius,
-        )),
-        PartShape::Cuboid(_) => None,
-    };
-    let body = match shape {
-        PartShape::Cuboid(c) => Some((c.half_extents, c.compute_aabb(&to_mesh))),
-        PartShape::Capsule(_) => None,
+        ),
+        PartShape::Cuboid(c) => Near::Body(c.half_extents, c.compute_aabb(&to_mesh)),
     };
     // A node's bound is the part's distance to the node's box, not the
     // gap between the two boxes: a slanting link's box can hold most of a
     // mesh, and a bound of zero for every node would visit every triangle.
     let node_gap = |node: &Aabb| {
         let (centre, half) = (node.center(), node.half_extents());
-        match (link, body) {
-            (Some((a, b, radius)), _) => {
-                segment_box_distance(a - centre, b - centre, half) - radius
-            }
-            (_, Some((h, aabb))) => {
+        match near {
+            Near::Link(a, b, radius) => segment_box_distance(a - centre, b - centre, half) - radius,
+            Near::Body(h, aabb) => {
                 let c = to_part.transform_point(centre);
                 aabb_gap(&aabb, node).max(segment_box_distance(c, c, h) - half.length())
             }
-            (None, None) => 0.0,
         }
     };
     let leaf = |i: u32, limit: f32| {
         let t = trimesh.triangle(i);
-        Some(match (link, body) {
-            (Some((a, b, radius)), _) => segment_triangle_distance(a, b, &t) - radius,
-            (_, Some((h, _))) => {
+        Some(match near {
+            Near::Link(a, b, radius) => segment_triangle_distance(a, b, &t) - radius,
+            Near::Body(h, _) => {
                 let local = parry3d::shape::Triangle::new(
                     to_part.transform_point(t.a),
                     to_part.transform_point(t.b),
@@ -709,7 +707,6 @@ pub fn surface_distance(
                     box_triangle_distance(h, &local)
                 }
             }
-            (None, None) => 0.0,
         })
     };
     // Both at least zero: once a triangle touches the part, nothing can
