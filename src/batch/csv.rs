@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 
 /// The column names, in order.
 /// New columns go last, so that readers by position keep working.
-pub const COLUMNS: [&str; 19] = [
+pub const COLUMNS: [&str; 21] = [
     "layout",
     "layout_seed",
     "planner",
@@ -29,12 +29,14 @@ pub const COLUMNS: [&str; 19] = [
     "wall_time_s",
     "error",
     "expanded_states",
+    "max_plan_expansions",
+    "max_plan_motion",
 ];
 
 /// One run as a CSV line: [`RunRow`]'s fields in [`COLUMNS`]' order (a
 /// test holds the two together). Its own type because the JSON rows keep
-/// `expanded_states` next to the other expansion counts, where the CSV,
-/// which gained it later, has it last.
+/// `expanded_states` and the largest plan next to the other expansion
+/// counts, where the CSV, which gained them later, has them last.
 #[derive(Debug, Serialize)]
 pub struct CsvRow<'a> {
     layout: usize,
@@ -56,6 +58,8 @@ pub struct CsvRow<'a> {
     wall_time_s: Decimal,
     error: &'a str,
     expanded_states: u64,
+    max_plan_expansions: u64,
+    max_plan_motion: &'a str,
 }
 
 impl<'a> From<&'a RunRow> for CsvRow<'a> {
@@ -80,6 +84,8 @@ impl<'a> From<&'a RunRow> for CsvRow<'a> {
             wall_time_s: Decimal(r.wall_time_s),
             error: r.error.as_deref().unwrap_or(""),
             expanded_states: r.expanded_states,
+            max_plan_expansions: r.max_plan_expansions,
+            max_plan_motion: r.max_plan_motion.as_deref().unwrap_or(""),
         }
     }
 }
@@ -164,6 +170,8 @@ mod tests {
             expansions: 0,
             replan_expansions: 0,
             expanded_states: 0,
+            max_plan_expansions: 0,
+            max_plan_motion: None,
             collisions: 0,
             struck: 0,
             holds: 0,
@@ -187,9 +195,9 @@ mod tests {
         assert_eq!(lines[0], COLUMNS.join(","));
         assert_eq!(
             lines[1],
-            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0"
+            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0,0,"
         );
-        assert!(lines[2].ends_with(",\"a, \"\"b\"\"\",0"), "{}", lines[2]);
+        assert!(lines[2].ends_with(",\"a, \"\"b\"\"\",0,0,"), "{}", lines[2]);
         assert!(text.ends_with('\n') && !text.contains('\r'));
     }
 
@@ -209,7 +217,7 @@ mod tests {
                 COLUMNS.join(",")
             )
         );
-        assert!(text.ends_with("\",0,0.25,2\n"), "{text}");
+        assert!(text.ends_with("\",0,0,,0.25,2\n"), "{text}");
     }
 
     #[test]

@@ -88,7 +88,7 @@ pub const fn enum_value(outcome: RunOutcome) -> usize {
 /// `wall_time`.
 type Property = (&'static str, &'static str, fn(&RunRow) -> Option<String>);
 
-const PROPERTIES: [Property; 17] = [
+const PROPERTIES: [Property; 18] = [
     ("time", "REAL", |r| real(r.plan_time_s)),
     ("solved", "BOOLEAN", |r| {
         Some(u8::from(r.reached).to_string())
@@ -104,6 +104,9 @@ const PROPERTIES: [Property; 17] = [
     }),
     ("expanded_states", "INTEGER", |r| {
         Some(r.expanded_states.to_string())
+    }),
+    ("max_plan_expansions", "INTEGER", |r| {
+        Some(r.max_plan_expansions.to_string())
     }),
     ("collisions", "INTEGER", |r| Some(r.collisions.to_string())),
     ("discovered_obstacles", "INTEGER", |r| {

@@ -41,6 +41,15 @@ pub struct RunRow {
     /// this field existed read as 0).
     #[serde(default)]
     pub expanded_states: u64,
+    /// The most expansions one plan of the run took (rows written before
+    /// this field existed read as 0): a run is *slow* when it is at least
+    /// [`SLOW_PLAN`].
+    #[serde(default)]
+    pub max_plan_expansions: u64,
+    /// The motion (`to A`, `to B`, ...) of that plan (absent for a run
+    /// that made no plan).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_plan_motion: Option<String>,
     /// Physics contacts with obstacles (must be 0).
     pub collisions: u64,
     /// Contacts begun while the arm held still for a box that moves: the
@@ -74,6 +83,19 @@ pub struct RunRow {
     /// (absent without `--vary`, so older rows and files read the same).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub vary: BTreeMap<String, super::vary::Drawn>,
+}
+
+/// Expansions of one plan from which a run is called slow: on the one-box
+/// layouts a plan takes at most a few thousand, and one of this many takes
+/// a tenth of a second or more.
+pub const SLOW_PLAN: u64 = 50_000;
+
+impl RunRow {
+    /// Whether one of the run's plans took [`SLOW_PLAN`] expansions or more.
+    #[must_use]
+    pub fn is_slow(&self) -> bool {
+        self.max_plan_expansions >= SLOW_PLAN
+    }
 }
 
 /// Whether a count is 0: such counts are left out of rows and files, so
@@ -127,6 +149,13 @@ pub struct PlannerStats {
     pub replans: Option<Distribution<u64>>,
     /// Expansions per run.
     pub expansions: Option<Distribution<u64>>,
+    /// The most expansions of one plan, per run (absent in results
+    /// written before it existed).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_plan_expansions: Option<Distribution<u64>>,
+    /// Runs with a plan of [`SLOW_PLAN`] expansions or more.
+    #[serde(default)]
+    pub slow_runs: usize,
     /// Planning wall time per run (the only statistic that varies between
     /// two executions of the same sweep).
     pub plan_time_s: Option<Distribution<f64>>,
@@ -214,6 +243,8 @@ pub fn planner_stats(rows: &[RunRow], planners: &[PlannerId]) -> Vec<PlannerStat
                 steps: of(|r| r.steps),
                 replans: of(|r| r.replans),
                 expansions: of(|r| r.expansions),
+                max_plan_expansions: of(|r| r.max_plan_expansions),
+                slow_runs: runs.iter().filter(|r| r.is_slow()).count(),
                 plan_time_s: distribution_f64(runs.iter().map(|r| r.plan_time_s).collect()),
             }
         })

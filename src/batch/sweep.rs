@@ -14,7 +14,7 @@ use super::journal::{self, Header, Journal};
 use super::progress::{Collided, Progress};
 pub use super::result::{SweepResult, SweepSpec};
 use super::shard::Shard;
-use super::stats::{self, RunRow};
+use super::stats::{self, PlannerStats, RunRow};
 use super::vary::{self, Values};
 use super::{human_duration, thread_pool};
 use crate::error::{Error, Setting};
@@ -356,6 +356,9 @@ pub fn sweep(
                     return None;
                 }
                 let mut verdict = row.outcome.to_string();
+                if row.is_slow() {
+                    let _ = write!(verdict, ", slow: {}", slow_line(&row));
+                }
                 if row.collisions > 0 {
                     let _ = write!(verdict, ", {} COLLISIONS", row.collisions);
                     progress.collided(&Collided {
@@ -465,6 +468,8 @@ fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -> RunRow {
         expansions: 0,
         replan_expansions: 0,
         expanded_states: 0,
+        max_plan_expansions: 0,
+        max_plan_motion: None,
         collisions: 0,
         struck: 0,
         holds: 0,
@@ -512,6 +517,19 @@ fn run_one(
             row.expansions = r.expansions;
             row.replan_expansions = r.replan_expansions;
             row.expanded_states = r.expanded_states;
+            // The first of the largest plans, in mission order.
+            let largest = r
+                .motions
+                .iter()
+                .flat_map(|m| m.plans.iter().map(move |p| (p.expansions, m.phase)))
+                .fold(None, |best: Option<(u64, _)>, (n, phase)| match best {
+                    Some((b, _)) if b >= n => best,
+                    _ => Some((n, phase)),
+                });
+            if let Some((n, phase)) = largest {
+                row.max_plan_expansions = n;
+                row.max_plan_motion = Some(phase.to_string());
+            }
             row.collisions = r.collisions;
             row.struck = r.struck;
             row.holds = r.holds;
@@ -525,6 +543,54 @@ fn run_one(
         }
     }
     row
+}
+
+/// Most slow runs the summary names per planner.
+const SLOW_LISTED: usize = 5;
+
+/// The summary's lines on `stats`' slow runs among `rows`: how many, then
+/// the slowest by their largest plan (nothing when none is slow).
+fn slow_runs(stats: &PlannerStats, rows: &[RunRow]) -> String {
+    let mut slow: Vec<&RunRow> = rows
+        .iter()
+        .filter(|r| r.planner == stats.planner && r.is_slow())
+        .collect();
+    if slow.is_empty() {
+        return String::new();
+    }
+    slow.sort_by_key(|r| (std::cmp::Reverse(r.max_plan_expansions), r.layout));
+    let mut out = format!(
+        "{}: {} slow run(s), with a plan of {} expansions or more{}:\n",
+        stats.planner,
+        slow.len(),
+        stats::SLOW_PLAN,
+        if slow.len() > SLOW_LISTED {
+            format!(" (the {SLOW_LISTED} slowest)")
+        } else {
+            String::new()
+        }
+    );
+    for r in slow.iter().take(SLOW_LISTED) {
+        let _ = writeln!(
+            out,
+            "  layout {} (seed {}): {}, {}",
+            r.layout,
+            r.layout_seed,
+            r.outcome,
+            slow_line(r)
+        );
+    }
+    out
+}
+
+/// What made a run slow: `1545362 expansions, 815738 in one plan (to B)`.
+fn slow_line(r: &RunRow) -> String {
+    format!(
+        "{} expansions, {} in one plan ({})",
+        r.expansions,
+        r.max_plan_expansions,
+        r.max_plan_motion.as_deref().unwrap_or("-")
+    )
 }
 
 /// The planners in the order first given, each name once.
@@ -630,6 +696,7 @@ impl fmt::Display for SweepResult {
             if !others.is_empty() {
                 writeln!(f, "{}: not placed: {}", p.planner, others.join(", "))?;
             }
+            f.write_str(&slow_runs(p, &self.rows))?;
             if p.runs_with_holds > 0 || p.struck > 0 {
                 writeln!(
                     f,
@@ -645,6 +712,37 @@ impl fmt::Display for SweepResult {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_summary_names_the_slow_runs_slowest_first() {
+        let row = |layout: usize, largest: u64| RunRow {
+            expansions: largest + 1000,
+            max_plan_expansions: largest,
+            max_plan_motion: Some("to B".into()),
+            outcome: RunOutcome::Blocked,
+            ..blank_row(
+                &RunOptions::from_scene(&generate::default_scene()),
+                layout,
+                100 + layout as u64,
+            )
+        };
+        let mut rows: Vec<RunRow> = (0..9).map(|i| row(i, 300 * i as u64)).collect();
+        rows.push(row(9, stats::SLOW_PLAN));
+        rows.push(row(10, 815_738));
+        let planner = rows[0].planner.clone();
+        let stats = stats::planner_stats(&rows, std::slice::from_ref(&planner));
+        assert_eq!(stats[0].slow_runs, 2);
+        assert_eq!(
+            slow_runs(&stats[0], &rows),
+            format!(
+                "{planner}: 2 slow run(s), with a plan of 50000 expansions or more:\n  \
+                 layout 10 (seed 110): blocked, 816738 expansions, 815738 in one plan (to B)\n  \
+                 layout 9 (seed 109): blocked, 51000 expansions, 50000 in one plan (to B)\n"
+            )
+        );
+        rows.truncate(9);
+        assert_eq!(slow_runs(&stats[0], &rows), "");
+    }
 
     #[test]
     fn fingerprint_is_fnv1a() {

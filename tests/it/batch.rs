@@ -430,15 +430,23 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
     let csv = std::fs::read_to_string(p("full.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4 * 2);
     assert!(csv.starts_with("layout,layout_seed,planner,"));
-    // Each row's distinct states (the last column, after the quoted error
-    // text) are part of its expansions; none for a run that never planned.
+    // Each row's distinct states and its largest plan (the last columns,
+    // after the quoted error text) are part of its expansions; none for a
+    // run that never planned, which names no motion.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    assert_eq!(header.last(), Some(&"expanded_states"));
+    assert_eq!(
+        header[header.len() - 3..],
+        ["expanded_states", "max_plan_expansions", "max_plan_motion"]
+    );
     let all = header.iter().position(|h| *h == "expansions").unwrap();
     for line in csv.lines().skip(1) {
         let a: u64 = line.split(',').nth(all).unwrap().parse().unwrap();
-        let d: u64 = line.rsplit(',').next().unwrap().parse().unwrap();
+        let last: Vec<&str> = line.rsplit(',').take(3).collect();
+        let (motion, largest, d) = (last[0], last[1].parse::<u64>().unwrap(), last[2]);
+        let d: u64 = d.parse().unwrap();
         assert!(d <= a && (d > 0) == (a > 0), "{line}");
+        assert!(largest <= a && (largest > 0) == (a > 0), "{line}");
+        assert_eq!(motion.is_empty(), a == 0, "{line}");
     }
 
     // Shards of different sweeps, or an incomplete set, do not merge.

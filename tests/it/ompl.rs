@@ -144,6 +144,10 @@ fn assert_holds(db: &Value, result: &SweepResult, host: &str) {
         assert_eq!(run["expansions"], row.expansions, "{what}");
         assert_eq!(run["replan_expansions"], row.replan_expansions, "{what}");
         assert_eq!(run["expanded_states"], row.expanded_states, "{what}");
+        assert_eq!(
+            run["max_plan_expansions"], row.max_plan_expansions,
+            "{what}"
+        );
         assert_eq!(run["collisions"], row.collisions, "{what}");
         assert_eq!(
             run["discovered_obstacles"], row.discovered_obstacles,

@@ -131,7 +131,9 @@ fn drawn_values_are_reproducible_in_range_and_survive_jobs_shards_and_merge() {
         "{header}"
     );
     assert!(
-        header.ends_with(",expanded_states,vary.sensor.dropout,vary.sensor.latency_steps"),
+        header.ends_with(
+            ",expanded_states,max_plan_expansions,max_plan_motion,vary.sensor.dropout,vary.sensor.latency_steps"
+        ),
         "{header}"
     );
     let first = text.lines().nth(1).unwrap();
@@ -194,7 +196,7 @@ fn without_vary_nothing_mentions_it() {
         text.lines()
             .next()
             .unwrap()
-            .ends_with(",error,expanded_states")
+            .ends_with(",error,expanded_states,max_plan_expansions,max_plan_motion")
     );
     // Such a file (as written before --vary existed) still merges.
     let (code, _, err) = run(batch_command()
