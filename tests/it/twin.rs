@@ -495,3 +495,41 @@ fn a_descent_ruled_out_from_the_start_stops_the_run_at_once() {
 
 const LAYOUT_370374: &str =
     "[[obstacles]]\ncenter = [0.19, 0.142, 0.1035]\nsize = [0.136, 0.166, 0.207]\nyaw_deg = 62.0\n";
+
+/// The contact sensor checks the straight moves as well as the lattice
+/// moves: a tall box beside A that no lattice move comes near was met on
+/// the way down to A (a collision with every planner; 7 runs in 300 of
+/// this family, `gen --obstacles 3 --size 0.12..0.22 --seed 390000..`),
+/// and now stops the descent, as the proximity sensor's knowledge does
+/// (the layout is `gen --obstacles 3 --size 0.12..0.22 --seed 21`).
+#[test]
+fn the_contact_sensor_feels_the_way_down_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let layout = dir.path().join("three.toml");
+    std::fs::write(
+        &layout,
+        "[[obstacles]]\ncenter = [0.296, 0.445, 0.078]\nsize = [0.205, 0.128, 0.156]\nyaw_deg = 49.0\n\n\
+         [[obstacles]]\ncenter = [0.107, 0.228, 0.104]\nsize = [0.162, 0.126, 0.208]\nyaw_deg = 49.0\n\n\
+         [[obstacles]]\ncenter = [0.299, 0.042, 0.0885]\nsize = [0.134, 0.126, 0.177]\nyaw_deg = 64.0\n",
+    )
+    .unwrap();
+    let layout = layout.to_str().unwrap();
+    let (_, proximity, _) = run_binary("scenes/seed.toml", &["--obstacles", layout]);
+    for planner in ["astar", "seed", "mpaa", "dstar-lite"] {
+        let (code, r, stderr) = run_binary(
+            "scenes/seed.toml",
+            &[
+                "--obstacles",
+                layout,
+                "--planner",
+                planner,
+                "--sensor",
+                "contact",
+            ],
+        );
+        assert_eq!(code, Some(1), "{planner}: {stderr}");
+        assert_eq!(r["collisions"], 0, "{planner}: {r}");
+        assert_eq!(r["outcome"], "blocked", "{planner}");
+        assert_eq!(r["failed_phase"], proximity["failed_phase"], "{planner}");
+    }
+}

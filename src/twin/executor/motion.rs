@@ -8,6 +8,7 @@ use super::{Descent, Executor, NO_STEP_OFF, Stop, VERTICAL_STEP, record_every};
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{CollisionOracle, Goal, Lattice, Load, Planner, StateId, TableRule};
 use crate::report::{Level, Phase};
+use crate::scene::SensorModel;
 use crate::twin::trajectory::Follower;
 use nalgebra::{Point3, Vector3};
 
@@ -164,8 +165,15 @@ impl Executor<'_> {
             let clear = points.windows(2).all(|w| {
                 w[0].distance(w[1]) == 0.0 || self.cell.oracle.motion_free(w[0], w[1], table)
             });
-            if clear {
+            if clear && !self.felt_ahead(points) {
                 return Ok(());
+            }
+            if clear {
+                self.event(
+                    Level::Warn,
+                    &format!("{phase}: the contact sensor felt an obstacle ahead"),
+                );
+                return Err(Stop::Blocked { phase });
             }
             if !self.hold(planner, phase, &mut held) {
                 self.event(
@@ -175,6 +183,23 @@ impl Executor<'_> {
                 return Err(Stop::Blocked { phase });
             }
         }
+    }
+
+    /// Whether the contact sensor finds that the straight move through
+    /// `points` would bring the arm within the margin of a hidden
+    /// obstacle. It checks every lattice move before it is made; a
+    /// straight move (down to A or B, up, onto or off the lattice) is
+    /// checked too, or a box beside A that no lattice move came near would
+    /// be met on the way down. Nothing for the other sensors, whose
+    /// knowledge the move was checked against.
+    fn felt_ahead(&mut self, points: &[Joints]) -> bool {
+        if self.cell.sensor.model() != SensorModel::Contact {
+            return false;
+        }
+        let geometry = self.cell.oracle.geometry();
+        points.windows(2).any(|w| {
+            w[0].distance(w[1]) > 0.0 && self.cell.sensor.would_touch(geometry, w[0], w[1])
+        })
     }
 
     /// Follows `points` to the end without sensing.
