@@ -177,7 +177,10 @@ fn distribution_u64(mut v: Vec<u64>) -> Option<Distribution<u64>> {
         p50: v[rank(50, n)],
         p95: v[rank(95, n)],
         max: v[n - 1],
-        mean: sum as f64 / n as f64,
+        // Rounded as every float of a result is, so that it reads back
+        // from the JSON as it was written (serde_json's own parse is
+        // exact only for short decimals).
+        mean: quantize(sum as f64 / n as f64),
     })
 }
 
