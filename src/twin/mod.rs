@@ -3,6 +3,7 @@
 //! the mission (plan -> move -> sense -> replan).
 
 pub mod executor;
+mod fusion;
 mod mesh_pairs;
 pub mod occupancy;
 mod options;

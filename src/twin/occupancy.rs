@@ -23,11 +23,19 @@
 //! an occupied voxel as those points, the sensed surface, rather than as
 //! the whole voxel, which can stand a voxel proud of the true surface.
 //!
+//! Under noise ([`OccupancyMap::with_fusion`]) the points are not the
+//! returns themselves but the surface fused from all of them
+//! (`fusion.rs`): an occupied voxel is told to the planner when the
+//! fused surface runs through it, as the points of that surface, and told
+//! again when the estimate has moved; the evidence above still decides
+//! whether anything is there at all.
+//!
 //! A perfect sensor's hits are never contradicted: a voxel wholly within
 //! range has all its surface samples within range, so each of them is
 //! reported, and a voxel that holds a sample is hit whenever it could be
 //! missed. Its map therefore knows exactly the voxels it was ever told of.
 
+use super::fusion::{Crossing, Fusion, Surface};
 use crate::planning::{Part, SurfacePoint};
 use crate::scene;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
@@ -151,15 +159,25 @@ pub struct MapChange {
     pub occupied: Vec<[i32; 3]>,
     /// Voxels that fell below the threshold, in the map's order.
     pub freed: Vec<[i32; 3]>,
+    /// Voxels whose points the planner must take again (fused surface
+    /// only): what it knew of them is dropped, and `points` has them anew.
+    pub moved: Vec<[i32; 3]>,
+    /// Voxels the evidence made occupied this reading, in the order they
+    /// were hit: `occupied` itself, except under fusion, where a voxel is
+    /// told once the fused surface runs through it.
+    pub believed: Vec<[i32; 3]>,
     /// The points occupied voxels gained: all the points of a voxel that
-    /// became occupied, the new ones of a voxel that already was.
+    /// became occupied (or moved), the new ones of a voxel that already was.
     pub points: Vec<SurfacePoint>,
 }
 
 impl MapChange {
     /// Whether nothing changed.
     pub fn is_empty(&self) -> bool {
-        self.occupied.is_empty() && self.freed.is_empty() && self.points.is_empty()
+        self.occupied.is_empty()
+            && self.freed.is_empty()
+            && self.moved.is_empty()
+            && self.points.is_empty()
     }
 }
 
@@ -175,6 +193,9 @@ pub struct MapStats {
     pub occupied: u64,
     /// Times an occupied voxel was freed.
     pub freed: u64,
+    /// Times a voxel's fused surface was told again because the estimate
+    /// moved (0 without noise).
+    pub moved: u64,
 }
 
 /// Log-odds per voxel of `voxel` edge length.
@@ -191,7 +212,33 @@ pub struct OccupancyMap {
     stats: MapStats,
     /// Per held voxel, whether this reading hit it (reused).
     hit_now: Vec<bool>,
+    /// The fused surface, when the returns are noisy.
+    fused: Option<Fused>,
 }
+
+/// A noisy map's surface estimate and what the planner was told of it.
+#[derive(Debug, Clone)]
+struct Fused {
+    fusion: Fusion,
+    /// The surface told per voxel, as it was told.
+    told: HashMap<[i32; 3], Surface>,
+    /// How near the arm a voxel's told surface stays as it is (the
+    /// sensor's dead zone): a change there could block the state the arm
+    /// stands at.
+    dead_zone: f32,
+}
+
+/// How far (metres) the fused surface of a voxel may move towards the arm
+/// before the planner is told again: a tenth of the default margin.
+const MOVED_OUT: f32 = 0.001;
+
+/// How far it may move away from the arm: what the planner then keeps
+/// out of for nothing, against a replan for every reading.
+const MOVED_IN: f32 = 0.003;
+
+/// How far the fused surface's normal may turn (cosine) before the
+/// planner is told again.
+const TURNED: f32 = 0.94;
 
 impl OccupancyMap {
     /// An empty map of `voxel` edge length with the scene's parameters.
@@ -205,7 +252,41 @@ impl OccupancyMap {
             scans: Vec::new(),
             stats: MapStats::default(),
             hit_now: Vec::new(),
+            fused: None,
         }
+    }
+
+    /// The map of a sensor whose returns are displaced with `noise_std`
+    /// (metres): what it tells the planner is the surface fused from all
+    /// the returns ([`OccupancyMap::fuse`]), not the returns themselves.
+    /// A voxel within `dead_zone` of the arm (past its half diagonal)
+    /// keeps what it told.
+    #[must_use]
+    pub fn with_fusion(mut self, noise_std: f64, dead_zone: f64) -> Self {
+        self.fused = Some(Fused {
+            fusion: Fusion::new(self.voxel, noise_std),
+            told: HashMap::default(),
+            dead_zone: dead_zone as f32,
+        });
+        self
+    }
+
+    /// Takes one reading's noisy returns into the fused surface: every return of a sample within
+    /// range the sensor did not drop, and every phantom, whatever the dead
+    /// zone and the range discard (those rules keep a return from
+    /// blocking the arm or from evidence no reading could weigh; as a
+    /// measurement of where the surface is, leaving them out would bias
+    /// the mean away from the arm). Nothing without fusion. Call before
+    /// [`OccupancyMap::integrate`] with the same reading.
+    pub fn fuse(&mut self, returns: &[Vector]) {
+        if let Some(f) = &mut self.fused {
+            f.fusion.add_reading(returns);
+        }
+    }
+
+    /// Whether the map tells the planner a fused surface.
+    pub fn is_fused(&self) -> bool {
+        self.fused.is_some()
     }
 
     /// The counts so far.
@@ -229,12 +310,7 @@ impl OccupancyMap {
 
     /// The centre of voxel `cell`.
     pub fn centre(&self, cell: [i32; 3]) -> Vector {
-        let v = self.voxel;
-        Vector::new(
-            ((cell[0] as f64 + 0.5) * v) as f32,
-            ((cell[1] as f64 + 0.5) * v) as f32,
-            ((cell[2] as f64 + 0.5) * v) as f32,
-        )
+        centre_of(cell, self.voxel)
     }
 
     /// Half a voxel's diagonal.
@@ -246,6 +322,10 @@ impl OccupancyMap {
     /// map holds of that voxel's points (a sensor may then skip it, once
     /// the voxel has had its hit in the reading).
     pub fn absorbs(&self, cell: [i32; 3], at: Vector) -> bool {
+        if self.fused.is_some() {
+            // Every noisy return moves the estimate.
+            return false;
+        }
         let same = (SAME_POINT * self.voxel) as f32;
         self.index
             .get(&cell)
@@ -366,8 +446,109 @@ impl OccupancyMap {
             }
         }
         self.scans.push(scan);
+        change.believed.clone_from(&change.occupied);
+        if self.fused.is_some() {
+            self.tell_fused(&became, parts, &mut change);
+        }
         change
     }
+
+    /// Under fusion, turns what changed this reading into what the planner
+    /// is told. The map's frees stand (the voxel's told surface goes with
+    /// them). An occupied voxel whose window holds enough returns is told
+    /// the fused surface once that runs through it, and again whenever the
+    /// surface moves; a voxel the surface has moved out of is forgotten
+    /// once the voxel it moved to tells it. A voxel near the arm keeps
+    /// what it told, and a voxel whose window holds too few returns yet
+    /// tells nothing: one reading's returns of a surface coming into range
+    /// make a window trusted well before the arm can reach it.
+    fn tell_fused(&mut self, became: &[usize], parts: &[Part], change: &mut MapChange) {
+        let half = self.half_diagonal();
+        let Some(fused) = &mut self.fused else { return };
+        // The returns are not what is told.
+        change.points.clear();
+        for c in std::mem::take(&mut change.freed) {
+            if fused.told.remove(&c).is_some() {
+                change.freed.push(c);
+            }
+        }
+        let became_cells = became.iter().map(|&i| self.voxels[i].cell);
+        let candidates: Vec<[i32; 3]> = fused
+            .fusion
+            .touched()
+            .iter()
+            .copied()
+            .chain(became_cells)
+            .collect();
+        let mut seen: rustc_hash::FxHashSet<[i32; 3]> = Default::default();
+        let mut occupied = Vec::new();
+        let mut leaving = Vec::new();
+        for cell in candidates {
+            if !seen.insert(cell) {
+                continue;
+            }
+            if !self
+                .index
+                .get(&cell)
+                .is_some_and(|&i| self.voxels[i].occupied)
+            {
+                continue;
+            }
+            let centre = centre_of(cell, self.voxel);
+            let Some(part) = parts.iter().min_by(|a, b| {
+                a.distance_to_point(centre)
+                    .total_cmp(&b.distance_to_point(centre))
+            }) else {
+                continue;
+            };
+            if part.distance_to_point(centre) < fused.dead_zone + half {
+                continue;
+            }
+            let arm = part.shape().project_point(&part.pose, centre, true).point;
+            let s = match fused.fusion.crossing(cell, arm) {
+                Crossing::Here(s) => s,
+                Crossing::There(next) => {
+                    if fused.told.contains_key(&cell) {
+                        leaving.push((cell, next));
+                    }
+                    continue;
+                }
+                Crossing::Untrusted => continue,
+            };
+            match fused.told.get(&cell) {
+                None => occupied.push(cell),
+                Some(was) => {
+                    let shift = (s.at - was.at).dot(s.normal);
+                    if (-MOVED_OUT..=MOVED_IN).contains(&shift)
+                        && s.normal.dot(was.normal) >= TURNED
+                    {
+                        continue;
+                    }
+                    change.moved.push(cell);
+                    self.stats.moved += 1;
+                }
+            }
+            change
+                .points
+                .extend(s.points.iter().map(|&at| SurfacePoint { cell, at }));
+            fused.told.insert(cell, s);
+        }
+        for (cell, next) in leaving {
+            if fused.told.contains_key(&next) && fused.told.remove(&cell).is_some() {
+                change.freed.push(cell);
+            }
+        }
+        change.occupied = occupied;
+    }
+}
+
+/// The centre of voxel `cell` of edge `voxel`.
+fn centre_of(cell: [i32; 3], voxel: f64) -> Vector {
+    Vector::new(
+        ((cell[0] as f64 + 0.5) * voxel) as f32,
+        ((cell[1] as f64 + 0.5) * voxel) as f32,
+        ((cell[2] as f64 + 0.5) * voxel) as f32,
+    )
 }
 
 #[cfg(test)]

@@ -175,6 +175,9 @@ pub struct Sensor {
     unseen: Vec<[i32; 3]>,
     /// Where this reading's returns landed, with their voxels (reused).
     returns: Vec<SurfacePoint>,
+    /// Every noisy return of this reading, discarded or not, for the
+    /// map's fused surface (reused).
+    fused: Vec<Vector>,
     parts: Vec<Part>,
     imperfection: Imperfection,
     stats: SensingStats,
@@ -254,11 +257,17 @@ impl Sensor {
             samples,
             revealed: vec![false; obstacles.len()],
             told: vec![None; obstacles.len()],
-            map: OccupancyMap::new(voxel, map),
+            map: if imperfection.noise_std > 0.0 {
+                OccupancyMap::new(voxel, map)
+                    .with_fusion(imperfection.noise_std, margin + DEAD_ZONE_PAD)
+            } else {
+                OccupancyMap::new(voxel, map)
+            },
             hits: Vec::new(),
             hit_cells: HashSet::default(),
             unseen: Vec::new(),
             returns: Vec::new(),
+            fused: Vec::new(),
             parts: Vec::new(),
             imperfection,
             stats: SensingStats::default(),
@@ -451,6 +460,8 @@ impl Sensor {
         self.hit_cells.clear();
         self.unseen.clear();
         self.returns.clear();
+        self.fused.clear();
+        let fusing = self.map.is_fused();
         let reach = (self.range + 0.5 * self.voxel) as f32;
         // A sample outside a part's box grown by the reach is out of that
         // part's reach: most samples are decided without a distance query.
@@ -509,6 +520,9 @@ impl Sensor {
                     }
                     continue;
                 }
+                if fusing {
+                    self.fused.push(at);
+                }
                 self.returns.push(SurfacePoint { cell, at });
                 if !noisy {
                     self.held[i][j] = true;
@@ -533,16 +547,19 @@ impl Sensor {
             }
         }
         self.phantoms(r);
+        self.map.fuse(&self.fused);
         let change = self
             .map
             .integrate(&self.returns, &self.unseen, &self.parts, self.range);
         let mut reading = Reading::default();
-        if change.is_empty() {
+        if change.is_empty() && change.believed.is_empty() {
             return reading;
         }
         // What made the new voxels, for the recording: rays to them, and
-        // where an imperfect sensor put the returns behind them.
-        let new: HashSet<[i32; 3]> = change.occupied.iter().copied().collect();
+        // where an imperfect sensor put the returns behind them (under
+        // noise, behind the voxels the evidence believes, which the fused
+        // surface then runs through or passes by).
+        let new: HashSet<[i32; 3]> = change.believed.iter().copied().collect();
         for hit in self.hits.iter().filter(|h| new.contains(&h.cell)) {
             if hit.phantom {
                 self.stats.phantom_cells += 1;
@@ -555,10 +572,17 @@ impl Sensor {
                 reading.rays.push(ray(&self.parts, hit.at));
             }
         }
+        if change.is_empty() {
+            return reading;
+        }
+        let mut cells = change.occupied;
+        let mut freed = change.freed;
+        cells.extend_from_slice(&change.moved);
+        freed.extend(change.moved);
         reading.discovery = Some(Discovery::Voxels {
             voxel: self.voxel,
-            cells: change.occupied,
-            freed: change.freed,
+            cells,
+            freed,
             points: change.points,
             cover: self.cover(),
         });
@@ -597,6 +621,9 @@ impl Sensor {
                 continue;
             };
             let at = Vector::new(q[0] as f32, q[1] as f32, q[2] as f32);
+            if self.map.is_fused() {
+                self.fused.push(at);
+            }
             let cell = self.cell(at);
             if self.hit_cells.contains(&cell) {
                 // A return in a voxel this reading hit: a point of it.

@@ -701,3 +701,100 @@ fn the_perfect_sensors_known_surface_is_within_a_millimetre_of_the_true_one() {
     assert!(checked > 5000, "{checked} points checked");
     assert!(proud <= 0.0011, "known solids stand {proud} m proud");
 }
+
+/// How far `p` lies outside `wall` (negative inside), and whether it lies
+/// off a face's middle: within `edge` of another face's plane.
+fn outside(wall: &Obstacle, p: Vector, edge: f32) -> (f32, bool) {
+    let Shape::Box { size } = wall.shape else {
+        panic!("a box")
+    };
+    let q: Vec<f32> = (0..3)
+        .map(|k| (p[k] - wall.center[k] as f32).abs() - 0.5 * size[k] as f32)
+        .collect();
+    let (k, out) = (0..3)
+        .map(|k| (k, q[k]))
+        .fold((0, f32::NEG_INFINITY), |a, b| if b.1 > a.1 { b } else { a });
+    let near_edge = (0..3).any(|j| j != k && q[j] > -edge);
+    (out, near_edge)
+}
+
+#[test]
+fn under_noise_the_known_surface_converges_on_the_true_one() {
+    let b = bench();
+    // A box thick enough that its faces lie more than the fusion's window
+    // apart, as every box of the one-box family does.
+    let wall = Obstacle {
+        center: [b.wall.center[0] + 0.02, b.wall.center[1], b.wall.center[2]],
+        shape: Shape::Box {
+            size: [0.06, 0.08, 0.08],
+        },
+        ..b.wall.clone()
+    };
+    let sigma = 0.01;
+    let mut s = sensor(
+        &b,
+        std::slice::from_ref(&wall),
+        imperfect(sigma, 0.0, 0.0, 3),
+    );
+    let mut told: std::collections::HashMap<[i32; 3], Vec<Vector>> = Default::default();
+    // After each reading, the worst told point's distance out of the box
+    // over the faces' middles (2 cm from their edges), and over all.
+    let (mut faces, mut all) = (Vec::new(), Vec::new());
+    let mut raw = f32::NEG_INFINITY;
+    for _ in 0..30 {
+        let reading = s.sense(&b.geometry, b.home);
+        for p in &reading.reported {
+            let at = Vector::new(p.x as f32, p.y as f32, p.z as f32);
+            raw = raw.max(outside(&wall, at, 0.0).0);
+        }
+        if let Some(Discovery::Voxels {
+            freed,
+            points,
+            cells,
+            ..
+        }) = reading.discovery
+        {
+            for c in &freed {
+                told.remove(c);
+            }
+            for c in cells {
+                told.entry(c).or_default();
+            }
+            for p in points {
+                told.entry(p.cell).or_default().push(p.at);
+            }
+        }
+        let out: Vec<(f32, bool)> = told
+            .values()
+            .flatten()
+            .map(|&p| outside(&wall, p, 0.02))
+            .collect();
+        let worst = |keep: &dyn Fn(bool) -> bool| {
+            out.iter()
+                .filter(|o| keep(o.1))
+                .map(|o| o.0)
+                .fold(f32::NEG_INFINITY, f32::max)
+        };
+        faces.push(worst(&|near| !near));
+        all.push(worst(&|_| true));
+    }
+    assert!(told.len() > 20, "the box is known: {}", told.len());
+    let sigma = sigma as f32;
+    // The raw returns of new voxels stand about 2 sigma out.
+    assert!(raw > 1.5 * sigma, "the raw returns stand {raw} out");
+    // A face's middle starts within a sigma and ends within 3 mm, the
+    // most a told surface may lie too far out before it is told again
+    // (measured: 5.5 mm after one reading, 3.3 mm after 30).
+    let (first, last) = (faces[0], faces[faces.len() - 1]);
+    assert!(first < sigma, "faces after one reading: {first}");
+    assert!(last < 0.0035, "faces after 30 readings: {last}");
+    assert!(last < first, "converges: {first} then {last}");
+    // At an edge the plane through two faces' returns is lifted by their
+    // spread across it, and stands out by up to about two sigma
+    // (measured: 1.75 cm after 30 readings).
+    let edges = all[all.len() - 1];
+    assert!(
+        edges < 2.0 * sigma && edges < raw,
+        "edges: {edges}, raw {raw}"
+    );
+}
