@@ -515,18 +515,7 @@ fn synthetic_recording_loads_in_the_rerun_cli() {
         std::fs::copy(&file, keep).unwrap();
     }
 
-    let Some(cli) = crate::util::rerun_cli() else {
-        let msg = format!(
-            "the `rerun` CLI was not found (neither $RERUN_VENV/bin/rerun nor on PATH); \
-             install it with `pip install rerun-sdk=={}`",
-            rerun::build_info().version
-        );
-        if std::env::var_os("CI").is_some() {
-            panic!("{msg}");
-        }
-        eprintln!("note: skipping the Rerun CLI check: {msg}");
-        return;
-    };
+    let Some(cli) = cli() else { return };
     let verify = Command::new(&cli)
         .args(["rrd", "verify"])
         .arg(&file)

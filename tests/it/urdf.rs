@@ -584,16 +584,14 @@ fn rerun_loads_the_urdf_with_every_link_and_the_same_kinematics() {
 }
 
 /// ROS's reference parser (urdfdom's `check_urdf`, Debian package
-/// liburdfdom-tools) reads the file and finds the whole tree. Optional:
-/// CI does not install it, so this skips without it.
+/// liburdfdom-tools, which `.ci/run` installs) reads the file and finds
+/// the whole tree.
 #[test]
-fn urdfdom_parses_the_urdf_when_check_urdf_is_installed() {
-    let Some(check) = std::env::var_os("PATH").and_then(|p| {
-        std::env::split_paths(&p)
-            .map(|d| d.join("check_urdf"))
-            .find(|p| p.is_file())
-    }) else {
-        eprintln!("note: skipping: no check_urdf (apt-get install liburdfdom-tools)");
+fn urdfdom_parses_the_urdf() {
+    let Some(check) = crate::util::outside_tool(
+        crate::util::on_path("check_urdf"),
+        "no check_urdf on PATH: `apt-get install liburdfdom-tools` (.ci/run does)",
+    ) else {
         return;
     };
     let dir = tempfile::tempdir().unwrap();

@@ -93,8 +93,13 @@ pub fn rerun_cli() -> Option<std::path::PathBuf> {
             return Some(p);
         }
     }
+    on_path("rerun")
+}
+
+/// The first program called `name` on `PATH`.
+pub fn on_path(name: &str) -> Option<std::path::PathBuf> {
     let path = std::env::var_os("PATH")?;
     std::env::split_paths(&path)
-        .map(|d| d.join("rerun"))
+        .map(|d| d.join(name))
         .find(|p| p.is_file())
 }
