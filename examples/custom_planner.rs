@@ -163,10 +163,8 @@ impl Planner for WeightedAstar {
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {
-        let t = Instant::now();
-        let mut plan = self.search(oracle, start);
-        plan.time_s = t.elapsed().as_secs_f64();
-        plan
+        // No need to time it: the twin times each call.
+        self.search(oracle, start)
     }
 
     fn update(&mut self, _oracle: &mut CollisionOracle, _changes: &[EdgeChange]) {

@@ -137,7 +137,9 @@ pub struct Plan {
     pub cost: f64,
     /// Node expansions this plan took.
     pub expansions: u64,
-    /// Wall time this plan took, seconds.
+    /// Wall time this plan took, seconds, as the planner measured it.
+    /// The twin measures each call itself and reports that instead, so a
+    /// planner may leave it 0.
     pub time_s: f64,
 }
 
@@ -197,8 +199,9 @@ impl Plan {
 ///   every such verdict with an exhaustive search, [`connectivity`]), and
 ///   [`Outcome::GaveUp`] when its own expansion limit stopped it first.
 ///   `expansions` counts the states it expanded, and
-///   [`expanded`](Planner::expanded) lists them. `time_s` is its wall
-///   time (reports and the OMPL log's `time`; nothing else reads it).
+///   [`expanded`](Planner::expanded) lists them. `time_s` may be left 0:
+///   the twin times each `plan` call itself (reports and the OMPL log's
+///   `time`; nothing else reads it).
 /// - `update` receives the edges a discovery changed, among those any
 ///   search asked the oracle about: blocked ones (`new_cost` infinite)
 ///   first, then freed ones (`old_cost` infinite, when the occupancy map

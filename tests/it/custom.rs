@@ -372,6 +372,47 @@ fn a_custom_planner_runs_and_checks_as_a_built_in_one_does() {
     }
 }
 
+/// The twin times each plan call itself: a planner that reports no time,
+/// or a thousand seconds a plan, shows the time its calls took.
+#[test]
+fn the_twin_times_a_custom_planners_calls() {
+    let loaded = scene::load(&repo("scenes/seed.toml")).unwrap();
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let untimed: fn(&mut Plan, StateId, usize) = |p, _, _| p.time_s = 0.0;
+    let slow: fn(&mut Plan, StateId, usize) = |p, _, _| p.time_s = 1e3;
+    for (name, mangle) in [("untimed", untimed), ("slow", slow)] {
+        let planner = CustomPlanner::new(name, broken(mangle)).unwrap();
+        let options = RunOptions {
+            planner: planner.into(),
+            ..RunOptions::from_scene(&loaded)
+        };
+        let report = twin::prepare(&loaded, &calibration, &options)
+            .unwrap()
+            .run(Recorder::disabled());
+        assert!(report.reached, "{name}: {report}");
+        let plans: Vec<f64> = report
+            .motions
+            .iter()
+            .flat_map(|m| m.plans.iter().map(|p| p.time_s))
+            .collect();
+        assert!(plans.len() > 20, "{name}: {} plans", plans.len());
+        // A* on the seed scene plans in microseconds to milliseconds.
+        assert!(
+            plans.iter().all(|&t| t > 0.0 && t < 10.0),
+            "{name}: {plans:?}"
+        );
+        // The run's plan time is its plans' and its updates' (also timed
+        // by the twin).
+        let total: f64 = plans.iter().sum();
+        assert!(
+            report.plan_time_s >= total - 1e-9 && report.plan_time_s < report.wall_time_s,
+            "{name}: {} of {} s",
+            report.plan_time_s,
+            report.wall_time_s
+        );
+    }
+}
+
 /// `examples/custom_planner.rs`, as `cargo test` builds it.
 fn example() -> PathBuf {
     let bin = Path::new(env!("CARGO_BIN_EXE_armtwin"));

@@ -92,7 +92,11 @@ impl Executor<'_> {
                     planner.retarget(goal.clone());
                 }
             }
-            let plan = planner.plan(&mut self.cell.oracle, current);
+            // Timed here, not taken from the plan: a planner's own
+            // `time_s` may be anything (a custom one may leave it 0).
+            let called = Instant::now();
+            let mut plan = planner.plan(&mut self.cell.oracle, current);
+            plan.time_s = called.elapsed().as_secs_f64();
             motion.expansions += plan.expansions;
             motion.plan_time_s += plan.time_s;
             if first {
