@@ -631,12 +631,23 @@ pub fn random_box(rng: &mut Rng) -> Obstacle {
     }
 }
 
-/// A random state that `o` knows to be free.
+/// A random state that `o` knows to be free: drawn at random, and where a
+/// few draws find none, the first free state from a random one on.
+///
+/// # Panics
+///
+/// When no state of the lattice is free.
 pub fn free_state(o: &mut CollisionOracle, rng: &mut Rng) -> StateId {
-    loop {
-        let s = (rng.next_u64() % o.lattice().len() as u64) as StateId;
+    let n = o.lattice().len() as u64;
+    for _ in 0..64 {
+        let s = (rng.next_u64() % n) as StateId;
         if o.state_free(s) {
             return s;
         }
     }
+    let from = rng.next_u64() % n;
+    (0..n)
+        .map(|k| ((from + k) % n) as StateId)
+        .find(|&s| o.state_free(s))
+        .expect("free_state: no state of the lattice is free")
 }

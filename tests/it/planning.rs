@@ -580,3 +580,26 @@ fn the_free_space_table_is_exact_near_the_way_and_a_consistent_bound_beyond() {
         "only {exact_checked} states checked exact"
     );
 }
+
+/// The fixture that draws a free state finds the only one left, and ends
+/// (with a panic naming itself) when none is: it used to draw for ever.
+#[test]
+fn free_state_finds_the_last_free_state_and_ends_when_none_is() {
+    let mut o = oracle(false);
+    let n = o.lattice().len() as StateId;
+    let keep = (n / 3..n).find(|&s| o.state_free(s)).expect("a free state");
+    for s in (0..n).filter(|&s| s != keep) {
+        let _ = o.block(s);
+    }
+    let mut rng = Rng::new(1);
+    assert_eq!(free_state(&mut o, &mut rng), keep);
+    let _ = o.block(keep);
+    let none = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        free_state(&mut o, &mut rng)
+    }));
+    let message = none.expect_err("no state is free");
+    let text = (message.downcast_ref::<String>().cloned())
+        .or_else(|| message.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default();
+    assert!(text.contains("no state of the lattice is free"), "{text}");
+}
