@@ -14,6 +14,7 @@
 //! of the total, runs per second and the time left, rewritten whole at
 //! most once a second.
 
+use super::progress::Pace;
 use super::result::SweepSpec;
 use super::shard::Shard;
 use super::stats::RunRow;
@@ -152,20 +153,18 @@ struct Tally {
 
 impl Tally {
     fn status(&self, state: &str) -> Status {
-        let elapsed = self.started.elapsed().as_secs_f64();
-        let rate = if elapsed > 0.0 {
-            self.now as f64 / elapsed
-        } else {
-            0.0
-        };
-        let done = self.before + self.now;
+        let pace = Pace::new(
+            self.before as u64,
+            self.now as u64,
+            self.total as u64,
+            self.started.elapsed().as_secs_f64(),
+        );
         Status {
             state: state.into(),
-            done,
+            done: pace.done as usize,
             total: self.total,
-            runs_per_second: (rate * 1000.0).round() / 1000.0,
-            seconds_left: (rate > 0.0)
-                .then(|| ((self.total.saturating_sub(done)) as f64 / rate).round()),
+            runs_per_second: (pace.per_second * 1000.0).round() / 1000.0,
+            seconds_left: pace.seconds_left.map(f64::round),
         }
     }
 }

@@ -12,6 +12,13 @@ use std::path::Path;
 pub trait Progress: Sync {
     /// The batch `label` (the command) has `total` items.
     fn start(&self, label: &'static str, total: u64);
+    /// The batch `label` has `total` items, `done` of which an earlier
+    /// process finished (a resumed sweep), so that what is shown counts
+    /// them as the status file does ([`Pace`]). By default
+    /// [`start`](Progress::start) with the items left.
+    fn start_from(&self, label: &'static str, done: u64, total: u64) {
+        self.start(label, total.saturating_sub(done));
+    }
     /// One item finished: `what` names it, `verdict` says how it went
     /// (one short line either way).
     fn finished(&self, what: &str, verdict: &str);
@@ -33,9 +40,46 @@ pub struct Silent;
 
 impl Progress for Silent {
     fn start(&self, _label: &'static str, _total: u64) {}
+    fn start_from(&self, _label: &'static str, _done: u64, _total: u64) {}
     fn finished(&self, _what: &str, _verdict: &str) {}
     fn note(&self, _line: &str) {}
     fn finish(&self) {}
+}
+
+/// How far a batch has got and how fast it goes: what the terminal shows
+/// and what a sweep's status file says, computed in this one place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pace {
+    /// Items finished, an earlier process's included.
+    pub done: u64,
+    /// Items in all.
+    pub total: u64,
+    /// Items per second this process has finished (0 before the first).
+    pub per_second: f64,
+    /// Seconds left at that rate (`None` before this process finished
+    /// one: an earlier process's items say nothing of this one's speed).
+    pub seconds_left: Option<f64>,
+}
+
+impl Pace {
+    /// `now` items finished by this process in `elapsed_s` seconds, after
+    /// `before` finished by earlier ones, of `total`.
+    #[must_use]
+    pub fn new(before: u64, now: u64, total: u64, elapsed_s: f64) -> Self {
+        let per_second = if elapsed_s > 0.0 {
+            now as f64 / elapsed_s
+        } else {
+            0.0
+        };
+        let done = before + now;
+        Self {
+            done,
+            total,
+            per_second,
+            seconds_left: (per_second > 0.0)
+                .then(|| total.saturating_sub(done) as f64 / per_second),
+        }
+    }
 }
 
 /// A sweep's run that collided, and what reproduces its layout: the
@@ -91,5 +135,25 @@ impl fmt::Display for Collided<'_> {
             self.shape.clearance,
             self.drawn_text()
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_resumed_batchs_pace_counts_earlier_items_but_not_their_time() {
+        // 100 of 400 done before; this process did 50 in 10 s.
+        let pace = Pace::new(100, 50, 400, 10.0);
+        assert_eq!((pace.done, pace.total), (150, 400));
+        assert!((pace.per_second - 5.0).abs() < 1e-12);
+        assert_eq!(pace.seconds_left, Some(50.0));
+        // Nothing finished yet by this process: no rate, no time left.
+        let fresh = Pace::new(100, 0, 400, 3.0);
+        assert_eq!(
+            (fresh.done, fresh.per_second, fresh.seconds_left),
+            (100, 0.0, None)
+        );
     }
 }

@@ -334,7 +334,7 @@ pub fn sweep(
     };
     let failed_write: Mutex<Option<Error>> = Mutex::new(None);
     let pool = thread_pool(args.jobs)?;
-    progress.start("sweep", work.len() as u64);
+    progress.start_from("sweep", (runs - work.len()) as u64, runs as u64);
     let started = Instant::now();
     let new_rows: Vec<RunRow> = pool.install(|| {
         work.into_par_iter()

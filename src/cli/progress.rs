@@ -7,7 +7,7 @@
 //! is a terminal.
 
 use armtwin::batch::human_duration;
-use armtwin::batch::progress::{Collided, Progress};
+use armtwin::batch::progress::{Collided, Pace, Progress};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::OnceLock;
@@ -25,6 +25,8 @@ pub struct Terminal {
 /// The batch being shown.
 struct Batch {
     label: &'static str,
+    /// Items an earlier process finished (a resumed sweep).
+    before: u64,
     total: u64,
     bar: Option<ProgressBar>,
     started: Instant,
@@ -32,62 +34,73 @@ struct Batch {
 
 impl Batch {
     /// A bar when stderr is a terminal, else one line per item.
-    fn new(label: &'static str, total: u64) -> Self {
+    fn new(label: &'static str, before: u64, total: u64) -> Self {
         let bar = std::io::stderr().is_terminal().then(|| {
             let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-            // The template is a literal: it parses, or the tests fail.
+            // The rate and time left are the status file's (`Pace`), not
+            // indicatif's own estimate, which would count a resumed
+            // sweep's earlier runs as done in no time. The template is a
+            // literal: it parses, or the tests fail.
             let style = ProgressStyle::with_template(
-                "{prefix} [{bar:30.cyan/blue}] {pos}/{len} {per_sec} {elapsed_precise} eta {eta} {msg}",
+                "{prefix} [{bar:30.cyan/blue}] {pos}/{len} {elapsed_precise} {msg}",
             )
             .unwrap_or_else(|_| ProgressStyle::default_bar())
             .progress_chars("=> ");
             bar.set_style(style);
             bar.set_prefix(label);
+            bar.set_position(before);
             bar
         });
         Self {
             label,
+            before,
             total,
             bar,
             started: Instant::now(),
         }
     }
 
-    /// `3.1 runs/s, 1 m 25 s left` after `done` items, for a log line.
-    fn pace(&self, done: u64) -> String {
-        let elapsed = self.started.elapsed().as_secs_f64();
-        if elapsed <= 0.0 {
-            return String::new();
-        }
-        let rate = done as f64 / elapsed;
-        let left = self.total.saturating_sub(done) as f64 / rate;
-        format!(", {rate:.2}/s, {} left", human_duration(left))
+    /// `3.10/s, 1 m 25 s left` after this process finished `now` items.
+    fn pace(&self, now: u64) -> (u64, String) {
+        let pace = Pace::new(
+            self.before,
+            now,
+            self.total,
+            self.started.elapsed().as_secs_f64(),
+        );
+        let left = pace
+            .seconds_left
+            .map_or(String::new(), |s| format!(", {} left", human_duration(s)));
+        (pace.done, format!("{:.2}/s{left}", pace.per_second))
     }
 }
 
 impl Progress for Terminal {
     fn start(&self, label: &'static str, total: u64) {
-        let _ = self.batch.set(Batch::new(label, total));
+        self.start_from(label, 0, total);
+    }
+
+    fn start_from(&self, label: &'static str, done: u64, total: u64) {
+        let _ = self.batch.set(Batch::new(label, done, total));
     }
 
     fn finished(&self, what: &str, verdict: &str) {
         let Some(batch) = self.batch.get() else {
             return;
         };
-        let done = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        let now = self.done.fetch_add(1, Ordering::Relaxed) + 1;
+        let (done, pace) = batch.pace(now);
         match &batch.bar {
             Some(bar) => {
-                bar.set_message(format!("{what}: {verdict}"));
-                bar.inc(1);
+                bar.set_message(format!("{pace}  {what}: {verdict}"));
+                bar.set_position(done);
             }
             None => {
                 // One write per line so that parallel workers do not
                 // interleave within a line.
                 let line = format!(
-                    "{}: [{done}/{}{}] {what}: {verdict}\n",
-                    batch.label,
-                    batch.total,
-                    batch.pace(done)
+                    "{}: [{done}/{}, {pace}] {what}: {verdict}\n",
+                    batch.label, batch.total,
                 );
                 let _ = std::io::stderr().lock().write_all(line.as_bytes());
             }

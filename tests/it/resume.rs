@@ -134,6 +134,18 @@ fn a_sweep_stopped_by_sigterm_at_any_point_resumes_to_the_uninterrupted_result()
         let (err, resumed) = resume(dir.path(), &[]);
         assert!(err.contains("resuming from"), "{err}");
         assert_eq!(&resumed, uninterrupted(), "after {after} rows");
+        // The progress lines count the earlier process's runs, as the
+        // status file does: `sweep: [done/16, rate/s, time left]`.
+        let before = status["done"].as_u64().unwrap();
+        let mut counts: Vec<u64> = err
+            .lines()
+            .filter_map(|l| l.strip_prefix("sweep: ["))
+            .map(|l| l.split('/').next().unwrap().parse().unwrap())
+            .collect();
+        // Two workers may write their lines in either order.
+        counts.sort_unstable();
+        let expected: Vec<u64> = (before + 1..=16).collect();
+        assert_eq!(counts, expected, "after {after} rows: {err}");
     }
 }
 
