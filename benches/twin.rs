@@ -182,10 +182,7 @@ fn planner_real_time_factors() {
     let mut factors = [Vec::new(), Vec::new()];
     for _ in 0..5 {
         for (k, &planner) in planners.iter().enumerate() {
-            let options = RunOptions {
-                planner: planner.into(),
-                ..s.2.clone()
-            };
+            let options = s.2.clone().with_planner(planner.into());
             let t = Instant::now();
             let report = twin::prepare(&s.0, &s.1, &options)
                 .expect("valid task")

@@ -215,11 +215,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     // Then the sweep: the same layouts for both planners.
     let scene = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/seed.toml");
-    let options = SweepOptions {
-        planners: vec![PlannerKind::Mpaa.into(), wastar.into()],
-        jobs,
-        ..SweepOptions::new(scene, layouts)
-    };
+    let options = SweepOptions::new(scene, layouts)
+        .with_planners(vec![PlannerKind::Mpaa.into(), wastar.into()])
+        .with_jobs(jobs);
     let started = Instant::now();
     let result = sweep::sweep(&options, Shard::WHOLE, &Silent)?;
     println!(

@@ -19,6 +19,21 @@
 
 #![warn(missing_docs)]
 
+/// `with_` builder methods for an option struct, each setting one field:
+/// `$(#[doc] with_name => field: Type;)*` inside its `impl`.
+macro_rules! with_setters {
+    ($($(#[$doc:meta])* $name:ident => $field:ident: $ty:ty;)*) => {
+        $(
+            $(#[$doc])*
+            #[must_use]
+            pub fn $name(mut self, value: $ty) -> Self {
+                self.$field = value;
+                self
+            }
+        )*
+    };
+}
+
 pub mod batch;
 pub mod convert;
 pub mod error;

@@ -185,8 +185,11 @@ pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
     Ok(files)
 }
 
-/// How [`check_with`] runs the scenes.
+/// How [`check_with`] runs the scenes: [`CheckOptions::default`], changed
+/// with the `with_` methods; new settings may be added without breaking
+/// callers.
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct CheckOptions {
     /// Scenes run in parallel (`None`: one per core).
     pub jobs: Option<usize>,
@@ -209,6 +212,19 @@ impl Default for CheckOptions {
             trace: false,
             planner: None,
         }
+    }
+}
+
+impl CheckOptions {
+    with_setters! {
+        /// Scenes run in parallel (`None`: one per core).
+        with_jobs => jobs: Option<usize>;
+        /// Whether and where to record.
+        with_record => record: Record;
+        /// Whether each run's event log is printed to stderr.
+        with_trace => trace: bool;
+        /// Run every scene with this planner instead of its own (`None`: each scene's).
+        with_planner => planner: Option<PlannerChoice>;
     }
 }
 

@@ -32,8 +32,21 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// What a sweep runs: the plain form of `armtwin sweep`'s flags.
+/// What a sweep runs: the scene, the layouts and how to run them. Made by
+/// [`SweepOptions::new`] and changed with the `with_` methods; new
+/// settings may be added without breaking callers.
+///
+/// ```no_run
+/// use armtwin::batch::sweep::SweepOptions;
+/// use armtwin::scene::PlannerKind;
+/// let options = SweepOptions::new("scenes/seed.toml", 100)
+///     .with_seed(383000)
+///     .with_obstacles(1)
+///     .with_planners(vec![PlannerKind::Mpaa.into(), PlannerKind::Astar.into()])
+///     .with_jobs(Some(2));
+/// ```
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct SweepOptions {
     /// The scene (its obstacles are replaced by each generated layout).
     pub scene: PathBuf,
@@ -100,6 +113,35 @@ impl SweepOptions {
             resume: false,
             stop: None,
         }
+    }
+
+    with_setters! {
+        /// Layout i uses seed `seed + i`.
+        with_seed => seed: u64;
+        /// The planners to compare, in this order (see [`SweepOptions::planners`]).
+        with_planners => planners: Vec<PlannerChoice>;
+        /// The sensor model (`None`: the scene's).
+        with_sensor => sensor: Option<SensorModel>;
+        /// Static boxes per layout.
+        with_obstacles => obstacles: usize;
+        /// Sizes, spacing and shapes of the generated obstacles.
+        with_shape => shape: Shape;
+        /// Runs in parallel (`None`: one per core).
+        with_jobs => jobs: Option<usize>;
+        /// Record every run into this folder.
+        with_record_dir => record_dir: Option<PathBuf>;
+        /// Record only the runs that did not place the body or collided, into this folder.
+        with_record_failures => record_failures: Option<PathBuf>;
+        /// `FIELD=MIN..MAX` specs of scene fields drawn per layout.
+        with_vary => vary: Vec<String>;
+        /// Whether each run's event log is printed to stderr.
+        with_trace => trace: bool;
+        /// The rows file each finished run is appended to.
+        with_rows => rows: Option<PathBuf>;
+        /// Whether to carry on from the runs the rows file holds.
+        with_resume => resume: bool;
+        /// A flag that, once set, stops the sweep taking new runs.
+        with_stop => stop: Option<Arc<AtomicBool>>;
     }
 }
 

@@ -136,23 +136,19 @@ impl SweepArgs {
     /// The library's options for these flags (with the `--mesh` files
     /// read).
     pub fn options(&self) -> Result<SweepOptions, CommandError> {
-        Ok(SweepOptions {
-            scene: self.scene.clone(),
-            layouts: self.layouts,
-            seed: self.seed,
-            planners: self.planners.iter().map(|p| p.0.into()).collect(),
-            sensor: self.sensor.map(|s| s.0),
-            obstacles: self.obstacles,
-            shape: self.shape.shape()?,
-            jobs: self.jobs,
-            record_dir: self.record_dir.clone(),
-            record_failures: self.record_failures.clone(),
-            vary: self.vary.clone(),
-            trace: super::trace(),
-            rows: self.rows_file(),
-            resume: self.resume,
-            stop: None,
-        })
+        Ok(SweepOptions::new(self.scene.clone(), self.layouts)
+            .with_seed(self.seed)
+            .with_planners(self.planners.iter().map(|p| p.0.into()).collect())
+            .with_sensor(self.sensor.map(|s| s.0))
+            .with_obstacles(self.obstacles)
+            .with_shape(self.shape.shape()?)
+            .with_jobs(self.jobs)
+            .with_record_dir(self.record_dir.clone())
+            .with_record_failures(self.record_failures.clone())
+            .with_vary(self.vary.clone())
+            .with_trace(super::trace())
+            .with_rows(self.rows_file())
+            .with_resume(self.resume))
     }
 }
 
@@ -178,10 +174,7 @@ pub fn main(args: &SweepArgs) -> Result<u8, CommandError> {
     let interrupt = Interrupt::install().map_err(|e| {
         CommandError::flag("sweep", format!("cannot watch for SIGINT and SIGTERM: {e}"))
     })?;
-    let options = SweepOptions {
-        stop: Some(interrupt.flag()),
-        ..args.options()?
-    };
+    let options = args.options()?.with_stop(Some(interrupt.flag()));
     let result = match sweep::sweep(&options, shard, &Terminal::default()) {
         Ok(result) => result,
         Err(Error::Interrupted { done, total, rows }) => {

@@ -6,8 +6,20 @@ use crate::planning::PlannerChoice;
 use crate::scene::{LoadedScene, Obstacle, SensorModel};
 
 /// What to run: the scene's settings, possibly overridden on the command
-/// line.
+/// line. Made by [`RunOptions::from_scene`] and changed with the `with_`
+/// methods; new settings may be added without breaking callers.
+///
+/// ```no_run
+/// # let loaded = armtwin::scene::load(std::path::Path::new("scenes/seed.toml")).unwrap();
+/// use armtwin::scene::{PlannerKind, SensorModel};
+/// use armtwin::twin::RunOptions;
+/// let options = RunOptions::from_scene(&loaded)
+///     .with_planner(PlannerKind::Astar.into())
+///     .with_sensor(SensorModel::Object)
+///     .with_verify_verdicts(true);
+/// ```
 #[derive(Debug, Clone)]
+#[non_exhaustive]
 pub struct RunOptions {
     /// The planner: a built-in one (`PlannerKind::Astar.into()`) or one of
     /// the caller's ([`CustomPlanner`](crate::planning::CustomPlanner)
@@ -46,5 +58,34 @@ impl RunOptions {
             trace: false,
             free_space: planning::FreeSpaceTables::new(),
         }
+    }
+
+    with_setters! {
+        /// The planner (see [`RunOptions::planner`]).
+        with_planner => planner: PlannerChoice;
+        /// The sensor model.
+        with_sensor => sensor: SensorModel;
+    }
+
+    /// The hidden obstacles, and the layout file they came from (for
+    /// errors; `None` when they are the scene's own).
+    #[must_use]
+    pub fn with_obstacles(
+        mut self,
+        obstacles: Vec<Obstacle>,
+        file: Option<std::path::PathBuf>,
+    ) -> Self {
+        self.obstacles = obstacles;
+        self.obstacles_file = file;
+        self
+    }
+
+    with_setters! {
+        /// Whether every "no path" verdict is checked (see [`RunOptions::verify_verdicts`]).
+        with_verify_verdicts => verify_verdicts: bool;
+        /// Whether the event log is printed to stderr as it happens.
+        with_trace => trace: bool;
+        /// The free-space tables to draw the heuristic from (shared between runs).
+        with_free_space => free_space: planning::FreeSpaceTables;
     }
 }

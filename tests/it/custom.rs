@@ -248,17 +248,15 @@ fn comparable(row: &RunRow) -> RunRow {
 
 #[test]
 fn a_custom_planner_sweeps_as_a_built_in_one_does() {
-    let options = SweepOptions {
-        seed: 40,
-        planners: vec![
+    let options = SweepOptions::new(repo("scenes/seed.toml"), 6)
+        .with_seed(40)
+        .with_planners(vec![
             PlannerKind::Astar.into(),
             my_astar().into(),
             // A second planner of a name given before is dropped.
             PlannerKind::Astar.into(),
-        ],
-        jobs: Some(2),
-        ..SweepOptions::new(repo("scenes/seed.toml"), 6)
-    };
+        ])
+        .with_jobs(Some(2));
     let result = sweep::sweep(&options, Shard::WHOLE, &Silent).unwrap();
     let names: Vec<&str> = result.sweep.planners.iter().map(PlannerId::name).collect();
     assert_eq!(names, ["astar", "my-astar"]);
@@ -290,15 +288,7 @@ fn a_custom_planner_sweeps_as_a_built_in_one_does() {
     assert!(log.contains("planners: astar, my-astar\n"), "{log}");
 
     // Any number of jobs: the same rows.
-    let one = sweep::sweep(
-        &SweepOptions {
-            jobs: Some(1),
-            ..options
-        },
-        Shard::WHOLE,
-        &Silent,
-    )
-    .unwrap();
+    let one = sweep::sweep(&options.with_jobs(Some(1)), Shard::WHOLE, &Silent).unwrap();
     let strip = |r: &SweepResult| r.rows.iter().map(comparable).collect::<Vec<_>>();
     assert_eq!(strip(&one), strip(&result));
 }
@@ -308,10 +298,7 @@ fn a_custom_planner_runs_and_checks_as_a_built_in_one_does() {
     let loaded = scene::load(&repo("scenes/seed.toml")).unwrap();
     let calibration = vision::calibrate(&loaded).unwrap();
     let run = |planner: PlannerChoice| {
-        let options = RunOptions {
-            planner,
-            ..RunOptions::from_scene(&loaded)
-        };
+        let options = RunOptions::from_scene(&loaded).with_planner(planner);
         twin::prepare(&loaded, &calibration, &options)
             .unwrap()
             .run(Recorder::disabled())
@@ -344,12 +331,10 @@ fn a_custom_planner_runs_and_checks_as_a_built_in_one_does() {
     // `check` with it: the same verdicts as with the planner it wraps.
     let files = [repo("scenes/seed.toml"), repo("scenes/wall.toml")];
     let with = |planner: PlannerChoice| {
-        let options = CheckOptions {
-            jobs: Some(2),
-            record: Record::Off,
-            planner: Some(planner),
-            ..CheckOptions::default()
-        };
+        let options = CheckOptions::default()
+            .with_jobs(Some(2))
+            .with_record(Record::Off)
+            .with_planner(Some(planner));
         check::check_with(&files, &options, &Silent).unwrap()
     };
     let (a, m) = (with(PlannerKind::Astar.into()), with(my_astar().into()));
@@ -382,10 +367,7 @@ fn the_twin_times_a_custom_planners_calls() {
     let slow: fn(&mut Plan, StateId, usize) = |p, _, _| p.time_s = 1e3;
     for (name, mangle) in [("untimed", untimed), ("slow", slow)] {
         let planner = CustomPlanner::new(name, broken(mangle)).unwrap();
-        let options = RunOptions {
-            planner: planner.into(),
-            ..RunOptions::from_scene(&loaded)
-        };
+        let options = RunOptions::from_scene(&loaded).with_planner(planner.into());
         let report = twin::prepare(&loaded, &calibration, &options)
             .unwrap()
             .run(Recorder::disabled());

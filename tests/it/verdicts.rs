@@ -50,13 +50,11 @@ fn check_verdicts_in(
         let layout = generate::generate(&site, count, &shape, seed + i).unwrap();
         for planner in PLANNERS {
             for &sensor in sensors {
-                let options = RunOptions {
-                    planner: planner.into(),
-                    sensor,
-                    obstacles: layout.obstacles.clone(),
-                    verify_verdicts: true,
-                    ..RunOptions::from_scene(loaded)
-                };
+                let options = RunOptions::from_scene(loaded)
+                    .with_planner(planner.into())
+                    .with_sensor(sensor)
+                    .with_obstacles(layout.obstacles.clone(), None)
+                    .with_verify_verdicts(true);
                 let Ok(mission) = twin::prepare(loaded, &calibration, &options) else {
                     continue;
                 };
