@@ -13,7 +13,7 @@
 //! Expansion counts are deterministic, so they are counted once and printed
 //! as a table; criterion times what varies.
 
-use armtwin::batch::generate::{Shape, Site, SizeRange, generate};
+use armtwin::batch::generate::{LayoutFamily, Site, SizeRange, generate};
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{
     ArmGeometry, Astar, CollisionOracle, Discovery, FreeSpaceTables, Goal, KnownWorld, Lattice,
@@ -42,7 +42,7 @@ fn load(name: &str) -> (LoadedScene, Calibration) {
 /// the way, so that there is something to discover and replan around.
 fn layouts(loaded: &LoadedScene) -> Vec<Vec<Obstacle>> {
     let site = Site::of_scene(loaded).expect("the seed scene is a site");
-    let shape = Shape {
+    let shape = LayoutFamily {
         // Tall enough to stand in the way of the carried body.
         size: SizeRange {
             min: 0.06,
@@ -50,7 +50,7 @@ fn layouts(loaded: &LoadedScene) -> Vec<Vec<Obstacle>> {
         },
         clearance: 0.06,
         near_path: Some(0.04),
-        ..Shape::default()
+        ..LayoutFamily::default()
     };
     (0..LAYOUTS)
         .map(|seed| generate(&site, 1, &shape, seed).expect("layout").obstacles)
@@ -319,13 +319,13 @@ fn target_table() {
     let mut no_table = loaded.clone();
     no_table.scene.planner.free_space_heuristic = Some(false);
     let site = Site::of_scene(&loaded).expect("the seed scene is a site");
-    let one = Shape {
+    let one = LayoutFamily {
         size: SizeRange {
             min: 0.06,
             max: 0.16,
         },
         near_path: Some(0.05),
-        ..Shape::default()
+        ..LayoutFamily::default()
     };
     /// One column of the comparison: a planner, how it gets its free-space
     /// tables, and what they cost.
@@ -450,14 +450,14 @@ fn target_table() {
          bound alone. Expansions and plan time include the tables'.)"
     );
 
-    let two = Shape {
+    let two = LayoutFamily {
         size: SizeRange {
             min: 0.04,
             max: 0.12,
         },
         clearance: 0.02,
         near_path: Some(0.08),
-        ..Shape::default()
+        ..LayoutFamily::default()
     };
     println!(
         "\nlayouts with no path (two boxes, seeds {NO_PATH_SEEDS:?}), planning until the verdict:"

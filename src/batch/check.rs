@@ -285,7 +285,7 @@ pub fn check_with(
     let pool = thread_pool(jobs)?;
     // Scenes with the same arm, table and goals share their tables.
     let tables = FreeSpaceTables::new();
-    let how = How {
+    let how = Shared {
         trace,
         tables: &tables,
         planner,
@@ -330,8 +330,9 @@ fn failed(outcome: &SceneOutcome) -> bool {
             .is_some_and(|r| !r.reached || r.collisions > 0)
 }
 
-/// How each scene runs: what every run of the batch shares.
-struct How<'a> {
+/// What every run of the batch shares: the trace, the free-space tables
+/// and the planner, if one replaces each scene's.
+struct Shared<'a> {
     trace: bool,
     tables: &'a FreeSpaceTables,
     /// The planner instead of each scene's, if any.
@@ -346,7 +347,7 @@ fn record_again(
     loaded: &Result<LoadedScene, SceneError>,
     first: SceneOutcome,
     path: PathBuf,
-    how: &How<'_>,
+    how: &Shared<'_>,
 ) -> SceneOutcome {
     let mut again = check_one(file, loaded, Some(path), how);
     let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
@@ -404,7 +405,7 @@ fn check_one(
     file: &Path,
     loaded: &Result<LoadedScene, SceneError>,
     recording: Option<PathBuf>,
-    how: &How<'_>,
+    how: &Shared<'_>,
 ) -> SceneOutcome {
     let started = Instant::now();
     let stem = file.file_stem().map_or_else(
@@ -440,7 +441,7 @@ fn check_one(
 fn judge(
     loaded: &LoadedScene,
     recording: Option<PathBuf>,
-    how: &How<'_>,
+    how: &Shared<'_>,
     outcome: &mut SceneOutcome,
 ) {
     let expect = &loaded.scene.expect;

@@ -34,9 +34,11 @@ const TRIES_PER_MOVER: usize = 1_000;
 /// Layouts drawn per seed before `gen` gives up on its moving boxes.
 const LAYOUTS_PER_SEED: usize = 100;
 
-/// Size and spacing of generated boxes (shared by `gen` and `sweep`).
+/// A family of generated layouts: the sizes, spacing, shapes and motion
+/// its obstacles are drawn with (`gen`'s and `sweep`'s `--size`,
+/// `--clearance`, `--near-path`, ... flags), one layout per seed.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Shape {
+pub struct LayoutFamily {
     /// Each box's extents along x, y and z are drawn from this range.
     pub size: SizeRange,
     /// Gap in metres that every box keeps, seen from above, from the base
@@ -116,7 +118,11 @@ impl std::str::FromStr for ShapeKind {
     }
 }
 
-impl Shape {
+/// The old name of [`LayoutFamily`].
+#[deprecated(note = "renamed LayoutFamily: `scene::Shape` is an obstacle's shape")]
+pub type Shape = LayoutFamily;
+
+impl LayoutFamily {
     /// Whether its obstacles are upright boxes only, drawn as before
     /// shapes existed.
     #[must_use]
@@ -125,7 +131,7 @@ impl Shape {
     }
 }
 
-impl Default for Shape {
+impl Default for LayoutFamily {
     fn default() -> Self {
         Self {
             size: SizeRange {
@@ -322,7 +328,12 @@ impl Site {
 /// `count` boxes for `site`, the whole layout fixed by `seed`. Fails (bad
 /// input naming `--obstacles`) when a box cannot be placed: the table is
 /// too full for that many boxes of that size at that clearance.
-pub fn generate(site: &Site, count: usize, shape: &Shape, seed: u64) -> Result<Layout, Error> {
+pub fn generate(
+    site: &Site,
+    count: usize,
+    shape: &LayoutFamily,
+    seed: u64,
+) -> Result<Layout, Error> {
     let mut rng = Rng::new(seed);
     // Where the static boxes leave a moving one no way across, the whole
     // layout is drawn again (from the same stream: still one per seed).
@@ -396,7 +407,12 @@ const CROSSING_TIME: (f64, f64) = (1.0, 8.0);
 /// (checked every centimetre) it stays on the table, keeps the clearance
 /// from the column and from A and B, and passes the static boxes at
 /// [`PASSING_GAP`] or more.
-fn mover(rng: &mut Rng, site: &Site, shape: &Shape, placed: &[Footprint]) -> Option<Obstacle> {
+fn mover(
+    rng: &mut Rng,
+    site: &Site,
+    shape: &LayoutFamily,
+    placed: &[Footprint],
+) -> Option<Obstacle> {
     let size = extents(rng, shape.size);
     let (a, b) = (site.task[0].center, site.task[1].center);
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
@@ -464,7 +480,7 @@ fn extents(rng: &mut Rng, size: SizeRange) -> [f64; 3] {
 /// degree: anywhere on the table, or near the line from A to B. Boxes
 /// only (the default) are drawn as before shapes existed: extents, place,
 /// yaw.
-fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
+fn candidate(rng: &mut Rng, site: &Site, shape: &LayoutFamily) -> Obstacle {
     let body = if shape.boxes_only() {
         ObstacleShape::Box {
             size: extents(rng, shape.size),
@@ -528,7 +544,7 @@ fn candidate(rng: &mut Rng, site: &Site, shape: &Shape) -> Obstacle {
 /// three sides; a cylinder's diameter and height; a sphere's diameter; a
 /// capsule's diameter and its length end to end (the larger of two draws);
 /// a mesh's largest extent, at a scale that gives it.
-fn draw_shape(rng: &mut Rng, kind: ShapeKind, shape: &Shape) -> ObstacleShape {
+fn draw_shape(rng: &mut Rng, kind: ShapeKind, shape: &LayoutFamily) -> ObstacleShape {
     let size = shape.size;
     let extent = |rng: &mut Rng| mm(rng.uniform(size.min, size.max)).clamp(size.min, size.max);
     match kind {
@@ -600,7 +616,7 @@ mod tests {
     #[test]
     fn layouts_are_seeded_and_keep_clear() {
         let site = Site::of_scene(&default_scene()).unwrap();
-        let shape = Shape::default();
+        let shape = LayoutFamily::default();
         let a = generate(&site, 4, &shape, 11).unwrap();
         assert_eq!(a, generate(&site, 4, &shape, 11).unwrap());
         assert_ne!(a, generate(&site, 4, &shape, 12).unwrap());
@@ -613,9 +629,9 @@ mod tests {
     #[test]
     fn near_path_boxes_stand_near_the_line_from_a_to_b() {
         let site = Site::of_scene(&default_scene()).unwrap();
-        let shape = Shape {
+        let shape = LayoutFamily {
             near_path: Some(0.03),
-            ..Shape::default()
+            ..LayoutFamily::default()
         };
         let (a, b) = (site.task[0].center, site.task[1].center);
         for seed in 0..10 {
@@ -631,11 +647,11 @@ mod tests {
     #[test]
     fn too_many_boxes_is_bad_input() {
         let site = Site::of_scene(&default_scene()).unwrap();
-        let shape = Shape {
+        let shape = LayoutFamily {
             size: SizeRange { min: 0.2, max: 0.2 },
             clearance: 0.05,
             near_path: None,
-            ..Shape::default()
+            ..LayoutFamily::default()
         };
         let e = generate(&site, 20, &shape, 1).unwrap_err();
         assert!(e.is_bad_input());
@@ -646,7 +662,7 @@ mod tests {
     fn moving_boxes_cross_the_line_from_a_to_b_at_the_speeds_asked() {
         let loaded = default_scene();
         let site = Site::of_scene(&loaded).unwrap();
-        let shape = Shape {
+        let shape = LayoutFamily {
             size: SizeRange {
                 min: 0.04,
                 max: 0.08,
@@ -658,7 +674,7 @@ mod tests {
                 min: 0.01,
                 max: 0.05,
             },
-            ..Shape::default()
+            ..LayoutFamily::default()
         };
         let (a, b) = (site.task[0].center, site.task[1].center);
         let side = |p: [f64; 3]| (p[0] - a[0]) * (b[1] - a[1]) - (p[1] - a[1]) * (b[0] - a[0]);

@@ -145,17 +145,18 @@ struct Tally {
     /// Rows on disk before this process began.
     before: usize,
     /// Rows this process wrote.
-    now: usize,
+    written_now: usize,
     total: usize,
     started: Instant,
-    written: Option<Instant>,
+    /// When the status file was last written.
+    status_written: Option<Instant>,
 }
 
 impl Tally {
     fn status(&self, state: &str) -> Status {
         let pace = Pace::new(
             self.before as u64,
-            self.now as u64,
+            self.written_now as u64,
             self.total as u64,
             self.started.elapsed().as_secs_f64(),
         );
@@ -383,10 +384,10 @@ impl Journal {
             file: Mutex::new(file),
             progress: Mutex::new(Tally {
                 before,
-                now: 0,
+                written_now: 0,
                 total,
                 started: Instant::now(),
-                written: None,
+                status_written: None,
             }),
         }
     }
@@ -408,12 +409,12 @@ impl Journal {
             })?;
         }
         let mut tally = self.progress.lock().unwrap_or_else(|e| e.into_inner());
-        tally.now += 1;
+        tally.written_now += 1;
         let due = tally
-            .written
+            .status_written
             .is_none_or(|at| at.elapsed() >= Duration::from_secs(1));
         if due {
-            tally.written = Some(Instant::now());
+            tally.status_written = Some(Instant::now());
             let status = tally.status("running");
             drop(tally);
             self.write_status(&status);

@@ -14,8 +14,8 @@
 //! followed by `"; "` (it splits on that), and `nan`, `inf` or nothing for
 //! a value that does not exist (it stores those as NULL).
 
-use super::exact::quantize;
 use super::result::SweepResult;
+use super::round_trip::quantize;
 use super::stats::RunRow;
 use crate::planning::PlannerId;
 use crate::report::RunOutcome;

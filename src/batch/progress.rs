@@ -2,7 +2,7 @@
 //! reports; what the user sees (a bar on a terminal, a line per run in a
 //! log) is the command layer's business (`cli::progress`).
 
-use super::generate::Shape;
+use super::generate::LayoutFamily;
 use super::vary::Values;
 use crate::planning::PlannerId;
 use std::fmt;
@@ -100,7 +100,7 @@ pub struct Collided<'a> {
     /// Its static boxes.
     pub obstacles: usize,
     /// Their shape (and the moving boxes').
-    pub shape: &'a Shape,
+    pub shape: &'a LayoutFamily,
     /// The scene fields drawn for the layout.
     pub drawn: &'a Values,
 }

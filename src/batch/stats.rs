@@ -8,7 +8,7 @@
 //! are taken over all runs of a planner, reached or not, so that every
 //! planner is measured on exactly the same layouts.
 
-use super::exact::quantize;
+use super::round_trip::quantize;
 use crate::planning::PlannerId;
 use crate::report::RunOutcome;
 use serde::{Deserialize, Serialize};

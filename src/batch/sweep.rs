@@ -8,11 +8,11 @@
 //! must be 0), else 0: unreachable layouts are data, not failures.
 
 use super::bins;
-use super::exact::quantize;
-use super::generate::{self, Shape, Site};
+use super::generate::{self, LayoutFamily, Site};
 use super::journal::{self, Header, Journal};
 use super::progress::{Collided, Progress};
 pub use super::result::{SweepResult, SweepSpec};
+use super::round_trip::quantize;
 use super::shard::Shard;
 use super::stats::{self, PlannerStats, RunRow};
 use super::vary::{self, Values};
@@ -65,7 +65,7 @@ pub struct SweepOptions {
     /// Boxes per layout.
     pub obstacles: usize,
     /// Sizes and clearance of the boxes.
-    pub shape: Shape,
+    pub shape: LayoutFamily,
     /// Runs in parallel (`None`: one per core).
     pub jobs: Option<usize>,
     /// Record every run into this folder.
@@ -103,7 +103,7 @@ impl SweepOptions {
             planners: Vec::new(),
             sensor: None,
             obstacles: 3,
-            shape: Shape::default(),
+            shape: LayoutFamily::default(),
             jobs: None,
             record_dir: None,
             record_failures: None,
@@ -125,7 +125,7 @@ impl SweepOptions {
         /// Static boxes per layout.
         with_obstacles => obstacles: usize;
         /// Sizes, spacing and shapes of the generated obstacles.
-        with_shape => shape: Shape;
+        with_shape => shape: LayoutFamily;
         /// Runs in parallel (`None`: one per core).
         with_jobs => jobs: Option<usize>;
         /// Record every run into this folder.

@@ -16,7 +16,7 @@
 //! in any sweep that varies the field over the same range), and the same
 //! with any `--jobs` and any sharding.
 
-use super::exact::quantize;
+use super::round_trip::quantize;
 use crate::error::{Error, Setting};
 use crate::rng::Rng;
 use crate::scene::{self, FieldError, Scene};
@@ -187,7 +187,7 @@ fn draw_one(v: &Vary, layout_seed: u64) -> Drawn {
                 return Drawn::Float(lo);
             }
             // Rounded like every other number in a row, so that JSON gives
-            // back exactly the value that ran (see `exact::quantize`).
+            // back exactly the value that ran (see `round_trip::quantize`).
             Drawn::Float(quantize(rng.uniform(lo, hi)).clamp(lo, hi))
         }
     }

@@ -2,7 +2,7 @@
 //! `sweep`; the layouts themselves are [`armtwin::batch::generate`]'s.
 
 use super::values::parse_clearance;
-use armtwin::batch::generate::{self, Shape, ShapeKind, Site, SizeRange, SpeedRange};
+use armtwin::batch::generate::{self, LayoutFamily, ShapeKind, Site, SizeRange, SpeedRange};
 use armtwin::export::write_result;
 use armtwin::scene;
 use std::fmt::Write as _;
@@ -83,7 +83,7 @@ fn parse_tilt(s: &str) -> Result<f64, String> {
 
 impl ShapeArgs {
     /// The library's layout parameters, with the `--mesh` files read.
-    pub fn shape(&self) -> Result<Shape, super::CommandError> {
+    pub fn shape(&self) -> Result<LayoutFamily, super::CommandError> {
         let wants_mesh = self.shapes.contains(&ShapeKind::Mesh);
         if wants_mesh && self.meshes.is_empty() {
             return Err(super::CommandError::flag(
@@ -109,7 +109,7 @@ impl ShapeArgs {
                 resolved: Some(file),
             });
         }
-        Ok(Shape {
+        Ok(LayoutFamily {
             size: self.size,
             clearance: self.clearance,
             near_path: self.near_path,
@@ -215,7 +215,7 @@ fn relative_path(path: &Path, folder: &Path) -> Option<PathBuf> {
 }
 
 /// The flags that reproduce boxes of `shape`.
-pub fn shape_flags(shape: &Shape) -> String {
+pub fn shape_flags(shape: &LayoutFamily) -> String {
     let mut flags = format!("--size {} --clearance {}", shape.size, shape.clearance);
     if let Some(d) = shape.near_path {
         let _ = write!(flags, " --near-path {d}");

@@ -145,7 +145,7 @@ fn collided_line(run: &Collided<'_>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use armtwin::batch::generate::Shape;
+    use armtwin::batch::generate::LayoutFamily;
     use armtwin::batch::vary::{Drawn, Values};
     use armtwin::planning::PlannerId;
     use armtwin::scene::PlannerKind;
@@ -155,9 +155,9 @@ mod tests {
     #[test]
     fn a_collision_is_reported_with_the_command_that_reproduces_it() {
         let planner = PlannerId::from(PlannerKind::Mpaa);
-        let shape = Shape {
+        let shape = LayoutFamily {
             near_path: Some(0.05),
-            ..Shape::default()
+            ..LayoutFamily::default()
         };
         let drawn = Values::from([("sensor.dropout".to_string(), Drawn::Float(0.25))]);
         let run = Collided {

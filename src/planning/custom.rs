@@ -277,10 +277,10 @@ impl PlannerChoice {
     }
 
     /// Whether a run with the scene's `settings` gives its goals the
-    /// free-space cost-to-go ([`scene::Planner::uses_free_space`] for a
+    /// free-space cost-to-go ([`scene::PlannerSettings::uses_free_space`] for a
     /// built-in planner; for a custom one, the scene's setting, else as it
     /// was registered).
-    pub fn uses_free_space(&self, settings: &scene::Planner) -> bool {
+    pub fn uses_free_space(&self, settings: &scene::PlannerSettings) -> bool {
         match self {
             PlannerChoice::Builtin(kind) => settings.uses_free_space(*kind),
             PlannerChoice::Custom(c) => settings.free_space_heuristic.unwrap_or(c.free_space),

@@ -15,9 +15,20 @@ mod validate;
 
 pub use error::{FieldError, SceneError};
 pub use model::{
-    ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMap, Planner,
-    PlannerKind, Scene, Sensor, SensorModel, Table, Task, TaskPoint, Waypoint,
+    ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMapSettings,
+    PlannerKind, PlannerSettings, Scene, SensorModel, SensorSettings, Table, Task, TaskPoint,
+    Waypoint,
 };
+
+/// The old name of [`SensorSettings`].
+#[deprecated(note = "renamed SensorSettings: `twin::Sensor` is the sensor itself")]
+pub type Sensor = SensorSettings;
+/// The old name of [`OccupancyMapSettings`].
+#[deprecated(note = "renamed OccupancyMapSettings: `twin::occupancy::OccupancyMap` is the map")]
+pub type OccupancyMap = OccupancyMapSettings;
+/// The old name of [`PlannerSettings`].
+#[deprecated(note = "renamed PlannerSettings: `planning::Planner` is the planner trait")]
+pub type Planner = PlannerSettings;
 pub use shape::{MeshRef, SHAPE_NAMES, Shape};
 pub use validate::{
     MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, imperfections_fit, layout_for,

@@ -35,13 +35,13 @@ pub struct Scene {
     pub obstacles: Vec<Obstacle>,
     /// The proximity sensor.
     #[serde(default)]
-    pub sensor: Sensor,
+    pub sensor: SensorSettings,
     /// The occupancy map behind the proximity sensor.
     #[serde(default)]
-    pub map: OccupancyMap,
+    pub map: OccupancyMapSettings,
     /// The planner.
     #[serde(default)]
-    pub planner: Planner,
+    pub planner: PlannerSettings,
     /// How the physics world is integrated.
     #[serde(default)]
     pub physics: Physics,
@@ -641,7 +641,7 @@ impl std::fmt::Display for SensorModel {
 /// The sensor settings.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct Sensor {
+pub struct SensorSettings {
     /// The sensor model.
     #[serde(default = "default_sensor_model")]
     pub model: SensorModel,
@@ -672,7 +672,7 @@ pub struct Sensor {
     pub seed: u64,
 }
 
-impl Sensor {
+impl SensorSettings {
     /// Whether any imperfection is set: otherwise the sensor reports
     /// exactly what is within range, at once.
     pub fn is_imperfect(&self) -> bool {
@@ -703,7 +703,7 @@ fn default_voxel() -> f64 {
     0.01
 }
 
-impl Default for Sensor {
+impl Default for SensorSettings {
     fn default() -> Self {
         Self {
             model: default_sensor_model(),
@@ -724,7 +724,7 @@ impl Default for Sensor {
 /// nothing in it). The defaults are OctoMap's.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct OccupancyMap {
+pub struct OccupancyMapSettings {
     /// Probability of occupancy a hit is evidence for.
     #[serde(default = "default_prob_hit")]
     pub prob_hit: f64,
@@ -760,7 +760,7 @@ fn default_occupied() -> f64 {
     0.5
 }
 
-impl Default for OccupancyMap {
+impl Default for OccupancyMapSettings {
     fn default() -> Self {
         Self {
             prob_hit: default_prob_hit(),
@@ -861,7 +861,7 @@ impl Default for Physics {
 /// The planner settings.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-pub struct Planner {
+pub struct PlannerSettings {
     /// The algorithm.
     #[serde(default = "default_planner_kind")]
     pub algorithm: PlannerKind,
@@ -886,8 +886,8 @@ pub struct Planner {
     pub free_space_heuristic: Option<bool>,
 }
 
-impl Planner {
-    /// Whether [`Planner::free_space_heuristic`] is on for `kind`.
+impl PlannerSettings {
+    /// Whether [`PlannerSettings::free_space_heuristic`] is on for `kind`.
     pub fn uses_free_space(&self, kind: PlannerKind) -> bool {
         let can = matches!(kind, PlannerKind::Mpaa | PlannerKind::Astar);
         can && self
@@ -911,7 +911,7 @@ fn default_max_expansions() -> u64 {
     2_000_000
 }
 
-impl Default for Planner {
+impl Default for PlannerSettings {
     fn default() -> Self {
         Self {
             algorithm: default_planner_kind(),

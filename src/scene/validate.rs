@@ -11,8 +11,8 @@
 
 use super::error::FieldError;
 use super::model::{
-    ArmSpec, Camera, CameraModel, Expect, Obstacle, OccupancyMap, Scene, Sensor, SensorModel,
-    Table, TaskPoint,
+    ArmSpec, Camera, CameraModel, Expect, Obstacle, OccupancyMapSettings, Scene, SensorModel,
+    SensorSettings, Table, TaskPoint,
 };
 use super::palette::MARKER_PALETTE;
 use super::shape::Shape;
@@ -412,7 +412,7 @@ fn sensor_samples_error(voxel: f64, obstacles: &[Obstacle]) -> Option<String> {
     })
 }
 
-fn sensor(s: &Sensor) -> Check {
+fn sensor(s: &SensorSettings) -> Check {
     within("sensor.range", s.range, RANGE, "m")?;
     let least = MIN_VOXEL.max(s.range / RANGE_VOXELS);
     finite("sensor.voxel", s.voxel)?;
@@ -455,7 +455,7 @@ fn sensor(s: &Sensor) -> Check {
 /// `contact` sensors report whole boxes and touches, which have no samples
 /// to displace or drop, so a set imperfection there is a mistake to name.
 /// `model` is the one the run uses (the scene's, or `--sensor`'s).
-pub fn imperfections_fit(s: &Sensor, model: SensorModel) -> Check {
+pub fn imperfections_fit(s: &SensorSettings, model: SensorModel) -> Check {
     if model == SensorModel::Proximity {
         return Ok(());
     }
@@ -742,7 +742,7 @@ fn expect(e: &Expect) -> Check {
 /// raises the evidence and a miss that lowers it, and
 /// `clamp_min < occupied < clamp_max`, so that evidence can always cross
 /// the threshold both ways.
-fn map(m: &OccupancyMap) -> Check {
+fn map(m: &OccupancyMapSettings) -> Check {
     for (path, v) in [
         ("map.prob_hit", m.prob_hit),
         ("map.prob_miss", m.prob_miss),

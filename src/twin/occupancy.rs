@@ -57,7 +57,7 @@ fn log_odds(p: f64) -> f32 {
 }
 
 impl LogOdds {
-    fn of(spec: &scene::OccupancyMap) -> Self {
+    fn of(spec: &scene::OccupancyMapSettings) -> Self {
         Self {
             hit: log_odds(spec.prob_hit),
             miss: log_odds(spec.prob_miss),
@@ -243,7 +243,7 @@ const TURNED: f32 = 0.94;
 impl OccupancyMap {
     /// An empty map of `voxel` edge length with the scene's parameters.
     #[must_use]
-    pub fn new(voxel: f64, spec: &scene::OccupancyMap) -> Self {
+    pub fn new(voxel: f64, spec: &scene::OccupancyMapSettings) -> Self {
         Self {
             voxel,
             odds: LogOdds::of(spec),
@@ -583,7 +583,7 @@ mod tests {
     #[test]
     fn octomap_defaults_need_three_misses_to_free_one_hit() {
         let voxel = 0.01;
-        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
+        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMapSettings::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
         let first = map.integrate(&[at(cell, voxel)], &[], &parts, 0.1);
@@ -602,7 +602,7 @@ mod tests {
     #[test]
     fn a_voxel_seen_empty_needs_more_than_one_hit() {
         let voxel = 0.01;
-        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
+        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMapSettings::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
         for _ in 0..10 {
@@ -630,7 +630,7 @@ mod tests {
     #[test]
     fn a_voxel_out_of_range_keeps_its_evidence() {
         let voxel = 0.01;
-        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMap::default());
+        let mut map = OccupancyMap::new(voxel, &scene::OccupancyMapSettings::default());
         let parts = parts_at(Joints::new(0.2, 0.4, -0.6));
         let cell = near_cell(&parts, voxel);
         map.integrate(&[at(cell, voxel)], &[], &parts, 0.1);

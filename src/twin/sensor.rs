@@ -217,7 +217,7 @@ impl Sensor {
         obstacles: &[Obstacle],
         table: &Table,
         imperfection: Imperfection,
-        map: &scene::OccupancyMap,
+        map: &scene::OccupancyMapSettings,
     ) -> Self {
         let mut truth = SolidSet::new(table);
         for o in obstacles {

@@ -51,7 +51,7 @@ pub struct Imperfection {
 impl Imperfection {
     /// The scene's `[sensor]` imperfections.
     #[must_use]
-    pub fn of(sensor: &scene::Sensor) -> Self {
+    pub fn of(sensor: &scene::SensorSettings) -> Self {
         Self {
             noise_std: sensor.noise_std,
             dropout: sensor.dropout,

@@ -81,7 +81,7 @@ fn sensor(b: &Bench, model: SensorModel, obstacles: &[Obstacle]) -> Sensor {
         obstacles,
         &b.scene.table,
         Imperfection::none(),
-        &scene::OccupancyMap::default(),
+        &scene::OccupancyMapSettings::default(),
     )
 }
 

@@ -375,7 +375,7 @@ fn sensor(b: &Bench, obstacles: &[Obstacle], imp: Imperfection) -> Sensor {
         obstacles,
         &b.table,
         imp,
-        &scene::OccupancyMap::default(),
+        &scene::OccupancyMapSettings::default(),
     )
 }
 

@@ -179,7 +179,7 @@ fn every_shapes_known_surface_keeps_its_stated_bound() {
                 std::slice::from_ref(&o),
                 &s.table,
                 Imperfection::none(),
-                &scene::OccupancyMap::default(),
+                &scene::OccupancyMapSettings::default(),
             );
             let mut known = KnownWorld::new(&s.table);
             if let Some(d) = sensor.sense(&geometry, home).discovery {

@@ -4,7 +4,7 @@
 //! over random layouts from the generator users sweep with, every sensor
 //! and every planner.
 
-use armtwin::batch::generate::{self, Shape, Site, SizeRange};
+use armtwin::batch::generate::{self, LayoutFamily, Site, SizeRange};
 use armtwin::planning::Outcome;
 use armtwin::record::Recorder;
 use armtwin::scene::{self, PlannerKind, SensorModel};
@@ -27,7 +27,7 @@ const SENSORS: [SensorModel; 3] = [
 /// Runs `layouts` layouts of `count` boxes of `shape` from `seed` with
 /// every planner and sensor, checking every verdict; returns how many
 /// plans ended without a path (all confirmed).
-fn check_verdicts(count: usize, shape: Shape, seed: u64, layouts: u64) -> usize {
+fn check_verdicts(count: usize, shape: LayoutFamily, seed: u64, layouts: u64) -> usize {
     let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
     check_verdicts_in(&loaded, &SENSORS, count, shape, seed, layouts).0
 }
@@ -38,7 +38,7 @@ fn check_verdicts_in(
     loaded: &scene::LoadedScene,
     sensors: &[SensorModel],
     count: usize,
-    shape: Shape,
+    shape: LayoutFamily,
     seed: u64,
     layouts: u64,
 ) -> (usize, u64) {
@@ -85,13 +85,13 @@ fn check_verdicts_in(
 /// (157: its key tie with the start was broken by rounding).
 #[test]
 fn one_box_verdicts_are_confirmed() {
-    let shape = Shape {
+    let shape = LayoutFamily {
         size: SizeRange {
             min: 0.06,
             max: 0.16,
         },
         near_path: Some(0.05),
-        ..Shape::default()
+        ..LayoutFamily::default()
     };
     check_verdicts(1, shape, 150, 12);
 }
@@ -100,14 +100,14 @@ fn one_box_verdicts_are_confirmed() {
 /// leave no path at all, and those verdicts are checked too.
 #[test]
 fn two_box_verdicts_are_confirmed() {
-    let shape = Shape {
+    let shape = LayoutFamily {
         size: SizeRange {
             min: 0.04,
             max: 0.12,
         },
         clearance: 0.02,
         near_path: Some(0.08),
-        ..Shape::default()
+        ..LayoutFamily::default()
     };
     let verdicts = check_verdicts(2, shape, 10_140, 12);
     assert!(verdicts > 0, "some of these layouts leave no path");
@@ -121,13 +121,13 @@ fn verdicts_hold_when_the_map_frees_voxels() {
     loaded.scene.sensor.noise_std = 0.01;
     loaded.scene.sensor.false_positive_rate = 1.0;
     loaded.scene.sensor.seed = 5;
-    let shape = Shape {
+    let shape = LayoutFamily {
         size: SizeRange {
             min: 0.06,
             max: 0.16,
         },
         near_path: Some(0.05),
-        ..Shape::default()
+        ..LayoutFamily::default()
     };
     let (_, freed) = check_verdicts_in(&loaded, &[SensorModel::Proximity], 1, shape, 300, 6);
     assert!(freed > 0, "the runs freed no voxel: nothing was checked");

@@ -86,7 +86,7 @@ const NO_STEP_OFF: &str =
 /// A mission ready to run: everything checked that can be checked before
 /// the simulation starts, so that bad input fails before any output.
 pub struct Mission<'a> {
-    cell: Cell<'a>,
+    cell: WorkCell<'a>,
     /// One planner for the whole run, aimed at each motion's goal in turn
     /// (its arrays are made once).
     planner: Box<dyn planning::Planner>,
@@ -100,7 +100,7 @@ pub fn prepare<'a>(
     calibration: &'a Calibration,
     options: &'a RunOptions,
 ) -> Result<Mission<'a>, Error> {
-    let cell = Cell::new(loaded, calibration, options)?;
+    let cell = WorkCell::new(loaded, calibration, options)?;
     let planner = options.planner.make(
         &cell.lattice,
         Goal::default(),
@@ -130,7 +130,7 @@ impl Mission<'_> {
 /// The work cell a mission runs in, checked and built before the run:
 /// the arm, its lattice and collision oracle, the physics world, the
 /// sensor, the task's waypoints.
-struct Cell<'a> {
+struct WorkCell<'a> {
     loaded: &'a LoadedScene,
     calibration: &'a Calibration,
     options: &'a RunOptions,
@@ -158,12 +158,12 @@ struct Cell<'a> {
 
 /// A mission running: the cell, what is recorded, what is counted.
 struct Executor<'a> {
-    cell: Cell<'a>,
+    cell: WorkCell<'a>,
     rec: Recorder,
     stats: RunStats,
 }
 
-impl<'a> Cell<'a> {
+impl<'a> WorkCell<'a> {
     fn new(
         loaded: &'a LoadedScene,
         calibration: &'a Calibration,
