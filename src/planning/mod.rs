@@ -23,6 +23,7 @@ mod queue;
 pub mod seed_rule;
 pub mod solids;
 pub mod sweep;
+pub mod testing;
 pub mod tile;
 pub mod verify;
 

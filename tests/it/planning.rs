@@ -4,7 +4,7 @@
 //! unreachable goals.
 
 use armtwin::kinematics::Joints;
-use armtwin::planning::conformance::{
+use armtwin::planning::testing::{
     free_state, random_box, small_arm as arm, small_oracle as oracle, small_table as table,
 };
 use armtwin::planning::{
