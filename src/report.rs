@@ -1,4 +1,4 @@
-//! What commands print: the JSON contracts the README documents (`run`, "Batch runs"), and their
+//! What commands print: the JSON contracts the README and docs/batch.md document (`run`, the batch commands), and their
 //! human-readable forms.
 
 use crate::kinematics::{Arm, IkKind, IkSolutions};

@@ -1,5 +1,5 @@
-//! The docs' recipes run as printed: the README's Slurm job script and its
-//! merge line, copied out of `README.md` and run in a shell with the array
+//! The docs' recipes run as printed: the Slurm job script and its merge
+//! line, copied out of `docs/batch.md` and run in a shell with the array
 //! variables set, a task stopped by SIGTERM and requeued, give the
 //! unsharded sweep's CSV and plot. (That every documented command line
 //! parses is the binary's own test, `src/cli/documented.rs`.)
@@ -9,19 +9,21 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-/// The layout count the recipe runs with here, for the README's 1000.
+/// The layout count the recipe runs with here, for the 1000 of docs/batch.md.
 const LAYOUTS: &str = "24";
 
-/// The README's job script (from `#!/bin/bash` to its last line) and the
-/// merge line its comment gives, as printed.
+/// The job script of docs/batch.md (from `#!/bin/bash` to its last line)
+/// and the merge line its comment gives, as printed.
 fn recipe() -> (Vec<String>, String) {
-    let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let readme = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/batch.md"),
+    )
+    .unwrap();
     let lines: Vec<&str> = readme.lines().collect();
     let start = lines
         .iter()
         .position(|l| l.trim() == "#!/bin/bash")
-        .expect("README.md has a job script");
+        .expect("docs/batch.md has a job script");
     let script: Vec<String> = lines[start..]
         .iter()
         .take_while(|l| l.starts_with("    "))
