@@ -278,6 +278,27 @@ impl fmt::Display for Level {
     }
 }
 
+/// One entry of a run's event log, given as it happens to the caller of
+/// [`Mission::run_logged`](crate::twin::Mission::run_logged) (the
+/// recording gets every entry either way).
+#[derive(Debug, Clone, Copy)]
+pub struct Event<'a> {
+    /// Simulated time, seconds.
+    pub time_s: f64,
+    /// How much it matters.
+    pub level: Level,
+    /// What happened.
+    pub text: &'a str,
+}
+
+impl fmt::Display for Event<'_> {
+    /// The line the command line prints under `ARMTWIN_TRACE`:
+    /// `[   1.234 s] WARN found ...`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "[{:8.3} s] {:5} {}", self.time_s, self.level, self.text)
+    }
+}
+
 /// Statistics of one lattice motion (home -> A, A -> B, B -> home).
 #[derive(Debug, Clone, Serialize)]
 pub struct MotionReport {

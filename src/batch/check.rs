@@ -19,7 +19,7 @@ use super::{human_duration, thread_pool};
 use crate::error::{Error, Setting};
 use crate::planning::{FreeSpaceTables, PlannerChoice};
 use crate::record::Recorder;
-use crate::report::RunReport;
+use crate::report::{Event, RunReport};
 use crate::scene::{self, LoadedScene, SceneError};
 use crate::twin::{self, RunOptions};
 use crate::vision;
@@ -195,7 +195,8 @@ pub struct CheckOptions {
     pub jobs: Option<usize>,
     /// Whether and where to record.
     pub record: Record,
-    /// Print each run's event log to stderr ([`RunOptions::trace`]).
+    /// Give each run's event log to the check's [`Progress`], as it
+    /// happens ([`Progress::event`]).
     pub trace: bool,
     /// Run every scene with this planner instead of its own
     /// `planner.algorithm` (a built-in one or the caller's
@@ -221,7 +222,7 @@ impl CheckOptions {
         with_jobs => jobs: Option<usize>;
         /// Whether and where to record.
         with_record => record: Record;
-        /// Whether each run's event log is printed to stderr.
+        /// Whether each run's event log goes to the check's [`Progress`].
         with_trace => trace: bool;
         /// Run every scene with this planner instead of its own (`None`: each scene's).
         with_planner => planner: Option<PlannerChoice>;
@@ -229,8 +230,8 @@ impl CheckOptions {
 }
 
 /// Runs every scene of `files` against its expectations, `jobs` at a time,
-/// telling `progress` of each scene as it finishes; `trace` prints each
-/// run's event log to stderr ([`RunOptions::trace`]). Each scene runs its
+/// telling `progress` of each scene as it finishes, and of each run's
+/// events as they happen if `trace`. Each scene runs its
 /// own planner: [`check_with`] runs them with another.
 pub fn check(
     files: &[PathBuf],
@@ -287,6 +288,7 @@ pub fn check_with(
     let tables = FreeSpaceTables::new();
     let how = Shared {
         trace,
+        progress,
         tables: &tables,
         planner,
     };
@@ -334,6 +336,8 @@ fn failed(outcome: &SceneOutcome) -> bool {
 /// and the planner, if one replaces each scene's.
 struct Shared<'a> {
     trace: bool,
+    /// Where the runs' events go when traced.
+    progress: &'a dyn Progress,
     tables: &'a FreeSpaceTables,
     /// The planner instead of each scene's, if any.
     planner: Option<&'a PlannerChoice>,
@@ -445,11 +449,7 @@ fn judge(
     outcome: &mut SceneOutcome,
 ) {
     let expect = &loaded.scene.expect;
-    let mut options = RunOptions {
-        trace: how.trace,
-        free_space: how.tables.clone(),
-        ..RunOptions::from_scene(loaded)
-    };
+    let mut options = RunOptions::from_scene(loaded).with_free_space(how.tables.clone());
     if let Some(planner) = how.planner {
         options.planner = planner.clone();
     }
@@ -467,7 +467,12 @@ fn judge(
                 match recorder {
                     Err(e) => Attempt::Refused(e),
                     Ok(recorder) => {
-                        let mut report = mission.run(recorder);
+                        let log = |event: &Event<'_>| {
+                            if how.trace {
+                                how.progress.event(event);
+                            }
+                        };
+                        let mut report = mission.run_logged(recorder, &log);
                         report.recording = recording.as_ref().map(|p| p.display().to_string());
                         Attempt::Ran(Box::new(report), recording)
                     }

@@ -5,6 +5,7 @@
 use super::generate::LayoutFamily;
 use super::vary::Values;
 use crate::planning::PlannerId;
+use crate::report::Event;
 use std::fmt;
 use std::path::Path;
 
@@ -29,6 +30,11 @@ pub trait Progress: Sync {
     /// [`note`](Progress::note) of its [`Display`](std::fmt::Display).
     fn collided(&self, run: &Collided<'_>) {
         self.note(&run.to_string());
+    }
+    /// An entry of a run's event log, as it happens (only when the batch
+    /// was asked to trace its runs). By default nothing.
+    fn event(&self, event: &Event<'_>) {
+        let _ = event;
     }
     /// The batch is over.
     fn finish(&self);

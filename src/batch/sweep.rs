@@ -20,7 +20,7 @@ use super::{human_duration, thread_pool};
 use crate::error::{Error, Setting};
 use crate::planning::{FreeSpaceTables, PlannerChoice, PlannerId};
 use crate::record::Recorder;
-use crate::report::RunOutcome;
+use crate::report::{Event, RunOutcome};
 use crate::scene::{self, LoadedScene, Obstacle, SensorModel};
 use crate::twin::{self, RunOptions};
 use crate::vision;
@@ -76,7 +76,8 @@ pub struct SweepOptions {
     /// `FIELD=MIN..MAX` specs of scene fields drawn per layout (see
     /// [`vary`]); empty: every layout runs the scene as it is.
     pub vary: Vec<String>,
-    /// Print each run's event log to stderr ([`RunOptions::trace`]).
+    /// Give each run's event log to the sweep's [`Progress`], as it
+    /// happens ([`Progress::event`]).
     pub trace: bool,
     /// Append each finished run to this rows file (see [`journal`]).
     pub rows: Option<PathBuf>,
@@ -134,7 +135,7 @@ impl SweepOptions {
         with_record_failures => record_failures: Option<PathBuf>;
         /// `FIELD=MIN..MAX` specs of scene fields drawn per layout.
         with_vary => vary: Vec<String>;
-        /// Whether each run's event log is printed to stderr.
+        /// Whether each run's event log goes to the sweep's [`Progress`].
         with_trace => trace: bool;
         /// The rows file each finished run is appended to.
         with_rows => rows: Option<PathBuf>;
@@ -201,7 +202,6 @@ pub fn sweep(
         planner: planner.clone(),
         sensor,
         obstacles: obstacles.to_vec(),
-        trace: args.trace,
         free_space: tables.clone(),
         ..RunOptions::from_scene(&loaded)
     };
@@ -333,6 +333,13 @@ pub fn sweep(
     };
     // The run of one layout with one planner: its boxes and varied scene
     // (or the scene as it is).
+    // Each run's events, to the caller's progress when asked for.
+    let log = |event: &Event<'_>| {
+        if args.trace {
+            progress.event(event);
+        }
+    };
+    let log = &log;
     let run_layout = |planner: &PlannerChoice, i: usize, seed: u64, recording: Option<&Path>| {
         let obstacles = match layout_of(seed) {
             Ok(layout) => layout.obstacles,
@@ -346,12 +353,12 @@ pub fn sweep(
         };
         let options = options_for(planner, &obstacles);
         let Some(v) = varied_of(seed) else {
-            return run_one(&loaded, &calibration, &options, i, seed, recording);
+            return run_one(&loaded, &calibration, &options, (i, seed), recording, log);
         };
         let mut row = match &v.scene {
             Ok((scene, own)) => {
                 let calibration = own.as_ref().unwrap_or(&calibration);
-                run_one(scene, calibration, &options, i, seed, recording)
+                run_one(scene, calibration, &options, (i, seed), recording, log)
             }
             Err(e) => RunRow {
                 error: Some(e.clone()),
@@ -533,9 +540,9 @@ fn run_one(
     loaded: &LoadedScene,
     calibration: &vision::Calibration,
     options: &RunOptions,
-    layout: usize,
-    layout_seed: u64,
+    (layout, layout_seed): (usize, u64),
     recording: Option<&Path>,
+    log: &dyn Fn(&Event<'_>),
 ) -> RunRow {
     let mut row = blank_row(options, layout, layout_seed);
     let recorder = match recording {
@@ -546,7 +553,7 @@ fn run_one(
         .map_err(|e| format!("recording: {e}"))
         .and_then(|recorder| {
             twin::prepare(loaded, calibration, options)
-                .map(|mission| mission.run(recorder))
+                .map(|mission| mission.run_logged(recorder, log))
                 .map_err(|e| e.to_string())
         });
     match report {

@@ -8,6 +8,7 @@
 
 use armtwin::batch::human_duration;
 use armtwin::batch::progress::{Collided, Pace, Progress};
+use armtwin::report::Event;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::{IsTerminal, Write};
 use std::sync::OnceLock;
@@ -117,6 +118,11 @@ impl Progress for Terminal {
 
     fn collided(&self, run: &Collided<'_>) {
         self.note(&collided_line(run));
+    }
+
+    /// A traced run's event, as `run` prints it, without tearing the bar.
+    fn event(&self, event: &Event<'_>) {
+        self.note(&event.to_string());
     }
 
     /// Removes the bar, so that the summary that follows starts on a clean

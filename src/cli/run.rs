@@ -40,7 +40,6 @@ pub struct RunArgs {
 pub fn main(args: &RunArgs) -> Result<u8, CommandError> {
     let loaded = scene::load(&args.scene)?;
     let mut options = RunOptions::from_scene(&loaded);
-    options.trace = super::trace();
     options.free_space = super::free_space_tables();
     if let Some(p) = args.planner {
         options.planner = p.0.into();
@@ -54,7 +53,12 @@ pub fn main(args: &RunArgs) -> Result<u8, CommandError> {
     let calibration = vision::calibrate(&loaded)?;
     let mission = twin::prepare(&loaded, &calibration, &options)?;
     let (recorder, path) = args.record.open(&loaded.scene.name)?;
-    let mut report = mission.run(recorder);
+    let trace = super::trace();
+    let mut report = mission.run_logged(recorder, &|event| {
+        if trace {
+            eprintln!("{event}");
+        }
+    });
     // A cache: a table that cannot be written is searched again next time.
     let _ = options.free_space.save();
     report.recording = path.map(|p| p.display().to_string());

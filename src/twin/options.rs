@@ -35,9 +35,6 @@ pub struct RunOptions {
     /// on the same knowledge (slow where the lattice is open on both sides;
     /// for regression suites and tests).
     pub verify_verdicts: bool,
-    /// Print the event log to stderr as it happens (the command line's
-    /// `ARMTWIN_TRACE`).
-    pub trace: bool,
     /// The free-space cost-to-go tables the planner's heuristic draws on
     /// (`planner.free_space_heuristic`): share one set between the runs of
     /// a sweep that have the same scene, and each table is made once.
@@ -55,7 +52,6 @@ impl RunOptions {
             obstacles: s.obstacles.clone(),
             obstacles_file: None,
             verify_verdicts: false,
-            trace: false,
             free_space: planning::FreeSpaceTables::new(),
         }
     }
@@ -83,8 +79,6 @@ impl RunOptions {
     with_setters! {
         /// Whether every "no path" verdict is checked (see [`RunOptions::verify_verdicts`]).
         with_verify_verdicts => verify_verdicts: bool;
-        /// Whether the event log is printed to stderr as it happens.
-        with_trace => trace: bool;
         /// The free-space tables to draw the heuristic from (shared between runs).
         with_free_space => free_space: planning::FreeSpaceTables;
     }

@@ -15,10 +15,9 @@ const LAYOUTS: &str = "24";
 /// The job script of docs/batch.md (from `#!/bin/bash` to its last line)
 /// and the merge line its comment gives, as printed.
 fn recipe() -> (Vec<String>, String) {
-    let readme = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/batch.md"),
-    )
-    .unwrap();
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/batch.md"))
+            .unwrap();
     let lines: Vec<&str> = readme.lines().collect();
     let start = lines
         .iter()

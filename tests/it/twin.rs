@@ -533,3 +533,43 @@ fn the_contact_sensor_feels_the_way_down_too() {
         assert_eq!(r["failed_phase"], proximity["failed_phase"], "{planner}");
     }
 }
+
+/// The event log reaches the caller as it happens, in simulated-time
+/// order, and the command line prints it under `ARMTWIN_TRACE` (the
+/// library itself prints nothing).
+#[test]
+fn a_runs_event_log_goes_to_its_caller_and_to_stderr_under_trace() {
+    let loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let options = RunOptions::from_scene(&loaded);
+    let events = std::cell::RefCell::new(Vec::new());
+    let report = twin::prepare(&loaded, &calibration, &options)
+        .unwrap()
+        .run_logged(Recorder::disabled(), &|e| {
+            events.borrow_mut().push((e.time_s, e.to_string()));
+        });
+    assert!(report.reached, "{report}");
+    let events = events.into_inner();
+    assert!(events.windows(2).all(|w| w[0].0 <= w[1].0), "{events:?}");
+    let texts: Vec<&str> = events.iter().map(|(_, t)| t.as_str()).collect();
+    assert!(
+        texts.iter().any(|t| t.ends_with("INFO release")),
+        "{texts:?}"
+    );
+    assert!(
+        texts.iter().any(|t| t.ends_with("INFO phase: home")),
+        "{texts:?}"
+    );
+
+    let (code, _, quiet) = run_binary("scenes/seed.toml", &[]);
+    assert_eq!(code, Some(0), "{quiet}");
+    assert!(!quiet.contains("INFO release"), "{quiet}");
+    let out = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", "scenes/seed.toml", "--no-record", "--json"])
+        .env("ARMTWIN_TRACE", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let traced: Vec<&str> = stderr.lines().filter(|l| l.starts_with('[')).collect();
+    assert_eq!(traced, texts, "{stderr}");
+}

@@ -31,7 +31,7 @@ use crate::planning::{
     self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Planner, StateSet, TableRule,
 };
 use crate::record::Recorder;
-use crate::report::{Level, Phase, RunReport};
+use crate::report::{Event, Level, Phase, RunReport};
 use crate::scene::LoadedScene;
 use crate::vision::Calibration;
 use nalgebra::Point3;
@@ -112,12 +112,19 @@ pub fn prepare<'a>(
 impl Mission<'_> {
     /// Runs the pick and place, recording into `recorder`, and reports.
     pub fn run(self, recorder: Recorder) -> RunReport {
+        self.run_logged(recorder, &|_| {})
+    }
+
+    /// [`run`](Mission::run), giving each entry of the event log to `log`
+    /// as it happens (the library prints nothing itself).
+    pub fn run_logged(self, recorder: Recorder, log: &dyn Fn(&Event<'_>)) -> RunReport {
         let started = Instant::now();
         let Mission { cell, mut planner } = self;
         let gripper = cell.arm.forward(cell.target);
         let mut ex = Executor {
             cell,
             rec: recorder,
+            log,
             stats: RunStats::new(gripper),
         };
         let outcome = ex.mission(planner.as_mut());
@@ -148,9 +155,6 @@ struct WorkCell<'a> {
     max_accel: f64,
     /// The motors' current target.
     target: Joints,
-    /// Whether events also go to stderr as they happen
-    /// ([`RunOptions::trace`]).
-    trace: bool,
     /// Whether any hidden obstacle moves, appears or vanishes: only then
     /// can holding still open a way.
     changing: bool,
@@ -160,6 +164,8 @@ struct WorkCell<'a> {
 struct Executor<'a> {
     cell: WorkCell<'a>,
     rec: Recorder,
+    /// Where each event goes as it happens ([`Mission::run_logged`]).
+    log: &'a dyn Fn(&Event<'_>),
     stats: RunStats,
 }
 
@@ -215,7 +221,6 @@ impl<'a> WorkCell<'a> {
             max_speed: scene.arm.max_speed_deg_s.to_radians(),
             max_accel: scene.arm.max_accel_deg_s2.to_radians(),
             target: home,
-            trace: options.trace,
             changing: options.obstacles.iter().any(|o| o.is_moving()),
         })
     }
@@ -296,9 +301,11 @@ impl Executor<'_> {
     }
 
     fn event(&self, level: Level, text: &str) {
-        if self.cell.trace {
-            eprintln!("[{:8.3} s] {level:5} {text}", self.cell.world.time());
-        }
+        (self.log)(&Event {
+            time_s: self.cell.world.time(),
+            level,
+            text,
+        });
         self.rec.event(level, text);
     }
 }
