@@ -6,8 +6,10 @@
 use crate::scene::SceneError;
 use std::path::PathBuf;
 
-/// Why a command could not do its job.
+/// Why a command could not do its job. New kinds may be added: a match
+/// on it needs a catch-all arm.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// An input file is unusable (unreadable or invalid, a point out of
     /// reach): bad input.
@@ -31,6 +33,22 @@ pub enum Error {
     /// whole sweep (one missing, a run twice): bad input.
     #[error("merge: {0}")]
     Merge(String),
+    /// A file a batch would not use or overwrite (a rows file of another
+    /// sweep, a shard that did not finish): bad input. Its reason names
+    /// what to do in the library's terms; the command line spells its
+    /// flags ([`Refusal::describe`]).
+    #[error("{}: {}{}", file.display(), field_prefix(field), problem.describe(&Remedies::OPTIONS))]
+    Refused {
+        /// The file.
+        file: PathBuf,
+        /// The field at fault, or empty for the whole file.
+        field: String,
+        /// Why it was refused.
+        problem: Refusal,
+    },
+    /// A merge of shards with some missing: bad input.
+    #[error("merge: {}", .0.describe(&Remedies::OPTIONS))]
+    MergeRefused(Refusal),
     /// An output file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {
@@ -102,8 +120,116 @@ impl Error {
                 | Error::Setting { .. }
                 | Error::Crowded(_)
                 | Error::Merge(_)
+                | Error::Refused { .. }
+                | Error::MergeRefused(_)
                 | Error::Output { .. }
         )
+    }
+}
+
+/// `field: ` before a message, or nothing for the whole file.
+fn field_prefix(field: &str) -> String {
+    if field.is_empty() {
+        String::new()
+    } else {
+        format!("{field}: ")
+    }
+}
+
+/// Why a batch would not use a file it was given, or would not overwrite
+/// one ([`Error::Refused`], [`Error::MergeRefused`]).
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum Refusal {
+    /// The file is not a sweep's rows file: not overwritten.
+    NotRows,
+    /// The rows file holds `done` of the `total` runs of an unfinished
+    /// sweep, and this sweep does not resume it.
+    Unfinished {
+        /// Runs with a row.
+        done: usize,
+        /// Runs in all.
+        total: usize,
+    },
+    /// The rows file is of another sweep: the first field that differs
+    /// (the field is the error's), as there and as here.
+    OtherSweep {
+        /// Its value in this sweep.
+        ours: String,
+        /// Its value in the file.
+        theirs: String,
+    },
+    /// The file is not a sweep's result.
+    NotAResult {
+        /// What the parser said.
+        reason: String,
+    },
+    /// A shard's rows file holds `have` of its `total` runs.
+    ShardUnfinished {
+        /// Runs with a row.
+        have: usize,
+        /// Runs of the shard.
+        total: usize,
+        /// Which shard (`shard 2/3`, `the whole sweep`).
+        shard: String,
+    },
+    /// Shards missing from a merge (`2/3, 3/3`).
+    MissingShards(String),
+}
+
+/// How a [`Refusal`] spells what the user can do: the library's option
+/// names ([`Remedies::OPTIONS`]) or the command line's flags.
+#[derive(Debug, Clone, Copy)]
+pub struct Remedies {
+    /// Carry on with the runs a rows file holds.
+    pub resume: &'static str,
+    /// The rows file itself.
+    pub rows: &'static str,
+    /// Merge the runs and shards given, whole or not.
+    pub allow_partial: &'static str,
+    /// What writes a sweep's result.
+    pub result: &'static str,
+}
+
+impl Remedies {
+    /// The library's own words: the options' fields.
+    pub const OPTIONS: Remedies = Remedies {
+        resume: "`resume`",
+        rows: "`rows` file",
+        allow_partial: "`allow_partial`",
+        result: "a sweep's result as JSON",
+    };
+}
+
+impl Refusal {
+    /// The reason, with what to do spelt as `how` says.
+    #[must_use]
+    pub fn describe(&self, how: &Remedies) -> String {
+        match self {
+            Refusal::NotRows => format!(
+                "exists and is not an armtwin sweep rows file: not overwritten (choose another {} or remove it)",
+                how.rows
+            ),
+            Refusal::Unfinished { done, total } => format!(
+                "holds {done} of {total} runs of an unfinished sweep: add {} to carry on with them, or remove the file to start over",
+                how.resume
+            ),
+            Refusal::OtherSweep { ours, theirs } => format!(
+                "is {theirs} there but {ours} in this sweep: {} carries on the same sweep only (remove the file to start over)",
+                how.resume
+            ),
+            Refusal::NotAResult { reason } => {
+                format!("not a sweep result ({}): {reason}", how.result)
+            }
+            Refusal::ShardUnfinished { have, total, shard } => format!(
+                "holds {have} of the {total} runs of {shard}: the shard did not finish (resume it with its command and {}, or merge the runs it holds with {})",
+                how.resume, how.allow_partial
+            ),
+            Refusal::MissingShards(shards) => format!(
+                "missing shard {shards}: a merge needs every shard (or {}, to merge those given)",
+                how.allow_partial
+            ),
+        }
     }
 }
 
@@ -233,5 +359,45 @@ impl Crowded {
 impl std::fmt::Display for Crowded {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(&self.describe(Setting::Clearance.name()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refusal_names_no_flag_in_the_library() {
+        let all = [
+            Refusal::NotRows,
+            Refusal::Unfinished { done: 3, total: 16 },
+            Refusal::OtherSweep {
+                ours: "1".into(),
+                theirs: "2".into(),
+            },
+            Refusal::NotAResult {
+                reason: "EOF".into(),
+            },
+            Refusal::ShardUnfinished {
+                have: 1,
+                total: 4,
+                shard: "shard 1/2".into(),
+            },
+            Refusal::MissingShards("2/3".into()),
+        ];
+        for r in &all {
+            let text = r.describe(&Remedies::OPTIONS);
+            assert!(!text.contains("--"), "{text}");
+        }
+        let e = Error::Refused {
+            file: "r.rows.jsonl".into(),
+            field: String::new(),
+            problem: all[1].clone(),
+        };
+        assert_eq!(
+            e.to_string(),
+            "r.rows.jsonl: holds 3 of 16 runs of an unfinished sweep: add `resume` to carry on with them, or remove the file to start over"
+        );
+        assert!(e.is_bad_input());
     }
 }

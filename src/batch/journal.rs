@@ -18,7 +18,7 @@ use super::progress::Pace;
 use super::result::SweepSpec;
 use super::shard::Shard;
 use super::stats::RunRow;
-use crate::error::Error;
+use crate::error::{Error, Refusal};
 use crate::planning::PlannerId;
 use crate::scene::{FieldError, SceneError};
 use serde::{Deserialize, Serialize};
@@ -188,6 +188,15 @@ fn append_to(path: &Path) -> std::io::Result<File> {
     std::fs::OpenOptions::new().append(true).open(path)
 }
 
+/// A rows file refused (exit code 2).
+fn refused(path: &Path, field: &str, problem: Refusal) -> Error {
+    Error::Refused {
+        file: path.to_path_buf(),
+        field: field.to_string(),
+        problem,
+    }
+}
+
 /// A bad rows file: its path and what is wrong (exit code 2).
 fn bad(path: &Path, field: &str, message: impl Into<String>) -> Error {
     Error::Input(SceneError::new(path, FieldError::new(field, message)))
@@ -299,37 +308,24 @@ impl Journal {
             kept,
         } = match read(path)? {
             Reading::Missing => return Self::create(path, header),
-            Reading::NotRows => {
-                return Err(bad(
-                    path,
-                    "",
-                    "exists and is not an armtwin sweep rows file: not overwritten (choose another --rows or remove it)",
-                ));
-            }
+            Reading::NotRows => return Err(refused(path, "", Refusal::NotRows)),
             Reading::Rows(kept) => *kept,
         };
         if !resume {
             if rows.len() < theirs.runs {
-                return Err(bad(
+                return Err(refused(
                     path,
                     "",
-                    format!(
-                        "holds {} of {} runs of an unfinished sweep: add --resume to carry on with them, or remove the file to start over",
-                        rows.len(),
-                        theirs.runs
-                    ),
+                    Refusal::Unfinished {
+                        done: rows.len(),
+                        total: theirs.runs,
+                    },
                 ));
             }
             return Self::create(path, header);
         }
         if let Some((field, ours, theirs)) = difference(header, &theirs) {
-            return Err(bad(
-                path,
-                &field,
-                format!(
-                    "is {theirs} there but {ours} in this sweep: --resume carries on the same sweep only (remove the file to start over)"
-                ),
-            ));
+            return Err(refused(path, &field, Refusal::OtherSweep { ours, theirs }));
         }
         if let Some(row) = rows.iter().find(|r| !owns(r.layout, &r.planner)) {
             return Err(bad(

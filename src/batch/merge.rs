@@ -15,7 +15,7 @@ use super::journal::{self, Reading};
 use super::result::{RunKey, SweepResult, json_difference};
 use super::shard::Shard;
 use super::stats::RunRow;
-use crate::error::Error;
+use crate::error::{Error, Refusal};
 use crate::scene::{FieldError, SceneError};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -44,12 +44,12 @@ fn read_text(path: &Path) -> Result<String, Error> {
 }
 
 fn parse_result(path: &Path, text: &str) -> Result<SweepResult, Error> {
-    serde_json::from_str(text).map_err(|e| {
-        input(
-            path,
-            "",
-            format!("not a sweep result (`armtwin sweep --json` or --out): {e}"),
-        )
+    serde_json::from_str(text).map_err(|e| Error::Refused {
+        file: path.to_path_buf(),
+        field: String::new(),
+        problem: Refusal::NotAResult {
+            reason: e.to_string(),
+        },
     })
 }
 
@@ -230,16 +230,15 @@ pub fn merge_selected(
                 .filter(|k| !have.contains(k))
                 .collect();
             if !lacking.is_empty() && !allow_partial {
-                return Err(input(
-                    path,
-                    "rows",
-                    format!(
-                        "holds {} of the {} runs of {}: the shard did not finish (resume it with its command and --resume, or merge the runs it holds with --allow-partial)",
-                        have.len(),
-                        have.len() + lacking.len(),
-                        shard_name(part.shard)
-                    ),
-                ));
+                return Err(Error::Refused {
+                    file: path.to_path_buf(),
+                    field: "rows".into(),
+                    problem: Refusal::ShardUnfinished {
+                        have: have.len(),
+                        total: have.len() + lacking.len(),
+                        shard: shard_name(part.shard),
+                    },
+                });
             }
             missing_runs.extend(lacking);
         }
@@ -250,9 +249,8 @@ pub fn merge_selected(
         .collect();
     if !missing.is_empty() && !allow_partial {
         let names: Vec<String> = missing.iter().map(Shard::to_string).collect();
-        return Err(Error::Merge(format!(
-            "missing shard {}: a merge needs every shard (or --allow-partial, to merge those given)",
-            names.join(", ")
+        return Err(Error::MergeRefused(Refusal::MissingShards(
+            names.join(", "),
         )));
     }
     let scene_file = first.scene_file.clone();

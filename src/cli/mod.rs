@@ -20,7 +20,7 @@ pub mod sweep;
 pub mod urdf;
 pub mod values;
 
-use armtwin::error::{Error, Setting};
+use armtwin::error::{Error, Remedies, Setting};
 use armtwin::scene::SceneError;
 use record::SinkError;
 
@@ -105,9 +105,30 @@ fn describe(e: &Error) -> String {
             flag_of(c.setting()),
             c.describe(flag_of(Setting::Clearance))
         ),
+        Error::Refused {
+            file,
+            field,
+            problem,
+        } => {
+            let field = if field.is_empty() {
+                String::new()
+            } else {
+                format!("{field}: ")
+            };
+            format!("{}: {field}{}", file.display(), problem.describe(&FLAGS))
+        }
+        Error::MergeRefused(problem) => format!("merge: {}", problem.describe(&FLAGS)),
         e => e.to_string(),
     }
 }
+
+/// What a refused file's reason tells the user to do, as flags.
+const FLAGS: Remedies = Remedies {
+    resume: "--resume",
+    rows: "--rows",
+    allow_partial: "--allow-partial",
+    result: "`armtwin sweep --json` or --out",
+};
 
 /// Checks, before a batch starts, that `path`, the value of `flag`, can
 /// be written ([`armtwin::export::check_writable`]); a path that cannot
