@@ -35,6 +35,7 @@ macro_rules! with_setters {
 }
 
 pub mod batch;
+pub mod build;
 pub mod convert;
 pub mod error;
 pub mod export;

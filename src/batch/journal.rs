@@ -24,7 +24,7 @@ use crate::scene::{FieldError, SceneError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{BufRead, BufReader, Write};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -43,7 +43,7 @@ pub struct Header {
     pub shard: Option<Shard>,
     /// Runs of this shard in all (layouts it owns times planners).
     pub runs: usize,
-    /// The build that ran them (see [`build_id`]): another build may give
+    /// The build that ran them (see [`build::identity`](crate::build::identity)): another build may give
     /// other numbers, so its rows are not mixed with this one's.
     pub build: String,
 }
@@ -69,51 +69,6 @@ pub fn status_path(rows: &Path) -> PathBuf {
         .or_else(|| name.strip_suffix(".jsonl"))
         .unwrap_or(&name);
     rows.with_file_name(format!("{stem}.status.json"))
-}
-
-/// This build's identity: the crate's version and a hash of the running
-/// executable, so that a rebuilt binary (even of the same version) is
-/// told apart from the one that wrote a file.
-pub fn build_id() -> String {
-    let version = env!("CARGO_PKG_VERSION");
-    let hash = std::env::current_exe()
-        .and_then(|exe| file_hash(&exe))
-        .map(|h| format!("{h:016x}"))
-        .unwrap_or_else(|_| "unknown".into());
-    format!("{version}+{hash}")
-}
-
-/// FNV-1a over the file's 8-byte words, read a megabyte at a time (an
-/// executable is tens of them: a sweep should not hold it in memory).
-fn file_hash(path: &Path) -> std::io::Result<u64> {
-    let mut file = File::open(path)?;
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut mix = |word: u64| {
-        h ^= word;
-        h = h.wrapping_mul(0x0100_0000_01b3);
-    };
-    let mut buf = vec![0u8; 1 << 20];
-    loop {
-        // Fill the buffer whole (short reads happen), so that words fall on
-        // the same boundaries whatever the reads return.
-        let mut filled = 0;
-        while filled < buf.len() {
-            match file.read(&mut buf[filled..])? {
-                0 => break,
-                n => filled += n,
-            }
-        }
-        let mut words = buf[..filled].chunks_exact(8);
-        for w in &mut words {
-            mix(u64::from_le_bytes(w.try_into().expect("8 bytes")));
-        }
-        for &b in words.remainder() {
-            mix(u64::from(b));
-        }
-        if filled < buf.len() {
-            return Ok(h);
-        }
-    }
 }
 
 /// How far a sweep has got, as the status file says it.
@@ -484,19 +439,5 @@ mod tests {
             status_path(Path::new("mine.jsonl")),
             Path::new("mine.status.json")
         );
-    }
-
-    #[test]
-    fn a_rebuilt_file_hashes_differently_and_the_same_file_alike() {
-        let dir = tempfile::tempdir().unwrap();
-        let a = dir.path().join("a");
-        // Longer than one read, so that the words cross the buffer's end.
-        let mut bytes: Vec<u8> = (0..(3 << 20) + 5).map(|i| (i * 7 % 251) as u8).collect();
-        std::fs::write(&a, &bytes).unwrap();
-        let first = file_hash(&a).unwrap();
-        assert_eq!(file_hash(&a).unwrap(), first);
-        bytes[(2 << 20) + 3] ^= 1;
-        std::fs::write(&a, &bytes).unwrap();
-        assert_ne!(file_hash(&a).unwrap(), first);
     }
 }

@@ -294,7 +294,7 @@ pub fn sweep(
                 sweep: spec.clone(),
                 shard: (!shard.is_whole()).then_some(shard),
                 runs,
-                build: journal::build_id(),
+                build: crate::build::identity(),
             };
             let owns = |layout: usize, planner: &PlannerId| {
                 layout < args.layouts && shard.owns(layout) && ids.contains(planner)

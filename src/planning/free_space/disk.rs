@@ -19,25 +19,6 @@ use std::path::{Path, PathBuf};
 /// The first bytes of every table file, with the format's version.
 const MAGIC: &str = "armtwin free-space table 1";
 
-/// The build writing and reading tables: the version, and the running
-/// executable's size and modification time (cheap to read, and changed by
-/// every rebuild).
-pub fn build_id() -> String {
-    let version = env!("CARGO_PKG_VERSION");
-    let stamp = std::env::current_exe()
-        .and_then(std::fs::metadata)
-        .map(|m| {
-            let modified = m
-                .modified()
-                .ok()
-                .and_then(|t| t.duration_since(std::time::UNIX_EPOCH).ok())
-                .map_or(0, |d| d.as_nanos());
-            format!("{}-{modified}", m.len())
-        })
-        .unwrap_or_else(|_| "unknown".into());
-    format!("{version}+{stamp}")
-}
-
 /// Where the table with `key` lives in `dir`: named by the key's hash, a
 /// name and not a check (the key inside the file is that).
 pub fn path(dir: &Path, key: &str) -> PathBuf {

@@ -342,7 +342,7 @@ impl FreeSpaceTables {
     #[must_use]
     pub fn with_disk_cache(dir: PathBuf) -> Self {
         let tables = Tables {
-            disk: Some((dir, disk::build_id())),
+            disk: Some((dir, crate::build::stamp())),
             ..Tables::default()
         };
         Self {
