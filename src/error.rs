@@ -102,6 +102,15 @@ pub enum Error {
 }
 
 impl Error {
+    /// A bad input file: `field` of `file` (empty: the whole file) is
+    /// wrong, as `message` says.
+    pub fn input(file: &std::path::Path, field: &str, message: impl Into<String>) -> Self {
+        Error::Input(SceneError::new(
+            file,
+            crate::scene::FieldError::new(field, message),
+        ))
+    }
+
     /// A bad value of `setting`.
     pub fn setting(setting: Setting, message: impl Into<String>) -> Self {
         Error::Setting {

@@ -20,7 +20,6 @@ use super::shard::Shard;
 use super::stats::RunRow;
 use crate::error::{Error, Refusal};
 use crate::planning::PlannerId;
-use crate::scene::{FieldError, SceneError};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
 use std::fs::File;
@@ -152,11 +151,6 @@ fn refused(path: &Path, field: &str, problem: Refusal) -> Error {
     }
 }
 
-/// A bad rows file: its path and what is wrong (exit code 2).
-fn bad(path: &Path, field: &str, message: impl Into<String>) -> Error {
-    Error::Input(SceneError::new(path, FieldError::new(field, message)))
-}
-
 /// A rows file as read: its header and its whole rows.
 #[derive(Debug)]
 pub(crate) struct Kept {
@@ -188,9 +182,9 @@ pub(crate) fn read(path: &Path) -> Result<Reading, Error> {
     let file = match File::open(path) {
         Ok(file) => file,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Reading::Missing),
-        Err(e) => return Err(bad(path, "", format!("cannot read: {e}"))),
+        Err(e) => return Err(Error::input(path, "", format!("cannot read: {e}"))),
     };
-    let unreadable = |e: std::io::Error| bad(path, "", format!("cannot read: {e}"));
+    let unreadable = |e: std::io::Error| Error::input(path, "", format!("cannot read: {e}"));
     let mut reader = BufReader::new(file);
     let mut line = Vec::new();
     reader.read_until(b'\n', &mut line).map_err(unreadable)?;
@@ -223,7 +217,7 @@ pub(crate) fn read(path: &Path) -> Result<Reading, Error> {
             // Only the last line lacks its newline.
             None if !line.ends_with(b"\n") => dropped_partial = true,
             None => {
-                return Err(bad(
+                return Err(Error::input(
                     path,
                     &format!("line {number}"),
                     "is not a run's row: the file is damaged (remove it to start over)",
@@ -283,7 +277,7 @@ impl Journal {
             return Err(refused(path, &field, Refusal::OtherSweep { ours, theirs }));
         }
         if let Some(row) = rows.iter().find(|r| !owns(r.layout, &r.planner)) {
-            return Err(bad(
+            return Err(Error::input(
                 path,
                 "rows",
                 format!(
@@ -293,7 +287,7 @@ impl Journal {
             ));
         }
         // Cut the half-written line, so that the next row starts a line.
-        let cut = |e: std::io::Error| bad(path, "", format!("cannot write: {e}"));
+        let cut = |e: std::io::Error| Error::input(path, "", format!("cannot write: {e}"));
         std::fs::OpenOptions::new()
             .write(true)
             .open(path)

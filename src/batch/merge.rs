@@ -16,7 +16,6 @@ use super::result::{RunKey, SweepResult, json_difference};
 use super::shard::Shard;
 use super::stats::RunRow;
 use crate::error::{Error, Refusal};
-use crate::scene::{FieldError, SceneError};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -40,7 +39,7 @@ pub fn read(path: &Path) -> Result<SweepResult, Error> {
 }
 
 fn read_text(path: &Path) -> Result<String, Error> {
-    std::fs::read_to_string(path).map_err(|e| input(path, "", format!("cannot read: {e}")))
+    std::fs::read_to_string(path).map_err(|e| Error::input(path, "", format!("cannot read: {e}")))
 }
 
 fn parse_result(path: &Path, text: &str) -> Result<SweepResult, Error> {
@@ -73,10 +72,6 @@ pub fn read_file(path: &Path) -> Result<ShardFile, Error> {
         Err(_) if serde_json::from_str::<journal::Status>(&text).is_ok() => Ok(ShardFile::Status),
         Err(e) => Err(e),
     }
-}
-
-fn input(path: &Path, field: &str, message: String) -> Error {
-    Error::Input(SceneError::new(path, FieldError::new(field, message)))
 }
 
 /// Merges shard results (each with the file it came from, for errors).
@@ -180,7 +175,7 @@ pub fn merge_selected(
             let json = |s| serde_json::to_value(s).unwrap_or_default();
             let (field, mine, theirs) =
                 json_difference("sweep", &json(&part.sweep), &json(&spec)).unwrap_or_default();
-            return Err(input(
+            return Err(Error::input(
                 path,
                 &field,
                 format!(
@@ -191,7 +186,7 @@ pub fn merge_selected(
         }
         let shard = part.shard.unwrap_or(super::shard::Shard::WHOLE);
         if shard.count != count {
-            return Err(input(
+            return Err(Error::input(
                 path,
                 "shard",
                 format!(
@@ -201,7 +196,7 @@ pub fn merge_selected(
             ));
         }
         if let Some(other) = seen.insert(shard.index, path) {
-            return Err(input(
+            return Err(Error::input(
                 path,
                 "shard",
                 format!(
@@ -211,7 +206,7 @@ pub fn merge_selected(
             ));
         }
         if let Some(row) = part.rows.iter().find(|r| !shard.owns(r.layout)) {
-            return Err(input(
+            return Err(Error::input(
                 path,
                 "rows",
                 format!("layout {} does not belong to shard {shard}", row.layout),
@@ -258,7 +253,7 @@ pub fn merge_selected(
     for (path, part, _) in &parts {
         for r in &part.rows {
             if let Some(other) = runs.insert((r.layout, r.planner.clone()), path) {
-                return Err(input(
+                return Err(Error::input(
                     path,
                     "rows",
                     format!(
