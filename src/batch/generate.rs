@@ -54,12 +54,12 @@ pub struct LayoutFamily {
     /// The speeds of the moving boxes are drawn from this range, m/s.
     pub speed: SpeedRange,
     /// The shapes the static obstacles are drawn from, uniformly
-    /// (`--shapes`; default: boxes only, drawn exactly as before shapes).
+    /// (`--shapes`; default: upright boxes only).
     pub shapes: Vec<ShapeKind>,
     /// The meshes the `mesh` shape draws from, uniformly (`--mesh`), read.
     pub meshes: Vec<MeshRef>,
     /// Roll and pitch are each drawn up to this many degrees either way
-    /// (`--tilt`; 0: upright, as before shapes).
+    /// (`--tilt`; 0: upright).
     pub tilt_deg: f64,
 }
 
@@ -123,8 +123,8 @@ impl std::str::FromStr for ShapeKind {
 pub type Shape = LayoutFamily;
 
 impl LayoutFamily {
-    /// Whether its obstacles are upright boxes only, drawn as before
-    /// shapes existed.
+    /// Whether its obstacles are upright boxes only (extents, place and
+    /// yaw drawn, nothing else).
     #[must_use]
     pub fn boxes_only(&self) -> bool {
         self.shapes == [ShapeKind::Box] && self.tilt_deg == 0.0
@@ -478,8 +478,8 @@ fn extents(rng: &mut Rng, size: SizeRange) -> [f64; 3] {
 
 /// One random obstacle standing on the table, rounded to 1 mm and 1
 /// degree: anywhere on the table, or near the line from A to B. Boxes
-/// only (the default) are drawn as before shapes existed: extents, place,
-/// yaw.
+/// only (the default) draw extents, place and yaw, and nothing more, so
+/// that a seed gives the same boxes whatever shapes other families add.
 fn candidate(rng: &mut Rng, site: &Site, shape: &LayoutFamily) -> Obstacle {
     let body = if shape.boxes_only() {
         ObstacleShape::Box {

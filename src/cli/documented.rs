@@ -1,5 +1,5 @@
 //! Every `armtwin` command line in `README.md` and `docs/*.md`, checked
-//! against today's flags: a flag renamed or dropped fails a test naming
+//! against the binary's flags: a flag renamed or dropped fails a test naming
 //! the file and line where the docs still use it.
 //!
 //! Two kinds of lines are found. A *command* is what a user copies and

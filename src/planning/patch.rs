@@ -159,7 +159,7 @@ fn thinnest_axis(s: &Solid) -> Vector {
 /// box may be known: planes tilted 10 to 80 degrees. An upright box's
 /// faces, still or moving (each reading's returns where the box then
 /// was), are vertical or level, and there the upright box at the voted
-/// yaw is as thin as the points, and stays, as before fitted boxes.
+/// yaw is as thin as the points, and stays an upright box.
 const SLANT: (f32, f32) = (0.17, 0.985);
 
 /// How thick, in voxels, a voxel's points may lie about their fitted plane

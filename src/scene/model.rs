@@ -357,8 +357,8 @@ struct ObstacleFields {
 }
 
 /// An obstacle as written out: the fields its shape takes, and the
-/// rotation as `yaw_deg` unless it is tilted (so that a box is written
-/// exactly as before shapes existed).
+/// rotation as `yaw_deg` unless it is tilted (so that an upright box is
+/// written with `center`, `size` and `yaw_deg` only).
 #[derive(Serialize)]
 struct ObstacleOut {
     center: [f64; 3],
@@ -438,7 +438,8 @@ impl TryFrom<ObstacleFields> for Obstacle {
         let center = f
             .center
             .or(first.map(|w| w.center))
-            // serde's own words for a missing field, as before paths.
+            // serde's own words for a missing field, so that this one
+            // reads as every other missing field does.
             .ok_or("missing field `center`")?;
         let shape = shape_of(&f)?;
         let (tilt_deg, yaw_deg) = match (f.rotation_deg, f.yaw_deg) {
@@ -543,8 +544,8 @@ fn shape_of(f: &ObstacleFields) -> Result<Shape, String> {
 impl Obstacle {
     /// Whether its pose or its presence depends on time (it has a path,
     /// an appear or a vanish time): the twin makes such an obstacle a
-    /// kinematic body and the sensor follows it; every other one stays
-    /// fixed, as before obstacles could move.
+    /// kinematic body and the sensor follows it; every other one is a
+    /// fixed body.
     pub fn is_moving(&self) -> bool {
         !self.path.is_empty() || self.appear.is_some() || self.vanish.is_some()
     }

@@ -68,8 +68,8 @@ const STIFFNESS_SCALE: (f64, f64) = (0.025, 4.0);
 const MAX_ITERATIONS: usize = 16;
 /// Physics steps per simulated second: below 60 the recording's 60 frames
 /// a second would skip steps' worth of motion and the motors' lag grows
-/// past the margin; above 960 a run costs four times today's for no
-/// measured gain in fidelity.
+/// past the margin; above 960 a run costs four times the default's (240)
+/// for no measured gain in fidelity.
 const RATE_HZ: (u32, u32) = (60, 960);
 /// Each extent of an obstacle, metres: a box's sides, a cylinder's or
 /// capsule's height, a mesh's bounding box.
@@ -355,7 +355,7 @@ fn waypoints(path: &str, o: &Obstacle) -> Check {
 
 /// Moving obstacles stay over `table`: every waypoint's centre within its
 /// x and y extents (the table is convex, so the segments between them are
-/// too). Where a static box stands is not checked here, as before paths.
+/// too). Where a static box stands is not checked here.
 fn paths_on_table(list: &[Obstacle], t: &Table) -> Check {
     for (i, o) in list.iter().enumerate() {
         for (k, w) in o.path.iter().enumerate() {

@@ -72,8 +72,8 @@ impl Imperfection {
         }
     }
 
-    /// Whether nothing is imperfect (the sensor then takes its original,
-    /// exact path, so that default scenes give today's numbers).
+    /// Whether nothing is imperfect: no noise, dropout, phantoms or
+    /// latency (the sensor then reports exactly what it samples).
     pub fn is_perfect(&self) -> bool {
         self.noise_std == 0.0
             && self.dropout == 0.0

@@ -56,8 +56,8 @@ impl Executor<'_> {
                     Usable::Some(kept) => kept,
                     // What rules every target out may be noise or a
                     // phantom, which readings from nearer can free: the
-                    // search goes on to the whole goal, as before. Stopping
-                    // here placed 9 % at 1.5-2 cm of noise, against 21 %.
+                    // search goes on to the whole goal. Stopping here
+                    // placed 9 % at 1.5-2 cm of noise, against 21 %.
                     Usable::NoDescent(_) | Usable::None if imperfect => original.clone(),
                     Usable::NoDescent(descent) => {
                         self.event(
