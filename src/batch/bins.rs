@@ -140,8 +140,8 @@ mod tests {
         crate::scene::parse(SEED, "seed").unwrap()
     }
 
-    fn specs(s: &[&str]) -> Vec<String> {
-        s.iter().map(|s| s.to_string()).collect()
+    fn specs(s: &[&str]) -> Vec<crate::batch::vary::VaryRange> {
+        s.iter().map(|s| s.parse().unwrap()).collect()
     }
 
     #[test]

@@ -15,7 +15,7 @@ pub use super::result::{SweepResult, SweepSpec};
 use super::round_trip::quantize;
 use super::shard::Shard;
 use super::stats::{self, PlannerStats, RunRow};
-use super::vary::{self, Values};
+use super::vary::{self, Values, VaryRange};
 use super::{human_duration, thread_pool};
 use crate::error::{Error, Setting};
 use crate::planning::{FreeSpaceTables, PlannerChoice, PlannerId};
@@ -73,9 +73,10 @@ pub struct SweepOptions {
     /// Record only the runs that did not place the body or collided, into
     /// this folder (each runs again with a recorder).
     pub record_failures: Option<PathBuf>,
-    /// `FIELD=MIN..MAX` specs of scene fields drawn per layout (see
-    /// [`vary`]); empty: every layout runs the scene as it is.
-    pub vary: Vec<String>,
+    /// Scene fields drawn per layout, each from its range (parsed from
+    /// `FIELD=MIN..MAX` by [`vary::parse`], checked against the scene by
+    /// the sweep); empty: every layout runs the scene as it is.
+    pub vary: Vec<VaryRange>,
     /// Give each run's event log to the sweep's [`Progress`], as it
     /// happens ([`Progress::event`]).
     pub trace: bool,
@@ -133,8 +134,8 @@ impl SweepOptions {
         with_record_dir => record_dir: Option<PathBuf>;
         /// Record only the runs that did not place the body or collided, into this folder.
         with_record_failures => record_failures: Option<PathBuf>;
-        /// `FIELD=MIN..MAX` specs of scene fields drawn per layout.
-        with_vary => vary: Vec<String>;
+        /// Scene fields drawn per layout, each from its range.
+        with_vary => vary: Vec<VaryRange>;
         /// Whether each run's event log goes to the sweep's [`Progress`].
         with_trace => trace: bool;
         /// The rows file each finished run is appended to.

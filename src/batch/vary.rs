@@ -85,42 +85,78 @@ impl fmt::Display for Vary {
 /// The values drawn for one layout, by field path.
 pub type Values = BTreeMap<String, Drawn>;
 
-/// Parses and checks the `--vary` specs against `scene`: each names a
-/// numeric field once, with an ordered range whose ends both pass the
-/// scene's validation. Every error is one line naming the setting and the
-/// field (bad input).
-pub fn resolve(specs: &[String], scene: &Scene) -> Result<Vec<Vary>, Error> {
-    let base = to_json(scene);
-    let mut out: Vec<Vary> = Vec::new();
-    for spec in specs {
-        let bad = |m: String| Error::setting(Setting::Vary, m);
+/// One `FIELD=MIN..MAX` as written: a field path and an ordered range,
+/// not yet checked against a scene ([`resolve`] does that).
+#[derive(Debug, Clone, PartialEq)]
+pub struct VaryRange {
+    /// The field's dotted path (`sensor.dropout`).
+    pub field: String,
+    /// The range's low end.
+    pub min: f64,
+    /// The range's high end, at least `min`.
+    pub max: f64,
+}
+
+impl std::str::FromStr for VaryRange {
+    type Err = String;
+
+    /// `FIELD=MIN..MAX`, both ends finite and in order.
+    fn from_str(spec: &str) -> Result<Self, String> {
         let (field, range) = spec.split_once('=').ok_or_else(|| {
-            bad(format!(
-                "expected FIELD=MIN..MAX (e.g. sensor.dropout=0..0.5), got {spec:?}"
-            ))
+            format!("expected FIELD=MIN..MAX (e.g. sensor.dropout=0..0.5), got {spec:?}")
         })?;
         let field = field.trim();
         if field.is_empty() {
-            return Err(bad(format!("{spec:?}: the field is missing")));
+            return Err(format!("{spec:?}: the field is missing"));
         }
         let (lo, hi) = range.split_once("..").ok_or_else(|| {
-            bad(format!(
-                "{field}: expected a range MIN..MAX (e.g. 0..0.5), got {range:?}"
-            ))
+            format!("{field}: expected a range MIN..MAX (e.g. 0..0.5), got {range:?}")
         })?;
-        let number = |s: &str| -> Result<f64, Error> {
+        let number = |s: &str| -> Result<f64, String> {
             s.trim()
                 .parse::<f64>()
                 .ok()
                 .filter(|v| v.is_finite())
-                .ok_or_else(|| bad(format!("{field}: expected a finite number, got {s:?}")))
+                .ok_or_else(|| format!("{field}: expected a finite number, got {s:?}"))
         };
-        let (lo, hi) = (number(lo)?, number(hi)?);
-        if lo > hi {
-            return Err(bad(format!(
-                "{field}: the range {lo}..{hi} is empty (MIN must be at most MAX)"
-            )));
+        let (min, max) = (number(lo)?, number(hi)?);
+        if min > max {
+            return Err(format!(
+                "{field}: the range {min}..{max} is empty (MIN must be at most MAX)"
+            ));
         }
+        Ok(Self {
+            field: field.to_string(),
+            min,
+            max,
+        })
+    }
+}
+
+impl fmt::Display for VaryRange {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}..{}", self.field, self.min, self.max)
+    }
+}
+
+/// Parses `FIELD=MIN..MAX` specs as the command line gives them; a bad
+/// one is one line naming the setting (bad input).
+pub fn parse(specs: &[String]) -> Result<Vec<VaryRange>, Error> {
+    specs
+        .iter()
+        .map(|s| s.parse().map_err(|m| Error::setting(Setting::Vary, m)))
+        .collect()
+}
+
+/// Checks the specs against `scene`: each names a numeric field once, with
+/// a range whose ends both pass the scene's validation. Every error is one
+/// line naming the setting and the field (bad input).
+pub fn resolve(specs: &[VaryRange], scene: &Scene) -> Result<Vec<Vary>, Error> {
+    let base = to_json(scene);
+    let mut out: Vec<Vary> = Vec::new();
+    for spec in specs {
+        let bad = |m: String| Error::setting(Setting::Vary, m);
+        let (field, lo, hi) = (spec.field.as_str(), spec.min, spec.max);
         if out.iter().any(|v| v.field == field) {
             return Err(bad(format!("{field}: is varied twice")));
         }
@@ -298,8 +334,14 @@ mod tests {
         crate::scene::parse(SEED, "seed").unwrap()
     }
 
-    fn specs(s: &[&str]) -> Vec<String> {
-        s.iter().map(|s| s.to_string()).collect()
+    fn specs(s: &[&str]) -> Vec<VaryRange> {
+        s.iter().map(|s| s.parse().unwrap()).collect()
+    }
+
+    /// What a sweep does with the command line's specs.
+    fn parse_and_resolve(s: &[&str]) -> Result<Vec<Vary>, Error> {
+        let written: Vec<String> = s.iter().map(|s| s.to_string()).collect();
+        resolve(&parse(&written)?, &scene())
     }
 
     #[test]
@@ -361,7 +403,7 @@ mod tests {
             ("sensor.latency_steps=0.5..2", "whole numbers"),
             ("=0..1", "the field is missing"),
         ] {
-            let e = resolve(&specs(&[spec]), &scene()).unwrap_err().to_string();
+            let e = parse_and_resolve(&[spec]).unwrap_err().to_string();
             assert!(e.starts_with("vary: "), "{spec}: {e}");
             assert!(e.contains(says), "{spec}: {e}");
             assert_eq!(e.lines().count(), 1, "{spec}: {e}");

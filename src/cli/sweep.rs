@@ -10,7 +10,7 @@ use super::values::{PlannerArg, SensorArg};
 use armtwin::batch::ompl::{self, Provenance};
 use armtwin::batch::shard::Shard;
 use armtwin::batch::sweep::{self, SweepOptions, SweepResult};
-use armtwin::batch::{csv, journal, plot};
+use armtwin::batch::{csv, journal, plot, vary};
 use armtwin::error::Error;
 use armtwin::export::{write_atomically, write_result_with};
 use std::path::PathBuf;
@@ -145,7 +145,7 @@ impl SweepArgs {
             .with_jobs(self.jobs)
             .with_record_dir(self.record_dir.clone())
             .with_record_failures(self.record_failures.clone())
-            .with_vary(self.vary.clone())
+            .with_vary(vary::parse(&self.vary)?)
             .with_trace(super::trace())
             .with_rows(self.rows_file())
             .with_resume(self.resume))
