@@ -7,6 +7,7 @@
 use armtwin::batch::generate::{self, LayoutFamily, Site, SizeRange};
 use armtwin::planning::Outcome;
 use armtwin::record::Recorder;
+use armtwin::report::RunOutcome;
 use armtwin::scene::{self, PlannerKind, SensorModel};
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision;
@@ -131,4 +132,46 @@ fn verdicts_hold_when_the_map_frees_voxels() {
     };
     let (_, freed) = check_verdicts_in(&loaded, &[SensorModel::Proximity], 1, shape, 300, 6);
     assert!(freed > 0, "the runs freed no voxel: nothing was checked");
+}
+
+/// A map that changes back and forth under the arm sent the seed rule to
+/// and fro for ever (one-box layout 384006 at 3.5 mm of noise: 667
+/// simulated seconds and counting). The run now ends `gave_up`, saying
+/// why, after at most 500 moves in the motion, without touching the box.
+#[test]
+fn an_arm_sent_to_and_fro_gives_up_instead_of_running_for_ever() {
+    let mut loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    loaded.scene.sensor.noise_std = 0.003471126;
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let site = Site::of_scene(&loaded).unwrap();
+    let family = LayoutFamily {
+        size: SizeRange {
+            min: 0.06,
+            max: 0.16,
+        },
+        near_path: Some(0.05),
+        ..LayoutFamily::default()
+    };
+    let layout = generate::generate(&site, 1, &family, 384006).unwrap();
+    let options = RunOptions::from_scene(&loaded)
+        .with_planner(PlannerKind::Seed.into())
+        .with_obstacles(layout.obstacles, None);
+    let report = twin::prepare(&loaded, &calibration, &options)
+        .unwrap()
+        .run(Recorder::disabled());
+    assert_eq!(report.collisions, 0, "{report}");
+    if !report.reached {
+        assert_eq!(report.outcome, RunOutcome::GaveUp, "{report}");
+        assert!(
+            report
+                .to_string()
+                .contains("lattice moves without reaching the goal"),
+            "{report}"
+        );
+    }
+    assert!(
+        report.motions.iter().all(|m| m.steps <= 501),
+        "{:?}",
+        report.motions.iter().map(|m| m.steps).collect::<Vec<_>>()
+    );
 }

@@ -3,6 +3,7 @@
 
 use super::motion::{snap_all, vertical_points};
 use super::{Descent, Executor, HOLD_STEP, NO_STEP_OFF, Stop};
+
 use crate::kinematics::Joints;
 use crate::planning::{self, Blocker, CollisionOracle, Goal, Outcome, Planner, StateId, TableRule};
 use crate::report::{Level, MotionReport, Phase, PlanReport};
@@ -11,6 +12,11 @@ use crate::twin::sensor::Reading;
 use crate::twin::trajectory::{self, Follower};
 use nalgebra::Point3;
 use std::time::Instant;
+
+/// The most lattice moves one motion makes before the run gives up: a
+/// whole run of the docs' sweeps makes at most 54, so only an arm sent
+/// to and fro by a map that keeps changing comes near it.
+const MAX_MOTION_MOVES: u64 = 500;
 
 impl Executor<'_> {
     /// Plans, follows and replans towards `goal` (its states, each with
@@ -157,6 +163,23 @@ impl Executor<'_> {
                 return Err(Stop::Unreachable {
                     phase,
                     gave_up,
+                    reason,
+                });
+            }
+            if motion.steps >= MAX_MOTION_MOVES {
+                // Each plan is sound in what the map then says, but a map
+                // that changes back and forth under the arm (a noisy
+                // surface seen from two places) can send it to and fro
+                // for ever: a verdict, not an endless run.
+                let reason = format!(
+                    "{} lattice moves without reaching the goal: what the sensor reports keeps changing the way",
+                    motion.steps
+                );
+                self.event(Level::Error, &format!("{phase}: gave up after {reason}"));
+                self.stats.motions.push(motion);
+                return Err(Stop::Unreachable {
+                    phase,
+                    gave_up: true,
                     reason,
                 });
             }
