@@ -354,7 +354,9 @@ pub enum RunOutcome {
     /// A straight move off the lattice (onto it, off it, down or up) came
     /// within the margin of a known obstacle.
     Blocked,
-    /// A search hit `planner.max_expansions`.
+    /// A search hit `planner.max_expansions`, or a motion made 500
+    /// lattice moves without reaching its goal (a map that keeps changing
+    /// under the arm).
     GaveUp,
     /// The suction cup found no body where the camera said it was.
     GraspFailed,
