@@ -37,7 +37,7 @@ pub enum Error {
     /// sweep, a shard that did not finish): bad input. Its reason names
     /// what to do in the library's terms; the command line spells its
     /// flags ([`Refusal::describe`]).
-    #[error("{}: {}{}", file.display(), field_prefix(field), problem.describe(&Remedies::OPTIONS))]
+    #[error("{}", problem.line(file, field, &Remedies::OPTIONS))]
     Refused {
         /// The file.
         file: PathBuf,
@@ -136,15 +136,6 @@ impl Error {
     }
 }
 
-/// `field: ` before a message, or nothing for the whole file.
-fn field_prefix(field: &str) -> String {
-    if field.is_empty() {
-        String::new()
-    } else {
-        format!("{field}: ")
-    }
-}
-
 /// Why a batch would not use a file it was given, or would not overwrite
 /// one ([`Error::Refused`], [`Error::MergeRefused`]).
 #[derive(Debug, Clone, PartialEq)]
@@ -211,6 +202,17 @@ impl Remedies {
 }
 
 impl Refusal {
+    /// The whole line for refusing `field` of `file` (empty: the whole
+    /// file), worded as a scene error is: `file: field: reason`.
+    #[must_use]
+    pub fn line(&self, file: &std::path::Path, field: &str, how: &Remedies) -> String {
+        SceneError::new(
+            file,
+            crate::scene::FieldError::new(field, self.describe(how)),
+        )
+        .to_string()
+    }
+
     /// The reason, with what to do spelt as `how` says.
     #[must_use]
     pub fn describe(&self, how: &Remedies) -> String {

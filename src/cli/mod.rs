@@ -109,14 +109,7 @@ fn describe(e: &Error) -> String {
             file,
             field,
             problem,
-        } => {
-            let field = if field.is_empty() {
-                String::new()
-            } else {
-                format!("{field}: ")
-            };
-            format!("{}: {field}{}", file.display(), problem.describe(&FLAGS))
-        }
+        } => problem.line(file, field, &FLAGS),
         Error::MergeRefused(problem) => format!("merge: {}", problem.describe(&FLAGS)),
         e => e.to_string(),
     }

@@ -84,16 +84,22 @@ fn check_verdicts_in(
 /// One box in the way, as the planner benchmark and the sweep draw
 /// them; seeds around the one that made D* Lite stop short of a path
 /// (157: its key tie with the start was broken by rounding).
-#[test]
-fn one_box_verdicts_are_confirmed() {
-    let shape = LayoutFamily {
+/// The README's one-box family: `--obstacles 1 --near-path 0.05 --size
+/// 0.06..0.16`.
+fn one_box_family() -> LayoutFamily {
+    LayoutFamily {
         size: SizeRange {
             min: 0.06,
             max: 0.16,
         },
         near_path: Some(0.05),
         ..LayoutFamily::default()
-    };
+    }
+}
+
+#[test]
+fn one_box_verdicts_are_confirmed() {
+    let shape = one_box_family();
     check_verdicts(1, shape, 150, 12);
 }
 
@@ -122,14 +128,7 @@ fn verdicts_hold_when_the_map_frees_voxels() {
     loaded.scene.sensor.noise_std = 0.01;
     loaded.scene.sensor.false_positive_rate = 1.0;
     loaded.scene.sensor.seed = 5;
-    let shape = LayoutFamily {
-        size: SizeRange {
-            min: 0.06,
-            max: 0.16,
-        },
-        near_path: Some(0.05),
-        ..LayoutFamily::default()
-    };
+    let shape = one_box_family();
     let (_, freed) = check_verdicts_in(&loaded, &[SensorModel::Proximity], 1, shape, 300, 6);
     assert!(freed > 0, "the runs freed no voxel: nothing was checked");
 }
@@ -144,14 +143,7 @@ fn an_arm_sent_to_and_fro_gives_up_instead_of_running_for_ever() {
     loaded.scene.sensor.noise_std = 0.003471126;
     let calibration = vision::calibrate(&loaded).unwrap();
     let site = Site::of_scene(&loaded).unwrap();
-    let family = LayoutFamily {
-        size: SizeRange {
-            min: 0.06,
-            max: 0.16,
-        },
-        near_path: Some(0.05),
-        ..LayoutFamily::default()
-    };
+    let family = one_box_family();
     let layout = generate::generate(&site, 1, &family, 384006).unwrap();
     let options = RunOptions::from_scene(&loaded)
         .with_planner(PlannerKind::Seed.into())
