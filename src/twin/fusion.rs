@@ -42,6 +42,11 @@ const MIN_COUNT: f64 = 8.0;
 /// the arm from the estimate.
 const CONFIDENCE: f64 = 1.0;
 
+/// The cosine, between the normal and the way from the arm to a voxel,
+/// below which the arm is taken to lie in the voxel's plane (60 degrees
+/// and more off the normal): there a told normal keeps its side.
+const EDGE_ON: f64 = 0.5;
+
 /// The returns that landed in one voxel, over all readings.
 #[derive(Debug, Clone, Copy, Default)]
 struct Sums {
@@ -248,9 +253,16 @@ impl Fusion {
         Some((0..3).map(|k| (w.s[k] / w.n - c[k]) * normal[k]).sum())
     }
 
-    /// Where the estimate puts the surface, seen from `cell` and `arm`
-    /// (the nearest point of the arm).
-    pub fn crossing(&self, cell: [i32; 3], arm: Vector) -> Crossing {
+    /// Where the estimate puts the surface, seen from `cell`. The normal
+    /// points into the obstacle, away from `arm` (the nearest point of the
+    /// arm now), except where the arm lies nearly in the plane: there it
+    /// points the way `told` (the normal the voxel told before) does. The
+    /// nearest point of an arm passing over a box lies just beyond the
+    /// plane of a side face as often as just before it, and a normal
+    /// flipped by that would move the told surface by twice its lift at
+    /// every reading; an arm clearly on one side decides, so the surface
+    /// stands proud towards the arm wherever the arm can meet it.
+    pub fn crossing(&self, cell: [i32; 3], arm: Vector, told: Option<Vector>) -> Crossing {
         let Some(fit) = self.fit(cell).filter(|f| f.count >= self.trust) else {
             return Crossing::Untrusted;
         };
@@ -258,8 +270,16 @@ impl Fusion {
         let c = self.centre(cell);
         let mut nrm = fit.normal;
         // Into the obstacle, away from the arm.
-        let to_c: f64 = (0..3).map(|k| (c[k] - f64::from(arm[k])) * nrm[k]).sum();
-        if to_c < 0.0 {
+        let to_c = [0, 1, 2].map(|k| c[k] - f64::from(arm[k]));
+        let reach = to_c.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let ahead: f64 = (0..3).map(|k| to_c[k] * nrm[k]).sum();
+        let inward = match told {
+            Some(t) if ahead.abs() < EDGE_ON * reach => {
+                (0..3).map(|k| f64::from(t[k]) * nrm[k]).sum()
+            }
+            _ => ahead,
+        };
+        if inward < 0.0 {
             nrm = nrm.map(|x| -x);
         }
         let f0 = (0..3).map(|k| (fit.mean[k] - c[k]) * nrm[k]).sum::<f64>();
@@ -390,7 +410,7 @@ mod tests {
         for x in 2..4 {
             for y in 2..4 {
                 for z in 0..10 {
-                    if let Crossing::Here(s) = f.crossing([x, y, z], ABOVE) {
+                    if let Crossing::Here(s) = f.crossing([x, y, z], ABOVE, None) {
                         told += 1;
                         for p in &s.points {
                             worst = worst.max(p.z - 0.05);
@@ -431,5 +451,36 @@ mod tests {
                 "sigma {sigma}: early {early} late {late}"
             );
         }
+    }
+
+    /// The normal a voxel of the face tells with the arm at `arm`, given
+    /// the one it told before.
+    fn normal_z(f: &Fusion, arm: Vector, told: Option<Vector>) -> f32 {
+        for z in 0..10 {
+            if let Crossing::Here(s) = f.crossing([3, 3, z], arm, told) {
+                return s.normal.z;
+            }
+        }
+        panic!("no voxel of the column tells the face");
+    }
+
+    #[test]
+    fn a_told_side_holds_while_the_arm_passes_edge_on_and_yields_to_an_arm_beyond() {
+        let mut rng = Rng::new(11);
+        let mut fusion = Fusion::new(0.01, 0.003);
+        for _ in 0..20 {
+            fusion.add_reading(&face_returns(&mut rng, 0.003));
+        }
+        let down = Vector::new(0.0, 0.0, -1.0);
+        assert!(normal_z(&fusion, ABOVE, None) < -0.99);
+        // Level with the face, a little below its plane and far to the
+        // side: the arm alone would turn the normal up, which moves the
+        // told surface by twice its lift.
+        let edge_on = Vector::new(0.4, 0.03, 0.03);
+        assert!(normal_z(&fusion, edge_on, None) > 0.99);
+        assert!(normal_z(&fusion, edge_on, Some(down)) < -0.99);
+        // Clearly below the face, the arm decides.
+        let below = Vector::new(0.03, 0.03, -0.1);
+        assert!(normal_z(&fusion, below, Some(down)) > 0.99);
     }
 }

@@ -505,7 +505,8 @@ impl OccupancyMap {
                 continue;
             }
             let arm = part.shape().project_point(&part.pose, centre, true).point;
-            let s = match fused.fusion.crossing(cell, arm) {
+            let was = fused.told.get(&cell).map(|w| w.normal);
+            let s = match fused.fusion.crossing(cell, arm, was) {
                 Crossing::Here(s) => s,
                 Crossing::There(next) => {
                     if fused.told.contains_key(&cell) {

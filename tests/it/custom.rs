@@ -15,6 +15,7 @@ use armtwin::planning::{
     PlannerChoice, PlannerId, StateId,
 };
 use armtwin::record::Recorder;
+use armtwin::report::RunOutcome;
 use armtwin::scene::{self, PlannerKind};
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision;
@@ -393,6 +394,42 @@ fn the_twin_times_a_custom_planners_calls() {
             report.wall_time_s
         );
     }
+}
+
+/// A planner whose every answer first paces to and fro between the start
+/// and its next state (valid moves all, going nowhere) sends the arm back
+/// and forth for ever: the motion ends `gave_up` after 500 lattice moves,
+/// saying why, instead of running on.
+#[test]
+fn an_arm_paced_to_and_fro_gives_up_after_500_moves() {
+    let loaded = scene::load(&repo("scenes/seed.toml")).unwrap();
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let pacing: fn(&mut Plan, StateId, usize) = |p, start, _| {
+        if p.path.len() >= 2 {
+            let next = p.path[1];
+            let mut paced = Vec::new();
+            for _ in 0..400 {
+                paced.extend([start, next]);
+            }
+            paced.extend_from_slice(&p.path);
+            p.path = paced;
+        }
+    };
+    let planner = CustomPlanner::new("pacing", broken(pacing)).unwrap();
+    let options = RunOptions::from_scene(&loaded).with_planner(planner.into());
+    let report = twin::prepare(&loaded, &calibration, &options)
+        .unwrap()
+        .run(Recorder::disabled());
+    assert!(!report.reached, "{report}");
+    assert_eq!(report.outcome, RunOutcome::GaveUp, "{report}");
+    assert_eq!(report.collisions, 0, "{report}");
+    assert!(
+        report
+            .to_string()
+            .contains("500 lattice moves without reaching the goal"),
+        "{report}"
+    );
+    assert_eq!(report.motions.last().map(|m| m.steps), Some(500));
 }
 
 /// `examples/custom_planner.rs`, as `cargo test` builds it.

@@ -98,7 +98,9 @@ fn a_noisy_run_is_the_same_run_twice_and_another_seed_is_another_run() {
     );
     let (_, c) = run(&other, &[]);
     assert_ne!(a["sensing"], c["sensing"], "seed 2 draws what seed 1 drew");
-    assert_ne!(a["known_solids"], c["known_solids"]);
+    // What the map made of the draws may coincide in size (seeds 1 and 2
+    // both end with 342 known solids), not the whole run.
+    assert_ne!(timeless(a), timeless(c));
 }
 
 #[test]

@@ -133,12 +133,13 @@ fn verdicts_hold_when_the_map_frees_voxels() {
     assert!(freed > 0, "the runs freed no voxel: nothing was checked");
 }
 
-/// A map that changes back and forth under the arm sent the seed rule to
-/// and fro for ever (one-box layout 384006 at 3.5 mm of noise: 667
-/// simulated seconds and counting). The run now ends `gave_up`, saying
-/// why, after at most 500 moves in the motion, without touching the box.
+/// Under noise a fused surface seen from an arm passing over a box's edge
+/// used to turn its normal at every reading, and the seed rule, sent to
+/// and fro by a way that kept changing, gave up (one-box layout 384006 at
+/// 3.5 mm of noise: 500 moves). The told side now holds while the arm is
+/// edge-on, the map settles, and the run places the body.
 #[test]
-fn an_arm_sent_to_and_fro_gives_up_instead_of_running_for_ever() {
+fn a_noisy_map_seen_from_a_moving_arm_settles_and_the_seed_rule_places() {
     let mut loaded = scene::load(Path::new("scenes/seed.toml")).unwrap();
     loaded.scene.sensor.noise_std = 0.003471126;
     let calibration = vision::calibrate(&loaded).unwrap();
@@ -152,18 +153,7 @@ fn an_arm_sent_to_and_fro_gives_up_instead_of_running_for_ever() {
         .unwrap()
         .run(Recorder::disabled());
     assert_eq!(report.collisions, 0, "{report}");
-    if !report.reached {
-        assert_eq!(report.outcome, RunOutcome::GaveUp, "{report}");
-        assert!(
-            report
-                .to_string()
-                .contains("lattice moves without reaching the goal"),
-            "{report}"
-        );
-    }
-    assert!(
-        report.motions.iter().all(|m| m.steps <= 501),
-        "{:?}",
-        report.motions.iter().map(|m| m.steps).collect::<Vec<_>>()
-    );
+    assert_eq!(report.outcome, RunOutcome::Placed, "{report}");
+    // The perfect sensor's run of this layout takes 51 moves, this one 53.
+    assert!(report.steps < 80, "{report}");
 }

@@ -168,9 +168,9 @@ impl Executor<'_> {
             }
             if motion.steps >= MAX_MOTION_MOVES {
                 // Each plan is sound in what the map then says, but a map
-                // that changes back and forth under the arm (a noisy
-                // surface seen from two places) can send it to and fro
-                // for ever: a verdict, not an endless run.
+                // that changes back and forth under the arm, or a planner
+                // that paces, can send it to and fro for ever: a verdict,
+                // not an endless run.
                 let reason = format!(
                     "{} lattice moves without reaching the goal: what the sensor reports keeps changing the way",
                     motion.steps
@@ -223,6 +223,11 @@ impl Executor<'_> {
                 current = plan.path[i];
                 self.stats.steps += 1;
                 motion.steps += 1;
+                if motion.steps >= MAX_MOTION_MOVES && !goal.contains(current) {
+                    // Ends below, whatever a long plan has left.
+                    replan = true;
+                    break;
+                }
                 if self.sense(planner) {
                     motion.discoveries += 1;
                     replan = true;
