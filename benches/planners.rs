@@ -22,8 +22,8 @@ use armtwin::planning::{
 use armtwin::record::Recorder;
 use armtwin::report::{RunOutcome, RunReport};
 use armtwin::scene::{self, LoadedScene, Obstacle, PlannerKind, SensorModel};
+use armtwin::twin::Imperfection;
 use armtwin::twin::Sensor;
-use armtwin::twin::sensor_noise::Imperfection;
 use armtwin::twin::{self, RunOptions};
 use armtwin::vision::{self, Calibration};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};

@@ -18,6 +18,7 @@
 //! answers which question, and the contracts the README and `docs/` document.
 
 #![warn(missing_docs)]
+#![warn(unnameable_types)]
 
 /// `with_` builder methods for an option struct, each setting one field:
 /// `$(#[doc] with_name => field: Type;)*` inside its `impl`.

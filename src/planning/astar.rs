@@ -76,7 +76,7 @@ impl Astar {
     }
 
     /// A* from `start` to `target` (the planner's own goal or another).
-    pub fn search_to<T: Target>(
+    pub(crate) fn search_to<T: Target>(
         &mut self,
         oracle: &mut CollisionOracle,
         start: StateId,

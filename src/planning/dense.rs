@@ -203,11 +203,6 @@ impl StateSet {
         &self.members
     }
 
-    /// Whether it holds no state.
-    pub fn is_empty(&self) -> bool {
-        self.members.is_empty()
-    }
-
     /// Empties it.
     pub fn clear(&mut self) {
         for s in self.members.drain(..) {
@@ -253,7 +248,7 @@ mod tests {
         assert!(set.insert(5));
         assert_eq!(set.len(), 4);
         set.clear();
-        assert!(set.is_empty());
+        assert_eq!(set.len(), 0);
         for s in [3, 5, 64, 199] {
             assert!(set.insert(s), "state {s} left behind by clear");
         }

@@ -11,9 +11,6 @@ use parry3d::math::Vector;
 use rustc_hash::FxHashMap as HashMap;
 use std::ops::Range;
 
-/// The solids the planner knows are plain [`Solid`]s.
-pub type KnownSolid = Solid;
-
 /// A point of sensed surface: where a return landed, and the voxel of the
 /// sensor's occupancy map it landed in.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -155,10 +152,8 @@ impl KnownWorld {
     }
 
     /// Adds what a sensor found and takes out what it freed. A voxel is
-    /// known by the box around its points (see
-    /// [`patch`](super::patch::patch)); the boxes of a
-    /// tile of voxels merge where they make one plate (see
-    /// [`tile`](super::tile)). A tile whose voxels gained points or were
+    /// known by the box around its points; the boxes of a tile of voxels
+    /// merge where they make one plate. A tile whose voxels gained points or were
     /// freed has its boxes made again.
     pub fn add(&mut self, discovery: &Discovery) -> WorldChange {
         let first = self.solids.solids().len();

@@ -218,7 +218,7 @@ impl Lattice {
 
     /// What the edges out of `s` share, looked up once: a search asks for
     /// the edges of one state to each of its neighbours in turn.
-    pub fn origin(&self, s: StateId) -> Origin {
+    pub(crate) fn origin(&self, s: StateId) -> Origin {
         let coords = self.coords(s);
         Origin {
             id: s,
@@ -228,7 +228,7 @@ impl Lattice {
     }
 
     /// [`Lattice::edge`] from an origin.
-    pub fn edge_from(&self, a: &Origin, b: StateId) -> (usize, f64) {
+    pub(crate) fn edge_from(&self, a: &Origin, b: StateId) -> (usize, f64) {
         let cb = self.coords(b);
         let dir = direction_of(a.coords, cb);
         let cost = (a.gripper - self.gripper_at(cb)).norm() + self.joint_term[dir];

@@ -5,44 +5,44 @@
 //! [`KnownWorld`]: the table and what the sensor reported. Hidden obstacles
 //! live in the twin and reach the planner only as a [`Discovery`].
 
-pub mod arm_shape;
-pub mod astar;
+pub(crate) mod arm_shape;
+pub(crate) mod astar;
 pub mod conformance;
-pub mod custom;
+pub(crate) mod custom;
 mod dense;
-pub mod dstar_lite;
-pub mod footprint;
-pub mod free_space;
-pub mod known_world;
-pub mod lattice;
-pub mod mpaa;
+pub(crate) mod dstar_lite;
+pub(crate) mod footprint;
+pub(crate) mod free_space;
+pub(crate) mod known_world;
+pub(crate) mod lattice;
+pub(crate) mod mpaa;
 mod nodes;
-pub mod oracle;
-pub mod patch;
+pub(crate) mod oracle;
+pub(crate) mod patch;
 mod queue;
-pub mod seed_rule;
-pub mod solids;
-pub mod sweep;
+pub(crate) mod seed_rule;
+pub(crate) mod solids;
+pub(crate) mod sweep;
 pub mod testing;
-pub mod tile;
-pub mod verify;
+pub(crate) mod tile;
+pub(crate) mod verify;
 
 pub use arm_shape::{ArmGeometry, Load, Part, PartKind, PartShape};
 pub use astar::Astar;
 pub use custom::{CustomPlanner, PlannerChoice, PlannerFactory, PlannerId, PlannerNameError};
-pub use dense::StateSet;
+pub(crate) use dense::StateSet;
 pub use dstar_lite::DstarLite;
-pub use footprint::Footprint;
+pub use footprint::{Footprint, tilted_bounds};
 pub use free_space::{CostToGo, FreeSpaceTables, TableStats, TablesStats};
 pub use known_world::{Discovery, KnownWorld, SurfacePoint, WorldChange};
-pub use lattice::{Lattice, Probe, StateId};
+pub use lattice::{JOINT_COST_WEIGHT, Lattice, Probe, StateId};
 pub use mpaa::Mpaa;
 pub use oracle::{Blocker, CollisionOracle, EdgeChange, OracleStats};
 pub use seed_rule::SeedRule;
-pub use solids::{Solid, SolidSet, TableRule};
+pub use solids::{MeshSolid, Solid, SolidSet, SolidShape, TableRule};
 pub use verify::{Connectivity, connectivity};
 
-pub use crate::scene::PlannerKind;
+use crate::scene::PlannerKind;
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 

@@ -4,25 +4,19 @@
 use super::solids::Solid;
 use parry3d::math::{Pose, Rot3, Vector};
 
-/// The upright box around `points`, turned to the yaw most of the lines
-/// from each of them to its nearest neighbour among `near` (the points
-/// with those of the voxels around) run along, grown by `cover` on every
-/// side.
+/// The yaw of the upright patch around `points`: the one most of the
+/// lines from each of them to its nearest neighbour among `near` (the
+/// points with those of the voxels around) run along.
 ///
 /// A perfect sensor samples a box's faces on a grid along its edges, so
 /// a point's nearest neighbour is along one of the box's axes, and at that
 /// yaw the box around a voxel's points lies inside the obstacle (the box
 /// around points on a box's surface, in its frame): the known surface
-/// stands no more than `cover` proud of the true one. The neighbouring
+/// stands no more than the cover proud of the true one. The neighbouring
 /// voxels' points are there because a voxel's own few can be too few to
 /// tell. Not the smallest footprint: on a top face, a footprint clipped by
 /// the voxel can be smallest at another yaw, and stand out of the face.
 /// For noisy points any yaw is as good as another: the box holds them.
-pub fn patch(points: &[Vector], near: &[Vector], voxel: f32, cover: f32) -> Solid {
-    patch_at(points, near, voxel, yaw_of(points, near), cover)
-}
-
-/// The yaw of [`patch`]: the one most nearest-neighbour lines run along.
 pub fn yaw_of(points: &[Vector], near: &[Vector]) -> f32 {
     let vote = Vote::of(points, near);
     // Only a voted bin and its neighbours score above zero: the best of

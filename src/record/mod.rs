@@ -23,8 +23,8 @@ pub use crate::error::RecordError;
 pub use stream::{APPLICATION_ID, RUNS_DIR, default_path, file_stream, stream_builder};
 
 use crate::kinematics::Joints;
+use crate::planning::Solid;
 use crate::planning::arm_shape::PartShape;
-use crate::planning::known_world::KnownSolid;
 use crate::planning::{Part, PartKind};
 use crate::report::Level;
 use crate::scene::{Obstacle, Scene, Shape};
@@ -463,14 +463,14 @@ impl Recorder {
     /// Newly known obstacles `solids`, the first of which has index
     /// `first_index` in the full list, at `world/obstacles/known/<K>`, each
     /// coloured by its occupancy probability in `probability` (one per
-    /// solid; see [`style::known`]).
+    /// solid; see `style::known`).
     ///
     /// The known solids are drawn in pieces of up to [`KNOWN_PIECE`]: each
     /// discovery logs the whole piece it extends (entity `K`, the index of
     /// the piece's first solid), so that a run's discoveries make a chunk
     /// or a few rather than an entity each, and a row never repeats more
     /// than a piece.
-    pub fn known(&self, first_index: usize, solids: &[KnownSolid], probability: &[f64]) {
+    pub fn known(&self, first_index: usize, solids: &[Solid], probability: &[f64]) {
         let Some(inner) = &self.inner else { return };
         if solids.is_empty() {
             return;
@@ -504,7 +504,7 @@ impl Recorder {
 
     /// The occupancy probability of known solids now, as `(index,
     /// probability)`: each piece with a box whose colour (in steps of
-    /// [`style::known`]) changed is drawn again, from now on.
+    /// `style::known`) changed is drawn again, from now on.
     pub fn recolor(&self, probabilities: &[(usize, f64)]) {
         let Some(inner) = &self.inner else { return };
         let Ok(mut known) = inner.known.lock() else {

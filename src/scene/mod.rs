@@ -15,7 +15,7 @@ mod validate;
 
 pub use error::{FieldError, SceneError};
 pub use model::{
-    ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMapSettings,
+    ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMapSettings, Physics,
     PlannerKind, PlannerSettings, Scene, SensorModel, SensorSettings, Table, Task, TaskPoint,
     Waypoint,
 };

@@ -2,19 +2,20 @@
 //! that perceives them through parry queries, and the executor that runs
 //! the mission (plan -> move -> sense -> replan).
 
-pub mod executor;
+pub(crate) mod executor;
 mod fusion;
 mod mesh_pairs;
-pub mod occupancy;
+pub(crate) mod occupancy;
 mod options;
 mod preflight;
-pub mod sensor;
-pub mod sensor_noise;
+pub(crate) mod sensor;
+pub(crate) mod sensor_noise;
 mod surface;
-pub mod trajectory;
-pub mod world;
+pub(crate) mod trajectory;
+pub(crate) mod world;
 
 pub use executor::{Mission, prepare};
 pub use options::RunOptions;
-pub use sensor::Sensor;
-pub use world::TwinWorld;
+pub use sensor::{Reading, SensingStats, Sensor};
+pub use sensor_noise::{DEAD_ZONE_PAD, Imperfection};
+pub use world::{Collision, TwinWorld};

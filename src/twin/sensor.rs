@@ -342,7 +342,7 @@ impl Sensor {
     }
 
     /// The occupancy map behind the proximity sensor.
-    pub fn map(&self) -> &OccupancyMap {
+    pub(crate) fn map(&self) -> &OccupancyMap {
         &self.map
     }
 

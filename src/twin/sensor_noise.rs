@@ -137,7 +137,7 @@ impl Imperfection {
     }
 
     /// The place of phantom `k` of reading `reading`: the first of up to
-    /// [`PHANTOM_ATTEMPTS`] points uniform in the box `[lo, hi]` that
+    /// `PHANTOM_ATTEMPTS` points uniform in the box `[lo, hi]` that
     /// `accept` takes (the caller's "within range of the arm").
     pub fn phantom_place(
         &self,

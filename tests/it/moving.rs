@@ -8,8 +8,8 @@ use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{ArmGeometry, Discovery};
 use armtwin::record::Recorder;
 use armtwin::scene::{self, LoadedScene, Obstacle, SensorModel, Shape, Waypoint};
-use armtwin::twin::sensor::Reading;
-use armtwin::twin::sensor_noise::Imperfection;
+use armtwin::twin::Imperfection;
+use armtwin::twin::Reading;
 use armtwin::twin::{self, RunOptions, Sensor, TwinWorld};
 use armtwin::vision;
 use std::collections::HashSet;
@@ -197,7 +197,7 @@ fn the_object_sensor_reports_a_moving_box_where_it_was_seen() {
 /// it was first pushed off home (a joint more than 1e-4 rad off) and by
 /// how much at most (rad).
 struct Held {
-    collisions: Vec<twin::world::Collision>,
+    collisions: Vec<twin::Collision>,
     first_push_s: Option<f64>,
     deviation: f64,
 }

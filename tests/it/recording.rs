@@ -4,7 +4,7 @@
 
 use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::ArmGeometry;
-use armtwin::planning::known_world::KnownSolid;
+use armtwin::planning::Solid;
 use armtwin::record::{KNOWN_PIECE, Recorder};
 use armtwin::report::Level;
 use armtwin::scene::{Obstacle, Shape};
@@ -481,14 +481,14 @@ fn write_synthetic(path: &Path) {
             // the last discovery is big enough to start a new piece.
             let voxel = 0.01f32;
             let count = if i + 20 > n { KNOWN_PIECE } else { 20 };
-            let solids: Vec<KnownSolid> = (0..count)
+            let solids: Vec<Solid> = (0..count)
                 .map(|k| {
                     let c = Vector::new(
                         (obstacle.center[0] - 0.5 * obstacle.shape.box_size().unwrap()[0]) as f32,
                         obstacle.center[1] as f32 - 0.05 + voxel * (k % 10) as f32,
                         0.01 + voxel * (k / 10 + known_count / 20) as f32,
                     );
-                    KnownSolid::new(Vector::splat(0.5 * voxel), Pose::from_translation(c))
+                    Solid::new(Vector::splat(0.5 * voxel), Pose::from_translation(c))
                 })
                 .collect();
             rec.known(known_count, &solids, &vec![0.7; solids.len()]);

@@ -9,7 +9,7 @@ use armtwin::kinematics::{Arm, Joints};
 use armtwin::planning::{ArmGeometry, Discovery, Part};
 use armtwin::scene::{self, Obstacle, SensorModel, Shape};
 use armtwin::twin::Sensor;
-use armtwin::twin::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
+use armtwin::twin::{DEAD_ZONE_PAD, Imperfection};
 use parry3d::math::Vector;
 use serde_json::Value;
 use std::collections::HashSet;
@@ -381,7 +381,7 @@ fn sensor(b: &Bench, obstacles: &[Obstacle], imp: Imperfection) -> Sensor {
     )
 }
 
-fn cells(reading: &armtwin::twin::sensor::Reading) -> HashSet<[i32; 3]> {
+fn cells(reading: &armtwin::twin::Reading) -> HashSet<[i32; 3]> {
     match &reading.discovery {
         Some(Discovery::Voxels { cells, .. }) => cells.iter().copied().collect(),
         None => HashSet::new(),

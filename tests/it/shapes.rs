@@ -7,8 +7,8 @@ use armtwin::planning::{ArmGeometry, KnownWorld, Solid};
 use armtwin::rng::Rng;
 use armtwin::scene::mesh::{self, MeshData};
 use armtwin::scene::{self, MeshRef, Obstacle, SensorModel, Shape};
-use armtwin::twin::sensor::Sensor;
-use armtwin::twin::sensor_noise::Imperfection;
+use armtwin::twin::Imperfection;
+use armtwin::twin::Sensor;
 use parry3d::math::Vector;
 use std::path::Path;
 use std::sync::Arc;
@@ -511,7 +511,7 @@ fn gen_draws_every_shape_asked_for() {
         for o in &layout.obstacles {
             seen.insert(o.shape.name());
             assert!(o.tilt_deg.iter().all(|t| t.abs() <= 30.0), "{o:?}");
-            let (lo, hi) = armtwin::planning::footprint::tilted_bounds(o);
+            let (lo, hi) = armtwin::planning::tilted_bounds(o);
             let bottom = o.center[2] + lo[2];
             assert!(
                 (0.0..=0.0011).contains(&bottom),
