@@ -4,7 +4,7 @@
 //! A state's *clearance* is the distance from the arm's solid parts (and
 //! the carried body) to the table and the known obstacles. A state is free
 //! when its clearance is at least the safety margin; an edge is free when
-//! [`Sweep`] proves the whole motion along it keeps the margin.
+//! [`MotionCheck`] proves the whole motion along it keeps the margin.
 //!
 //! Clearances are computed lazily and cached per state, for the empty arm
 //! and the loaded arm separately.
@@ -13,8 +13,8 @@ use super::arm_shape::{ArmGeometry, Load, Part};
 use super::dense::{Lazy32, Zeroed};
 use super::known_world::{Discovery, KnownWorld, WorldChange};
 use super::lattice::{Lattice, Origin, StateId};
+use super::motion_check::{MAX_SPLITS, MotionCheck};
 use super::solids::{SolidSet, TableRule, aabb_gap};
-use super::sweep::{MAX_SPLITS, Sweep};
 use crate::kinematics::Joints;
 use parry3d::bounding_volume::{Aabb, BoundingVolume};
 use rustc_hash::{FxHashMap as HashMap, FxHashSet as HashSet};
@@ -336,9 +336,9 @@ impl CollisionOracle {
         free
     }
 
-    fn sweep(&mut self, table: TableRule) -> Sweep<'_> {
+    fn sweep(&mut self, table: TableRule) -> MotionCheck<'_> {
         let cache = &self.caches[self.active];
-        Sweep {
+        MotionCheck {
             geometry: &cache.geometry,
             solids: self.world.solid_set(),
             table,
@@ -589,7 +589,7 @@ impl CollisionOracle {
         if cache.blocked[a as usize] != 0 || cache.blocked[b as usize] != 0 {
             return false;
         }
-        let mut sweep = Sweep {
+        let mut sweep = MotionCheck {
             geometry: &cache.geometry,
             solids: set,
             table: TableRule::Ignore,

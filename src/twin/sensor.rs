@@ -28,7 +28,7 @@ use super::sensor_noise::{DEAD_ZONE_PAD, Imperfection};
 use super::surface::surface_samples;
 use crate::convert::to_point;
 use crate::kinematics::Joints;
-use crate::planning::sweep::Sweep;
+use crate::planning::motion_check::MotionCheck;
 use crate::planning::{ArmGeometry, Discovery, Part, Solid, SolidSet, SurfacePoint, TableRule};
 use crate::scene::{self, Obstacle, SensorModel, Table};
 use nalgebra::Point3;
@@ -697,7 +697,7 @@ impl Sensor {
             return false;
         }
         let piece = geometry.sweep_bound(qa, qb).max(1e-6);
-        let mut sweep = Sweep {
+        let mut sweep = MotionCheck {
             geometry,
             solids: &self.truth,
             table: TableRule::Ignore,

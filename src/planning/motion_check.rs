@@ -15,9 +15,9 @@ use crate::kinematics::Joints;
 /// How often a motion may be halved before it is declared blocked.
 pub const MAX_SPLITS: u32 = 5;
 
-/// One sweep check's context: what the arm is, what it must clear, and by
+/// One motion check's context: what the arm is, what it must clear, and by
 /// how much.
-pub struct Sweep<'a> {
+pub struct MotionCheck<'a> {
     /// The arm's solid geometry.
     pub geometry: &'a ArmGeometry,
     /// The solids to clear.
@@ -34,7 +34,7 @@ pub struct Sweep<'a> {
     pub splits: u64,
 }
 
-impl Sweep<'_> {
+impl MotionCheck<'_> {
     /// Clearance at configuration `q`, capped.
     pub fn clearance(&mut self, q: Joints) -> f32 {
         self.geometry.parts(q, self.parts);
