@@ -4,9 +4,12 @@
 //! The document is [`quick_junit`]'s, which escapes every text and
 //! attribute and drops the characters XML cannot carry (an error message
 //! quoting a binary file must not make the whole report unreadable); this
-//! module is only armtwin's own shape of a report and its conversion.
+//! module is only armtwin's own shape of a report, its conversion, and
+//! `check`'s results in that shape.
 
+use super::check::{CheckSummary, Verdict};
 use quick_junit::{NonSuccessKind, Report, TestCaseStatus};
+use std::fmt::Write as _;
 use std::time::Duration;
 
 /// How one test case ended.
@@ -110,6 +113,76 @@ fn non_success(kind: NonSuccessKind, ty: &str, message: &str, text: &str) -> Tes
         .set_type(ty)
         .set_description(text);
     status
+}
+
+/// The JUnit report: one test case per scene, named after the scene (or
+/// its file, when it could not be read).
+pub fn check_suite(summary: &CheckSummary) -> TestSuite {
+    let cases = summary
+        .scenes
+        .iter()
+        .map(|s| {
+            let mut out = String::new();
+            if let Some(r) = &s.report {
+                let _ = writeln!(
+                    out,
+                    "{} planner, {} sensor: {}; steps {}, replans {}, expansions {}, collisions {}",
+                    r.planner, r.sensor, r.outcome, r.steps, r.replans, r.expansions, r.collisions
+                );
+            }
+            if let Some(note) = &s.note {
+                let _ = writeln!(out, "{note}");
+            }
+            if let Some(rec) = &s.recording {
+                let _ = writeln!(out, "recording: {} (replay: rerun {0})", rec.display());
+            }
+            if let Some(b) = &s.baseline {
+                if b.new {
+                    let _ = writeln!(out, "baseline: new: not in the baseline");
+                }
+                for c in &b.improvements {
+                    let _ = writeln!(out, "baseline: improved: {c}");
+                }
+            }
+            let reasons = s.all_reasons();
+            let message = reasons.join("; ");
+            let text = reasons.join("\n");
+            let result = match s.verdict {
+                Verdict::Pass => CaseResult::Passed,
+                Verdict::Fail => CaseResult::Failure { message, text },
+                Verdict::BadInput => CaseResult::Error { message, text },
+            };
+            TestCase {
+                name: s.name.clone(),
+                classname: "armtwin.check".to_string(),
+                file: s.file.display().to_string(),
+                time_s: s.wall_time_s,
+                result,
+                system_out: out,
+            }
+        })
+        .collect::<Vec<_>>();
+    // A scene the baseline has and the run does not is shown as skipped:
+    // not a failure, but visible where CI lists the cases.
+    let not_run = summary.baseline.iter().flat_map(|b| {
+        b.not_run.iter().map(move |n| TestCase {
+            name: n.name.clone(),
+            classname: "armtwin.check".to_string(),
+            file: n.file.clone(),
+            time_s: 0.0,
+            result: CaseResult::Skipped {
+                message: format!(
+                    "in the baseline {} but not in this run (not a failure)",
+                    b.file.display()
+                ),
+            },
+            system_out: String::new(),
+        })
+    });
+    TestSuite {
+        name: "armtwin check".to_string(),
+        cases: cases.into_iter().chain(not_run).collect(),
+    }
 }
 
 #[cfg(test)]

@@ -43,7 +43,8 @@ pub mod stats;
 pub mod sweep;
 pub mod vary;
 
-use crate::error::Error;
+use crate::error::{Error, Setting};
+use std::path::Path;
 
 /// A local rayon pool of `jobs` threads (default: one per core). Local, not
 /// the global pool, so a library user's own rayon configuration is left
@@ -96,4 +97,16 @@ pub fn human_duration(seconds: f64) -> String {
         let s = seconds.round() as u64;
         format!("{} m {:02} s", s / 60, s % 60)
     }
+}
+
+/// Makes the folder `dir` that a batch records into, before any run: one
+/// that cannot be made is one error naming `setting`, not a failure of
+/// every run.
+pub(crate) fn create_folder(setting: Setting, dir: &Path) -> Result<(), Error> {
+    std::fs::create_dir_all(dir).map_err(|e| {
+        Error::setting(
+            setting,
+            format!("{}: cannot create the folder: {e}", dir.display()),
+        )
+    })
 }
