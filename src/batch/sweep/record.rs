@@ -19,12 +19,7 @@ pub(super) fn create_folders(args: &SweepOptions) -> Result<(), Error> {
         (Setting::RecordFailures, &args.record_failures),
     ] {
         if let Some(dir) = dir {
-            std::fs::create_dir_all(dir).map_err(|e| {
-                Error::setting(
-                    setting,
-                    format!("{}: cannot create the folder: {e}", dir.display()),
-                )
-            })?;
+            crate::batch::create_folder(setting, dir)?;
         }
     }
     Ok(())
