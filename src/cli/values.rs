@@ -19,7 +19,7 @@ const PLANNERS: [PlannerArg; 4] = [
     PlannerArg(PlannerKind::Mpaa),
     PlannerArg(PlannerKind::DstarLite),
     PlannerArg(PlannerKind::Astar),
-    PlannerArg(PlannerKind::Seed),
+    PlannerArg(PlannerKind::UpAndOver),
 ];
 
 const SENSORS: [SensorArg; 3] = [
@@ -41,7 +41,7 @@ impl ValueEnum for PlannerArg {
             }
             PlannerKind::DstarLite => "D* Lite: reuses its search across discoveries",
             PlannerKind::Astar => "A* from scratch at every replan (the source's method)",
-            PlannerKind::Seed => "The source's \"up and over\" modification",
+            PlannerKind::UpAndOver => "The source's \"up and over\" modification",
         };
         Some(PossibleValue::new(self.0.name()).help(help))
     }

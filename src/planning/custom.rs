@@ -262,7 +262,7 @@ impl PlannerChoice {
     /// rule does not, a custom planner as it was registered.
     pub fn claims_optimal(&self) -> bool {
         match self {
-            PlannerChoice::Builtin(kind) => *kind != PlannerKind::Seed,
+            PlannerChoice::Builtin(kind) => *kind != PlannerKind::UpAndOver,
             PlannerChoice::Custom(c) => c.optimal,
         }
     }
@@ -323,7 +323,7 @@ pub(super) fn builtin(
     match kind {
         PlannerKind::Astar => Box::new(Astar::new(lattice, goal, max_expansions)),
         PlannerKind::DstarLite => Box::new(DstarLite::new(lattice, goal, max_expansions)),
-        PlannerKind::Seed => Box::new(SeedRule::new(lattice, goal, max_expansions)),
+        PlannerKind::UpAndOver => Box::new(SeedRule::new(lattice, goal, max_expansions)),
         PlannerKind::Mpaa => Box::new(Mpaa::new(lattice, goal, max_expansions)),
     }
 }

@@ -96,7 +96,7 @@ impl SeedRule {
 
 impl Planner for SeedRule {
     fn name(&self) -> &str {
-        PlannerKind::Seed.name()
+        PlannerKind::UpAndOver.name()
     }
 
     fn plan(&mut self, oracle: &mut CollisionOracle, start: StateId) -> Plan {

@@ -4,12 +4,12 @@
 //! A scene describes one set-up: table, arm, camera and calibration
 //! markers, the task (A and B), the carried body, the hidden obstacles, the
 //! sensor, the planner and what a run must achieve. See docs/scenes.md for
-//! the format; [`model`] documents every field.
+//! the format; [`Scene`] and the types of its fields document every field.
 
 mod error;
 pub mod mesh;
 mod model;
-pub mod palette;
+pub(crate) mod palette;
 mod shape;
 mod validate;
 

@@ -17,7 +17,7 @@ const PLANNERS: [PlannerKind; 4] = [
     PlannerKind::Mpaa,
     PlannerKind::Astar,
     PlannerKind::DstarLite,
-    PlannerKind::Seed,
+    PlannerKind::UpAndOver,
 ];
 const SENSORS: [SensorModel; 3] = [
     SensorModel::Proximity,
@@ -147,7 +147,7 @@ fn a_noisy_map_seen_from_a_moving_arm_settles_and_the_seed_rule_places() {
     let family = one_box_family();
     let layout = generate::generate(&site, 1, &family, 384006).unwrap();
     let options = RunOptions::from_scene(&loaded)
-        .with_planner(PlannerKind::Seed.into())
+        .with_planner(PlannerKind::UpAndOver.into())
         .with_obstacles(layout.obstacles, None);
     let report = twin::prepare(&loaded, &calibration, &options)
         .unwrap()

@@ -17,8 +17,9 @@ pub struct LayoutFamily {
     /// straight line from A to B, where it is in the way, instead of
     /// anywhere on the table.
     pub near_path: Option<f64>,
-    /// Boxes, beyond the static ones, that cross the line from A to B (see
-    /// [`mover`](super::mover)).
+    /// Boxes, beyond the static ones, that cross the line from A to B
+    /// (each on a straight path across it, square to it give or take 45
+    /// degrees, at a drawn time and a speed drawn from `speed`).
     pub moving: usize,
     /// The speeds of the moving boxes are drawn from this range, m/s.
     pub speed: SpeedRange,

@@ -13,8 +13,12 @@ pub enum PlannerKind {
     DstarLite,
     /// A* from scratch at every replan (the source's method).
     Astar,
-    /// The source's "up and over" modification.
-    Seed,
+    /// The source's "up and over" modification of A*, named `seed` in
+    /// files and on the command line (the source method is the seed of
+    /// the project; a scene's `seed.toml` and the sensor's `seed` are
+    /// other things).
+    #[serde(rename = "seed")]
+    UpAndOver,
 }
 
 impl PlannerKind {
@@ -23,11 +27,16 @@ impl PlannerKind {
         PlannerKind::Mpaa,
         PlannerKind::DstarLite,
         PlannerKind::Astar,
-        PlannerKind::Seed,
+        PlannerKind::UpAndOver,
     ];
 
+    /// The old name of [`PlannerKind::UpAndOver`].
+    #[deprecated(note = "renamed UpAndOver: `seed` is also a scene and the sensor's draw")]
+    #[allow(non_upper_case_globals)]
+    pub const Seed: PlannerKind = PlannerKind::UpAndOver;
+
     /// Its name in scene files, on the command line and in reports (serde
-    /// derives the same spelling from the variant names, the command line
+    /// spells the variants the same way, the command line
     /// takes it from here; a test in `cli::values` holds the three
     /// together).
     pub const fn name(self) -> &'static str {
@@ -35,7 +44,7 @@ impl PlannerKind {
             PlannerKind::Mpaa => "mpaa",
             PlannerKind::DstarLite => "dstar-lite",
             PlannerKind::Astar => "astar",
-            PlannerKind::Seed => "seed",
+            PlannerKind::UpAndOver => "seed",
         }
     }
 }
