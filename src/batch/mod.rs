@@ -25,9 +25,9 @@
 //! | [`progress`] | what a batch tells its caller as it runs (the command layer shows it) |
 
 pub mod baseline;
-pub mod bins;
+pub(crate) mod bins;
 pub mod check;
-pub mod comparison;
+pub(crate) mod comparison;
 pub mod csv;
 pub mod generate;
 pub mod journal;
@@ -36,7 +36,7 @@ pub mod merge;
 pub mod ompl;
 pub mod plot;
 pub mod progress;
-pub mod result;
+pub(crate) mod result;
 pub(crate) mod round_trip;
 pub mod shard;
 pub mod stats;
@@ -49,7 +49,7 @@ use std::path::Path;
 /// A local rayon pool of `jobs` threads (default: one per core). Local, not
 /// the global pool, so a library user's own rayon configuration is left
 /// alone and `--jobs` means exactly what it says.
-pub fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, Error> {
+pub(crate) fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, Error> {
     let jobs = jobs.unwrap_or_else(default_jobs);
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
@@ -66,7 +66,7 @@ pub fn default_jobs() -> usize {
 /// A plain text table for a terminal: no borders, two spaces between
 /// columns, the columns in `right` aligned right and the others left, and
 /// no trailing blanks (so a long last cell pushes nothing after it).
-pub fn text_table<R: AsRef<[String]>>(
+pub(crate) fn text_table<R: AsRef<[String]>>(
     header: &[&str],
     rows: &[R],
     right: std::ops::Range<usize>,
@@ -90,7 +90,7 @@ pub fn text_table<R: AsRef<[String]>>(
 }
 
 /// Seconds to a short human string (`0.84 s`, `2 m 05 s`).
-pub fn human_duration(seconds: f64) -> String {
+pub(crate) fn human_duration(seconds: f64) -> String {
     if seconds < 120.0 {
         format!("{seconds:.2} s")
     } else {

@@ -88,6 +88,18 @@ impl Pace {
     }
 }
 
+impl fmt::Display for Pace {
+    /// `3.10/s, 1 m 25 s left` (without the time left before this process
+    /// finished an item).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:.2}/s", self.per_second)?;
+        if let Some(s) = self.seconds_left {
+            write!(f, ", {} left", super::human_duration(s))?;
+        }
+        Ok(())
+    }
+}
+
 /// A sweep's run that collided, and what reproduces its layout: the
 /// scene, the layout's seed, its box count and shape, and the scene
 /// fields drawn for it.

@@ -5,6 +5,7 @@ use super::progress::Terminal;
 use super::values::parse_count;
 use armtwin::batch::baseline::{self, Baseline};
 use armtwin::batch::check::{self, CheckSummary, DEFAULT_SCENES_DIR, Record, Verdict};
+use armtwin::batch::junit;
 use armtwin::export::{write_atomically, write_result};
 use std::path::PathBuf;
 
@@ -95,7 +96,7 @@ pub fn main(args: &CheckArgs) -> Result<u8, super::CommandError> {
     }
 
     if let Some(path) = &args.junit {
-        write_result(path, check::junit(&summary).to_xml())?;
+        write_result(path, junit::check_suite(&summary).to_xml())?;
     }
     if let Some(path) = &args.save_baseline {
         write_atomically(path, Baseline::of(&summary).to_toml())?;
@@ -129,7 +130,7 @@ pub fn main(args: &CheckArgs) -> Result<u8, super::CommandError> {
             serde_json::to_string_pretty(&summary).expect("summary serialises")
         );
     } else {
-        print!("{}", check::table(&summary));
+        print!("{summary}");
         if let Some(report) = baseline::report(&summary) {
             print!("{report}");
         }

@@ -67,7 +67,7 @@ pub fn main(args: &MergeArgs) -> Result<u8, super::CommandError> {
 
 /// The missing runs by layout (`layout 3: astar, mpaa; layout 7: mpaa`),
 /// the first 50 layouts of them (all are in the result's `missing_runs`).
-fn missing_runs(runs: &[armtwin::batch::result::RunKey]) -> String {
+fn missing_runs(runs: &[armtwin::batch::sweep::RunKey]) -> String {
     const SHOWN: usize = 50;
     let mut by_layout: Vec<(usize, Vec<String>)> = Vec::new();
     for run in runs {

@@ -6,7 +6,6 @@
 //! what a log reader wants. So the choice is made once, from whether stderr
 //! is a terminal.
 
-use armtwin::batch::human_duration;
 use armtwin::batch::progress::{Collided, Pace, Progress};
 use armtwin::report::Event;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -69,10 +68,7 @@ impl Batch {
             self.total,
             self.started.elapsed().as_secs_f64(),
         );
-        let left = pace
-            .seconds_left
-            .map_or(String::new(), |s| format!(", {} left", human_duration(s)));
-        (pace.done, format!("{:.2}/s{left}", pace.per_second))
+        (pace.done, pace.to_string())
     }
 }
 

@@ -25,9 +25,7 @@ mod run;
 mod table;
 
 #[doc(inline)]
-pub use super::junit::check_suite as junit;
 pub use collect::collect_scenes;
-pub use table::table;
 
 use super::comparison::{BaselineSummary, SceneComparison};
 use super::progress::Progress;

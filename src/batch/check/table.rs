@@ -7,7 +7,7 @@ use crate::report::RunReport;
 use std::fmt::Write as _;
 
 /// The summary table, one row per scene, then a count.
-pub fn table(summary: &CheckSummary) -> String {
+pub(crate) fn table(summary: &CheckSummary) -> String {
     let header = [
         "scene",
         "verdict",
@@ -57,4 +57,11 @@ pub fn table(summary: &CheckSummary) -> String {
         human_duration(summary.wall_time_s)
     );
     out
+}
+
+impl std::fmt::Display for CheckSummary {
+    /// The summary table, one row per scene, then a count.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&table(self))
+    }
 }

@@ -25,7 +25,7 @@ mod varied;
 use super::generate::LayoutFamily;
 use super::human_duration;
 use super::progress::Progress;
-pub use super::result::{SweepResult, SweepSpec};
+pub use super::result::{MeshSpec, RunKey, SweepResult, SweepSpec};
 use super::shard::Shard;
 use super::thread_pool;
 use super::vary::VaryRange;
