@@ -38,7 +38,6 @@ macro_rules! with_setters {
 pub mod batch;
 pub mod build;
 pub mod convert;
-pub mod error;
 pub mod export;
 pub mod kinematics;
 pub mod planning;

@@ -14,7 +14,7 @@
 
 use super::check::{CheckSummary, SceneOutcome, Verdict};
 pub use super::comparison::{BaselineSummary, Change, NotRun, SceneComparison};
-use crate::error::Error;
+use crate::batch::BatchError;
 use crate::report::RunOutcome;
 use crate::scene::{FieldError, SceneError};
 use serde::{Deserialize, Serialize};
@@ -158,8 +158,8 @@ impl Baseline {
 
     /// Reads and checks the baseline at `path`; an error names the file
     /// and the field.
-    pub fn read(path: &Path) -> Result<Self, Error> {
-        let bad = |e: FieldError| Error::from(SceneError::new(path, e));
+    pub fn read(path: &Path) -> Result<Self, BatchError> {
+        let bad = |e: FieldError| BatchError::from(SceneError::new(path, e));
         let text = std::fs::read_to_string(path)
             .map_err(|e| bad(FieldError::new("", format!("cannot read: {e}"))))?;
         let baseline: Baseline = crate::scene::deserialize(&text).map_err(bad)?;

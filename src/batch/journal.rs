@@ -18,7 +18,8 @@ use super::progress::Pace;
 use super::result::SweepSpec;
 use super::shard::Shard;
 use super::stats::RunRow;
-use crate::error::{Error, Refusal};
+use crate::batch::{BatchError, Refusal};
+use crate::export::WriteError;
 use crate::planning::PlannerId;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeSet;
@@ -143,8 +144,8 @@ fn append_to(path: &Path) -> std::io::Result<File> {
 }
 
 /// A rows file refused (exit code 2).
-fn refused(path: &Path, field: &str, problem: Refusal) -> Error {
-    Error::Refused {
+fn refused(path: &Path, field: &str, problem: Refusal) -> BatchError {
+    BatchError::Refused {
         file: path.to_path_buf(),
         field: field.to_string(),
         problem,
@@ -178,13 +179,13 @@ pub(crate) enum Reading {
 /// Reads the rows file `path` without changing it: its header and every
 /// whole row, a half-written last line dropped. A damaged line elsewhere
 /// is an error naming it.
-pub(crate) fn read(path: &Path) -> Result<Reading, Error> {
+pub(crate) fn read(path: &Path) -> Result<Reading, BatchError> {
     let file = match File::open(path) {
         Ok(file) => file,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Reading::Missing),
-        Err(e) => return Err(Error::input(path, "", format!("cannot read: {e}"))),
+        Err(e) => return Err(BatchError::input(path, "", format!("cannot read: {e}"))),
     };
-    let unreadable = |e: std::io::Error| Error::input(path, "", format!("cannot read: {e}"));
+    let unreadable = |e: std::io::Error| BatchError::input(path, "", format!("cannot read: {e}"));
     let mut reader = BufReader::new(file);
     let mut line = Vec::new();
     reader.read_until(b'\n', &mut line).map_err(unreadable)?;
@@ -217,7 +218,7 @@ pub(crate) fn read(path: &Path) -> Result<Reading, Error> {
             // Only the last line lacks its newline.
             None if !line.ends_with(b"\n") => dropped_partial = true,
             None => {
-                return Err(Error::input(
+                return Err(BatchError::input(
                     path,
                     &format!("line {number}"),
                     "is not a run's row: the file is damaged (remove it to start over)",
@@ -249,7 +250,7 @@ impl Journal {
         header: &Header,
         resume: bool,
         owns: impl Fn(usize, &PlannerId) -> bool,
-    ) -> Result<Opened, Error> {
+    ) -> Result<Opened, BatchError> {
         let Kept {
             header: theirs,
             rows,
@@ -277,7 +278,7 @@ impl Journal {
             return Err(refused(path, &field, Refusal::OtherSweep { ours, theirs }));
         }
         if let Some(row) = rows.iter().find(|r| !owns(r.layout, &r.planner)) {
-            return Err(Error::input(
+            return Err(BatchError::input(
                 path,
                 "rows",
                 format!(
@@ -287,7 +288,7 @@ impl Journal {
             ));
         }
         // Cut the half-written line, so that the next row starts a line.
-        let cut = |e: std::io::Error| Error::input(path, "", format!("cannot write: {e}"));
+        let cut = |e: std::io::Error| BatchError::input(path, "", format!("cannot write: {e}"));
         std::fs::OpenOptions::new()
             .write(true)
             .open(path)
@@ -303,11 +304,13 @@ impl Journal {
     }
 
     /// Writes a new file holding only `header`.
-    fn create(path: &Path, header: &Header) -> Result<Opened, Error> {
-        let fail = |e: std::io::Error| Error::Output {
-            path: path.to_path_buf(),
-            what: "cannot write",
-            source: Box::new(e),
+    fn create(path: &Path, header: &Header) -> Result<Opened, BatchError> {
+        let fail = |e: std::io::Error| {
+            BatchError::from(WriteError::Output {
+                path: path.to_path_buf(),
+                what: "cannot write",
+                source: Box::new(e),
+            })
         };
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             std::fs::create_dir_all(dir).map_err(fail)?;
@@ -344,14 +347,15 @@ impl Journal {
 
     /// Appends one finished run, whole, with one write, and brings the
     /// status file up to date (at most once a second).
-    pub fn append(&self, row: &RunRow) -> Result<(), Error> {
+    pub fn append(&self, row: &RunRow) -> Result<(), BatchError> {
         let line = serde_json::to_string(row).expect("row serialises") + "\n";
         {
             let mut file = self.file.lock().unwrap_or_else(|e| e.into_inner());
-            file.write_all(line.as_bytes()).map_err(|e| Error::Write {
-                path: self.path.clone(),
-                source: Box::new(e),
-            })?;
+            file.write_all(line.as_bytes())
+                .map_err(|e| WriteError::Write {
+                    path: self.path.clone(),
+                    source: Box::new(e),
+                })?;
         }
         let mut tally = self.progress.lock().unwrap_or_else(|e| e.into_inner());
         tally.written_now += 1;

@@ -15,7 +15,7 @@ use super::journal::{self, Reading};
 use super::result::{RunKey, SweepResult, json_difference};
 use super::shard::Shard;
 use super::stats::RunRow;
-use crate::error::{Error, Refusal};
+use crate::batch::{BatchError, Refusal};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
@@ -34,16 +34,17 @@ pub enum ShardFile {
 }
 
 /// Reads one shard result (`sweep --out` or `--json`).
-pub fn read(path: &Path) -> Result<SweepResult, Error> {
+pub fn read(path: &Path) -> Result<SweepResult, BatchError> {
     parse_result(path, &read_text(path)?)
 }
 
-fn read_text(path: &Path) -> Result<String, Error> {
-    std::fs::read_to_string(path).map_err(|e| Error::input(path, "", format!("cannot read: {e}")))
+fn read_text(path: &Path) -> Result<String, BatchError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| BatchError::input(path, "", format!("cannot read: {e}")))
 }
 
-fn parse_result(path: &Path, text: &str) -> Result<SweepResult, Error> {
-    serde_json::from_str(text).map_err(|e| Error::Refused {
+fn parse_result(path: &Path, text: &str) -> Result<SweepResult, BatchError> {
+    serde_json::from_str(text).map_err(|e| BatchError::Refused {
         file: path.to_path_buf(),
         field: String::new(),
         problem: Refusal::NotAResult {
@@ -55,7 +56,7 @@ fn parse_result(path: &Path, text: &str) -> Result<SweepResult, Error> {
 /// Reads a file given to `merge`: a shard's result, its rows file, or a
 /// status file written beside them (so that a glob over a sweep's folder
 /// can be merged). Anything else is an error naming the file.
-pub fn read_file(path: &Path) -> Result<ShardFile, Error> {
+pub fn read_file(path: &Path) -> Result<ShardFile, BatchError> {
     if let Reading::Rows(kept) = journal::read(path)? {
         let header = kept.header;
         let scene = header.sweep.scene.clone();
@@ -81,7 +82,7 @@ pub fn read_file(path: &Path) -> Result<ShardFile, Error> {
 pub fn merge(
     parts: Vec<(PathBuf, SweepResult)>,
     allow_partial: bool,
-) -> Result<SweepResult, Error> {
+) -> Result<SweepResult, BatchError> {
     let files = parts
         .into_iter()
         .map(|(path, result)| (path, ShardFile::Result(result)))
@@ -148,7 +149,10 @@ pub fn select(files: Vec<(PathBuf, ShardFile)>) -> Selected {
 /// [`select`]: the rows file of a shard that did not finish is refused,
 /// naming how many runs it holds, unless `allow_partial`: then its runs
 /// are merged and the others named in [`SweepResult::missing_runs`].
-pub fn merge_files(files: Vec<(PathBuf, ShardFile)>, allow_partial: bool) -> Result<Merged, Error> {
+pub fn merge_files(
+    files: Vec<(PathBuf, ShardFile)>,
+    allow_partial: bool,
+) -> Result<Merged, BatchError> {
     let Selected { parts, skipped } = select(files);
     let result = merge_selected(parts, allow_partial)?;
     Ok(Merged { result, skipped })
@@ -162,9 +166,9 @@ fn shard_name(shard: Option<Shard>) -> String {
 pub fn merge_selected(
     parts: Vec<(PathBuf, SweepResult, bool)>,
     allow_partial: bool,
-) -> Result<SweepResult, Error> {
+) -> Result<SweepResult, BatchError> {
     let Some((first_path, first, _)) = parts.first() else {
-        return Err(Error::Merge("no shard results given".into()));
+        return Err(BatchError::Merge("no shard results given".into()));
     };
     let spec = first.sweep.clone();
     let count = first.shard.map_or(1, |s| s.count);
@@ -175,7 +179,7 @@ pub fn merge_selected(
             let json = |s| serde_json::to_value(s).unwrap_or_default();
             let (field, mine, theirs) =
                 json_difference("sweep", &json(&part.sweep), &json(&spec)).unwrap_or_default();
-            return Err(Error::input(
+            return Err(BatchError::input(
                 path,
                 &field,
                 format!(
@@ -186,7 +190,7 @@ pub fn merge_selected(
         }
         let shard = part.shard.unwrap_or(super::shard::Shard::WHOLE);
         if shard.count != count {
-            return Err(Error::input(
+            return Err(BatchError::input(
                 path,
                 "shard",
                 format!(
@@ -196,7 +200,7 @@ pub fn merge_selected(
             ));
         }
         if let Some(other) = seen.insert(shard.index, path) {
-            return Err(Error::input(
+            return Err(BatchError::input(
                 path,
                 "shard",
                 format!(
@@ -206,7 +210,7 @@ pub fn merge_selected(
             ));
         }
         if let Some(row) = part.rows.iter().find(|r| !shard.owns(r.layout)) {
-            return Err(Error::input(
+            return Err(BatchError::input(
                 path,
                 "rows",
                 format!("layout {} does not belong to shard {shard}", row.layout),
@@ -225,7 +229,7 @@ pub fn merge_selected(
                 .filter(|k| !have.contains(k))
                 .collect();
             if !lacking.is_empty() && !allow_partial {
-                return Err(Error::Refused {
+                return Err(BatchError::Refused {
                     file: path.to_path_buf(),
                     field: "rows".into(),
                     problem: Refusal::ShardUnfinished {
@@ -244,7 +248,7 @@ pub fn merge_selected(
         .collect();
     if !missing.is_empty() && !allow_partial {
         let names: Vec<String> = missing.iter().map(Shard::to_string).collect();
-        return Err(Error::MergeRefused(Refusal::MissingShards(
+        return Err(BatchError::MergeRefused(Refusal::MissingShards(
             names.join(", "),
         )));
     }
@@ -253,7 +257,7 @@ pub fn merge_selected(
     for (path, part, _) in &parts {
         for r in &part.rows {
             if let Some(other) = runs.insert((r.layout, r.planner.clone()), path) {
-                return Err(Error::input(
+                return Err(BatchError::input(
                     path,
                     "rows",
                     format!(
@@ -273,7 +277,7 @@ pub fn merge_selected(
         .sum();
     let expected = layouts * spec.planners.len() - missing_runs.len();
     if runs.len() != expected {
-        return Err(Error::Merge(format!(
+        return Err(BatchError::Merge(format!(
             "the shards hold {} runs, but {} has {expected} ({layouts} layouts x {} planners)",
             runs.len(),
             if missing.is_empty() {

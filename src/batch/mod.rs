@@ -29,6 +29,7 @@ pub(crate) mod bins;
 pub mod check;
 pub(crate) mod comparison;
 pub mod csv;
+mod error;
 pub mod generate;
 pub mod journal;
 pub mod junit;
@@ -43,19 +44,19 @@ pub mod stats;
 pub mod sweep;
 pub mod vary;
 
-use crate::error::{Error, Setting};
+pub use error::{BatchError, Crowded, Refusal, Remedies, Setting};
 use std::path::Path;
 
 /// A local rayon pool of `jobs` threads (default: one per core). Local, not
 /// the global pool, so a library user's own rayon configuration is left
 /// alone and `--jobs` means exactly what it says.
-pub(crate) fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, Error> {
+pub(crate) fn thread_pool(jobs: Option<usize>) -> Result<rayon::ThreadPool, BatchError> {
     let jobs = jobs.unwrap_or_else(default_jobs);
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .thread_name(|i| format!("armtwin-batch-{i}"))
         .build()
-        .map_err(|source| Error::Workers { jobs, source })
+        .map_err(|source| BatchError::Workers { jobs, source })
 }
 
 /// One job per core, as the OS reports them (1 if it cannot say).
@@ -102,9 +103,9 @@ pub(crate) fn human_duration(seconds: f64) -> String {
 /// Makes the folder `dir` that a batch records into, before any run: one
 /// that cannot be made is one error naming `setting`, not a failure of
 /// every run.
-pub(crate) fn create_folder(setting: Setting, dir: &Path) -> Result<(), Error> {
+pub(crate) fn create_folder(setting: Setting, dir: &Path) -> Result<(), BatchError> {
     std::fs::create_dir_all(dir).map_err(|e| {
-        Error::setting(
+        BatchError::setting(
             setting,
             format!("{}: cannot create the folder: {e}", dir.display()),
         )

@@ -12,7 +12,7 @@ use super::bins;
 use super::result::SweepResult;
 use super::stats::RunRow;
 use super::vary::Vary;
-use crate::error::Error;
+use crate::batch::BatchError;
 use plotters::prelude::*;
 use plotters::style::{FontStyle, register_font};
 use std::path::Path;
@@ -39,8 +39,8 @@ const PANELS: [Panel; 4] = [
 ];
 
 /// Draws `result`'s distributions into the PNG `path`.
-pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), Error> {
-    let fail = |e: &dyn std::fmt::Display| Error::Plot {
+pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), BatchError> {
+    let fail = |e: &dyn std::fmt::Display| BatchError::Plot {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
@@ -51,7 +51,7 @@ pub fn distributions(result: &SweepResult, path: &Path) -> Result<(), Error> {
     let image = image::RgbImage::from_raw(w, h, buf).ok_or_else(|| fail(&"buffer size"))?;
     let png = crate::export::png(&image).map_err(|e| fail(&e))?;
     // Whole or not at all, as the sweep's other outputs.
-    crate::export::write_result(path, png)
+    Ok(crate::export::write_result(path, png)?)
 }
 
 /// Registers the font once per process (plotters keeps a global table).

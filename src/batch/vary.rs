@@ -17,7 +17,7 @@
 //! with any `--jobs` and any sharding.
 
 use super::round_trip::quantize;
-use crate::error::{Error, Setting};
+use crate::batch::{BatchError, Setting};
 use crate::rng::Rng;
 use crate::scene::{self, FieldError, Scene};
 use serde::{Deserialize, Serialize};
@@ -141,21 +141,21 @@ impl fmt::Display for VaryRange {
 
 /// Parses `FIELD=MIN..MAX` specs as the command line gives them; a bad
 /// one is one line naming the setting (bad input).
-pub fn parse(specs: &[String]) -> Result<Vec<VaryRange>, Error> {
+pub fn parse(specs: &[String]) -> Result<Vec<VaryRange>, BatchError> {
     specs
         .iter()
-        .map(|s| s.parse().map_err(|m| Error::setting(Setting::Vary, m)))
+        .map(|s| s.parse().map_err(|m| BatchError::setting(Setting::Vary, m)))
         .collect()
 }
 
 /// Checks the specs against `scene`: each names a numeric field once, with
 /// a range whose ends both pass the scene's validation. Every error is one
 /// line naming the setting and the field (bad input).
-pub fn resolve(specs: &[VaryRange], scene: &Scene) -> Result<Vec<Vary>, Error> {
+pub fn resolve(specs: &[VaryRange], scene: &Scene) -> Result<Vec<Vary>, BatchError> {
     let base = to_json(scene);
     let mut out: Vec<Vary> = Vec::new();
     for spec in specs {
-        let bad = |m: String| Error::setting(Setting::Vary, m);
+        let bad = |m: String| BatchError::setting(Setting::Vary, m);
         let (field, lo, hi) = (spec.field.as_str(), spec.min, spec.max);
         if out.iter().any(|v| v.field == field) {
             return Err(bad(format!("{field}: is varied twice")));
@@ -170,7 +170,7 @@ pub fn resolve(specs: &[VaryRange], scene: &Scene) -> Result<Vec<Vary>, Error> {
         let (min, max) = if n.is_f64() {
             (Drawn::Float(lo), Drawn::Float(hi))
         } else {
-            let whole = |v: f64| -> Result<u64, Error> {
+            let whole = |v: f64| -> Result<u64, BatchError> {
                 if v.fract() == 0.0 && (0.0..u64::MAX as f64).contains(&v) {
                     Ok(v as u64)
                 } else {
@@ -339,7 +339,7 @@ mod tests {
     }
 
     /// What a sweep does with the command line's specs.
-    fn parse_and_resolve(s: &[&str]) -> Result<Vec<Vary>, Error> {
+    fn parse_and_resolve(s: &[&str]) -> Result<Vec<Vary>, BatchError> {
         let written: Vec<String> = s.iter().map(|s| s.to_string()).collect();
         resolve(&parse(&written)?, &scene())
     }

@@ -3,7 +3,7 @@
 //! [`armtwin::vision`]'s.
 
 use super::CommandError;
-use armtwin::error::Error;
+use armtwin::export::WriteError;
 use armtwin::export::{self, write_atomically};
 use armtwin::report::CalibrationReport;
 use armtwin::scene;
@@ -46,7 +46,7 @@ pub fn render(args: &RenderArgs) -> Result<u8, CommandError> {
     super::writable("--out", &args.out)?;
     let loaded = scene::load(&args.scene)?;
     let image = vision::render_scene(&loaded)?;
-    let png = export::png(&image).map_err(|e| Error::Write {
+    let png = export::png(&image).map_err(|e| WriteError::Write {
         path: args.out.clone(),
         source: e.into(),
     })?;

@@ -2,9 +2,9 @@
 //! [`armtwin::batch::merge`]'s.
 
 use super::sweep::{OutputArgs, emit};
+use armtwin::batch::BatchError;
 use armtwin::batch::merge;
 use armtwin::batch::ompl::Provenance;
-use armtwin::error::Error;
 use std::path::PathBuf;
 
 /// The flags of `armtwin merge`.
@@ -33,7 +33,7 @@ pub fn main(args: &MergeArgs) -> Result<u8, super::CommandError> {
         .shards
         .iter()
         .map(|p| merge::read_file(p).map(|f| (p.clone(), f)))
-        .collect::<Result<Vec<_>, Error>>()?;
+        .collect::<Result<Vec<_>, BatchError>>()?;
     let merge::Selected { parts, skipped } = merge::select(files);
     for (path, why) in &skipped {
         eprintln!("merge: skipped {}: {why}", path.display());

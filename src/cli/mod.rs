@@ -20,8 +20,10 @@ pub mod sweep;
 pub mod urdf;
 pub mod values;
 
-use armtwin::error::{Error, Remedies, Setting};
+use armtwin::batch::{BatchError, Remedies, Setting};
+use armtwin::export::WriteError;
 use armtwin::scene::SceneError;
+use armtwin::twin::RunError;
 use record::SinkError;
 
 /// Whether runs print their event log to stderr as it happens: the
@@ -66,7 +68,7 @@ pub fn print<T: serde::Serialize + std::fmt::Display>(report: &T, json: bool) {
 pub enum CommandError {
     /// What the library said, with the settings it names spelt as flags.
     #[error("{}", describe(.0))]
-    Library(#[from] Error),
+    Library(#[from] BatchError),
     /// A flag's value, or the environment variable that stands in for a
     /// flag (`JOB_COMPLETION_INDEX`, ...), is unusable: bad input. Shown
     /// as `FLAG: message`, so that the one line names what to fix, as a
@@ -97,20 +99,20 @@ pub fn flag_of(setting: Setting) -> &'static str {
 }
 
 /// A library error as the command line shows it: a setting by its flag.
-fn describe(e: &Error) -> String {
+fn describe(e: &BatchError) -> String {
     match e {
-        Error::Setting { setting, message } => format!("{}: {message}", flag_of(*setting)),
-        Error::Crowded(c) => format!(
+        BatchError::Setting { setting, message } => format!("{}: {message}", flag_of(*setting)),
+        BatchError::Crowded(c) => format!(
             "{}: {}",
             flag_of(c.setting()),
             c.describe(flag_of(Setting::Clearance))
         ),
-        Error::Refused {
+        BatchError::Refused {
             file,
             field,
             problem,
         } => problem.line(file, field, &FLAGS),
-        Error::MergeRefused(problem) => format!("merge: {}", problem.describe(&FLAGS)),
+        BatchError::MergeRefused(problem) => format!("merge: {}", problem.describe(&FLAGS)),
         e => e.to_string(),
     }
 }
@@ -132,6 +134,18 @@ pub fn writable(flag: &'static str, path: &std::path::Path) -> Result<(), Comman
 
 impl From<SceneError> for CommandError {
     fn from(e: SceneError) -> Self {
+        CommandError::Library(e.into())
+    }
+}
+
+impl From<RunError> for CommandError {
+    fn from(e: RunError) -> Self {
+        CommandError::Library(e.into())
+    }
+}
+
+impl From<WriteError> for CommandError {
+    fn from(e: WriteError) -> Self {
         CommandError::Library(e.into())
     }
 }

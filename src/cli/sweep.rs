@@ -7,11 +7,11 @@ use super::interrupt::Interrupt;
 use super::progress::Terminal;
 use super::values::parse_count;
 use super::values::{PlannerArg, SensorArg};
+use armtwin::batch::BatchError;
 use armtwin::batch::ompl::{self, Provenance};
 use armtwin::batch::shard::Shard;
 use armtwin::batch::sweep::{self, SweepOptions, SweepResult};
 use armtwin::batch::{csv, journal, plot, vary};
-use armtwin::error::Error;
 use armtwin::export::{write_atomically, write_result_with};
 use std::path::PathBuf;
 use std::str::FromStr;
@@ -177,7 +177,7 @@ pub fn main(args: &SweepArgs) -> Result<u8, CommandError> {
     let options = args.options()?.with_stop(Some(interrupt.flag()));
     let result = match sweep::sweep(&options, shard, &Terminal::default()) {
         Ok(result) => result,
-        Err(Error::Interrupted { done, total, rows }) => {
+        Err(BatchError::Interrupted { done, total, rows }) => {
             let kept = rows.map_or_else(
                 || "not kept (no rows file: give --out or --rows to keep them)".to_string(),
                 |p| {
@@ -208,7 +208,7 @@ pub fn emit(
     result: &SweepResult,
     output: &OutputArgs,
     provenance: &Provenance,
-) -> Result<(), Error> {
+) -> Result<(), BatchError> {
     // Written as they are made: a long sweep's result is tens of megabytes.
     let pretty = |w: &mut dyn std::io::Write| -> std::io::Result<()> {
         serde_json::to_writer_pretty(&mut *w, result)?;

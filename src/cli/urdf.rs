@@ -1,7 +1,7 @@
 //! `armtwin urdf SCENE [--out FILE] [--with-scene]`: the scene's arm as a
 //! URDF robot description ([`armtwin::export::urdf`]).
 
-use armtwin::error::Error;
+use armtwin::export::WriteError;
 use armtwin::export::{self, urdf};
 use armtwin::scene;
 use std::io::Write;
@@ -21,13 +21,13 @@ pub struct UrdfArgs {
 }
 
 /// `armtwin urdf`: writes the description; returns the exit code.
-pub fn main(args: &UrdfArgs) -> Result<u8, Error> {
+pub fn main(args: &UrdfArgs) -> Result<u8, super::CommandError> {
     let loaded = scene::load(&args.scene)?;
     let options = urdf::UrdfOptions {
         with_scene: args.with_scene,
     };
     let robot = urdf::robot(&loaded.scene, options);
-    let text = urdf::to_string(&robot).map_err(|e| Error::Write {
+    let text = urdf::to_string(&robot).map_err(|e| WriteError::Write {
         path: args
             .out
             .clone()

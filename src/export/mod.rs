@@ -9,10 +9,44 @@
 
 pub mod urdf;
 
-use crate::error::Error;
 use std::io::Write;
 use std::path::Path;
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Why an output file could not be written. Its message names the path.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WriteError {
+    /// An output file could not be written.
+    #[error("{}: cannot write: {source}", path.display())]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// An output file the user named cannot be written where they asked
+    /// (`urdf --out`, ...): bad input, since the path is what to fix.
+    #[error("{}: {what}: {source}", path.display())]
+    Output {
+        /// The file.
+        path: PathBuf,
+        /// What could not be done ("cannot write", "cannot create its folder").
+        what: &'static str,
+        /// What went wrong.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+}
+
+impl WriteError {
+    /// Whether the path the caller gave is at fault ([`WriteError::Output`]),
+    /// as opposed to a write failing on a good path.
+    #[must_use]
+    pub fn is_bad_input(&self) -> bool {
+        matches!(self, WriteError::Output { .. })
+    }
+}
 
 /// Writes `contents` to `path` so that the file is either whole or not
 /// there: the bytes go to a hidden file beside it, which is renamed over
@@ -21,13 +55,13 @@ use std::sync::atomic::{AtomicU64, Ordering};
 ///
 /// A path that cannot be written is bad input (exit code 2): the user
 /// named it, and the one line says which file and why.
-pub fn write_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
+pub fn write_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), WriteError> {
     write_whole(path, contents.as_ref()).map_err(|failure| {
         let (what, e) = match failure {
             Failure::Folder(e) => ("cannot create its folder", e),
             Failure::File(e) => ("cannot write", e),
         };
-        Error::Output {
+        WriteError::Output {
             path: path.to_path_buf(),
             what,
             source: Box::new(e),
@@ -39,9 +73,9 @@ pub fn write_atomically(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), E
 /// the work is done. Its path was checked before the work began
 /// ([`check_writable`]), so a failure here is good input that could not
 /// be finished (a full disk, a folder removed meanwhile): exit code 1.
-pub fn write_result(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), Error> {
-    // `Error::Write` says "cannot write" itself.
-    write_whole(path, contents.as_ref()).map_err(|failure| Error::Write {
+pub fn write_result(path: &Path, contents: impl AsRef<[u8]>) -> Result<(), WriteError> {
+    // `WriteError::Write` says "cannot write" itself.
+    write_whole(path, contents.as_ref()).map_err(|failure| WriteError::Write {
         path: path.to_path_buf(),
         source: match failure {
             Failure::Folder(e) => format!("cannot create its folder: {e}").into(),
@@ -60,10 +94,10 @@ pub fn png(image: &image::RgbImage) -> Result<Vec<u8>, image::ImageError> {
 
 /// Checks, before a batch starts, that `path` can be written: its folder
 /// is made if needed, and a file can be created there. A path that cannot
-/// is bad input ([`Error::Output`]), found before a long sweep is spent
+/// is bad input ([`WriteError::Output`]), found before a long sweep is spent
 /// rather than after.
-pub fn check_writable(path: &Path) -> Result<(), Error> {
-    let bad = |what: &'static str, e: &dyn std::fmt::Display| Error::Output {
+pub fn check_writable(path: &Path) -> Result<(), WriteError> {
+    let bad = |what: &'static str, e: &dyn std::fmt::Display| WriteError::Output {
         path: path.to_path_buf(),
         what,
         source: e.to_string().into(),
@@ -117,8 +151,8 @@ enum Failure {
 pub fn write_result_with(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), Error> {
-    write_whole_with(path, write).map_err(|failure| Error::Write {
+) -> Result<(), WriteError> {
+    write_whole_with(path, write).map_err(|failure| WriteError::Write {
         path: path.to_path_buf(),
         source: match failure {
             Failure::Folder(e) => format!("cannot create its folder: {e}").into(),

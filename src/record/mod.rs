@@ -14,12 +14,13 @@
 
 mod blueprint;
 mod columns;
+mod error;
 mod paths;
 mod scene;
 mod stream;
 pub(crate) mod style;
 
-pub use crate::error::RecordError;
+pub use error::RecordError;
 pub use stream::{APPLICATION_ID, RUNS_DIR, default_path, file_stream, stream_builder};
 
 use crate::kinematics::Joints;

@@ -2,6 +2,7 @@
 //! that perceives them through parry queries, and the executor that runs
 //! the mission (plan -> move -> sense -> replan).
 
+mod error;
 pub(crate) mod executor;
 mod fusion;
 mod mesh_pairs;
@@ -14,6 +15,7 @@ mod surface;
 pub(crate) mod trajectory;
 pub(crate) mod world;
 
+pub use error::RunError;
 pub use executor::{Mission, prepare};
 pub use options::RunOptions;
 pub use sensor::{Reading, SensingStats, Sensor};

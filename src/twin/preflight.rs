@@ -4,7 +4,7 @@
 //! obstacle surface the sensor can take, and obstacles clear of the arm at
 //! home, of the body at A and of the place at B.
 
-use crate::error::Error;
+use super::RunError;
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{
     ArmGeometry, CollisionOracle, Load, Part, PartKind, PartShape, Solid, SolidSet, TableRule,
@@ -33,7 +33,7 @@ pub(super) fn waypoints(
     arm: &Arm,
     geometry: &ArmGeometry,
     calibration: &Calibration,
-) -> Result<Waypoints, Error> {
+) -> Result<Waypoints, RunError> {
     let scene = &loaded.scene;
     let body_h = scene.body.size[2];
     let grasp_z = body_h + geometry.tool_radius + GAP + geometry.tool_length;
@@ -76,7 +76,7 @@ pub(super) fn sensor_range(
     oracle: &CollisionOracle,
     geometry: &ArmGeometry,
     options: &RunOptions,
-) -> Result<(), Error> {
+) -> Result<(), RunError> {
     let scene = &loaded.scene;
     // The scene's own model was checked with the scene; `--sensor` may
     // have put one in its place that has no samples to make imperfect.
@@ -128,7 +128,7 @@ pub(super) fn obstacles(
     body_at: [f64; 2],
     way: &Waypoints,
     options: &RunOptions,
-) -> Result<(), Error> {
+) -> Result<(), RunError> {
     let scene = &loaded.scene;
     let file = options.obstacles_file.as_deref().unwrap_or(&loaded.path);
     if let Err(e) = crate::scene::layout_for(scene, &options.obstacles) {

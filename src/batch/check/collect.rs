@@ -1,14 +1,14 @@
 //! `check`'s first step: the scene files a command line names, folders
 //! expanded to their scenes.
 
-use crate::error::Error;
+use crate::batch::BatchError;
 use crate::scene::{self, SceneError};
 use std::path::PathBuf;
 
 /// The scene files named by `paths`: files as given, folders expanded to
 /// their `*.toml` files in name order. A folder without any is bad input;
 /// a file that cannot be read is left for [`check`](super::check) to report as a row.
-pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, Error> {
+pub fn collect_scenes(paths: &[PathBuf]) -> Result<Vec<PathBuf>, BatchError> {
     let mut files = Vec::new();
     for path in paths {
         if !path.is_dir() {

@@ -2,7 +2,7 @@
 //! `[expect]` table (an expected rejection included).
 
 use super::{SceneOutcome, Verdict};
-use crate::error::Error;
+use crate::batch::BatchError;
 use crate::report::RunReport;
 use crate::scene::Expect;
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ pub(super) enum Attempt {
     /// rejected.
     Accepted,
     /// It could not run.
-    Refused(Error),
+    Refused(BatchError),
 }
 
 /// Fills in `outcome`'s verdict and reasons from how far its scene got,
@@ -45,7 +45,7 @@ pub(super) fn judge(expect: &Expect, attempt: Attempt, outcome: &mut SceneOutcom
                 "error: expected the run to be rejected at {field}, but it was accepted"
             ));
         }
-        Attempt::Refused(Error::Input(e)) => match &expect.error {
+        Attempt::Refused(BatchError::Input(e)) => match &expect.error {
             Some(want) if names_field(&e.error.field, want) => {
                 outcome.verdict = Verdict::Pass;
                 outcome.note = Some(format!("rejected as expected: {e}"));

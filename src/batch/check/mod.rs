@@ -30,7 +30,7 @@ pub use collect::collect_scenes;
 use super::comparison::{BaselineSummary, SceneComparison};
 use super::progress::Progress;
 use super::thread_pool;
-use crate::error::Error;
+use crate::batch::BatchError;
 use crate::planning::{FreeSpaceTables, PlannerChoice};
 use crate::report::RunReport;
 use crate::scene::{self, LoadedScene, SceneError};
@@ -216,7 +216,7 @@ pub fn check(
     record: &Record,
     trace: bool,
     progress: &dyn Progress,
-) -> Result<CheckSummary, Error> {
+) -> Result<CheckSummary, BatchError> {
     let options = CheckOptions {
         jobs,
         record: record.clone(),
@@ -231,7 +231,7 @@ pub fn check_with(
     files: &[PathBuf],
     options: &CheckOptions,
     progress: &dyn Progress,
-) -> Result<CheckSummary, Error> {
+) -> Result<CheckSummary, BatchError> {
     let CheckOptions {
         jobs,
         record,

@@ -4,14 +4,14 @@
 
 use super::run::{Shared, check_one};
 use super::{Record, SceneOutcome, Verdict};
-use crate::error::{Error, Setting};
+use crate::batch::{BatchError, Setting};
 use crate::planning::PlannerChoice;
 use crate::scene::{LoadedScene, SceneError};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// Makes the folder `record` names, if any, before any run.
-pub(super) fn create_folder(record: &Record) -> Result<(), Error> {
+pub(super) fn create_folder(record: &Record) -> Result<(), BatchError> {
     match record {
         Record::Into(Some(dir)) => crate::batch::create_folder(Setting::RecordDir, dir),
         Record::Failures(dir) => crate::batch::create_folder(Setting::RecordFailures, dir),

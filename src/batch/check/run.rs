@@ -5,9 +5,9 @@
 use super::judge::{Attempt, judge};
 use super::recording::{failed, record_again};
 use super::{Record, SceneOutcome, Verdict};
+use crate::batch::BatchError;
 use crate::batch::human_duration;
 use crate::batch::progress::Progress;
-use crate::error::Error;
 use crate::planning::{FreeSpaceTables, PlannerChoice};
 use crate::record::Recorder;
 use crate::report::Event;
@@ -110,11 +110,11 @@ fn attempt(loaded: &LoadedScene, recording: Option<PathBuf>, how: &Shared<'_>) -
     match vision::calibrate(loaded) {
         Err(e) => Attempt::Refused(e.into()),
         Ok(calibration) => match twin::prepare(loaded, &calibration, &options) {
-            Err(e) => Attempt::Refused(e),
+            Err(e) => Attempt::Refused(e.into()),
             Ok(_) if expect.error.is_some() => Attempt::Accepted,
             Ok(mission) => {
                 let recorder = match &recording {
-                    Some(path) => Recorder::to_file(path).map_err(Error::Recording),
+                    Some(path) => Recorder::to_file(path).map_err(BatchError::Recording),
                     None => Ok(Recorder::disabled()),
                 };
                 match recorder {

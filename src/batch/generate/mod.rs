@@ -19,7 +19,7 @@ mod family;
 
 pub use family::{LayoutFamily, RangeError, ShapeKind, SizeRange, SpeedRange};
 
-use crate::error::{Crowded, Error};
+use crate::batch::{BatchError, Crowded};
 use crate::planning::Footprint;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError, Shape as ObstacleShape};
@@ -122,7 +122,7 @@ pub fn generate(
     count: usize,
     shape: &LayoutFamily,
     seed: u64,
-) -> Result<Layout, Error> {
+) -> Result<Layout, BatchError> {
     let mut rng = Rng::new(seed);
     // Where the static boxes leave a moving one no way across, the whole
     // layout is drawn again (from the same stream: still one per seed).
@@ -144,7 +144,7 @@ pub fn generate(
                 site.admits(&f, &placed, shape.clearance).then_some((o, f))
             });
             let Some((o, f)) = found else {
-                return Err(Error::Crowded(Crowded {
+                return Err(BatchError::Crowded(Crowded {
                     placed: i,
                     wanted: count,
                     size: shape.size.to_string(),
@@ -167,7 +167,7 @@ pub fn generate(
             return Ok(Layout { obstacles });
         }
     }
-    Err(Error::Crowded(Crowded {
+    Err(BatchError::Crowded(Crowded {
         placed: short,
         wanted: shape.moving,
         size: shape.size.to_string(),

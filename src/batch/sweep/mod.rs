@@ -29,7 +29,7 @@ pub use super::result::{MeshSpec, RunKey, SweepResult, SweepSpec};
 use super::shard::Shard;
 use super::thread_pool;
 use super::vary::VaryRange;
-use crate::error::Error;
+use crate::batch::BatchError;
 use crate::planning::PlannerChoice;
 use crate::scene::SensorModel;
 use setup::Setup;
@@ -94,7 +94,7 @@ pub struct SweepOptions {
     pub resume: bool,
     /// Set (by a signal handler, say) to stop taking new runs: the runs in
     /// flight finish and are kept, and the sweep ends with
-    /// [`Error::Interrupted`].
+    /// [`BatchError::Interrupted`].
     pub stop: Option<Arc<AtomicBool>>,
 }
 
@@ -159,7 +159,7 @@ pub fn sweep(
     args: &SweepOptions,
     shard: Shard,
     progress: &dyn Progress,
-) -> Result<SweepResult, Error> {
+) -> Result<SweepResult, BatchError> {
     let setup = Setup::load(args)?;
     let layouts = setup.layouts(shard)?;
     record::create_folders(args)?;

@@ -4,10 +4,10 @@
 use super::setup::Setup;
 use super::stop;
 use super::summary::slow_line;
+use crate::batch::BatchError;
 use crate::batch::journal::Journal;
 use crate::batch::progress::{Collided, Progress};
 use crate::batch::stats::RunRow;
-use crate::error::Error;
 use crate::planning::PlannerId;
 use rayon::prelude::*;
 use std::collections::HashSet;
@@ -39,9 +39,9 @@ pub(super) fn run(
     work: Vec<Work>,
     journal: Option<&Journal>,
     progress: &dyn Progress,
-) -> (Vec<RunRow>, Option<Error>) {
+) -> (Vec<RunRow>, Option<BatchError>) {
     let args = setup.args;
-    let failed_write: Mutex<Option<Error>> = Mutex::new(None);
+    let failed_write: Mutex<Option<BatchError>> = Mutex::new(None);
     let rows = pool.install(|| {
         work.into_par_iter()
             .filter_map(|(i, seed, planner)| {

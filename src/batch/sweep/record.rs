@@ -6,14 +6,14 @@ use super::setup::Setup;
 use super::{SweepOptions, stop};
 use crate::batch::progress::Progress;
 use crate::batch::stats::RunRow;
-use crate::error::{Error, Setting};
+use crate::batch::{BatchError, Setting};
 use crate::planning::PlannerId;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
 /// Makes the folders the sweep records into, before any run, so that one
 /// that cannot be made is one error naming its flag.
-pub(super) fn create_folders(args: &SweepOptions) -> Result<(), Error> {
+pub(super) fn create_folders(args: &SweepOptions) -> Result<(), BatchError> {
     for (setting, dir) in [
         (Setting::RecordDir, &args.record_dir),
         (Setting::RecordFailures, &args.record_failures),

@@ -3,11 +3,11 @@
 
 use super::SweepSpec;
 use super::setup::Setup;
+use crate::batch::BatchError;
 use crate::batch::journal::{self, Header, Journal, Opened};
 use crate::batch::progress::Progress;
 use crate::batch::shard::Shard;
 use crate::batch::stats::RunRow;
-use crate::error::Error;
 use crate::planning::PlannerId;
 use std::path::Path;
 
@@ -20,7 +20,7 @@ pub(super) fn open(
     spec: &SweepSpec,
     runs: usize,
     progress: &dyn Progress,
-) -> Result<(Option<Journal>, Vec<RunRow>), Error> {
+) -> Result<(Option<Journal>, Vec<RunRow>), BatchError> {
     let args = setup.args;
     let Some(path) = &args.rows else {
         return Ok((None, Vec::new()));

@@ -8,7 +8,7 @@ use crate::batch::generate::{self, Site};
 use crate::batch::result::MeshSpec;
 use crate::batch::shard::Shard;
 use crate::batch::vary::Vary;
-use crate::error::{Error, Setting};
+use crate::batch::{BatchError, Setting};
 use crate::planning::{FreeSpaceTables, PlannerChoice, PlannerId};
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SensorModel};
 use crate::twin::{self, RunOptions};
@@ -39,9 +39,9 @@ pub(super) struct Setup<'a> {
 impl<'a> Setup<'a> {
     /// The sweep `args` describes, loaded and checked: every planner
     /// prepared on the scene and every `--vary` range at both its ends.
-    pub(super) fn load(args: &'a SweepOptions) -> Result<Self, Error> {
+    pub(super) fn load(args: &'a SweepOptions) -> Result<Self, BatchError> {
         if args.layouts == 0 {
-            return Err(Error::setting(Setting::Layouts, "must be at least 1"));
+            return Err(BatchError::setting(Setting::Layouts, "must be at least 1"));
         }
         let bytes = std::fs::read(&args.scene).unwrap_or_default();
         let loaded = scene::load(&args.scene)?;
@@ -97,7 +97,7 @@ impl<'a> Setup<'a> {
 
     /// The layout of seed `seed`, drawn from the seed alone (the same
     /// boxes on every shard and every call).
-    pub(super) fn layout_of(&self, seed: u64) -> Result<Layout, Error> {
+    pub(super) fn layout_of(&self, seed: u64) -> Result<Layout, BatchError> {
         let args = self.args;
         generate::generate(&self.site, args.obstacles, &args.shape, seed)
     }
@@ -106,7 +106,7 @@ impl<'a> Setup<'a> {
     /// once before any run, so that a table too full for the boxes is one
     /// error before the sweep, not a failure halfway; each run draws its
     /// own again, so that a long sweep holds no layouts, only its rows.
-    pub(super) fn layouts(&self, shard: Shard) -> Result<Vec<(usize, u64)>, Error> {
+    pub(super) fn layouts(&self, shard: Shard) -> Result<Vec<(usize, u64)>, BatchError> {
         let layouts: Vec<(usize, u64)> = (0..self.args.layouts)
             .filter(|&i| shard.owns(i))
             .map(|i| (i, self.args.seed.wrapping_add(i as u64)))

@@ -3,8 +3,8 @@
 //! sweep's outputs are not written.
 
 use super::SweepOptions;
+use crate::batch::BatchError;
 use crate::batch::journal::Journal;
-use crate::error::Error;
 use std::sync::atomic::Ordering;
 
 /// Whether the caller has asked the sweep to stop taking new runs.
@@ -19,10 +19,10 @@ pub(super) fn stopped(args: &SweepOptions) -> bool {
 /// did not leaves its rows file marked `interrupted`.
 pub(super) fn ended(
     journal: Option<&Journal>,
-    failed_write: Option<Error>,
+    failed_write: Option<BatchError>,
     done: usize,
     runs: usize,
-) -> Result<(), Error> {
+) -> Result<(), BatchError> {
     if let Some(e) = failed_write {
         if let Some(journal) = journal {
             journal.close("interrupted");
@@ -33,7 +33,7 @@ pub(super) fn ended(
         if let Some(journal) = journal {
             journal.close("interrupted");
         }
-        return Err(Error::Interrupted {
+        return Err(BatchError::Interrupted {
             done,
             total: runs,
             rows: journal.map(|j| j.path().to_path_buf()),

@@ -3,7 +3,7 @@
 
 use super::setup::Setup;
 use crate::batch::vary::{self, Values, Vary};
-use crate::error::{Error, Setting};
+use crate::batch::{BatchError, Setting};
 use crate::scene::{self, LoadedScene};
 use crate::twin;
 use crate::vision;
@@ -19,17 +19,19 @@ pub(super) struct Varied {
 /// the scene accepts may still be one a run refuses (a sensor range too
 /// short for the margin): checked at the range's ends too, so that it is
 /// one error naming the flag, not N rejected runs.
-pub(super) fn resolve(setup: &Setup<'_>) -> Result<Vec<Vary>, Error> {
+pub(super) fn resolve(setup: &Setup<'_>) -> Result<Vec<Vary>, BatchError> {
     let varies = vary::resolve(&setup.args.vary, &setup.loaded.scene)?;
     for v in &varies {
         for end in [v.min, v.max] {
             let values = Values::from([(v.field.clone(), end)]);
-            let bad = |e: Error| Error::setting(Setting::Vary, format!("{v}: at {end}: {e}"));
-            let (scene, own) = varied_scene(&setup.loaded, &values).map_err(bad)?;
+            let bad = |e: &dyn std::fmt::Display| {
+                BatchError::setting(Setting::Vary, format!("{v}: at {end}: {e}"))
+            };
+            let (scene, own) = varied_scene(&setup.loaded, &values).map_err(|e| bad(&e))?;
             let calibration = own.as_ref().unwrap_or(&setup.calibration);
             for planner in &setup.planners {
                 twin::prepare(&scene, calibration, &setup.options_for(planner, &[]))
-                    .map_err(bad)?;
+                    .map_err(|e| bad(&e))?;
             }
         }
     }
@@ -55,9 +57,9 @@ impl Setup<'_> {
 fn varied_scene(
     base: &LoadedScene,
     values: &Values,
-) -> Result<(LoadedScene, Option<vision::Calibration>), Error> {
+) -> Result<(LoadedScene, Option<vision::Calibration>), BatchError> {
     let scene = vary::apply(&base.scene, values)
-        .map_err(|e| Error::Input(scene::SceneError::new(&base.path, e)))?;
+        .map_err(|e| BatchError::Input(scene::SceneError::new(&base.path, e)))?;
     let recalibrate = scene.camera != base.scene.camera || scene.task != base.scene.task;
     let loaded = LoadedScene {
         path: base.path.clone(),

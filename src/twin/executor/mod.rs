@@ -20,12 +20,12 @@ mod report;
 
 use report::RunStats;
 
+use super::RunError;
 use super::options::RunOptions;
 use super::preflight::{self, Waypoints};
 use super::sensor::{Reading, Sensor};
 use super::sensor_noise::{DelayLine, Imperfection};
 use super::world::TwinWorld;
-use crate::error::Error;
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{
     self, ArmGeometry, CollisionOracle, Goal, KnownWorld, Lattice, Planner, StateSet, TableRule,
@@ -99,7 +99,7 @@ pub fn prepare<'a>(
     loaded: &'a LoadedScene,
     calibration: &'a Calibration,
     options: &'a RunOptions,
-) -> Result<Mission<'a>, Error> {
+) -> Result<Mission<'a>, RunError> {
     let cell = WorkCell::new(loaded, calibration, options)?;
     let planner = options.planner.make(
         &cell.lattice,
@@ -174,7 +174,7 @@ impl<'a> WorkCell<'a> {
         loaded: &'a LoadedScene,
         calibration: &'a Calibration,
         options: &'a RunOptions,
-    ) -> Result<Self, Error> {
+    ) -> Result<Self, RunError> {
         let scene = &loaded.scene;
         let arm = Arm::from_spec(&scene.arm);
         let steps = scene.arm.step_deg.map(f64::to_radians);

@@ -1,16 +1,19 @@
 //! Why a library call could not do its job. Which of these the command
 //! line reports with exit code 2 and which with 1 is the command layer's
 //! business (`CommandError::exit_code` in the binary's `src/cli/`); the library only
-//! says which are the input's fault ([`Error::is_bad_input`]).
+//! says which are the input's fault ([`BatchError::is_bad_input`]).
 
+use crate::export::WriteError;
+use crate::record::RecordError;
 use crate::scene::SceneError;
+use crate::twin::RunError;
 use std::path::PathBuf;
 
-/// Why a command could not do its job. New kinds may be added: a match
-/// on it needs a catch-all arm.
+/// Why a batch could not do its job. New kinds may be added: a match on
+/// it needs a catch-all arm.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
-pub enum Error {
+pub enum BatchError {
     /// An input file is unusable (unreadable or invalid, a point out of
     /// reach): bad input.
     #[error(transparent)]
@@ -49,25 +52,10 @@ pub enum Error {
     /// A merge of shards with some missing: bad input.
     #[error("merge: {}", .0.describe(&Remedies::OPTIONS))]
     MergeRefused(Refusal),
-    /// An output file could not be written.
-    #[error("{}: cannot write: {source}", path.display())]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    /// An output file the user named cannot be written where they asked
-    /// (`urdf --out`, ...): bad input, since the path is what to fix.
-    #[error("{}: {what}: {source}", path.display())]
-    Output {
-        /// The file.
-        path: PathBuf,
-        /// What could not be done ("cannot write", "cannot create its folder").
-        what: &'static str,
-        /// What went wrong.
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
+    /// An output file could not be written, or cannot be where the
+    /// caller asked.
+    #[error(transparent)]
+    Write(#[from] WriteError),
     /// The sweep's plot could not be drawn.
     #[error("{}: cannot draw the plot: {message}", path.display())]
     Plot {
@@ -101,11 +89,19 @@ pub enum Error {
     },
 }
 
-impl Error {
+impl From<RunError> for BatchError {
+    fn from(e: RunError) -> Self {
+        match e {
+            RunError::Input(e) => BatchError::Input(e),
+        }
+    }
+}
+
+impl BatchError {
     /// A bad input file: `field` of `file` (empty: the whole file) is
     /// wrong, as `message` says.
     pub fn input(file: &std::path::Path, field: &str, message: impl Into<String>) -> Self {
-        Error::Input(SceneError::new(
+        BatchError::Input(SceneError::new(
             file,
             crate::scene::FieldError::new(field, message),
         ))
@@ -113,7 +109,7 @@ impl Error {
 
     /// A bad value of `setting`.
     pub fn setting(setting: Setting, message: impl Into<String>) -> Self {
-        Error::Setting {
+        BatchError::Setting {
             setting,
             message: message.into(),
         }
@@ -125,19 +121,18 @@ impl Error {
     pub fn is_bad_input(&self) -> bool {
         matches!(
             self,
-            Error::Input(_)
-                | Error::Setting { .. }
-                | Error::Crowded(_)
-                | Error::Merge(_)
-                | Error::Refused { .. }
-                | Error::MergeRefused(_)
-                | Error::Output { .. }
-        )
+            BatchError::Input(_)
+                | BatchError::Setting { .. }
+                | BatchError::Crowded(_)
+                | BatchError::Merge(_)
+                | BatchError::Refused { .. }
+                | BatchError::MergeRefused(_)
+        ) || matches!(self, BatchError::Write(w) if w.is_bad_input())
     }
 }
 
 /// Why a batch would not use a file it was given, or would not overwrite
-/// one ([`Error::Refused`], [`Error::MergeRefused`]).
+/// one ([`BatchError::Refused`], [`BatchError::MergeRefused`]).
 #[derive(Debug, Clone, PartialEq)]
 #[non_exhaustive]
 pub enum Refusal {
@@ -242,28 +237,6 @@ impl Refusal {
             ),
         }
     }
-}
-
-/// Why a recording file could not be opened. The message names the path,
-/// so that it can be shown to the user as it is.
-#[derive(Debug, thiserror::Error)]
-pub enum RecordError {
-    /// The folder the file goes in could not be created.
-    #[error("{}: cannot create the folder: {source}", dir.display())]
-    CreateFolder {
-        /// The folder.
-        dir: PathBuf,
-        /// What the file system said.
-        source: std::io::Error,
-    },
-    /// The file could not be opened for writing.
-    #[error("{}: cannot write the recording: {source}", path.display())]
-    Save {
-        /// The file.
-        path: PathBuf,
-        /// What Rerun said.
-        source: rerun::RecordingStreamError,
-    },
 }
 
 /// A setting of a batch job ([`crate::batch::sweep::SweepOptions`],
@@ -400,7 +373,7 @@ mod tests {
             let text = r.describe(&Remedies::OPTIONS);
             assert!(!text.contains("--"), "{text}");
         }
-        let e = Error::Refused {
+        let e = BatchError::Refused {
             file: "r.rows.jsonl".into(),
             field: String::new(),
             problem: all[1].clone(),
