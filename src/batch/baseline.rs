@@ -16,7 +16,7 @@ use super::check::{CheckSummary, SceneOutcome, Verdict};
 pub use super::comparison::{BaselineSummary, Change, NotRun, SceneComparison};
 use crate::batch::BatchError;
 use crate::report::RunOutcome;
-use crate::scene::{FieldError, SceneError};
+use crate::scene::FieldError;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::path::Path;
@@ -159,7 +159,10 @@ impl Baseline {
     /// Reads and checks the baseline at `path`; an error names the file
     /// and the field.
     pub fn read(path: &Path) -> Result<Self, BatchError> {
-        let bad = |e: FieldError| BatchError::from(SceneError::new(path, e));
+        let bad = |error: FieldError| BatchError::File {
+            file: path.to_path_buf(),
+            error,
+        };
         let text = std::fs::read_to_string(path)
             .map_err(|e| bad(FieldError::new("", format!("cannot read: {e}"))))?;
         let baseline: Baseline = crate::scene::deserialize(&text).map_err(bad)?;

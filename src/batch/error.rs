@@ -5,7 +5,7 @@
 
 use crate::export::WriteError;
 use crate::record::RecordError;
-use crate::scene::SceneError;
+use crate::scene::{FieldError, SceneError};
 use crate::twin::RunError;
 use std::path::PathBuf;
 
@@ -18,6 +18,16 @@ pub enum BatchError {
     /// reach): bad input.
     #[error(transparent)]
     Input(#[from] SceneError),
+    /// A file a batch reads that is not a scene (a rows file, a shard's
+    /// result, a baseline) is unusable: bad input. Shown as a scene error
+    /// is, `file: field: reason`.
+    #[error("{}: {error}", file.display())]
+    File {
+        /// The file as the caller named it.
+        file: PathBuf,
+        /// The field at fault (empty for the whole file), and why.
+        error: FieldError,
+    },
     /// A batch setting the caller gave is unusable: bad input. Shown as
     /// `setting: message`, so that the one line names what to fix, as a
     /// scene error names its field (the command line shows the flag).
@@ -98,13 +108,13 @@ impl From<RunError> for BatchError {
 }
 
 impl BatchError {
-    /// A bad input file: `field` of `file` (empty: the whole file) is
-    /// wrong, as `message` says.
-    pub fn input(file: &std::path::Path, field: &str, message: impl Into<String>) -> Self {
-        BatchError::Input(SceneError::new(
-            file,
-            crate::scene::FieldError::new(field, message),
-        ))
+    /// An unusable file that is not a scene: `field` of `file` (empty:
+    /// the whole file) is wrong, as `message` says.
+    pub fn file(file: &std::path::Path, field: &str, message: impl Into<String>) -> Self {
+        BatchError::File {
+            file: file.to_path_buf(),
+            error: FieldError::new(field, message),
+        }
     }
 
     /// A bad value of `setting`.
@@ -122,6 +132,7 @@ impl BatchError {
         matches!(
             self,
             BatchError::Input(_)
+                | BatchError::File { .. }
                 | BatchError::Setting { .. }
                 | BatchError::Crowded(_)
                 | BatchError::Merge(_)

@@ -183,9 +183,9 @@ pub(crate) fn read(path: &Path) -> Result<Reading, BatchError> {
     let file = match File::open(path) {
         Ok(file) => file,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Reading::Missing),
-        Err(e) => return Err(BatchError::input(path, "", format!("cannot read: {e}"))),
+        Err(e) => return Err(BatchError::file(path, "", format!("cannot read: {e}"))),
     };
-    let unreadable = |e: std::io::Error| BatchError::input(path, "", format!("cannot read: {e}"));
+    let unreadable = |e: std::io::Error| BatchError::file(path, "", format!("cannot read: {e}"));
     let mut reader = BufReader::new(file);
     let mut line = Vec::new();
     reader.read_until(b'\n', &mut line).map_err(unreadable)?;
@@ -218,7 +218,7 @@ pub(crate) fn read(path: &Path) -> Result<Reading, BatchError> {
             // Only the last line lacks its newline.
             None if !line.ends_with(b"\n") => dropped_partial = true,
             None => {
-                return Err(BatchError::input(
+                return Err(BatchError::file(
                     path,
                     &format!("line {number}"),
                     "is not a run's row: the file is damaged (remove it to start over)",
@@ -278,7 +278,7 @@ impl Journal {
             return Err(refused(path, &field, Refusal::OtherSweep { ours, theirs }));
         }
         if let Some(row) = rows.iter().find(|r| !owns(r.layout, &r.planner)) {
-            return Err(BatchError::input(
+            return Err(BatchError::file(
                 path,
                 "rows",
                 format!(
@@ -288,7 +288,7 @@ impl Journal {
             ));
         }
         // Cut the half-written line, so that the next row starts a line.
-        let cut = |e: std::io::Error| BatchError::input(path, "", format!("cannot write: {e}"));
+        let cut = |e: std::io::Error| BatchError::file(path, "", format!("cannot write: {e}"));
         std::fs::OpenOptions::new()
             .write(true)
             .open(path)

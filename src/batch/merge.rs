@@ -40,7 +40,7 @@ pub fn read(path: &Path) -> Result<SweepResult, BatchError> {
 
 fn read_text(path: &Path) -> Result<String, BatchError> {
     std::fs::read_to_string(path)
-        .map_err(|e| BatchError::input(path, "", format!("cannot read: {e}")))
+        .map_err(|e| BatchError::file(path, "", format!("cannot read: {e}")))
 }
 
 fn parse_result(path: &Path, text: &str) -> Result<SweepResult, BatchError> {
@@ -179,7 +179,7 @@ pub fn merge_selected(
             let json = |s| serde_json::to_value(s).unwrap_or_default();
             let (field, mine, theirs) =
                 json_difference("sweep", &json(&part.sweep), &json(&spec)).unwrap_or_default();
-            return Err(BatchError::input(
+            return Err(BatchError::file(
                 path,
                 &field,
                 format!(
@@ -190,7 +190,7 @@ pub fn merge_selected(
         }
         let shard = part.shard.unwrap_or(super::shard::Shard::WHOLE);
         if shard.count != count {
-            return Err(BatchError::input(
+            return Err(BatchError::file(
                 path,
                 "shard",
                 format!(
@@ -200,7 +200,7 @@ pub fn merge_selected(
             ));
         }
         if let Some(other) = seen.insert(shard.index, path) {
-            return Err(BatchError::input(
+            return Err(BatchError::file(
                 path,
                 "shard",
                 format!(
@@ -210,7 +210,7 @@ pub fn merge_selected(
             ));
         }
         if let Some(row) = part.rows.iter().find(|r| !shard.owns(r.layout)) {
-            return Err(BatchError::input(
+            return Err(BatchError::file(
                 path,
                 "rows",
                 format!("layout {} does not belong to shard {shard}", row.layout),
@@ -257,7 +257,7 @@ pub fn merge_selected(
     for (path, part, _) in &parts {
         for r in &part.rows {
             if let Some(other) = runs.insert((r.layout, r.planner.clone()), path) {
-                return Err(BatchError::input(
+                return Err(BatchError::file(
                     path,
                     "rows",
                     format!(
