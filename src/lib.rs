@@ -35,6 +35,12 @@ macro_rules! with_setters {
     };
 }
 
+// The code of `docs/custom_planners.md` compiles against the API it
+// describes: `cargo test --doc` builds each of its blocks.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/custom_planners.md")]
+mod custom_planners_md {}
+
 pub mod batch;
 pub mod build;
 pub mod convert;

@@ -1,5 +1,6 @@
-//! Regression baselines for `armtwin check`: `--save-baseline FILE` keeps
-//! each scene's numbers, `--baseline FILE` compares a later run with them.
+//! Regression baselines for a check: [`Baseline::of`] keeps each scene's
+//! numbers ([`Baseline::to_toml`] writes them), [`Baseline::compare`]
+//! compares a later check with them.
 //!
 //! A scene's `[expect]` table states bounds a human chose; a baseline
 //! states what the code did last time, so that any drift shows, not only
