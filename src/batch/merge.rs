@@ -12,8 +12,9 @@
 //! planner) run exactly once.
 
 use super::journal::{self, Reading};
-use super::result::{RunKey, SweepResult, json_difference};
+use super::result::{SweepResult, json_difference};
 use super::shard::Shard;
+use super::stats::RunKey;
 use super::stats::RunRow;
 use crate::batch::{BatchError, Refusal};
 use std::collections::{BTreeMap, BTreeSet};

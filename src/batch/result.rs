@@ -5,7 +5,7 @@
 
 use super::generate;
 use super::shard::Shard;
-use super::stats::{self, PlannerStats, RunRow};
+use super::stats::{self, PlannerStats, RunKey, RunRow};
 use crate::planning::PlannerId;
 use crate::scene::SensorModel;
 use serde::{Deserialize, Serialize};
@@ -107,15 +107,6 @@ pub struct SweepResult {
     /// unfinished shard did not hold them (absent when none are missing).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub missing_runs: Vec<RunKey>,
-}
-
-/// One run of a sweep: a layout with a planner.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct RunKey {
-    /// The layout's index in the sweep.
-    pub layout: usize,
-    /// The planner.
-    pub planner: PlannerId,
 }
 
 impl SweepResult {

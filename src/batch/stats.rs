@@ -14,6 +14,15 @@ use crate::report::RunOutcome;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// One run of a sweep: a layout with a planner.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct RunKey {
+    /// The layout's index in the sweep.
+    pub layout: usize,
+    /// The planner.
+    pub planner: PlannerId,
+}
+
 /// One run of a sweep: a layout against a planner.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRow {
@@ -203,8 +212,8 @@ fn distribution_f64(mut v: Vec<f64>) -> Option<Distribution<f64>> {
 impl RunRow {
     /// Which run of the sweep this row is.
     #[must_use]
-    pub fn key(&self) -> super::result::RunKey {
-        super::result::RunKey {
+    pub fn key(&self) -> RunKey {
+        RunKey {
             layout: self.layout,
             planner: self.planner.clone(),
         }

@@ -1,14 +1,12 @@
-//! `check --record` and `--record-failures`: the folder made up front,
-//! one recording path per scene, and a failed scene run again to record
-//! it.
+//! `check --record` and `--record-failures`: the folder made up front and
+//! one recording path per scene.
 
-use super::run::{Shared, check_one};
-use super::{Record, SceneOutcome, Verdict};
+use super::Record;
 use crate::batch::{BatchError, Setting};
 use crate::planning::PlannerChoice;
 use crate::scene::{LoadedScene, SceneError};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Makes the folder `record` names, if any, before any run.
 pub(super) fn create_folder(record: &Record) -> Result<(), BatchError> {
@@ -17,40 +15,6 @@ pub(super) fn create_folder(record: &Record) -> Result<(), BatchError> {
         Record::Failures(dir) => crate::batch::create_folder(Setting::RecordFailures, dir),
         _ => Ok(()),
     }
-}
-
-/// Whether a scene's run is one `--record-failures` keeps: it did not
-/// place the body, collided, or broke an expectation.
-pub(super) fn failed(outcome: &SceneOutcome) -> bool {
-    outcome.verdict == Verdict::Fail
-        || outcome
-            .report
-            .as_ref()
-            .is_some_and(|r| !r.reached || r.collisions > 0)
-}
-
-/// Runs the scene of `first` again, recording into `path`. Runs are
-/// deterministic, so this is the same run; a difference is reported as
-/// the bug it is.
-pub(super) fn record_again(
-    file: &Path,
-    loaded: &Result<LoadedScene, SceneError>,
-    first: SceneOutcome,
-    path: PathBuf,
-    how: &Shared<'_>,
-) -> SceneOutcome {
-    let mut again = check_one(file, loaded, Some(path), how);
-    let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
-    if again.verdict != first.verdict || steps(&again) != steps(&first) {
-        again.verdict = Verdict::Fail;
-        again.reasons.push(format!(
-            "the recorded run differs from the first ({:?} against {:?}): a determinism bug, please report it",
-            steps(&again),
-            steps(&first)
-        ));
-    }
-    again.wall_time_s += first.wall_time_s;
-    again
 }
 
 /// One recording path per scene (none for unreadable scenes or when not

@@ -3,7 +3,6 @@
 //! the caller's progress.
 
 use super::judge::{Attempt, judge};
-use super::recording::{failed, record_again};
 use super::{Record, SceneOutcome, Verdict};
 use crate::batch::BatchError;
 use crate::batch::human_duration;
@@ -133,4 +132,38 @@ fn attempt(loaded: &LoadedScene, recording: Option<PathBuf>, how: &Shared<'_>) -
             }
         },
     }
+}
+
+/// Whether a scene's run is one `--record-failures` keeps: it did not
+/// place the body, collided, or broke an expectation.
+fn failed(outcome: &SceneOutcome) -> bool {
+    outcome.verdict == Verdict::Fail
+        || outcome
+            .report
+            .as_ref()
+            .is_some_and(|r| !r.reached || r.collisions > 0)
+}
+
+/// Runs the scene of `first` again, recording into `path`. Runs are
+/// deterministic, so this is the same run; a difference is reported as
+/// the bug it is.
+fn record_again(
+    file: &Path,
+    loaded: &Result<LoadedScene, SceneError>,
+    first: SceneOutcome,
+    path: PathBuf,
+    how: &Shared<'_>,
+) -> SceneOutcome {
+    let mut again = check_one(file, loaded, Some(path), how);
+    let steps = |o: &SceneOutcome| o.report.as_ref().map(|r| (r.outcome, r.steps));
+    if again.verdict != first.verdict || steps(&again) != steps(&first) {
+        again.verdict = Verdict::Fail;
+        again.reasons.push(format!(
+            "the recorded run differs from the first ({:?} against {:?}): a determinism bug, please report it",
+            steps(&again),
+            steps(&first)
+        ));
+    }
+    again.wall_time_s += first.wall_time_s;
+    again
 }

@@ -25,8 +25,9 @@ mod varied;
 use super::generate::LayoutFamily;
 use super::human_duration;
 use super::progress::Progress;
-pub use super::result::{MeshSpec, RunKey, SweepResult, SweepSpec};
+pub use super::result::{MeshSpec, SweepResult, SweepSpec};
 use super::shard::Shard;
+pub use super::stats::RunKey;
 use super::thread_pool;
 use super::vary::VaryRange;
 use crate::batch::BatchError;
@@ -160,7 +161,8 @@ pub fn sweep(
     shard: Shard,
     progress: &dyn Progress,
 ) -> Result<SweepResult, BatchError> {
-    let setup = Setup::load(args)?;
+    let mut setup = Setup::load(args)?;
+    setup.varies = varied::resolve(&setup)?;
     let layouts = setup.layouts(shard)?;
     record::create_folders(args)?;
     let spec = setup.spec();

@@ -3,7 +3,7 @@
 //! and the sweep's spec written down, so that a sweep that cannot run is
 //! one error before any run.
 
-use super::{SweepOptions, SweepSpec, fingerprint, varied};
+use super::{SweepOptions, SweepSpec, fingerprint};
 use crate::batch::generate::{self, Site};
 use crate::batch::result::MeshSpec;
 use crate::batch::shard::Shard;
@@ -54,7 +54,7 @@ impl<'a> Setup<'a> {
         } else {
             dedup(&args.planners)
         };
-        let mut setup = Self {
+        let setup = Self {
             args,
             scene_fingerprint: fingerprint(&bytes),
             ids: planners.iter().map(PlannerChoice::id).collect(),
@@ -75,7 +75,6 @@ impl<'a> Setup<'a> {
                 &setup.options_for(planner, &[]),
             )?;
         }
-        setup.varies = varied::resolve(&setup)?;
         Ok(setup)
     }
 

@@ -3,7 +3,6 @@
 //! holding still, the grasp; and what each physics step measures and
 //! records.
 
-use super::replan::Hold;
 use super::{Descent, Executor, NO_STEP_OFF, Stop, VERTICAL_STEP, record_every};
 use crate::kinematics::{Arm, Joints};
 use crate::planning::{CollisionOracle, Goal, Lattice, Load, Planner, StateId, TableRule};
@@ -373,4 +372,20 @@ pub(super) fn vertical_points(arm: &Arm, from: Joints, to: Point3<f64>) -> Optio
         prev = next;
     }
     Some(points)
+}
+
+/// A motion's holding so far: how long it held, and whether it holds now.
+#[derive(Debug, Default)]
+pub(super) struct Hold {
+    /// Simulated seconds held in all.
+    pub(super) total: f64,
+    /// Whether the arm holds now.
+    pub(super) holding: bool,
+}
+
+impl Hold {
+    /// The arm moves again: a later hold is a new one.
+    pub(super) fn moving(&mut self) {
+        self.holding = false;
+    }
 }

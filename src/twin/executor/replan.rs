@@ -1,7 +1,7 @@
 //! The replanning loop: plan, follow, sense, replan until the goal is
 //! reached or no path is left, and the words for why none is.
 
-use super::motion::{snap_all, vertical_points};
+use super::motion::{Hold, snap_all, vertical_points};
 use super::{Descent, Executor, HOLD_STEP, NO_STEP_OFF, Stop};
 
 use crate::kinematics::Joints;
@@ -505,20 +505,6 @@ impl Executor<'_> {
         planner.contact(&mut self.cell.oracle, path[i + 1], &changed);
         self.stats.update_time += t.elapsed().as_secs_f64();
         true
-    }
-}
-
-/// A motion's holding so far: how long it held, and whether it holds now.
-#[derive(Debug, Default)]
-pub(super) struct Hold {
-    total: f64,
-    holding: bool,
-}
-
-impl Hold {
-    /// The arm moves again: a later hold is a new one.
-    pub(super) fn moving(&mut self) {
-        self.holding = false;
     }
 }
 
