@@ -51,13 +51,12 @@ impl Vote {
             votes: [0; BINS],
             yaws: Vec::new(),
         };
+        let index = (near.len() > SCAN_UP_TO).then(|| Grid::of(near));
         for a in points {
-            // Points stacked (along a vertical edge) say nothing of the yaw.
-            let nearest = near
-                .iter()
-                .map(|b| (b.x - a.x, b.y - a.y))
-                .filter(|(dx, dy)| dx * dx + dy * dy >= 1e-6)
-                .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)));
+            let nearest = match &index {
+                Some(grid) => grid.nearest(*a, near),
+                None => nearest_by_scan(*a, near),
+            };
             if let Some((dx, dy)) = nearest {
                 let yaw = dy.atan2(dx).rem_euclid(std::f32::consts::FRAC_PI_2);
                 vote.votes[bin(yaw)] = vote.votes[bin(yaw)].saturating_add(1);
@@ -84,6 +83,108 @@ impl Vote {
                     .find(|&y| around(k).contains(&bin(y)))
             })
             .unwrap_or(0.0)
+    }
+}
+
+/// Up to this many neighbours a scan is quicker than the grid.
+const SCAN_UP_TO: usize = 48;
+
+/// Offsets within this (squared, m²: 1 mm) are points stacked, along a
+/// vertical edge, which say nothing of the yaw.
+const STACKED: f32 = 1e-6;
+
+/// The offset, seen from above, from `a` to its nearest neighbour among
+/// `near` that is not stacked on it; the first of `near` among equals.
+fn nearest_by_scan(a: Vector, near: &[Vector]) -> Option<(f32, f32)> {
+    near.iter()
+        .map(|b| (b.x - a.x, b.y - a.y))
+        .filter(|(dx, dy)| dx * dx + dy * dy >= STACKED)
+        .min_by(|p, q| (p.0 * p.0 + p.1 * p.1).total_cmp(&(q.0 * q.0 + q.1 * q.1)))
+}
+
+/// Edge of a [`Grid`] cell, m: about the spacing of a perfect sensor's
+/// samples, so that a ring or two of cells holds a point's neighbours.
+const GRID_CELL: f32 = 0.005;
+
+/// The points of `near` binned by where they stand seen from above, so
+/// that a point's nearest neighbour is found among the cells around it.
+/// Finds what [`nearest_by_scan`] finds, to the bit: the same offsets,
+/// computed the same way, and the same one among equals.
+struct Grid {
+    cells: rustc_hash::FxHashMap<(i32, i32), Vec<u32>>,
+    lo: (i32, i32),
+    hi: (i32, i32),
+}
+
+impl Grid {
+    fn key(p: Vector) -> (i32, i32) {
+        (
+            (p.x / GRID_CELL).floor() as i32,
+            (p.y / GRID_CELL).floor() as i32,
+        )
+    }
+
+    fn of(near: &[Vector]) -> Self {
+        let mut cells: rustc_hash::FxHashMap<(i32, i32), Vec<u32>> = Default::default();
+        let (mut lo, mut hi) = ((i32::MAX, i32::MAX), (i32::MIN, i32::MIN));
+        for (i, &b) in near.iter().enumerate() {
+            let k = Self::key(b);
+            lo = (lo.0.min(k.0), lo.1.min(k.1));
+            hi = (hi.0.max(k.0), hi.1.max(k.1));
+            cells.entry(k).or_default().push(i as u32);
+        }
+        Self { cells, lo, hi }
+    }
+
+    fn nearest(&self, a: Vector, near: &[Vector]) -> Option<(f32, f32)> {
+        let (ci, cj) = Self::key(a);
+        // Rings of cells around `a`'s, out to the farthest cell held.
+        let last = [
+            ci - self.lo.0,
+            self.hi.0 - ci,
+            cj - self.lo.1,
+            self.hi.1 - cj,
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0)
+        .max(0);
+        // The best so far: its squared distance, its index, its offset.
+        let mut best: Option<(f32, u32, (f32, f32))> = None;
+        for r in 0..=last {
+            for di in -r..=r {
+                for dj in -r..=r {
+                    if di.abs() != r && dj.abs() != r {
+                        continue;
+                    }
+                    let Some(list) = self.cells.get(&(ci + di, cj + dj)) else {
+                        continue;
+                    };
+                    for &i in list {
+                        let b = near[i as usize];
+                        let (dx, dy) = (b.x - a.x, b.y - a.y);
+                        let d2 = dx * dx + dy * dy;
+                        if d2 < STACKED {
+                            continue;
+                        }
+                        let better = best.is_none_or(|(bd, bi, _)| {
+                            d2.total_cmp(&bd).then(i.cmp(&bi)) == std::cmp::Ordering::Less
+                        });
+                        if better {
+                            best = Some((d2, i, (dx, dy)));
+                        }
+                    }
+                }
+            }
+            // Every point beyond ring `r` is at least `r` cells away; a
+            // micrometre spares the bound the rounding of the offsets.
+            if let Some((bd, _, _)) = best
+                && bd.sqrt() < r as f32 * GRID_CELL - 1e-6
+            {
+                break;
+            }
+        }
+        best.map(|(_, _, offset)| offset)
     }
 }
 
@@ -288,6 +389,43 @@ pub fn covers(outer: &Solid, inner: &Solid) -> bool {
 mod tests {
     use super::*;
     use crate::rng::Rng;
+
+    /// The grid finds each point's nearest neighbour as the scan does, to
+    /// the bit and among equals: grid points of turned boxes (many equal
+    /// distances), noisy points, stacked points and lone ones.
+    #[test]
+    fn the_grid_finds_the_neighbour_the_scan_finds() {
+        let mut rng = Rng::new(35);
+        for case in 0..300 {
+            let n = 1 + (rng.next_f64() * 300.0) as usize;
+            let yaw = rng.uniform(-3.2, 3.2) as f32;
+            let noise = [0.0, 0.0005, 0.004][case % 3];
+            let (s, c) = yaw.sin_cos();
+            let near: Vec<Vector> = (0..n)
+                .map(|_| {
+                    let (u, v) = (
+                        (rng.next_f64() * 8.0).floor() * 0.005,
+                        (rng.next_f64() * 8.0).floor() * 0.005,
+                    );
+                    let (u, v) = (u as f32, v as f32);
+                    Vector::new(
+                        c * u - s * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
+                        s * u + c * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
+                        rng.uniform(0.0, 0.02) as f32,
+                    )
+                })
+                .collect();
+            let grid = Grid::of(&near);
+            for &a in &near {
+                let bits = |o: Option<(f32, f32)>| o.map(|(x, y)| (x.to_bits(), y.to_bits()));
+                assert_eq!(
+                    bits(grid.nearest(a, &near)),
+                    bits(nearest_by_scan(a, &near)),
+                    "case {case}"
+                );
+            }
+        }
+    }
 
     /// Scoring only the voted bins picks the yaw scoring every bin does,
     /// ties and the wrap at a quarter turn included: grid points of turned
