@@ -51,7 +51,7 @@ impl Vote {
             votes: [0; BINS],
             yaws: Vec::new(),
         };
-        let index = (near.len() > SCAN_UP_TO).then(|| Grid::of(near));
+        let index = (near.len() > SCAN_UP_TO).then(|| Grid::of(near)).flatten();
         for a in points {
             let nearest = match &index {
                 Some(grid) => grid.nearest(*a, near),
@@ -111,10 +111,18 @@ const GRID_CELL: f32 = 0.005;
 /// Finds what [`nearest_by_scan`] finds, to the bit: the same offsets,
 /// computed the same way, and the same one among equals.
 struct Grid {
-    cells: rustc_hash::FxHashMap<(i32, i32), Vec<u32>>,
+    /// The lowest cell's key, and how many cells the grid spans each way.
     lo: (i32, i32),
-    hi: (i32, i32),
+    size: (i32, i32),
+    /// Cell `k`'s points are `order[start[k]..start[k + 1]]` (cells row by
+    /// row along x), each cell's in the order of `near`.
+    start: Vec<u32>,
+    order: Vec<u32>,
 }
+
+/// Most cells a grid spans: points spread wider than this (metres of
+/// noise) are scanned instead.
+const MAX_GRID_CELLS: i64 = 1 << 14;
 
 impl Grid {
     fn key(p: Vector) -> (i32, i32) {
@@ -124,43 +132,75 @@ impl Grid {
         )
     }
 
-    fn of(near: &[Vector]) -> Self {
-        let mut cells: rustc_hash::FxHashMap<(i32, i32), Vec<u32>> = Default::default();
+    /// The grid of `near`, or `None` where it would span too many cells.
+    fn of(near: &[Vector]) -> Option<Self> {
+        let keys: Vec<(i32, i32)> = near.iter().map(|&b| Self::key(b)).collect();
         let (mut lo, mut hi) = ((i32::MAX, i32::MAX), (i32::MIN, i32::MIN));
-        for (i, &b) in near.iter().enumerate() {
-            let k = Self::key(b);
+        for &k in &keys {
             lo = (lo.0.min(k.0), lo.1.min(k.1));
             hi = (hi.0.max(k.0), hi.1.max(k.1));
-            cells.entry(k).or_default().push(i as u32);
         }
-        Self { cells, lo, hi }
+        let size = (
+            i64::from(hi.0) - i64::from(lo.0) + 1,
+            i64::from(hi.1) - i64::from(lo.1) + 1,
+        );
+        if keys.is_empty() || size.0 * size.1 > MAX_GRID_CELLS {
+            return None;
+        }
+        let size = (size.0 as i32, size.1 as i32);
+        let slot = |k: (i32, i32)| ((k.1 - lo.1) * size.0 + (k.0 - lo.0)) as usize;
+        let cells = (size.0 * size.1) as usize;
+        let mut start = vec![0u32; cells + 1];
+        for &k in &keys {
+            start[slot(k) + 1] += 1;
+        }
+        for c in 0..cells {
+            start[c + 1] += start[c];
+        }
+        let mut fill = start.clone();
+        let mut order = vec![0u32; keys.len()];
+        for (i, &k) in keys.iter().enumerate() {
+            let c = slot(k);
+            order[fill[c] as usize] = i as u32;
+            fill[c] += 1;
+        }
+        Some(Self {
+            lo,
+            size,
+            start,
+            order,
+        })
+    }
+
+    /// Cell `(i, j)`'s points, none outside the grid.
+    fn cell(&self, i: i32, j: i32) -> &[u32] {
+        let (x, y) = (i - self.lo.0, j - self.lo.1);
+        if x < 0 || y < 0 || x >= self.size.0 || y >= self.size.1 {
+            return &[];
+        }
+        let c = (y * self.size.0 + x) as usize;
+        &self.order[self.start[c] as usize..self.start[c + 1] as usize]
     }
 
     fn nearest(&self, a: Vector, near: &[Vector]) -> Option<(f32, f32)> {
         let (ci, cj) = Self::key(a);
         // Rings of cells around `a`'s, out to the farthest cell held.
-        let last = [
-            ci - self.lo.0,
-            self.hi.0 - ci,
-            cj - self.lo.1,
-            self.hi.1 - cj,
-        ]
-        .into_iter()
-        .max()
-        .unwrap_or(0)
-        .max(0);
+        let hi = (self.lo.0 + self.size.0 - 1, self.lo.1 + self.size.1 - 1);
+        let last = [ci - self.lo.0, hi.0 - ci, cj - self.lo.1, hi.1 - cj]
+            .into_iter()
+            .max()
+            .unwrap_or(0)
+            .max(0);
         // The best so far: its squared distance, its index, its offset.
         let mut best: Option<(f32, u32, (f32, f32))> = None;
         for r in 0..=last {
             for di in -r..=r {
-                for dj in -r..=r {
-                    if di.abs() != r && dj.abs() != r {
-                        continue;
-                    }
-                    let Some(list) = self.cells.get(&(ci + di, cj + dj)) else {
-                        continue;
-                    };
-                    for &i in list {
+                // The ring's cells only: its edges, or the whole row at
+                // its top and bottom.
+                let step = if di.abs() == r { 1 } else { (2 * r).max(1) };
+                let mut dj = -r;
+                while dj <= r {
+                    for &i in self.cell(ci + di, cj + dj) {
                         let b = near[i as usize];
                         let (dx, dy) = (b.x - a.x, b.y - a.y);
                         let d2 = dx * dx + dy * dy;
@@ -174,6 +214,7 @@ impl Grid {
                             best = Some((d2, i, (dx, dy)));
                         }
                     }
+                    dj += step;
                 }
             }
             // Every point beyond ring `r` is at least `r` cells away; a
@@ -415,7 +456,7 @@ mod tests {
                     )
                 })
                 .collect();
-            let grid = Grid::of(&near);
+            let grid = Grid::of(&near).expect("points within 4 cm");
             for &a in &near {
                 let bits = |o: Option<(f32, f32)>| o.map(|(x, y)| (x.to_bits(), y.to_bits()));
                 assert_eq!(
