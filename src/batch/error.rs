@@ -251,7 +251,7 @@ impl Refusal {
 }
 
 /// A setting of a batch job ([`crate::batch::sweep::SweepOptions`],
-/// [`crate::batch::check`], [`crate::batch::generate::Shape`]) that an
+/// [`crate::batch::check`], [`crate::batch::generate::LayoutFamily`]) that an
 /// error can name. Shown as the option's own name (`layouts`); the command
 /// line names its flag instead.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

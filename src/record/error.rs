@@ -5,6 +5,7 @@ use std::path::PathBuf;
 /// Why a recording file could not be opened. The message names the path,
 /// so that it can be shown to the user as it is.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RecordError {
     /// The folder the file goes in could not be created.
     #[error("{}: cannot create the folder: {source}", dir.display())]

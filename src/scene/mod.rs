@@ -20,15 +20,6 @@ pub use model::{
     Waypoint,
 };
 
-/// The old name of [`SensorSettings`].
-#[deprecated(note = "renamed SensorSettings: `twin::Sensor` is the sensor itself")]
-pub type Sensor = SensorSettings;
-/// The old name of [`OccupancyMapSettings`].
-#[deprecated(note = "renamed OccupancyMapSettings: `twin::occupancy::OccupancyMap` is the map")]
-pub type OccupancyMap = OccupancyMapSettings;
-/// The old name of [`PlannerSettings`].
-#[deprecated(note = "renamed PlannerSettings: `planning::Planner` is the planner trait")]
-pub type Planner = PlannerSettings;
 pub use shape::{MeshRef, SHAPE_NAMES, Shape};
 pub use validate::{
     MAX_LATTICE_STATES, MAX_OBSTACLES, MAX_SENSOR_SAMPLES, imperfections_fit, layout_for,

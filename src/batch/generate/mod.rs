@@ -36,10 +36,6 @@ const TRIES_PER_MOVER: usize = 1_000;
 /// Layouts drawn per seed before `gen` gives up on its moving boxes.
 const LAYOUTS_PER_SEED: usize = 100;
 
-/// The old name of [`LayoutFamily`].
-#[deprecated(note = "renamed LayoutFamily: `scene::Shape` is an obstacle's shape")]
-pub type Shape = LayoutFamily;
-
 /// The built-in site: the shipped seed scene as compiled in.
 #[must_use]
 pub fn default_scene() -> LoadedScene {
