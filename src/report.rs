@@ -448,6 +448,16 @@ pub struct RunReport {
     pub hold_time_s: f64,
     /// Largest distance between the planned and the physical gripper.
     pub max_tracking_error_m: f64,
+    /// The least distance, over the run's physics steps, between the arm
+    /// or the carried body and an obstacle that moves; absent when no
+    /// obstacle moves, so that a static scene reports what it always did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_separation_m: Option<f64>,
+    /// Simulated time with an obstacle that moves within the planner's
+    /// margin of the arm or the carried body, seconds; absent with
+    /// `min_separation_m`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub under_margin_s: Option<f64>,
     /// Clearances the collision oracle computed at lattice states.
     pub oracle_state_queries: u64,
     /// Clearances it computed mid-edge, to prove sweeps.
@@ -615,6 +625,14 @@ impl fmt::Display for RunReport {
             self.collisions,
             self.max_tracking_error_m * 1e3
         )?;
+        if let (Some(d), Some(t)) = (self.min_separation_m, self.under_margin_s) {
+            writeln!(
+                f,
+                "  closest a moving obstacle came: {:.1} mm, {:.2} s within the margin",
+                d * 1e3,
+                t
+            )?;
+        }
         if self.holds > 0 || self.struck > 0 {
             writeln!(
                 f,

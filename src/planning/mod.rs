@@ -40,6 +40,7 @@ pub use mpaa::Mpaa;
 pub use oracle::{Blocker, CollisionOracle, EdgeChange, OracleStats};
 pub use seed_rule::SeedRule;
 pub use solids::{MeshSolid, Solid, SolidSet, SolidShape, TableRule};
+pub(crate) use solids::{aabb_gap, box_box_distance};
 pub use verify::{Connectivity, connectivity};
 
 use crate::scene::PlannerKind;

@@ -485,6 +485,65 @@ impl TwinWorld {
     pub fn collisions(&self) -> &[Collision] {
         &self.collisions
     }
+
+    /// The least distance now between the arm (its links and column, and
+    /// the body while it is carried) and an obstacle that moves and is
+    /// present, metres; `None` when no such obstacle is present. Only
+    /// pairs whose bounding boxes come within `within` are measured: the
+    /// answer is exact below `within`, and infinite when nothing is.
+    pub fn moving_separation(&self, within: f64) -> Option<f64> {
+        let carried = self.grasp.is_some();
+        let ours: Vec<&Collider> = self
+            .world
+            .colliders
+            .iter()
+            .map(|(_, c)| c)
+            .filter(|c| {
+                let g = c.collision_groups().memberships;
+                g.intersects(LINK | COLUMN) || (carried && g.contains(BODY))
+            })
+            .collect();
+        let mut present = false;
+        let mut least = f64::INFINITY;
+        for m in &self.moving {
+            let Some(theirs) = self.world.colliders.get(m.collider) else {
+                continue;
+            };
+            if !theirs.is_enabled() {
+                continue;
+            }
+            present = true;
+            let their_box = theirs.compute_aabb();
+            for c in &ours {
+                let bound = least.min(within) as f32;
+                if crate::planning::aabb_gap(&c.compute_aabb(), &their_box) >= bound {
+                    continue;
+                }
+                if let Some(d) = shape_distance(c, theirs) {
+                    least = least.min(f64::from(d));
+                }
+            }
+        }
+        present.then_some(least)
+    }
+}
+
+/// The distance between two colliders' shapes: exact for two boxes (the
+/// planner's own box distance, since parry's can overstate it), parry's
+/// for any other pair; `None` for a pair parry cannot measure (left to the
+/// contacts, which count it if it touches).
+fn shape_distance(a: &Collider, b: &Collider) -> Option<f32> {
+    if let (Some(ca), Some(cb)) = (a.shape().as_cuboid(), b.shape().as_cuboid()) {
+        return Some(crate::planning::box_box_distance(
+            ca.half_extents,
+            a.position(),
+            cb.half_extents,
+            b.position(),
+        ));
+    }
+    parry3d::query::distance(a.position(), a.shape(), b.position(), b.shape())
+        .ok()
+        .map(|d| d.distance)
 }
 
 /// The smallest separation among a pair's contact points (infinite when it

@@ -429,6 +429,44 @@ fn a_box_running_into_the_held_arm_is_struck_not_a_collision() {
         "{:?}",
         r.collision_log
     );
+    // A box that touched the arm came within nothing of it.
+    let d = r.min_separation_m.expect("a box moved");
+    assert!(d <= 1e-4, "struck, yet {d} m apart");
+    assert!(r.under_margin_s.unwrap() > 0.0);
+}
+
+/// A run reports how near the obstacles that move came to the arm (and
+/// the carried body): the least distance over its physics steps and the
+/// time within the margin. The crossing box passes the holding arm
+/// within the margin without touching it; a static scene reports neither
+/// field, as it always did.
+#[test]
+fn a_run_reports_how_near_a_moving_box_came() {
+    let loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
+    let margin = loaded.scene.planner.margin;
+    let r = run(&loaded, loaded.scene.obstacles.clone());
+    assert_eq!((r.collisions, r.struck), (0, 0), "{:?}", r.collision_log);
+    let d = r.min_separation_m.expect("the box moves");
+    assert!(d > 0.0 && d < margin, "{d} m");
+    let under = r.under_margin_s.expect("with the separation");
+    assert!(under > 0.0 && under < r.sim_time_s, "{under} s");
+    assert!(
+        r.to_string().contains("closest a moving obstacle came: "),
+        "{r}"
+    );
+    // Moved away for good before the run starts, it is never present.
+    let mut gone = loaded.scene.obstacles[0].clone();
+    gone.vanish = Some(0.0);
+    gone.appear = None;
+    let r = run(&loaded, vec![gone]);
+    assert_eq!(r.min_separation_m, None);
+
+    let seed = scene::load(Path::new("scenes/seed.toml")).unwrap();
+    let r = run(&seed, seed.scene.obstacles.clone());
+    assert_eq!((r.min_separation_m, r.under_margin_s), (None, None));
+    let json = serde_json::to_value(&r).unwrap();
+    assert!(json.get("min_separation_m").is_none(), "{json}");
+    assert!(json.get("under_margin_s").is_none(), "{json}");
 }
 
 /// `gen --moving` with a speed that is not one (negative, reversed, zero):

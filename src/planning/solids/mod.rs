@@ -20,7 +20,7 @@ mod distance;
 mod tests;
 
 use distance::distance;
-pub(crate) use distance::{aabb_gap, prism_distance, surface_distance};
+pub(crate) use distance::{aabb_gap, box_box_distance, prism_distance, surface_distance};
 
 /// What a solid is: a box (every voxel, patch and plate the sensor makes,
 /// and box obstacles), or an obstacle of another shape as the object

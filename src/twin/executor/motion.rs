@@ -241,12 +241,29 @@ impl Executor<'_> {
         self.stats.max_tracking = self.stats.max_tracking.max(error);
         self.stats.path_length += (gripper - self.stats.last_gripper).norm();
         self.stats.last_gripper = gripper;
+        self.separate();
         if self
             .stats
             .ticks
             .is_multiple_of(record_every(self.cell.world.rate_hz()))
         {
             self.record(false);
+        }
+    }
+
+    /// Measures how near the obstacles that move came to the arm at this
+    /// step: the run's least distance, and the time within the margin.
+    fn separate(&mut self) {
+        let margin = self.cell.oracle.margin();
+        let best = self.stats.min_separation.unwrap_or(f64::INFINITY);
+        // Pairs farther than both the least distance so far and the margin
+        // change neither.
+        let Some(d) = self.cell.world.moving_separation(best.max(margin)) else {
+            return;
+        };
+        self.stats.min_separation = Some(best.min(d));
+        if d < margin {
+            self.stats.under_margin += self.cell.world.dt();
         }
     }
 

@@ -31,6 +31,12 @@ pub(super) struct RunStats {
     pub holds: u64,
     /// The simulated time spans (start, end) the arm held still.
     pub held: Vec<(f64, f64)>,
+    /// The least distance from the arm (and the carried body) to an
+    /// obstacle that moves, over the physics steps a moving obstacle was
+    /// present at; `None` while none has been.
+    pub min_separation: Option<f64>,
+    /// Simulated time with a moving obstacle within the margin (s).
+    pub under_margin: f64,
 }
 
 impl RunStats {
@@ -48,6 +54,8 @@ impl RunStats {
             first_news_step: None,
             holds: 0,
             held: Vec::new(),
+            min_separation: None,
+            under_margin: 0.0,
         }
     }
 }
@@ -154,6 +162,8 @@ impl Executor<'_> {
                 .held
                 .iter()
                 .fold(0.0, |sum, (a, b)| sum + (b - a)),
+            min_separation_m: self.stats.min_separation,
+            under_margin_s: self.stats.min_separation.map(|_| self.stats.under_margin),
             placement_error_m: reached.then_some(placement),
             calibration_error_m: self.cell.calibration.error_m(),
             sim_time_s: self.cell.world.time(),
