@@ -492,39 +492,36 @@ impl TwinWorld {
     /// pairs whose bounding boxes come within `within` are measured: the
     /// answer is exact below `within`, and infinite when nothing is.
     pub fn moving_separation(&self, within: f64) -> Option<f64> {
-        let carried = self.grasp.is_some();
-        let ours: Vec<&Collider> = self
-            .world
-            .colliders
+        // Most scenes have nothing that moves: nothing to look at per step.
+        let theirs: Vec<(&Collider, Aabb)> = self
+            .moving
             .iter()
-            .map(|(_, c)| c)
-            .filter(|c| {
-                let g = c.collision_groups().memberships;
-                g.intersects(LINK | COLUMN) || (carried && g.contains(BODY))
-            })
+            .filter_map(|m| self.world.colliders.get(m.collider))
+            .filter(|c| c.is_enabled())
+            .map(|c| (c, c.compute_aabb()))
             .collect();
-        let mut present = false;
+        if theirs.is_empty() {
+            return None;
+        }
+        let carried = self.grasp.is_some();
+        let ours = self.world.colliders.iter().map(|(_, c)| c).filter(|c| {
+            let g = c.collision_groups().memberships;
+            g.intersects(LINK | COLUMN) || (carried && g.contains(BODY))
+        });
         let mut least = f64::INFINITY;
-        for m in &self.moving {
-            let Some(theirs) = self.world.colliders.get(m.collider) else {
-                continue;
-            };
-            if !theirs.is_enabled() {
-                continue;
-            }
-            present = true;
-            let their_box = theirs.compute_aabb();
-            for c in &ours {
+        for c in ours {
+            let our_box = c.compute_aabb();
+            for (t, their_box) in &theirs {
                 let bound = least.min(within) as f32;
-                if crate::planning::aabb_gap(&c.compute_aabb(), &their_box) >= bound {
+                if crate::planning::aabb_gap(&our_box, their_box) >= bound {
                     continue;
                 }
-                if let Some(d) = shape_distance(c, theirs) {
+                if let Some(d) = shape_distance(c, t) {
                     least = least.min(f64::from(d));
                 }
             }
         }
-        present.then_some(least)
+        Some(least)
     }
 }
 
