@@ -431,6 +431,19 @@ mod tests {
     use super::*;
     use crate::rng::Rng;
 
+    /// A point of a `cells` x `cells` grid `spacing` apart turned by `yaw`,
+    /// displaced by up to `noise` along x and y, at a height of 0-2 cm.
+    fn grid_point(rng: &mut Rng, yaw: f32, cells: f64, spacing: f64, noise: f64) -> Vector {
+        let (s, c) = yaw.sin_cos();
+        let u = ((rng.next_f64() * cells).floor() * spacing) as f32;
+        let v = ((rng.next_f64() * cells).floor() * spacing) as f32;
+        Vector::new(
+            c * u - s * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
+            s * u + c * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
+            rng.uniform(0.0, 0.02) as f32,
+        )
+    }
+
     /// The grid finds each point's nearest neighbour as the scan does, to
     /// the bit and among equals: grid points of turned boxes (many equal
     /// distances), noisy points, stacked points and lone ones.
@@ -441,20 +454,8 @@ mod tests {
             let n = 1 + (rng.next_f64() * 300.0) as usize;
             let yaw = rng.uniform(-3.2, 3.2) as f32;
             let noise = [0.0, 0.0005, 0.004][case % 3];
-            let (s, c) = yaw.sin_cos();
             let near: Vec<Vector> = (0..n)
-                .map(|_| {
-                    let (u, v) = (
-                        (rng.next_f64() * 8.0).floor() * 0.005,
-                        (rng.next_f64() * 8.0).floor() * 0.005,
-                    );
-                    let (u, v) = (u as f32, v as f32);
-                    Vector::new(
-                        c * u - s * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
-                        s * u + c * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
-                        rng.uniform(0.0, 0.02) as f32,
-                    )
-                })
+                .map(|_| grid_point(&mut rng, yaw, 8.0, 0.005, noise))
                 .collect();
             let grid = Grid::of(&near).expect("points within 4 cm");
             for &a in &near {
@@ -478,19 +479,7 @@ mod tests {
             let n = (rng.next_f64() * 12.0) as usize;
             let yaw = rng.uniform(-3.2, 3.2) as f32;
             let noise = if case % 2 == 0 { 0.0 } else { 0.004 };
-            let (s, c) = yaw.sin_cos();
-            let point = |rng: &mut Rng| {
-                let (u, v) = (
-                    (rng.next_f64() * 4.0).floor() * 0.01,
-                    (rng.next_f64() * 4.0).floor() * 0.01,
-                );
-                let (u, v) = (u as f32, v as f32);
-                Vector::new(
-                    c * u - s * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
-                    s * u + c * v + (rng.uniform(-1.0, 1.0) * noise) as f32,
-                    rng.uniform(0.0, 0.02) as f32,
-                )
-            };
+            let point = |rng: &mut Rng| grid_point(rng, yaw, 4.0, 0.01, noise);
             let points: Vec<Vector> = (0..n).map(|_| point(&mut rng)).collect();
             let mut near = points.clone();
             near.extend((0..n).map(|_| point(&mut rng)));
