@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 
 /// The column names, in order.
 /// New columns go last, so that readers by position keep working.
-pub const COLUMNS: [&str; 21] = [
+pub const COLUMNS: [&str; 25] = [
     "layout",
     "layout_seed",
     "planner",
@@ -31,6 +31,10 @@ pub const COLUMNS: [&str; 21] = [
     "expanded_states",
     "max_plan_expansions",
     "max_plan_motion",
+    "struck",
+    "holds",
+    "min_separation_m",
+    "under_margin_s",
 ];
 
 /// One run as a CSV line: [`RunRow`]'s fields in [`COLUMNS`]' order (a
@@ -60,6 +64,10 @@ pub struct CsvRow<'a> {
     expanded_states: u64,
     max_plan_expansions: u64,
     max_plan_motion: &'a str,
+    struck: u64,
+    holds: u64,
+    min_separation_m: Option<Decimal>,
+    under_margin_s: Option<Decimal>,
 }
 
 impl<'a> From<&'a RunRow> for CsvRow<'a> {
@@ -86,6 +94,10 @@ impl<'a> From<&'a RunRow> for CsvRow<'a> {
             expanded_states: r.expanded_states,
             max_plan_expansions: r.max_plan_expansions,
             max_plan_motion: r.max_plan_motion.as_deref().unwrap_or(""),
+            struck: r.struck,
+            holds: r.holds,
+            min_separation_m: r.min_separation_m.map(Decimal),
+            under_margin_s: r.under_margin_s.map(Decimal),
         }
     }
 }
@@ -175,6 +187,8 @@ mod tests {
             collisions: 0,
             struck: 0,
             holds: 0,
+            min_separation_m: None,
+            under_margin_s: None,
             discovered_obstacles: 0,
             obstacles: 2,
             path_length_m: 8.0,
@@ -195,9 +209,13 @@ mod tests {
         assert_eq!(lines[0], COLUMNS.join(","));
         assert_eq!(
             lines[1],
-            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0,0,"
+            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0,0,,0,0,,"
         );
-        assert!(lines[2].ends_with(",\"a, \"\"b\"\"\",0,0,"), "{}", lines[2]);
+        assert!(
+            lines[2].ends_with(",\"a, \"\"b\"\"\",0,0,,0,0,,"),
+            "{}",
+            lines[2]
+        );
         assert!(text.ends_with('\n') && !text.contains('\r'));
     }
 
@@ -217,7 +235,7 @@ mod tests {
                 COLUMNS.join(",")
             )
         );
-        assert!(text.ends_with("\",0,0,,0.25,2\n"), "{text}");
+        assert!(text.ends_with("\",0,0,,0,0,,,0.25,2\n"), "{text}");
     }
 
     #[test]

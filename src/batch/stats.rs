@@ -68,6 +68,14 @@ pub struct RunRow {
     /// Times the arm held still for a box that moves (absent when 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub holds: u64,
+    /// The least distance over the run between the arm (or the carried
+    /// body) and an obstacle that moves (absent when nothing moves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_separation_m: Option<f64>,
+    /// Simulated time with an obstacle that moves within the margin
+    /// (absent when nothing moves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub under_margin_s: Option<f64>,
     /// Hidden boxes the sensor saw any of.
     pub discovered_obstacles: u64,
     /// Boxes in the layout.
@@ -152,6 +160,18 @@ pub struct PlannerStats {
     /// Runs in which the arm held still at least once (absent when 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub runs_with_holds: usize,
+    /// The least `min_separation_m` of the runs in which something moves
+    /// (absent when nothing moves in any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_separation_m: Option<f64>,
+    /// Runs in which an obstacle that moves came within the margin
+    /// (absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub runs_under_margin: usize,
+    /// Time within the margin per run, over the runs in which something
+    /// moves (absent when nothing moves in any).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub under_margin_s: Option<Distribution<f64>>,
     /// Lattice moves per run.
     pub steps: Option<Distribution<u64>>,
     /// Replans per run.
@@ -252,6 +272,17 @@ pub fn planner_stats(rows: &[RunRow], planners: &[PlannerId]) -> Vec<PlannerStat
                 runs_with_collisions: runs.iter().filter(|r| r.collisions > 0).count(),
                 struck: runs.iter().map(|r| r.struck).sum(),
                 runs_with_holds: runs.iter().filter(|r| r.holds > 0).count(),
+                min_separation_m: runs
+                    .iter()
+                    .filter_map(|r| r.min_separation_m)
+                    .min_by(f64::total_cmp),
+                runs_under_margin: runs
+                    .iter()
+                    .filter(|r| r.under_margin_s.is_some_and(|t| t > 0.0))
+                    .count(),
+                under_margin_s: distribution_f64(
+                    runs.iter().filter_map(|r| r.under_margin_s).collect(),
+                ),
                 steps: of(|r| r.steps),
                 replans: of(|r| r.replans),
                 expansions: of(|r| r.expansions),

@@ -62,7 +62,8 @@ fn try_send(
     let eye_entity = paths::view_property(&view.blueprint_path(), EyeControls3D::name());
 
     let (staging, storage) = RecordingStreamBuilder::new(info.application_id().clone()).memory()?;
-    layout(world, scene.camera.model.is_some()).send(
+    let moving = obstacles.iter().any(Obstacle::is_moving);
+    layout(world, scene.camera.model.is_some(), moving).send(
         &staging,
         BlueprintActivation {
             make_active: true,
@@ -163,8 +164,9 @@ fn eye(scene: &Scene, obstacles: &[Obstacle]) -> (Position3D, Position3D) {
 }
 
 /// The 3D world (`world`) large on the left; the camera, the joint plots,
-/// tracking error and expansions, and the events on the right.
-fn layout(world: ContainerLike, has_camera_model: bool) -> Blueprint {
+/// tracking error and expansions (and, where something moves, the
+/// separation from it), and the events on the right.
+fn layout(world: ContainerLike, has_camera_model: bool, moving: bool) -> Blueprint {
     let camera = Spatial2DView::new("Camera").with_origin(if has_camera_model {
         paths::CAMERA
     } else {
@@ -174,10 +176,18 @@ fn layout(world: ContainerLike, has_camera_model: bool) -> Blueprint {
     let tracking = TimeSeriesView::new("Tracking error (mm)").with_origin(paths::TRACKING_ERROR);
     let expansions = TimeSeriesView::new("Expansions per plan").with_origin(paths::EXPANSIONS);
     let events = TextLogView::new("Events").with_origin(paths::EVENTS);
+    let mut plots = vec![ContainerLike::from(tracking), expansions.into()];
+    if moving {
+        plots.push(
+            TimeSeriesView::new("Separation (mm)")
+                .with_origin(paths::SEPARATION)
+                .into(),
+        );
+    }
     let right = Vertical::new([
         ContainerLike::from(camera),
         joints.into(),
-        Horizontal::new([tracking.into(), expansions.into()]).into(),
+        Horizontal::new(plots).into(),
         events.into(),
     ])
     .with_row_shares([3.0, 2.0, 1.6, 1.6]);

@@ -403,6 +403,13 @@ impl Recorder {
         });
     }
 
+    /// The distance (mm) from the arm and the carried body to the nearest
+    /// obstacle that moves, at `plots/separation_mm`.
+    pub fn separation(&self, distance_m: f64) {
+        let Some(inner) = &self.inner else { return };
+        inner.push(|cols| cols.scalar(paths::SEPARATION.to_string(), distance_m * 1e3));
+    }
+
     /// The current plan as a line strip of gripper points at `world/plan`
     /// (replacing the previous plan; an empty plan clears it).
     pub fn plan(&self, gripper_points: &[Point3<f64>]) {

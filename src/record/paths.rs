@@ -21,6 +21,7 @@
 //! | `planner/expanded` | the states the last search expanded (gripper points) |
 //! | `plots/joints/{yaw,shoulder,elbow}/{target,actual}` | joint angles, degrees |
 //! | `plots/tracking_error_mm`, `plots/expansions` | scalars |
+//! | `plots/separation_mm` | the distance from the arm (and the carried body) to the nearest obstacle that moves, at each frame (only in a world where something moves) |
 //! | `events` | text log |
 //!
 //! Timelines: `step` (lattice moves executed) and `sim_time` (seconds).
@@ -42,6 +43,7 @@ pub const EXPANDED: &str = "planner/expanded";
 pub const JOINTS: &str = "plots/joints";
 pub const TRACKING_ERROR: &str = "plots/tracking_error_mm";
 pub const EXPANSIONS: &str = "plots/expansions";
+pub const SEPARATION: &str = "plots/separation_mm";
 pub const EVENTS: &str = "events";
 
 /// What the 3D view shows: the world and the planner's states in it.

@@ -430,19 +430,30 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
     let csv = std::fs::read_to_string(p("full.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 4 * 2);
     assert!(csv.starts_with("layout,layout_seed,planner,"));
-    // Each row's distinct states and its largest plan (the last columns,
-    // after the quoted error text) are part of its expansions; none for a
-    // run that never planned, which names no motion.
+    // Each row's distinct states and its largest plan (after the quoted
+    // error text, before the moving obstacles' four columns) are part of
+    // its expansions; none for a run that never planned, which names no
+    // motion.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert_eq!(
-        header[header.len() - 3..],
-        ["expanded_states", "max_plan_expansions", "max_plan_motion"]
+        header[header.len() - 7..],
+        [
+            "expanded_states",
+            "max_plan_expansions",
+            "max_plan_motion",
+            "struck",
+            "holds",
+            "min_separation_m",
+            "under_margin_s"
+        ]
     );
     let all = header.iter().position(|h| *h == "expansions").unwrap();
     for line in csv.lines().skip(1) {
         let a: u64 = line.split(',').nth(all).unwrap().parse().unwrap();
-        let last: Vec<&str> = line.rsplit(',').take(3).collect();
-        let (motion, largest, d) = (last[0], last[1].parse::<u64>().unwrap(), last[2]);
+        let last: Vec<&str> = line.rsplit(',').take(7).collect();
+        // Nothing moves in these layouts: no separation, no hold.
+        assert_eq!(last[..4], ["", "", "0", "0"], "{line}");
+        let (motion, largest, d) = (last[4], last[5].parse::<u64>().unwrap(), last[6]);
         let d: u64 = d.parse().unwrap();
         assert!(d <= a && (d > 0) == (a > 0), "{line}");
         assert!(largest <= a && (largest > 0) == (a > 0), "{line}");

@@ -396,6 +396,67 @@ fn a_moving_box_is_recorded_where_it_is_and_gone_once_it_vanished() {
     assert!(rows.iter().any(|r| r.1.is_none()), "never gone");
 }
 
+/// The values of the scalar entity `entity` in the recording `rrd`.
+fn scalars(cli: &Path, rrd: &Path, entity: &str) -> Vec<f64> {
+    let text = printed(cli, rrd, "-vvv");
+    let (mut values, mut inside) = (Vec::new(), false);
+    for line in text.lines() {
+        if line.contains("* entity_path: ") {
+            inside = line.trim_matches(|c: char| c == '│' || c.is_whitespace())
+                == format!("* entity_path: {entity}");
+        } else if inside && line.contains("row_") {
+            let cell = line.split('┆').nth(3).unwrap_or("");
+            let cell = cell.trim_matches(|c: char| c == '│' || c.is_whitespace());
+            values.extend(vector_of(cell));
+        }
+    }
+    values
+}
+
+/// The numbers of a cell that holds one list, `[1.5, 2]`.
+fn vector_of(cell: &str) -> Vec<f64> {
+    cell.trim_matches(|c| c == '[' || c == ']')
+        .split(',')
+        .filter(|x| !x.trim().is_empty())
+        .map(|x| x.trim().parse().unwrap())
+        .collect()
+}
+
+/// Where something moves, the recording plots its distance from the arm
+/// in a view of its own, and never nearer than the report says it came
+/// (the report measures every physics step, the plot every frame);
+/// where nothing moves there is no such plot.
+#[test]
+fn a_moving_box_recording_plots_its_separation_from_the_arm() {
+    let Some(cli) = cli() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("crossing.rrd");
+    let run = Command::new(env!("CARGO_BIN_EXE_armtwin"))
+        .args(["run", "scenes/crossing.toml", "--json", "--save"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&run.stdout).unwrap();
+    let least = report["min_separation_m"].as_f64().unwrap() * 1e3;
+    let plotted = scalars(&cli, &out, "/plots/separation_mm");
+    assert!(plotted.len() > 100, "{} values", plotted.len());
+    let nearest = plotted.iter().copied().fold(f64::INFINITY, f64::min);
+    assert!(
+        nearest >= least - 1e-6 && nearest < least + 2.0,
+        "plotted {nearest} mm, reported {least} mm"
+    );
+    assert!(printed(&cli, &out, "-vvv").contains("Separation (mm)"));
+    let seed = dir.path().join("seed.rrd");
+    record("scenes/seed.toml", &seed);
+    let text = printed(&cli, &seed, "-vvv");
+    assert!(!text.contains("/plots/separation_mm") && !text.contains("Separation (mm)"));
+}
+
 /// The recorder's every method, called by a short synthetic mission,
 /// gives a recording the real CLI verifies and whose entity tree it lists.
 fn lerp(a: Joints, b: Joints, t: f64) -> Joints {

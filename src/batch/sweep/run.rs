@@ -84,6 +84,8 @@ pub(super) fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -
         collisions: 0,
         struck: 0,
         holds: 0,
+        min_separation_m: None,
+        under_margin_s: None,
         discovered_obstacles: 0,
         obstacles: options.obstacles.len() as u64,
         path_length_m: 0.0,
@@ -144,6 +146,8 @@ fn run_one(
             row.collisions = r.collisions;
             row.struck = r.struck;
             row.holds = r.holds;
+            row.min_separation_m = r.min_separation_m.map(quantize);
+            row.under_margin_s = r.under_margin_s.map(quantize);
             row.discovered_obstacles = r.discovered_obstacles;
             row.path_length_m = quantize(r.path_length_m);
             row.placement_error_m = r.placement_error_m.map(quantize);

@@ -150,6 +150,18 @@ impl fmt::Display for SweepResult {
                     p.planner, p.runs_with_holds, p.struck
                 )?;
             }
+            if let (Some(least), Some(under)) = (p.min_separation_m, &p.under_margin_s) {
+                writeln!(
+                    f,
+                    "{}: closest a moving obstacle came: {:.1} mm; within the margin in {} runs (p50/p95/max {:.2}/{:.2}/{:.2} s)",
+                    p.planner,
+                    least * 1e3,
+                    p.runs_under_margin,
+                    under.p50,
+                    under.p95,
+                    under.max
+                )?;
+            }
         }
         f.write_str(&bins::rates_table(self))
     }

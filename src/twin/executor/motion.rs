@@ -293,6 +293,11 @@ impl Executor<'_> {
             (self.cell.arm.forward(actual) - self.cell.arm.forward(self.cell.target)).norm();
         self.rec.joints(self.cell.target, actual, error);
         self.rec.trail(self.cell.arm.forward(actual));
+        if let Some(d) = self.cell.world.moving_separation(f64::INFINITY)
+            && d.is_finite()
+        {
+            self.rec.separation(d);
+        }
     }
 
     /// Attaches the body if the suction cup is on it.
