@@ -446,6 +446,10 @@ pub struct RunReport {
     pub holds: u64,
     /// Simulated time spent holding, seconds.
     pub hold_time_s: f64,
+    /// Times the arm backed away from an obstacle that came within the
+    /// margin (absent when 0, as in every still world).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub retreats: u64,
     /// Largest distance between the planned and the physical gripper.
     pub max_tracking_error_m: f64,
     /// The least distance, over the run's physics steps, between the arm
@@ -640,6 +644,13 @@ impl fmt::Display for RunReport {
                 self.holds, self.hold_time_s, self.struck
             )?;
         }
+        if self.retreats > 0 {
+            writeln!(
+                f,
+                "  backed away {} time(s) from an obstacle that came within the margin",
+                self.retreats
+            )?;
+        }
         if let (Some(map), Some(_)) = (&self.map, &self.sensing) {
             writeln!(
                 f,
@@ -663,6 +674,12 @@ impl fmt::Display for RunReport {
             self.sim_time_s / self.wall_time_s.max(1e-9)
         )
     }
+}
+
+/// Whether a count is 0: such counts are left out of reports, so that a
+/// still world's reads as it did before anything moved.
+fn is_zero(n: &u64) -> bool {
+    *n == 0
 }
 
 #[cfg(test)]

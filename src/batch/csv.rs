@@ -9,7 +9,7 @@ use std::collections::BTreeSet;
 
 /// The column names, in order.
 /// New columns go last, so that readers by position keep working.
-pub const COLUMNS: [&str; 25] = [
+pub const COLUMNS: [&str; 26] = [
     "layout",
     "layout_seed",
     "planner",
@@ -35,6 +35,7 @@ pub const COLUMNS: [&str; 25] = [
     "holds",
     "min_separation_m",
     "under_margin_s",
+    "retreats",
 ];
 
 /// One run as a CSV line: [`RunRow`]'s fields in [`COLUMNS`]' order (a
@@ -68,6 +69,7 @@ pub struct CsvRow<'a> {
     holds: u64,
     min_separation_m: Option<Decimal>,
     under_margin_s: Option<Decimal>,
+    retreats: u64,
 }
 
 impl<'a> From<&'a RunRow> for CsvRow<'a> {
@@ -98,6 +100,7 @@ impl<'a> From<&'a RunRow> for CsvRow<'a> {
             holds: r.holds,
             min_separation_m: r.min_separation_m.map(Decimal),
             under_margin_s: r.under_margin_s.map(Decimal),
+            retreats: r.retreats,
         }
     }
 }
@@ -187,6 +190,7 @@ mod tests {
             collisions: 0,
             struck: 0,
             holds: 0,
+            retreats: 0,
             min_separation_m: None,
             under_margin_s: None,
             discovered_obstacles: 0,
@@ -209,10 +213,10 @@ mod tests {
         assert_eq!(lines[0], COLUMNS.join(","));
         assert_eq!(
             lines[1],
-            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0,0,,0,0,,"
+            "3,7,dstar-lite,false,rejected,0,0,0,0,0,0,2,8,,0.0000001,0.5,0,,0,0,,0,0,,,0"
         );
         assert!(
-            lines[2].ends_with(",\"a, \"\"b\"\"\",0,0,,0,0,,"),
+            lines[2].ends_with(",\"a, \"\"b\"\"\",0,0,,0,0,,,0"),
             "{}",
             lines[2]
         );
@@ -235,7 +239,7 @@ mod tests {
                 COLUMNS.join(",")
             )
         );
-        assert!(text.ends_with("\",0,0,,0,0,,,0.25,2\n"), "{text}");
+        assert!(text.ends_with("\",0,0,,0,0,,,0,0.25,2\n"), "{text}");
     }
 
     #[test]

@@ -68,6 +68,10 @@ pub struct RunRow {
     /// Times the arm held still for a box that moves (absent when 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub holds: u64,
+    /// Times the arm backed away from an obstacle that came within the
+    /// margin (absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub retreats: u64,
     /// The least distance over the run between the arm (or the carried
     /// body) and an obstacle that moves (absent when nothing moves).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -160,6 +164,9 @@ pub struct PlannerStats {
     /// Runs in which the arm held still at least once (absent when 0).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub runs_with_holds: usize,
+    /// Runs in which the arm backed away at least once (absent when 0).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub runs_with_retreats: usize,
     /// The least `min_separation_m` of the runs in which something moves
     /// (absent when nothing moves in any).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -272,6 +279,7 @@ pub fn planner_stats(rows: &[RunRow], planners: &[PlannerId]) -> Vec<PlannerStat
                 runs_with_collisions: runs.iter().filter(|r| r.collisions > 0).count(),
                 struck: runs.iter().map(|r| r.struck).sum(),
                 runs_with_holds: runs.iter().filter(|r| r.holds > 0).count(),
+                runs_with_retreats: runs.iter().filter(|r| r.retreats > 0).count(),
                 min_separation_m: runs
                     .iter()
                     .filter_map(|r| r.min_separation_m)

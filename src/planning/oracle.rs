@@ -336,6 +336,24 @@ impl CollisionOracle {
         free
     }
 
+    /// Clearance of `q` from the known obstacles alone (the table
+    /// ignored), capped, not cached.
+    pub fn obstacle_clearance_at(&mut self, q: Joints) -> f32 {
+        self.sweep(TableRule::Ignore).clearance(q)
+    }
+
+    /// Whether the linear joint motion `qa -> qb` keeps `margin` (not the
+    /// planner's) from what is known: a move away from what came nearer.
+    pub fn motion_keeps(&mut self, qa: Joints, qb: Joints, table: TableRule, margin: f32) -> bool {
+        let piece = max_edge_sweep(self.geometry(), &self.lattice);
+        let mut sweep = self.sweep(table);
+        sweep.margin = margin;
+        let free = sweep.motion(qa, qb, piece);
+        let splits = sweep.splits;
+        self.stats.split_queries += splits;
+        free
+    }
+
     fn sweep(&mut self, table: TableRule) -> MotionCheck<'_> {
         let cache = &self.caches[self.active];
         MotionCheck {

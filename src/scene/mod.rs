@@ -15,9 +15,9 @@ mod validate;
 
 pub use error::{FieldError, SceneError};
 pub use model::{
-    ArmSpec, Body, Camera, CameraModel, Expect, Marker, Obstacle, OccupancyMapSettings, Physics,
-    PlannerKind, PlannerSettings, Scene, SensorModel, SensorSettings, Table, Task, TaskPoint,
-    Waypoint,
+    ArmSpec, Body, Camera, CameraModel, DEFAULT_RATE_HZ, Expect, Marker, Obstacle,
+    OccupancyMapSettings, Physics, PlannerKind, PlannerSettings, Scene, SensorModel,
+    SensorSettings, Table, Task, TaskPoint, Waypoint,
 };
 
 pub use shape::{MeshRef, SHAPE_NAMES, Shape};

@@ -431,12 +431,12 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
     assert_eq!(csv.lines().count(), 1 + 4 * 2);
     assert!(csv.starts_with("layout,layout_seed,planner,"));
     // Each row's distinct states and its largest plan (after the quoted
-    // error text, before the moving obstacles' four columns) are part of
+    // error text, before the moving obstacles' five columns) are part of
     // its expansions; none for a run that never planned, which names no
     // motion.
     let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
     assert_eq!(
-        header[header.len() - 7..],
+        header[header.len() - 8..],
         [
             "expanded_states",
             "max_plan_expansions",
@@ -444,16 +444,18 @@ fn sharded_sweep_merges_into_the_unsharded_sweep() {
             "struck",
             "holds",
             "min_separation_m",
-            "under_margin_s"
+            "under_margin_s",
+            "retreats"
         ]
     );
     let all = header.iter().position(|h| *h == "expansions").unwrap();
     for line in csv.lines().skip(1) {
         let a: u64 = line.split(',').nth(all).unwrap().parse().unwrap();
-        let last: Vec<&str> = line.rsplit(',').take(7).collect();
-        // Nothing moves in these layouts: no separation, no hold.
-        assert_eq!(last[..4], ["", "", "0", "0"], "{line}");
-        let (motion, largest, d) = (last[4], last[5].parse::<u64>().unwrap(), last[6]);
+        let last: Vec<&str> = line.rsplit(',').take(8).collect();
+        // Nothing moves in these layouts: no separation, no hold, no
+        // retreat.
+        assert_eq!(last[..5], ["0", "", "", "0", "0"], "{line}");
+        let (motion, largest, d) = (last[5], last[6].parse::<u64>().unwrap(), last[7]);
         let d: u64 = d.parse().unwrap();
         assert!(d <= a && (d > 0) == (a > 0), "{line}");
         assert!(largest <= a && (largest > 0) == (a > 0), "{line}");

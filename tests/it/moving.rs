@@ -369,40 +369,36 @@ fn bad_motions_are_bad_input_naming_the_field() {
     }
 }
 
-/// `scenes/crossing.toml`: the box crosses the transfer path; the arm
-/// holds still until it has passed and then places the body, touching
-/// nothing. With no time to hold (`planner.max_hold_s = 0`) the same run
-/// stops short: holding is what places it. A still world never holds.
+/// `scenes/crossing.toml`: the box crosses the transfer path and comes
+/// at the arm that waits for it; read on the sensor's clock (20 Hz where
+/// something moves), the arm backs away, keeps the margin from the box
+/// throughout and places the body. A still world never holds or backs
+/// away: nothing there comes at the arm.
 #[test]
-fn the_arm_holds_for_a_crossing_box_and_places_the_body() {
-    let mut loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
-    let crossing = loaded.scene.obstacles.clone();
-    let r = run(&loaded, crossing.clone());
+fn the_arm_backs_away_from_a_crossing_box_and_places_the_body() {
+    let loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
+    let margin = loaded.scene.planner.margin;
+    let r = run(&loaded, loaded.scene.obstacles.clone());
     assert!(r.reached, "{:?}", r.reason);
     assert_eq!((r.collisions, r.struck), (0, 0), "{:?}", r.collision_log);
-    assert!(
-        r.holds >= 1 && r.hold_time_s >= 0.1,
-        "{} holds, {} s",
-        r.holds,
-        r.hold_time_s
-    );
-    assert!(r.hold_time_s <= loaded.scene.planner.max_hold_s * 3.0 + 1e-9);
-
-    loaded.scene.planner.max_hold_s = 0.0;
-    let r = run(&loaded, crossing);
-    assert!(!r.reached, "placed without holding");
-    assert_eq!(r.holds, 0);
+    assert!(r.retreats >= 1, "{r}");
+    let d = r.min_separation_m.expect("the box moves");
+    assert!(d >= margin, "{d} m");
+    assert!(r.to_string().contains("backed away "), "{r}");
 
     let seed = scene::load(Path::new("scenes/seed.toml")).unwrap();
     let r = run(&seed, seed.scene.obstacles.clone());
-    assert_eq!((r.holds, r.struck), (0, 0));
+    assert_eq!((r.holds, r.struck, r.retreats), (0, 0, 0));
     assert_eq!(r.hold_time_s.to_bits(), 0f64.to_bits());
+    let json = serde_json::to_value(&r).unwrap();
+    assert!(json.get("retreats").is_none(), "{json}");
 }
 
-/// A box that runs into the arm while it holds still is `struck`, not a
-/// collision: the arm did not move into it.
-#[test]
-fn a_box_running_into_the_held_arm_is_struck_not_a_collision() {
+/// The crossing box sent from A along the transfer path, at the arm
+/// carrying the body: with the object sensor the arm backs away from it
+/// and is never touched; with readings at the lattice states only
+/// (`sensor.rate_hz = 0`) it backs away too, later.
+fn from_a() -> Obstacle {
     let loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
     let mut from_a = loaded.scene.obstacles[0].clone();
     from_a.path = vec![
@@ -418,33 +414,58 @@ fn a_box_running_into_the_held_arm_is_struck_not_a_collision() {
         },
     ];
     from_a.center = from_a.path[0].center;
-    let r = run(&loaded, vec![from_a]);
-    assert!(r.holds >= 1);
-    assert_eq!(r.collisions, 0, "{:?}", r.collision_log);
-    assert!(r.struck >= 1, "{:?}", r.collision_log);
-    assert!(
-        r.collision_log
-            .iter()
-            .any(|c| c.ends_with("(struck while holding)")),
-        "{:?}",
-        r.collision_log
-    );
-    // A box that touched the arm came within nothing of it.
-    let d = r.min_separation_m.expect("a box moved");
-    assert!(d <= 1e-4, "struck, yet {d} m apart");
-    assert!(r.under_margin_s.unwrap() > 0.0);
+    from_a
+}
+
+/// A box that comes at the arm is backed away from, with the sensor's
+/// clock or without it, and never touches it.
+#[test]
+fn a_box_coming_at_the_arm_is_backed_away_from_not_struck() {
+    let mut loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
+    for (rate, sensor) in [
+        (None, SensorModel::Proximity),
+        (None, SensorModel::Object),
+        (Some(0.0), SensorModel::Proximity),
+        (Some(0.0), SensorModel::Object),
+    ] {
+        loaded.scene.sensor.rate_hz = rate;
+        let calibration = vision::calibrate(&loaded).unwrap();
+        let mut options = RunOptions::from_scene(&loaded);
+        options.obstacles = vec![from_a()];
+        options.sensor = sensor;
+        let r = twin::prepare(&loaded, &calibration, &options)
+            .unwrap()
+            .run(Recorder::disabled());
+        let what = format!("{sensor} at {rate:?} Hz");
+        assert!(r.reached, "{what}: {:?}", r.reason);
+        assert_eq!(
+            (r.collisions, r.struck),
+            (0, 0),
+            "{what}: {:?}",
+            r.collision_log
+        );
+        assert!(r.retreats >= 1, "{what}: {r}");
+        let d = r.min_separation_m.expect("a box moved");
+        assert!(d > 0.005, "{what}: {d} m");
+    }
 }
 
 /// A run reports how near the obstacles that move came to the arm (and
 /// the carried body): the least distance over its physics steps and the
-/// time within the margin. The crossing box passes the holding arm
-/// within the margin without touching it; a static scene reports neither
-/// field, as it always did.
+/// time within the margin. The box sent from A comes within the margin of
+/// the arm the object sensor guides before it backs away; a static scene
+/// reports neither field, as it always did.
 #[test]
 fn a_run_reports_how_near_a_moving_box_came() {
     let loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
     let margin = loaded.scene.planner.margin;
-    let r = run(&loaded, loaded.scene.obstacles.clone());
+    let calibration = vision::calibrate(&loaded).unwrap();
+    let mut options = RunOptions::from_scene(&loaded);
+    options.obstacles = vec![from_a()];
+    options.sensor = SensorModel::Object;
+    let r = twin::prepare(&loaded, &calibration, &options)
+        .unwrap()
+        .run(Recorder::disabled());
     assert_eq!((r.collisions, r.struck), (0, 0), "{:?}", r.collision_log);
     let d = r.min_separation_m.expect("the box moves");
     assert!(d > 0.0 && d < margin, "{d} m");
@@ -531,7 +552,7 @@ fn a_moving_sweep_is_the_same_on_one_thread_and_two() {
             "--layouts",
             "6",
             "--seed",
-            "21330",
+            "21326",
         ];
         let tail = [
             "--speed",
@@ -561,8 +582,10 @@ fn a_moving_sweep_is_the_same_on_one_thread_and_two() {
     let one = sweep("1");
     assert_eq!(one.len(), 12);
     assert!(
-        one.iter().any(|r| r["holds"].as_u64().unwrap_or(0) > 0),
-        "no run held"
+        one.iter().any(
+            |r| r["holds"].as_u64().unwrap_or(0) > 0 || r["retreats"].as_u64().unwrap_or(0) > 0
+        ),
+        "no run held or backed away"
     );
     assert!(
         one.iter()

@@ -132,7 +132,7 @@ fn drawn_values_are_reproducible_in_range_and_survive_jobs_shards_and_merge() {
     );
     assert!(
         header.ends_with(
-            ",max_plan_motion,struck,holds,min_separation_m,under_margin_s,vary.sensor.dropout,vary.sensor.latency_steps"
+            ",max_plan_motion,struck,holds,min_separation_m,under_margin_s,retreats,vary.sensor.dropout,vary.sensor.latency_steps"
         ),
         "{header}"
     );
@@ -196,7 +196,7 @@ fn without_vary_nothing_mentions_it() {
         text.lines()
             .next()
             .unwrap()
-            .ends_with(",error,expanded_states,max_plan_expansions,max_plan_motion,struck,holds,min_separation_m,under_margin_s")
+            .ends_with(",error,expanded_states,max_plan_expansions,max_plan_motion,struck,holds,min_separation_m,under_margin_s,retreats")
     );
     // Such a file (as written before --vary existed) still merges.
     let (code, _, err) = run(batch_command()

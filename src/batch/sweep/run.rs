@@ -84,6 +84,7 @@ pub(super) fn blank_row(options: &RunOptions, layout: usize, layout_seed: u64) -
         collisions: 0,
         struck: 0,
         holds: 0,
+        retreats: 0,
         min_separation_m: None,
         under_margin_s: None,
         discovered_obstacles: 0,
@@ -146,6 +147,7 @@ fn run_one(
             row.collisions = r.collisions;
             row.struck = r.struck;
             row.holds = r.holds;
+            row.retreats = r.retreats;
             row.min_separation_m = r.min_separation_m.map(quantize);
             row.under_margin_s = r.under_margin_s.map(quantize);
             row.discovered_obstacles = r.discovered_obstacles;

@@ -143,6 +143,13 @@ impl fmt::Display for SweepResult {
                 writeln!(f, "{}: not placed: {}", p.planner, others.join(", "))?;
             }
             f.write_str(&slow_runs(p, &self.rows))?;
+            if p.runs_with_retreats > 0 {
+                writeln!(
+                    f,
+                    "{}: backed away from an obstacle within the margin in {} runs",
+                    p.planner, p.runs_with_retreats
+                )?;
+            }
             if p.runs_with_holds > 0 || p.struck > 0 {
                 writeln!(
                     f,

@@ -19,7 +19,7 @@ pub use expect::Expect;
 pub use obstacle::{Obstacle, Waypoint};
 pub use physics::Physics;
 pub use planner::{PlannerKind, PlannerSettings};
-pub use sensor::{OccupancyMapSettings, SensorModel, SensorSettings};
+pub use sensor::{DEFAULT_RATE_HZ, OccupancyMapSettings, SensorModel, SensorSettings};
 pub use setup::{ArmSpec, Body, Camera, CameraModel, Marker, Table, Task, TaskPoint};
 
 use serde::{Deserialize, Serialize};

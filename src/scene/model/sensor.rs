@@ -74,6 +74,28 @@ pub struct SensorSettings {
     /// Seed of every draw of the imperfections above.
     #[serde(default)]
     pub seed: u64,
+    /// Readings per second of simulated time, taken between lattice
+    /// states too, during straight moves and while the arm holds still,
+    /// besides the reading at each lattice state the arm reaches and at
+    /// each motion's start; 0: those only. Unset:
+    /// [`DEFAULT_RATE_HZ`] where an obstacle moves, appears or vanishes,
+    /// else 0 (a still world changes only where the arm goes).
+    #[serde(default)]
+    pub rate_hz: Option<f64>,
+}
+
+/// The sensor's clock where something moves and `sensor.rate_hz` is
+/// unset: a box at 10 cm/s closes 5 mm between two readings, half the
+/// default margin.
+pub const DEFAULT_RATE_HZ: f64 = 20.0;
+
+impl SensorSettings {
+    /// The sensor's clock for a world in which something moves (`moving`)
+    /// or not: readings per second of simulated time, 0 for none.
+    pub fn rate_hz_for(&self, moving: bool) -> f64 {
+        self.rate_hz
+            .unwrap_or(if moving { DEFAULT_RATE_HZ } else { 0.0 })
+    }
 }
 
 impl SensorSettings {
@@ -118,6 +140,7 @@ impl Default for SensorSettings {
             false_positive_rate: 0.0,
             latency_steps: 0,
             seed: 0,
+            rate_hz: None,
         }
     }
 }

@@ -19,6 +19,9 @@ const PROBABILITY: (f64, f64) = (0.0, 1.0);
 const FALSE_POSITIVES: (f64, f64) = (0.0, 100.0);
 /// Sensor latency, lattice moves: a run has a few hundred at most.
 const MAX_LATENCY: u32 = 1000;
+/// Readings per second: 0 (at lattice states only) up to one per physics
+/// step at the fastest physics rate a scene may have.
+const RATE: (f64, f64) = (0.0, 1000.0);
 /// Smallest voxel edge, metres.
 const MIN_VOXEL: f64 = 0.002;
 /// The voxel is at least the range over this: a reading then spans at most
@@ -60,6 +63,9 @@ pub(super) fn sensor(s: &SensorSettings) -> Check {
                 s.latency_steps
             ),
         ));
+    }
+    if let Some(rate) = s.rate_hz {
+        within("sensor.rate_hz", rate, RATE, "Hz")?;
     }
     imperfections_fit(s, s.model)
 }

@@ -14,6 +14,7 @@
 //! plan-follow-sense-replan loop in `replan.rs`, the counts and the report
 //! made of them in `report.rs`.
 
+mod guard;
 mod motion;
 mod replan;
 mod report;
@@ -32,7 +33,7 @@ use crate::planning::{
 };
 use crate::record::Recorder;
 use crate::report::{Event, Level, Phase, RunReport};
-use crate::scene::LoadedScene;
+use crate::scene::{LoadedScene, SensorModel};
 use crate::vision::Calibration;
 use nalgebra::Point3;
 use std::time::Instant;
@@ -158,6 +159,9 @@ struct WorkCell<'a> {
     /// Whether any hidden obstacle moves, appears or vanishes: only then
     /// can holding still open a way.
     changing: bool,
+    /// Physics steps between the readings of the sensor's clock
+    /// (`sensor.rate_hz`); `None`: readings at lattice states only.
+    clock: Option<u64>,
 }
 
 /// A mission running: the cell, what is recorded, what is counted.
@@ -206,6 +210,10 @@ impl<'a> WorkCell<'a> {
         );
         let delay =
             (scene.sensor.latency_steps > 0).then(|| DelayLine::new(scene.sensor.latency_steps));
+        let changing = options.obstacles.iter().any(|o| o.is_moving());
+        // The contact sensor feels each move before it is made: it has no
+        // readings to take.
+        let rate = scene.sensor.rate_hz_for(changing);
         Ok(Self {
             loaded,
             calibration,
@@ -221,7 +229,9 @@ impl<'a> WorkCell<'a> {
             max_speed: scene.arm.max_speed_deg_s.to_radians(),
             max_accel: scene.arm.max_accel_deg_s2.to_radians(),
             target: home,
-            changing: options.obstacles.iter().any(|o| o.is_moving()),
+            changing,
+            clock: (rate > 0.0 && options.sensor != SensorModel::Contact)
+                .then(|| ((f64::from(scene.physics.rate_hz) / rate).round() as u64).max(1)),
         })
     }
 }

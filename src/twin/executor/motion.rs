@@ -132,8 +132,7 @@ impl Executor<'_> {
         table: TableRule,
     ) -> Result<Joints, Stop> {
         let points = vertical_points(&self.cell.arm, from, to).ok_or(Stop::Blocked { phase })?;
-        self.clear_or_hold(planner, phase, &points, table)?;
-        self.follow(&points);
+        self.checked_move(planner, phase, &points, table)?;
         Ok(*points.last().unwrap_or(&from))
     }
 
@@ -144,9 +143,34 @@ impl Executor<'_> {
         phase: Phase,
         points: &[Joints],
     ) -> Result<(), Stop> {
-        self.clear_or_hold(planner, phase, points, TableRule::Include)?;
-        self.follow(points);
-        Ok(())
+        self.checked_move(planner, phase, points, TableRule::Include)
+    }
+
+    /// Makes the straight move through `points` once it keeps the margin
+    /// from what is known ([`Executor::clear_or_hold`]); with a sensor
+    /// clock, a reading that finds the rest of it no longer clear stops
+    /// the arm where it is, to wait or give up from there.
+    fn checked_move(
+        &mut self,
+        planner: &mut dyn Planner,
+        phase: Phase,
+        points: &[Joints],
+        table: TableRule,
+    ) -> Result<(), Stop> {
+        let mut rest = points.to_vec();
+        loop {
+            self.clear_or_hold(planner, phase, &rest, table)?;
+            match self.follow_watching(planner, &rest, table) {
+                None => return Ok(()),
+                Some(left) => {
+                    self.event(
+                        Level::Warn,
+                        &format!("{phase}: stopped: the rest of the move is no longer clear"),
+                    );
+                    rest = left;
+                }
+            }
+        }
     }
 
     /// Returns once the move through `points` keeps the margin from all

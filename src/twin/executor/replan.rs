@@ -18,6 +18,11 @@ use std::time::Instant;
 /// to and fro by a map that keeps changing comes near it.
 const MAX_MOTION_MOVES: u64 = 500;
 
+/// The most times one motion backs away from an obstacle that came within
+/// the margin before it only holds: a box that follows the arm about
+/// cannot keep it moving for ever.
+const MAX_MOTION_RETREATS: u32 = 20;
+
 impl Executor<'_> {
     /// Plans, follows and replans towards `goal` (its states, each with
     /// the target it steps off to) until it is reached; returns where,
@@ -46,6 +51,7 @@ impl Executor<'_> {
         let mut heading: Option<(Joints, Joints)> = None;
         let mut first = true;
         let mut held = Hold::default();
+        let mut retreats = 0;
         let original = exact.clone();
         self.cell.expanded_once.clear();
         // Sense where we stand before the first plan.
@@ -137,10 +143,30 @@ impl Executor<'_> {
                 .map(|&s| self.cell.lattice.gripper(s))
                 .collect();
             self.rec.expanded(&expanded);
+            if plan.outcome != Outcome::Found
+                && retreats < MAX_MOTION_RETREATS
+                && self.endangered()
+                && let Some(s) = self.retreat(phase)
+            {
+                // The start itself is what is blocked: where it can,
+                // the arm backs away rather than wait there.
+                retreats += 1;
+                current = s;
+                speed = 0.0;
+                heading = None;
+                continue;
+            }
             if plan.outcome != Outcome::Found && self.hold(planner, phase, &mut held) {
                 motion.discoveries += 1;
                 speed = 0.0;
                 heading = None;
+                if retreats < MAX_MOTION_RETREATS
+                    && self.endangered()
+                    && let Some(s) = self.retreat(phase)
+                {
+                    retreats += 1;
+                    current = s;
+                }
                 continue;
             }
             held.moving();
@@ -209,6 +235,10 @@ impl Executor<'_> {
             let v0 = trajectory::entry_speed(speed, heading, &joints);
             let mut f = Follower::new(&joints, self.cell.max_speed, self.cell.max_accel, v0);
             let mut replan = false;
+            // A reading of the clock between states found something: the
+            // next state replans whatever its own reading finds.
+            let mut news = false;
+            let mut stopped = false;
             let mut i = 0;
             // The contact sensor checks each move before it is made.
             if self.touches_next(planner, &joints, i, &plan.path) {
@@ -217,6 +247,16 @@ impl Executor<'_> {
             }
             while !f.done() {
                 if !self.tick(&mut f) {
+                    if self.clocked_sense(planner) {
+                        motion.discoveries += 1;
+                        news = true;
+                        let next = joints[(f.reached() + 1).min(joints.len() - 1)];
+                        let here = self.cell.target;
+                        if !self.cell.oracle.motion_free(here, next, TableRule::Include) {
+                            stopped = true;
+                            break;
+                        }
+                    }
                     continue;
                 }
                 i = f.reached();
@@ -228,7 +268,7 @@ impl Executor<'_> {
                     replan = true;
                     break;
                 }
-                if self.sense(planner) {
+                if self.sense(planner) || std::mem::take(&mut news) {
                     motion.discoveries += 1;
                     replan = true;
                     break;
@@ -238,6 +278,26 @@ impl Executor<'_> {
                     replan = true;
                     break;
                 }
+            }
+            if stopped {
+                // Between two states, with the rest of the way to the
+                // next no longer clear: off the edge to the clearest state
+                // nearby, and plan on from there.
+                // Where no such state can be reached yet, the arm holds
+                // where it stopped while the world may change.
+                current = loop {
+                    if let Some(s) = self.retreat(phase) {
+                        break s;
+                    }
+                    if !self.hold(planner, phase, &mut held) {
+                        self.stats.motions.push(motion);
+                        return Err(Stop::Blocked { phase });
+                    }
+                };
+                held.moving();
+                speed = 0.0;
+                heading = None;
+                continue;
             }
             speed = f.speed();
             heading = (i > 0).then(|| (joints[i - 1], joints[i]));
@@ -333,10 +393,12 @@ impl Executor<'_> {
             );
         }
         let start = self.cell.world.time();
-        self.settle(HOLD_STEP);
-        held.total += HOLD_STEP;
+        held.total += self.settle_watching(planner, HOLD_STEP);
         self.stats.held.push((start, self.cell.world.time()));
-        self.sense(planner);
+        // The clock read throughout; without one, a reading at the end.
+        if self.cell.clock.is_none() {
+            self.sense(planner);
+        }
         true
     }
 

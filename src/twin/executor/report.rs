@@ -31,6 +31,9 @@ pub(super) struct RunStats {
     pub holds: u64,
     /// The simulated time spans (start, end) the arm held still.
     pub held: Vec<(f64, f64)>,
+    /// Times the arm backed away from an obstacle that came within the
+    /// margin.
+    pub retreats: u64,
     /// The least distance from the arm (and the carried body) to an
     /// obstacle that moves, over the physics steps a moving obstacle was
     /// present at; `None` while none has been.
@@ -54,6 +57,7 @@ impl RunStats {
             first_news_step: None,
             holds: 0,
             held: Vec::new(),
+            retreats: 0,
             min_separation: None,
             under_margin: 0.0,
         }
@@ -162,6 +166,7 @@ impl Executor<'_> {
                 .held
                 .iter()
                 .fold(0.0, |sum, (a, b)| sum + (b - a)),
+            retreats: self.stats.retreats,
             min_separation_m: self.stats.min_separation,
             under_margin_s: self.stats.min_separation.map(|_| self.stats.under_margin),
             placement_error_m: reached.then_some(placement),

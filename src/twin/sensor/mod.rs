@@ -183,6 +183,9 @@ pub struct Sensor {
     parts: Vec<Part>,
     imperfection: Imperfection,
     stats: SensingStats,
+    /// Which of `moving` the object sensor looks at first for a change to
+    /// tell.
+    turn: usize,
 }
 
 /// A hidden obstacle with a motion, and where `truth` has it.
@@ -273,6 +276,7 @@ impl Sensor {
             parts: Vec::new(),
             imperfection,
             stats: SensingStats::default(),
+            turn: 0,
         };
         sensor.set_time(0.0);
         sensor
@@ -396,8 +400,35 @@ impl Sensor {
                 self.range as f32 + 1.0,
             ) <= self.range as f32
         };
-        for m in &self.moving {
-            let i = m.index;
+        for (i, solid) in self.truth.solids().iter().enumerate() {
+            if self.revealed[i] || !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) {
+                continue;
+            }
+            let d = self
+                .truth
+                .clearance_to(&self.parts, i..i + 1, self.range as f32 + 1.0);
+            if d <= self.range as f32 {
+                self.revealed[i] = true;
+                reading.rays.push(ray(&self.parts, solid.pose.translation));
+                // One box per step: the next step reports the next one. A
+                // moving one is reported standing where it is now (a live
+                // one is there). A box not seen before goes first: a box
+                // that moves is told again at almost every reading, and
+                // first it kept every other box from being reported while
+                // it moved (the carried body struck a box never reported).
+                let seen = self.standing(i);
+                self.told[i] = seen.clone();
+                reading.discovery = seen.map(Discovery::Box);
+                return reading;
+            }
+        }
+        // In turn from the one after the last told: the first in the list,
+        // told first every time, kept the others from being told at all
+        // while it moved.
+        let n = self.moving.len();
+        for k in 0..n {
+            let turn = (self.turn + k) % n;
+            let i = self.moving[turn].index;
             if !self.revealed[i] {
                 continue;
             }
@@ -416,30 +447,12 @@ impl Sensor {
                     .push(ray(&self.parts, Solid::from_obstacle(o).pose.translation));
             }
             self.told[i] = now.clone();
+            self.turn = (turn + 1) % n;
             reading.discovery = Some(match was {
                 Some(was) => Discovery::Moved { was, now },
                 None => Discovery::Box(now.expect("a change from nothing is a box")),
             });
             return reading;
-        }
-        for (i, solid) in self.truth.solids().iter().enumerate() {
-            if self.revealed[i] || !self.truth.is_live(i) || !arm_box.intersects(&solid.aabb) {
-                continue;
-            }
-            let d = self
-                .truth
-                .clearance_to(&self.parts, i..i + 1, self.range as f32 + 1.0);
-            if d <= self.range as f32 {
-                self.revealed[i] = true;
-                reading.rays.push(ray(&self.parts, solid.pose.translation));
-                // One box per step: the next step reports the next one. A
-                // moving one is reported standing where it is now (a live
-                // one is there).
-                let seen = self.standing(i);
-                self.told[i] = seen.clone();
-                reading.discovery = seen.map(Discovery::Box);
-                return reading;
-            }
         }
         reading
     }
