@@ -43,6 +43,10 @@ pub struct SweepSpec {
     /// The moving boxes' speeds, m/s (absent when none move).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub speed: Option<generate::SpeedRange>,
+    /// What the moving boxes go for (absent for `line`, so shards written
+    /// before `--aim` still merge).
+    #[serde(default, skip_serializing_if = "is_line")]
+    pub aim: generate::Aim,
     /// The armtwin version that ran it (runs of other versions may differ).
     pub armtwin_version: String,
     /// The fields `--vary` drew per layout, in the order given (absent
@@ -70,6 +74,10 @@ pub struct MeshSpec {
     pub file: String,
     /// FNV-1a hash of its vertices and triangles as read.
     pub fingerprint: String,
+}
+
+fn is_line(aim: &generate::Aim) -> bool {
+    *aim == generate::Aim::Line
 }
 
 fn boxes_only() -> Vec<generate::ShapeKind> {

@@ -2,7 +2,7 @@
 //! `sweep`; the layouts themselves are [`armtwin::batch::generate`]'s.
 
 use super::values::parse_clearance;
-use armtwin::batch::generate::{self, LayoutFamily, ShapeKind, Site, SizeRange, SpeedRange};
+use armtwin::batch::generate::{self, Aim, LayoutFamily, ShapeKind, Site, SizeRange, SpeedRange};
 use armtwin::export::write_result;
 use armtwin::scene;
 use std::fmt::Write as _;
@@ -46,6 +46,12 @@ pub struct ShapeArgs {
         allow_hyphen_values = true
     )]
     pub speed: SpeedRange,
+    /// What the moving boxes go for: `line` crosses the line from A to B;
+    /// `arm` comes at the arm beside A, B or home when it is there, stays
+    /// a while and goes back (see docs/scenes.md, "Generated boxes that
+    /// move").
+    #[arg(long, value_name = "AIM", default_value = "line", value_parser = Aim::from_str)]
+    pub aim: Aim,
     /// The static obstacles' shapes, drawn uniformly from this list (box,
     /// cylinder, sphere, capsule, mesh; comma-separated). `--size` bounds
     /// each one's extent.
@@ -115,6 +121,7 @@ impl ShapeArgs {
             near_path: self.near_path,
             moving: self.moving,
             speed: self.speed,
+            aim: self.aim,
             shapes: self.shapes.clone(),
             meshes,
             tilt_deg: self.tilt_deg,
@@ -222,6 +229,9 @@ pub fn shape_flags(shape: &LayoutFamily) -> String {
     }
     if shape.moving > 0 {
         let _ = write!(flags, " --moving {} --speed {}", shape.moving, shape.speed);
+        if shape.aim != Aim::Line {
+            let _ = write!(flags, " --aim {}", shape.aim);
+        }
     }
     if shape.shapes != [ShapeKind::Box] {
         let names: Vec<&str> = shape.shapes.iter().map(|k| k.name()).collect();

@@ -23,6 +23,8 @@ pub struct LayoutFamily {
     pub moving: usize,
     /// The speeds of the moving boxes are drawn from this range, m/s.
     pub speed: SpeedRange,
+    /// What the moving boxes go for (`--aim`).
+    pub aim: Aim,
     /// The shapes the static obstacles are drawn from, uniformly
     /// (`--shapes`; default: upright boxes only).
     pub shapes: Vec<ShapeKind>,
@@ -111,10 +113,54 @@ impl Default for LayoutFamily {
                 min: 0.01,
                 max: 0.05,
             },
+            aim: Aim::Line,
             shapes: vec![ShapeKind::Box],
             meshes: Vec::new(),
             tilt_deg: 0.0,
         }
+    }
+}
+
+/// What the moving boxes `gen` draws go for (`--aim`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Aim {
+    /// Across the line from A to B, at a drawn time (1-8 s).
+    #[default]
+    Line,
+    /// At the arm: beside A, B or the gripper at home, arriving when the
+    /// arm is there, staying a while and going back.
+    Arm,
+}
+
+impl Aim {
+    /// Every aim, in the docs' order.
+    pub const ALL: [Aim; 2] = [Aim::Line, Aim::Arm];
+
+    /// Its name on the command line and in results.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Aim::Line => "line",
+            Aim::Arm => "arm",
+        }
+    }
+}
+
+impl std::fmt::Display for Aim {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for Aim {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, String> {
+        Aim::ALL
+            .into_iter()
+            .find(|a| a.name() == s.trim())
+            .ok_or_else(|| format!("unknown aim {s:?}; one of line, arm"))
     }
 }
 

@@ -15,11 +15,13 @@
 //! circle getting in the way. Numbers are rounded (1 mm, 1 degree) before
 //! they are checked, so what the file says is what was checked.
 
+mod aimed;
 mod family;
 
-pub use family::{LayoutFamily, RangeError, ShapeKind, SizeRange, SpeedRange};
+pub use family::{Aim, LayoutFamily, RangeError, ShapeKind, SizeRange, SpeedRange};
 
 use crate::batch::{BatchError, Crowded};
+use crate::kinematics::{Arm, Joints};
 use crate::planning::Footprint;
 use crate::rng::Rng;
 use crate::scene::{self, Layout, LoadedScene, Obstacle, SceneError, Shape as ObstacleShape};
@@ -67,6 +69,8 @@ pub struct Site {
     pub reach: f64,
     /// The body's footprint at A and at B.
     pub task: [Footprint; 2],
+    /// The gripper at the arm's home pose, seen from above.
+    pub home: [f64; 2],
 }
 
 impl Site {
@@ -85,6 +89,7 @@ impl Site {
         };
         let body =
             |center| Footprint::new(center, [0.5 * s.body.size[0], 0.5 * s.body.size[1]], 0.0);
+        let home = Arm::from_spec(&s.arm).forward(Joints::from_degrees(s.arm.home_deg));
         Ok(Self {
             table_x: s.table.x,
             table_y: s.table.y,
@@ -92,6 +97,7 @@ impl Site {
             column_radius: s.arm.link_radius,
             reach: s.arm.upper_arm + s.arm.forearm,
             task: [body(a), body(b)],
+            home: [home.x, home.y],
         })
     }
 
@@ -154,8 +160,10 @@ pub fn generate(
         }
         short = (0..shape.moving)
             .find(|_| {
-                let found =
-                    (0..TRIES_PER_MOVER).find_map(|_| mover(&mut rng, site, shape, &placed));
+                let found = (0..TRIES_PER_MOVER).find_map(|_| match shape.aim {
+                    Aim::Line => mover(&mut rng, site, shape, &placed),
+                    Aim::Arm => aimed::mover(&mut rng, site, shape, &placed),
+                });
                 found.map(|o| obstacles.push(o)).is_none()
             })
             .unwrap_or(shape.moving);
@@ -476,5 +484,78 @@ mod tests {
         assert!(SpeedRange::from_str("0.05..0.01").is_err());
         assert!(SpeedRange::from_str("0").is_err());
         assert_eq!(SpeedRange::from_str("0.03").map(|s| s.max), Ok(0.03));
+    }
+
+    #[test]
+    fn aimed_boxes_come_at_a_b_or_home_when_the_arm_is_there_and_go_back() {
+        let loaded = default_scene();
+        let site = Site::of_scene(&loaded).unwrap();
+        let shape = LayoutFamily {
+            size: SizeRange {
+                min: 0.04,
+                max: 0.08,
+            },
+            clearance: 0.02,
+            near_path: Some(0.05),
+            moving: 3,
+            speed: SpeedRange {
+                min: 0.03,
+                max: 0.10,
+            },
+            aim: Aim::Arm,
+            ..LayoutFamily::default()
+        };
+        let targets = [site.task[0].center, site.task[1].center, site.home];
+        let mut aimed_at = [0; 3];
+        for seed in 0..40 {
+            let layout = generate(&site, 1, &shape, seed).unwrap();
+            assert_eq!(layout, generate(&site, 1, &shape, seed).unwrap());
+            assert_eq!(layout.obstacles.len(), 4);
+            let still = Footprint::of(&layout.obstacles[0]);
+            for m in &layout.obstacles[1..] {
+                // In, a stay, and back out the same way.
+                let p = &m.path;
+                assert_eq!(p.len(), 4, "seed {seed}");
+                assert!(p.windows(2).all(|w| w[1].t > w[0].t), "seed {seed}");
+                assert_eq!(p[1].center, p[2].center);
+                let gone = (p[3].center[0] - p[0].center[0]).hypot(p[3].center[1] - p[0].center[1]);
+                assert!(p[0].t > 0.0 || gone > 0.0, "seed {seed}");
+                let stop = [p[1].center[0], p[1].center[1]];
+                let off: Vec<f64> = targets
+                    .iter()
+                    .map(|t| (t[0] - stop[0]).hypot(t[1] - stop[1]))
+                    .collect();
+                // It stops beside a target, and arrives while the arm is
+                // there (home may stand near A or B: any target it stops
+                // beside will do).
+                let windows = [(1.6, 2.6), (4.6, 5.8), (6.8, 8.0)];
+                let fits: Vec<usize> = (0..3)
+                    .filter(|&k| {
+                        off[k] < 0.15
+                            && (windows[k].0 - 1e-3..=windows[k].1 + 1e-3).contains(&p[1].t)
+                    })
+                    .collect();
+                assert!(
+                    !fits.is_empty(),
+                    "seed {seed}: at {:?} {off:?} m off, at {} s",
+                    stop,
+                    p[1].t
+                );
+                aimed_at[fits[0]] += 1;
+                let mut parked = m.clone();
+                parked.center = p[1].center;
+                parked.path.clear();
+                let f = Footprint::of(&parked);
+                assert!(
+                    f.distance(&still) >= PASSING_GAP - 1e-9,
+                    "seed {seed}: parks against the static box"
+                );
+                assert!(f.distance_to_point(site.base) >= site.column_radius);
+            }
+            scene::layout_for(&loaded.scene, &layout.obstacles).unwrap();
+        }
+        assert!(aimed_at.iter().all(|&n| n > 10), "{aimed_at:?}");
+        assert_eq!(Aim::from_str("arm"), Ok(Aim::Arm));
+        assert!(Aim::from_str("hand").is_err());
     }
 }

@@ -132,6 +132,11 @@ impl<'a> Setup<'a> {
             near_path: shape.near_path,
             moving: shape.moving,
             speed: (shape.moving > 0).then_some(shape.speed),
+            aim: if shape.moving > 0 {
+                shape.aim
+            } else {
+                generate::Aim::Line
+            },
             armtwin_version: env!("CARGO_PKG_VERSION").to_string(),
             vary: self.varies.clone(),
             shapes: shape.shapes.clone(),

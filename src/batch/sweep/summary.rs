@@ -91,8 +91,12 @@ impl fmt::Display for SweepResult {
             s.near_path
                 .map_or(String::new(), |d| format!(", within {d} m of the line A-B")),
             s.speed.map_or(String::new(), |v| format!(
-                ", and {} crossing that line at {v} m/s",
-                s.moving
+                ", and {} {} at {v} m/s",
+                s.moving,
+                match s.aim {
+                    generate::Aim::Line => "crossing that line",
+                    generate::Aim::Arm => "aimed at the arm",
+                }
             )),
             s.sensor
         )?;
