@@ -450,6 +450,30 @@ fn a_box_coming_at_the_arm_is_backed_away_from_not_struck() {
     }
 }
 
+/// A box that comes up beside A while the arm goes down to it, and stays
+/// there a while: the arm stops on the way down, backs up to where the
+/// descent began once the box is within the margin, and comes down again
+/// when it has gone. Holding where it stopped kept the box within the
+/// margin for 1.85 s; backing up, for 0.40 s.
+#[test]
+fn the_arm_backs_up_from_a_box_parked_beside_a_and_comes_down_again() {
+    let loaded = scene::load(Path::new("scenes/crossing.toml")).unwrap();
+    let mut beside_a = loaded.scene.obstacles[0].clone();
+    let at = |t: f64, x: f64| Waypoint {
+        t,
+        center: [x, 0.07, 0.06],
+        yaw_deg: 0.0,
+    };
+    beside_a.path = vec![at(0.5, 0.25), at(1.8, 0.13), at(3.5, 0.13), at(5.0, 0.25)];
+    beside_a.center = beside_a.path[0].center;
+    let r = run(&loaded, vec![beside_a]);
+    assert!(r.reached, "{:?}", r.reason);
+    assert_eq!((r.collisions, r.struck), (0, 0), "{:?}", r.collision_log);
+    assert!(r.retreats >= 1, "{r}");
+    let under = r.under_margin_s.expect("the box moves");
+    assert!(under > 0.0 && under < 0.6, "{under} s within the margin");
+}
+
 /// A run reports how near the obstacles that move came to the arm (and
 /// the carried body): the least distance over its physics steps and the
 /// time within the margin. The box sent from A comes within the margin of

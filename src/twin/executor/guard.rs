@@ -11,7 +11,7 @@
 
 use super::Executor;
 use crate::kinematics::Joints;
-use crate::planning::{Planner, StateId, TableRule};
+use crate::planning::{CollisionOracle, Planner, StateId, TableRule};
 use crate::report::{Level, Phase};
 use crate::twin::trajectory::Follower;
 
@@ -110,13 +110,7 @@ impl Executor<'_> {
                 // Touching what is known already (a map's voxel may stand
                 // where the arm is): no clearance is left to prove, and
                 // the move must only go away from it.
-                let mut last = 0.0;
-                (1..=AWAY_SAMPLES).all(|k| {
-                    let c = oracle.clearance_at(here.lerp(to, k as f64 / AWAY_SAMPLES as f64));
-                    let away = c >= last;
-                    last = c;
-                    away
-                })
+                goes_away(oracle, here, to)
             })
         });
         let Some(s) = chosen else {
@@ -189,4 +183,50 @@ impl Executor<'_> {
         }
         None
     }
+
+    /// Backs the arm along `back` (where it is, then the points of the
+    /// move it came by, latest first) when that keeps at least half the
+    /// clearance it has (from a touch: when it goes away); returns whether
+    /// it did. A straight move on or off the lattice has no lattice
+    /// state to back away to but the one it started from.
+    pub(super) fn back_off(&mut self, phase: Phase, back: &[Joints]) -> bool {
+        let here = self.cell.target;
+        let margin = self.cell.oracle.margin() as f32;
+        let Some(&to) = back.last() else {
+            return false;
+        };
+        let clear = self.cell.oracle.uncounted(|oracle| {
+            let keep = 0.5 * oracle.clearance_at(here).min(margin);
+            if keep >= MIN_KEEP {
+                back.windows(2).all(|w| {
+                    w[0].distance(w[1]) == 0.0
+                        || oracle.motion_keeps(w[0], w[1], TableRule::Ignore, keep)
+                })
+            } else {
+                goes_away(oracle, here, to)
+            }
+        });
+        if !clear {
+            return false;
+        }
+        self.stats.retreats += 1;
+        self.event(
+            Level::Warn,
+            &format!("{phase}: an obstacle came within the margin: backing away"),
+        );
+        self.follow(back);
+        true
+    }
+}
+
+/// Whether the straight move `from -> to` is never nearer what is known
+/// than at the point before, at [`AWAY_SAMPLES`] points along it.
+fn goes_away(oracle: &mut CollisionOracle, from: Joints, to: Joints) -> bool {
+    let mut last = 0.0;
+    (1..=AWAY_SAMPLES).all(|k| {
+        let c = oracle.clearance_at(from.lerp(to, k as f64 / AWAY_SAMPLES as f64));
+        let away = c >= last;
+        last = c;
+        away
+    })
 }

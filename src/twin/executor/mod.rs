@@ -61,6 +61,9 @@ const RECORD_HZ: u32 = 60;
 fn record_every(rate_hz: u32) -> u64 {
     u64::from((rate_hz / RECORD_HZ).max(1))
 }
+/// The most times one straight move on or off the lattice backs away
+/// to where it began before it only holds.
+const MAX_MOVE_RETREATS: u32 = 20;
 /// Spacing of the inverse-kinematics samples of a vertical move.
 const VERTICAL_STEP: f64 = 0.005;
 /// How long the arm holds still before it senses and tries again, when an

@@ -158,8 +158,25 @@ impl Executor<'_> {
         table: TableRule,
     ) -> Result<(), Stop> {
         let mut rest = points.to_vec();
+        let mut backed = 0;
+        // One hold budget for the whole move, however often it backs away.
+        let mut held = Hold::default();
         loop {
-            self.clear_or_hold(planner, phase, &rest, table)?;
+            if !self.clear_or_hold(planner, phase, &rest, table, &mut held)? {
+                // Something came within the margin of the arm holding on
+                // the way: back to where the move began, and again from
+                // there once it is clear.
+                let here = self.cell.target;
+                let done = points.len() - rest.len().min(points.len());
+                let mut back = vec![here];
+                back.extend(points[..=done.min(points.len() - 1)].iter().rev());
+                let moved = here.distance(points[0]) > 0.0;
+                if moved && backed < super::MAX_MOVE_RETREATS && self.back_off(phase, &back) {
+                    backed += 1;
+                    rest = points.to_vec();
+                }
+                continue;
+            }
             match self.follow_watching(planner, &rest, table) {
                 None => return Ok(()),
                 Some(left) => {
@@ -173,23 +190,25 @@ impl Executor<'_> {
         }
     }
 
-    /// Returns once the move through `points` keeps the margin from all
-    /// that is known, holding still while an obstacle that moves may clear
-    /// it (see [`Executor::hold`]); blocked when it does not.
+    /// Returns `Ok(true)` once the move through `points` keeps the margin
+    /// from all that is known, holding still while an obstacle that moves
+    /// may clear it (see [`Executor::hold`]); `Ok(false)` when, holding,
+    /// something known came within the margin of the arm; blocked when the
+    /// way does not clear.
     fn clear_or_hold(
         &mut self,
         planner: &mut dyn Planner,
         phase: Phase,
         points: &[Joints],
         table: TableRule,
-    ) -> Result<(), Stop> {
-        let mut held = Hold::default();
+        held: &mut Hold,
+    ) -> Result<bool, Stop> {
         loop {
             let clear = points.windows(2).all(|w| {
                 w[0].distance(w[1]) == 0.0 || self.cell.oracle.motion_free(w[0], w[1], table)
             });
             if clear && !self.felt_ahead(points) {
-                return Ok(());
+                return Ok(true);
             }
             if clear {
                 self.event(
@@ -198,12 +217,16 @@ impl Executor<'_> {
                 );
                 return Err(Stop::Blocked { phase });
             }
-            if !self.hold(planner, phase, &mut held) {
+            if !self.hold(planner, phase, held) {
                 self.event(
                     Level::Warn,
                     &format!("{phase}: blocked by a known obstacle"),
                 );
                 return Err(Stop::Blocked { phase });
+            }
+            if self.endangered() {
+                held.moving();
+                return Ok(false);
             }
         }
     }
