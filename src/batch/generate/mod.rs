@@ -436,24 +436,28 @@ mod tests {
         assert!(e.to_string().starts_with("obstacles: "), "{e}");
     }
 
-    #[test]
-    fn moving_boxes_cross_the_line_from_a_to_b_at_the_speeds_asked() {
-        let loaded = default_scene();
-        let site = Site::of_scene(&loaded).unwrap();
-        let shape = LayoutFamily {
+    /// The docs' family of small boxes, one static near the line from A
+    /// to B, with `moving` boxes at `min..max` m/s going for `aim`.
+    fn movers(moving: usize, min: f64, max: f64, aim: Aim) -> LayoutFamily {
+        LayoutFamily {
             size: SizeRange {
                 min: 0.04,
                 max: 0.08,
             },
             clearance: 0.02,
             near_path: Some(0.05),
-            moving: 1,
-            speed: SpeedRange {
-                min: 0.01,
-                max: 0.05,
-            },
+            moving,
+            speed: SpeedRange { min, max },
+            aim,
             ..LayoutFamily::default()
-        };
+        }
+    }
+
+    #[test]
+    fn moving_boxes_cross_the_line_from_a_to_b_at_the_speeds_asked() {
+        let loaded = default_scene();
+        let site = Site::of_scene(&loaded).unwrap();
+        let shape = movers(1, 0.01, 0.05, Aim::Line);
         let (a, b) = (site.task[0].center, site.task[1].center);
         let side = |p: [f64; 3]| (p[0] - a[0]) * (b[1] - a[1]) - (p[1] - a[1]) * (b[0] - a[0]);
         for seed in 0..40 {
@@ -490,21 +494,7 @@ mod tests {
     fn aimed_boxes_come_at_a_b_or_home_when_the_arm_is_there_and_go_back() {
         let loaded = default_scene();
         let site = Site::of_scene(&loaded).unwrap();
-        let shape = LayoutFamily {
-            size: SizeRange {
-                min: 0.04,
-                max: 0.08,
-            },
-            clearance: 0.02,
-            near_path: Some(0.05),
-            moving: 3,
-            speed: SpeedRange {
-                min: 0.03,
-                max: 0.10,
-            },
-            aim: Aim::Arm,
-            ..LayoutFamily::default()
-        };
+        let shape = movers(3, 0.03, 0.10, Aim::Arm);
         let targets = [site.task[0].center, site.task[1].center, site.home];
         let mut aimed_at = [0; 3];
         for seed in 0..40 {
