@@ -161,13 +161,20 @@ pub fn resolve(specs: &[VaryRange], scene: &Scene) -> Result<Vec<Vary>, BatchErr
             return Err(bad(format!("{field}: is varied twice")));
         }
         let leaf = lookup(&base, field).map_err(|m| bad(format!("{field}: {m}")))?;
-        let Value::Number(n) = leaf else {
-            return Err(bad(format!(
-                "{field}: is not a numeric field (it is {})",
-                kind(leaf)
-            )));
+        // A field the scene leaves unset (`sensor.rate_hz`) takes a number
+        // as a float: what it cannot take, the check of the ends below
+        // names.
+        let float = match leaf {
+            Value::Number(n) => n.is_f64(),
+            Value::Null => true,
+            _ => {
+                return Err(bad(format!(
+                    "{field}: is not a numeric field (it is {})",
+                    kind(leaf)
+                )));
+            }
         };
-        let (min, max) = if n.is_f64() {
+        let (min, max) = if float {
             (Drawn::Float(lo), Drawn::Float(hi))
         } else {
             let whole = |v: f64| -> Result<u64, BatchError> {
@@ -377,6 +384,22 @@ mod tests {
         }
         assert_eq!(latencies.into_iter().collect::<Vec<_>>(), [1, 2, 3]);
         assert_ne!(draw(&vary, 0), draw(&vary, 1));
+    }
+
+    #[test]
+    fn an_unset_field_can_be_varied() {
+        let vary = resolve(&specs(&["sensor.rate_hz=0..40"]), &scene()).unwrap();
+        let values = draw(&vary, 3);
+        let Drawn::Float(rate) = values["sensor.rate_hz"] else {
+            panic!("{values:?}");
+        };
+        assert_eq!(apply(&scene(), &values).unwrap().sensor.rate_hz, Some(rate));
+        let e = resolve(&specs(&["sensor.rate_hz=0..2000"]), &scene()).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("sensor.rate_hz: must be between 0 and 1000"),
+            "{e}"
+        );
     }
 
     #[test]
