@@ -19,8 +19,9 @@ use std::time::Instant;
 const MAX_MOTION_MOVES: u64 = 500;
 
 /// The most times one motion backs away from an obstacle that came within
-/// the margin before it only holds: a box that follows the arm about
-/// cannot keep it moving for ever.
+/// the margin before it only holds (and, stopped between two states,
+/// gives up): a box that follows the arm about cannot keep it moving for
+/// ever. The docs' sweeps back away at most 3 times in a run.
 const MAX_MOTION_RETREATS: u32 = 20;
 
 impl Executor<'_> {
@@ -285,6 +286,22 @@ impl Executor<'_> {
                 // nearby, and plan on from there.
                 // Where no such state can be reached yet, the arm holds
                 // where it stopped while the world may change.
+                retreats += 1;
+                if retreats > MAX_MOTION_RETREATS {
+                    // Boxes that keep coming at the arm would keep it
+                    // backing away for ever: a verdict, not an endless run.
+                    let reason = format!(
+                        "stopped {} times on the way by an obstacle that moves without reaching the goal",
+                        retreats
+                    );
+                    self.event(Level::Error, &format!("{phase}: gave up after {reason}"));
+                    self.stats.motions.push(motion);
+                    return Err(Stop::Unreachable {
+                        phase,
+                        gave_up: true,
+                        reason,
+                    });
+                }
                 current = loop {
                     if let Some(s) = self.retreat(phase) {
                         break s;
