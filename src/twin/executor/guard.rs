@@ -102,16 +102,10 @@ impl Executor<'_> {
                     .then(a.1.total_cmp(&b.1))
                     .then(a.2.cmp(&b.2))
             });
-            scored.into_iter().map(|(_, _, s)| s).find(|&s| {
-                let to = lattice.joints(s);
-                if keep >= MIN_KEEP {
-                    return oracle.motion_keeps(here, to, TableRule::Include, keep);
-                }
-                // Touching what is known already (a map's voxel may stand
-                // where the arm is): no clearance is left to prove, and
-                // the move must only go away from it.
-                goes_away(oracle, here, to)
-            })
+            scored
+                .into_iter()
+                .map(|(_, _, s)| s)
+                .find(|&s| moves_away(oracle, &[here, lattice.joints(s)], TableRule::Include, keep))
         });
         let Some(s) = chosen else {
             self.event(
@@ -120,13 +114,8 @@ impl Executor<'_> {
             );
             return None;
         };
-        self.stats.retreats += 1;
-        self.event(
-            Level::Warn,
-            &format!("{phase}: an obstacle came within the margin: backing away"),
-        );
         let to = self.cell.lattice.joints(s);
-        self.follow(&[here, to]);
+        self.back_along(phase, &[here, to]);
         Some(s)
     }
 
@@ -134,19 +123,7 @@ impl Executor<'_> {
     /// clock; stops early when a reading finds the arm endangered.
     /// Returns the time held.
     pub(super) fn settle_watching(&mut self, planner: &mut dyn Planner, seconds: f64) -> f64 {
-        self.cell
-            .world
-            .set_targets(self.cell.target, Joints::new(0.0, 0.0, 0.0));
-        let n = (seconds * f64::from(self.cell.world.rate_hz())).round() as u64;
-        for k in 1..=n {
-            self.cell.world.step();
-            self.stats.ticks += 1;
-            self.observe();
-            if self.clocked_sense(planner) && self.endangered() {
-                return k as f64 * self.cell.world.dt();
-            }
-        }
-        n as f64 * self.cell.world.dt()
+        self.settle_until(seconds, |ex| ex.clocked_sense(planner) && ex.endangered())
     }
 
     /// Follows the straight move through `points`, reading on the clock:
@@ -171,10 +148,7 @@ impl Executor<'_> {
             let here = self.cell.target;
             let mut rest = vec![here];
             rest.extend_from_slice(&points[(f.reached() + 1).min(points.len())..]);
-            let clear = rest.windows(2).all(|w| {
-                w[0].distance(w[1]) == 0.0 || self.cell.oracle.motion_free(w[0], w[1], table)
-            });
-            if !clear {
+            if !self.known_clear(&rest, table) {
                 self.cell
                     .world
                     .set_targets(here, Joints::new(0.0, 0.0, 0.0));
@@ -192,31 +166,47 @@ impl Executor<'_> {
     pub(super) fn back_off(&mut self, phase: Phase, back: &[Joints]) -> bool {
         let here = self.cell.target;
         let margin = self.cell.oracle.margin() as f32;
-        let Some(&to) = back.last() else {
-            return false;
-        };
         let clear = self.cell.oracle.uncounted(|oracle| {
             let keep = 0.5 * oracle.clearance_at(here).min(margin);
-            if keep >= MIN_KEEP {
-                back.windows(2).all(|w| {
-                    w[0].distance(w[1]) == 0.0
-                        || oracle.motion_keeps(w[0], w[1], TableRule::Ignore, keep)
-                })
-            } else {
-                goes_away(oracle, here, to)
-            }
+            moves_away(oracle, back, TableRule::Ignore, keep)
         });
-        if !clear {
-            return false;
+        if clear {
+            self.back_along(phase, back);
         }
+        clear
+    }
+
+    /// Counts, tells and makes a retreat through `points`.
+    fn back_along(&mut self, phase: Phase, points: &[Joints]) {
         self.stats.retreats += 1;
         self.event(
             Level::Warn,
             &format!("{phase}: an obstacle came within the margin: backing away"),
         );
-        self.follow(back);
-        true
+        self.follow(points);
     }
+}
+
+/// Whether the straight moves through `points` back the arm away from what
+/// is known: each keeps `keep` from it, or, where the arm touches it
+/// already (`keep` under [`MIN_KEEP`]: a map's voxel may stand where the
+/// arm is, and no clearance is left to prove), the whole move only goes
+/// away from it.
+fn moves_away(
+    oracle: &mut CollisionOracle,
+    points: &[Joints],
+    table: TableRule,
+    keep: f32,
+) -> bool {
+    let (Some(&from), Some(&to)) = (points.first(), points.last()) else {
+        return false;
+    };
+    if keep < MIN_KEEP {
+        return goes_away(oracle, from, to);
+    }
+    points
+        .windows(2)
+        .all(|w| w[0].distance(w[1]) == 0.0 || oracle.motion_keeps(w[0], w[1], table, keep))
 }
 
 /// Whether the straight move `from -> to` is never nearer what is known

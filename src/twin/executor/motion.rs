@@ -204,9 +204,7 @@ impl Executor<'_> {
         held: &mut Hold,
     ) -> Result<bool, Stop> {
         loop {
-            let clear = points.windows(2).all(|w| {
-                w[0].distance(w[1]) == 0.0 || self.cell.oracle.motion_free(w[0], w[1], table)
-            });
+            let clear = self.known_clear(points, table);
             if clear && !self.felt_ahead(points) {
                 return Ok(true);
             }
@@ -269,15 +267,37 @@ impl Executor<'_> {
 
     /// Holds the current target for `seconds`.
     pub(super) fn settle(&mut self, seconds: f64) {
+        self.settle_until(seconds, |_| false);
+    }
+
+    /// Holds the current target for up to `seconds`, stopping after the
+    /// first physics step at which `stop` says so; returns the time held.
+    pub(super) fn settle_until(
+        &mut self,
+        seconds: f64,
+        mut stop: impl FnMut(&mut Self) -> bool,
+    ) -> f64 {
         self.cell
             .world
             .set_targets(self.cell.target, Joints::new(0.0, 0.0, 0.0));
         let n = (seconds * f64::from(self.cell.world.rate_hz())).round() as u64;
-        for _ in 0..n {
+        for k in 1..=n {
             self.cell.world.step();
             self.stats.ticks += 1;
             self.observe();
+            if stop(self) {
+                return k as f64 * self.cell.world.dt();
+            }
         }
+        n as f64 * self.cell.world.dt()
+    }
+
+    /// Whether the straight move through `points` keeps the margin from
+    /// what is known.
+    pub(super) fn known_clear(&mut self, points: &[Joints], table: TableRule) -> bool {
+        points
+            .windows(2)
+            .all(|w| w[0].distance(w[1]) == 0.0 || self.cell.oracle.motion_free(w[0], w[1], table))
     }
 
     /// Measures tracking and path length after a step; records.

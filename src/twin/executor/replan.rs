@@ -145,13 +145,10 @@ impl Executor<'_> {
                 .collect();
             self.rec.expanded(&expanded);
             if plan.outcome != Outcome::Found
-                && retreats < MAX_MOTION_RETREATS
-                && self.endangered()
-                && let Some(s) = self.retreat(phase)
+                && let Some(s) = self.retreat_if_endangered(phase, &mut retreats)
             {
                 // The start itself is what is blocked: where it can,
                 // the arm backs away rather than wait there.
-                retreats += 1;
                 current = s;
                 speed = 0.0;
                 heading = None;
@@ -161,11 +158,7 @@ impl Executor<'_> {
                 motion.discoveries += 1;
                 speed = 0.0;
                 heading = None;
-                if retreats < MAX_MOTION_RETREATS
-                    && self.endangered()
-                    && let Some(s) = self.retreat(phase)
-                {
-                    retreats += 1;
+                if let Some(s) = self.retreat_if_endangered(phase, &mut retreats) {
                     current = s;
                 }
                 continue;
@@ -202,13 +195,7 @@ impl Executor<'_> {
                     "{} lattice moves without reaching the goal: what the sensor reports keeps changing the way",
                     motion.steps
                 );
-                self.event(Level::Error, &format!("{phase}: gave up after {reason}"));
-                self.stats.motions.push(motion);
-                return Err(Stop::Unreachable {
-                    phase,
-                    gave_up: true,
-                    reason,
-                });
+                return Err(self.give_up(phase, motion, reason));
             }
             self.event(
                 Level::Info,
@@ -294,13 +281,7 @@ impl Executor<'_> {
                         "stopped {} times on the way by an obstacle that moves without reaching the goal",
                         retreats
                     );
-                    self.event(Level::Error, &format!("{phase}: gave up after {reason}"));
-                    self.stats.motions.push(motion);
-                    return Err(Stop::Unreachable {
-                        phase,
-                        gave_up: true,
-                        reason,
-                    });
+                    return Err(self.give_up(phase, motion, reason));
                 }
                 current = loop {
                     if let Some(s) = self.retreat(phase) {
@@ -326,6 +307,29 @@ impl Executor<'_> {
         }
         self.stats.motions.push(motion);
         Ok((current, exact))
+    }
+
+    /// Ends the motion `motion` with the verdict `gave_up`, for `reason`.
+    fn give_up(&mut self, phase: Phase, motion: MotionReport, reason: String) -> Stop {
+        self.event(Level::Error, &format!("{phase}: gave up after {reason}"));
+        self.stats.motions.push(motion);
+        Stop::Unreachable {
+            phase,
+            gave_up: true,
+            reason,
+        }
+    }
+
+    /// Backs the arm away ([`Executor::retreat`]) when something known
+    /// came within the margin of it and the motion has `retreats` left
+    /// below [`MAX_MOTION_RETREATS`]; the state it went to.
+    fn retreat_if_endangered(&mut self, phase: Phase, retreats: &mut u32) -> Option<StateId> {
+        if *retreats >= MAX_MOTION_RETREATS || !self.endangered() {
+            return None;
+        }
+        let s = self.retreat(phase)?;
+        *retreats += 1;
+        Some(s)
     }
 
     /// Which of the goal states in `exact` (each with its target of
